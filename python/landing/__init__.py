@@ -1,0 +1,1 @@
+"""Cooperative multirotor-USV landing by sequential distributed MPC."""
