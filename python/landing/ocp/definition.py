@@ -1,0 +1,123 @@
+"""The shape every optimal control problem of this project takes.
+
+A vehicle's OCP is defined once, per stage, by four CasADi SX functions. The
+code generator exports them (with their derivatives) to C, the C++ solver
+assembles the horizon from them at run time, and `landing.ocp.nlp` stacks the
+very same functions into a full NLP for CasADi's own `nlpsol`. The horizon
+length N and the sampled-cost times are therefore run-time quantities: nothing
+in the generated code depends on them.
+
+Decision vector (multiple shooting), in this order:
+
+    w = [goal, x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N]
+
+Objective:
+
+    J = sum_{k=0}^{N-1} stage.l(x_k, u_k, goal, p, s_k)
+      + terminal.l(x_N, goal, p)
+      + goal.l(goal, p)
+      + sum_j weight_j * sample.l(goal, p, t_j)
+
+Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
+
+    g = [x_0 - x_init,
+         for k in 0..N-1: stage.f(x_k, u_k, goal, p, s_k) - x_{k+1}, stage.h(...),
+         terminal.h(x_N, goal, p),
+         goal.h(goal, p)]
+
+`p` is one flat vector made of named blocks (`params`); a block marked `live`
+is written by the controller before every solve (state-dependent or received
+over the radio), every other block comes from the scenario. `s_k` are per-stage
+values set by the controller (for example a 0/1 flag on the tracking term).
+The cost of each function group is reported under its own name: stage and
+terminal form the tracking cost, goal the co-operation cost, sample the tilt.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+
+@dataclass(frozen=True)
+class ParamBlock:
+    """A named slice of the parameter vector p."""
+
+    name: str
+    size: int
+    live: bool = False
+    unit: str = ""
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class OcpDefinition:
+    """One vehicle's OCP, stage by stage (see the module docstring)."""
+
+    name: str
+    nx: int
+    nu: int
+    ngoal: int
+    params: tuple[ParamBlock, ...]
+    stage_params: tuple[str, ...]
+    stage: ca.Function  # (x, u, goal, p, s) -> (l, f, h)
+    terminal: ca.Function  # (x, goal, p) -> (l, h)
+    goal: ca.Function  # (goal, p) -> (l, h)
+    sample: ca.Function  # (goal, p, t) -> (l)
+    state_names: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ()
+
+    @property
+    def np(self) -> int:
+        return sum(b.size for b in self.params)
+
+    @property
+    def ns(self) -> int:
+        return len(self.stage_params)
+
+    @property
+    def nh_stage(self) -> int:
+        return self.stage.size1_out(2)
+
+    @property
+    def nh_terminal(self) -> int:
+        return self.terminal.size1_out(1)
+
+    @property
+    def nh_goal(self) -> int:
+        return self.goal.size1_out(1)
+
+    def param_offset(self, name: str) -> int:
+        """Index of the first element of block `name` in p."""
+        offset = 0
+        for block in self.params:
+            if block.name == name:
+                return offset
+            offset += block.size
+        raise KeyError(f"{self.name} OCP has no parameter block '{name}'")
+
+    def param_block(self, name: str) -> ParamBlock:
+        for block in self.params:
+            if block.name == name:
+                return block
+        raise KeyError(f"{self.name} OCP has no parameter block '{name}'")
+
+    def check(self) -> None:
+        """Raise ValueError if the functions do not have the declared shapes."""
+        expect_in = {
+            "stage": (self.stage, [self.nx, self.nu, self.ngoal, self.np, self.ns]),
+            "terminal": (self.terminal, [self.nx, self.ngoal, self.np]),
+            "goal": (self.goal, [self.ngoal, self.np]),
+            "sample": (self.sample, [self.ngoal, self.np, 1]),
+        }
+        for label, (fn, sizes) in expect_in.items():
+            got = [fn.size1_in(i) for i in range(fn.n_in())]
+            if got != sizes or any(fn.size2_in(i) != 1 for i in range(fn.n_in())):
+                raise ValueError(f"{self.name}.{label} inputs are {got}, expected column vectors {sizes}")
+            if fn.size_out(0) != (1, 1):
+                raise ValueError(f"{self.name}.{label} first output must be the scalar cost")
+        if self.stage.size1_out(1) != self.nx:
+            raise ValueError(f"{self.name}.stage f has {self.stage.size1_out(1)} rows, expected nx={self.nx}")
+        names = [b.name for b in self.params]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{self.name} parameter block names repeat: {names}")
