@@ -1,0 +1,52 @@
+"""LCM channel names: the one place they are defined.
+
+The build turns this table into `landing/channels.hpp` for the C++ controllers
+(`python -m landing.channels --cpp-header FILE`), so both sides always agree.
+"""
+import argparse
+from pathlib import Path
+
+# name -> (channel, message type, who publishes, who subscribes)
+CHANNELS = {
+    "UAV_STATE": ("UAV_STATE", "multirotor_state_t", "simulator", "uav_mpc"),
+    "USV_STATE": ("USV_STATE", "usv_state_t", "simulator", "usv_mpc"),
+    "UAV_COMMAND": ("UAV_COMMAND", "multirotor_command_t", "uav_mpc", "simulator"),
+    "USV_COMMAND": ("USV_COMMAND", "usv_command_t", "usv_mpc", "simulator"),
+    "UAV_GOAL": ("UAV_GOAL", "artificial_goal_t", "uav_mpc", "simulator (radio relay)"),
+    "USV_GOAL": ("USV_GOAL", "artificial_goal_t", "usv_mpc", "simulator (radio relay)"),
+    "UAV_GOAL_RELAYED": ("UAV_GOAL_RELAYED", "artificial_goal_t", "simulator (radio relay)", "usv_mpc"),
+    "USV_GOAL_RELAYED": ("USV_GOAL_RELAYED", "artificial_goal_t", "simulator (radio relay)", "uav_mpc"),
+    "UAV_STATUS": ("UAV_STATUS", "controller_status_t", "uav_mpc", "simulator, logger"),
+    "USV_STATUS": ("USV_STATUS", "controller_status_t", "usv_mpc", "simulator, logger"),
+    "SIM_EVENT": ("SIM_EVENT", "sim_event_t", "simulator", "logger"),
+}
+
+
+def channel(name: str) -> str:
+    return CHANNELS[name][0]
+
+
+def cpp_header() -> str:
+    lines = [
+        "// Generated from python/landing/channels.py at build time; do not edit.",
+        "#pragma once",
+        "namespace landing::channels {",
+    ]
+    for key, (chan, msg, pub, sub) in CHANNELS.items():
+        lines.append(f'inline constexpr const char* {key} = "{chan}";  // {msg}: {pub} -> {sub}')
+    lines.append("}  // namespace landing::channels")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--cpp-header", type=Path, required=True, help="header file to write")
+    args = parser.parse_args()
+    args.cpp_header.parent.mkdir(parents=True, exist_ok=True)
+    text = cpp_header()
+    if not args.cpp_header.exists() or args.cpp_header.read_text() != text:
+        args.cpp_header.write_text(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Vehicle models, each written once for the OCPs and the simulated plants."""

@@ -1,0 +1,52 @@
+"""The analytic wave of Section V and its spatio-temporal map f_W.
+
+    A_W(x, t) = -a (x - x_c) sin(omega t + k x)
+    f_W(x, y, t) = (dA_W/dt)^2
+
+With the paper's values a = 1/20, x_c = 40 m, omega = pi/5 rad/s and
+k = 2 pi/5 rad/m (A_W = -(1/20)(x - 40) sin(pi/5 (t + 2x))). The parameters are
+one vector `wave = [x_c, a, omega, k]` so that the OCPs take them at run time.
+This module is the only definition of the wave: the OCP generators and the
+simulator both build on it.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+WAVE_PARAM_NAMES = ("calm_x", "amplitude_slope", "omega", "wavenumber")
+WAVE_PARAM_UNITS = ("m", "1 (m of amplitude per m)", "rad/s", "rad/m")
+
+
+def elevation(x, y, t, wave):
+    """Surface elevation A_W (m, up) at (x, y) (m, world) and time t (s)."""
+    del y  # the paper's wave is long-crested along y
+    calm_x, slope, omega, k = wave[0], wave[1], wave[2], wave[3]
+    return -slope * (x - calm_x) * ca.sin(omega * t + k * x)
+
+
+def elevation_rate(x, y, t, wave):
+    """dA_W/dt (m/s) by symbolic differentiation of `elevation`."""
+    tt = ca.SX.sym("t")
+    xs, ys = ca.SX.sym("x"), ca.SX.sym("y")
+    ws = ca.SX.sym("wave", len(WAVE_PARAM_NAMES))
+    rate = ca.Function("rate", [xs, ys, tt, ws], [ca.jacobian(elevation(xs, ys, tt, ws), tt)])
+    return rate(x, y, t, wave)
+
+
+def wave_map(x, y, t, wave):
+    """f_W = (dA_W/dt)^2: the squared tilt proxy of eq. (6)."""
+    return elevation_rate(x, y, t, wave) ** 2
+
+
+def _numeric_functions():
+    x, y, t = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("t")
+    w = ca.SX.sym("wave", len(WAVE_PARAM_NAMES))
+    args = [x, y, t, w]
+    return (
+        ca.Function("wave_elevation", args, [elevation(x, y, t, w)]),
+        ca.Function("wave_elevation_rate", args, [elevation_rate(x, y, t, w)]),
+        ca.Function("wave_map", args, [wave_map(x, y, t, w)]),
+    )
+
+
+ELEVATION, ELEVATION_RATE, WAVE_MAP = _numeric_functions()
