@@ -1,0 +1,1 @@
+"""Optimal control problems of both vehicles and their code generation."""

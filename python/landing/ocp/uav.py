@@ -1,0 +1,79 @@
+"""The multirotor's OCP (Section IV, eq. (12)) in the stage form of `definition`.
+
+Tracking (13) with the input cost taken about a reference input (the hover
+thrust), co-operation (15) about the USV goal received over the radio, the
+height constraints (17)-(18), and the tilt term (24) as a sampled cost whose
+times t_k = t_c + k dt and weight lambda_m are set by the controller when the
+landing conditions (21)-(23) hold. The holding height in (15) is a live
+parameter: h_d while the multirotor waits, the touchdown height once landing.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from landing import wave
+from landing.models import multirotor
+from landing.models.integrators import rk4
+from landing.ocp.definition import OcpDefinition, ParamBlock
+
+PARAMS = (
+    ParamBlock("peer_goal", 3, live=True, unit="m", doc="USV artificial goal, world frame"),
+    ParamBlock("h_hold", 1, live=True, unit="m", doc="holding height above the USV goal in (15)"),
+    ParamBlock("dt", 1, unit="s", doc="prediction step"),
+    ParamBlock("Q", 3, unit="1/m^2", doc="diagonal of Q_m (x, y, z)"),
+    ParamBlock("R", 4, unit="1/input^2", doc="diagonal of R_m (thrust, wx, wy, wz)"),
+    ParamBlock("u_ref", 4, unit="m/s^2, rad/s", doc="input the cost R_m is taken about"),
+    ParamBlock("W", 3, unit="1/m^2", doc="diagonal of W_m (x, y, z)"),
+    ParamBlock("h_d", 1, unit="m", doc="holding height h_d in the landing function (25)"),
+    ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+)
+STAGE_PARAMS = ("track",)  # 0 at k = 0 (the sum in (13) starts at k = 1), else 1
+
+
+def landing_function(e_gz, h_d):
+    """h(e_Gz) of eq. (25)."""
+    above = 1 / (1 + ca.exp(-(e_gz - h_d) / -0.15))
+    below = 1 / (1 + ca.exp((e_gz - h_d) / -0.01))
+    return ca.if_else(e_gz >= 0.16, above, below)
+
+
+def definition() -> OcpDefinition:
+    nx, nu, ng = multirotor.NX, multirotor.NU, 3
+    np_ = sum(b.size for b in PARAMS)
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    goal, p, s = ca.SX.sym("goal", ng), ca.SX.sym("p", np_), ca.SX.sym("s", len(STAGE_PARAMS))
+    t = ca.SX.sym("t")
+
+    blocks, offset = {}, 0
+    for b in PARAMS:
+        blocks[b.name] = p[offset : offset + b.size]
+        offset += b.size
+    peer, h_hold, dt = blocks["peer_goal"], blocks["h_hold"], blocks["dt"]
+    Q, R, u_ref, W = blocks["Q"], blocks["R"], blocks["u_ref"], blocks["W"]
+
+    def tracking(xk):
+        e = xk[0:3] - goal
+        return ca.dot(Q, e**2)
+
+    x_next = rk4(multirotor.dynamics(), x, u, dt)
+    stage_l = s[0] * tracking(x) + ca.dot(R, (u - u_ref) ** 2)
+    height = lambda xk: xk[2] - goal[2]  # noqa: E731  (18): z_k - z_G^m >= 0
+
+    e_coop = goal - peer - ca.vertcat(0, 0, h_hold)
+    e_gz = goal[2] - peer[2]
+    tilt = landing_function(e_gz, blocks["h_d"]) * wave.wave_map(peer[0], peer[1], t, blocks["wave"])
+
+    return OcpDefinition(
+        name="uav",
+        nx=nx,
+        nu=nu,
+        ngoal=ng,
+        params=PARAMS,
+        stage_params=STAGE_PARAMS,
+        stage=ca.Function("uav_stage", [x, u, goal, p, s], [stage_l, x_next, height(x)]),
+        terminal=ca.Function("uav_terminal", [x, goal, p], [tracking(x), height(x)]),
+        goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz]),
+        sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
+        state_names=multirotor.STATE_NAMES,
+        input_names=multirotor.INPUT_NAMES,
+    )
