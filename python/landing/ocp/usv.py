@@ -1,0 +1,68 @@
+"""The USV's OCP (Section IV, eq. (11)) in the stage form of `definition`.
+
+The prediction model is the Otter's surge-sway-yaw reduction with propeller
+lag (`landing.models.otter.reduced_dynamics`, state in NED). Goals are in the
+world frame (x north, y west), so the tracking output is C x = [x_ned, -y_ned].
+Tracking (14) with the input cost about zero propeller speed, co-operation
+(19) about the multirotor goal received over the radio, and the tilt term as
+a sampled cost over the goal: the controller picks the sample times and
+weights of the strategy (Calm: one wave period, weight lambda_s / (N_W + 1);
+Ride the Wave: t_c + k dt; Cooperative: none).
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from landing import wave
+from landing.models import otter
+from landing.models.integrators import rk4
+from landing.ocp.definition import OcpDefinition, ParamBlock
+
+PARAMS = (
+    ParamBlock("peer_goal", 3, live=True, unit="m", doc="multirotor artificial goal, world frame"),
+    ParamBlock("dt", 1, unit="s", doc="prediction step"),
+    ParamBlock("Q", 2, unit="1/m^2", doc="diagonal of Q_s (x, y)"),
+    ParamBlock("R", 2, unit="s^2/rad^2", doc="diagonal of R_s (propeller speeds)"),
+    ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
+    ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+)
+STAGE_PARAMS = ("track",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1
+
+
+def world_position(x):
+    """Horizontal world position [x, y] of a reduced NED state."""
+    return ca.vertcat(x[0], -x[1])
+
+
+def definition() -> OcpDefinition:
+    nx, nu, ng = otter.NX_REDUCED, otter.NU, 2
+    np_ = sum(b.size for b in PARAMS)
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    goal, p, s = ca.SX.sym("goal", ng), ca.SX.sym("p", np_), ca.SX.sym("s", len(STAGE_PARAMS))
+    t = ca.SX.sym("t")
+
+    blocks, offset = {}, 0
+    for b in PARAMS:
+        blocks[b.name] = p[offset : offset + b.size]
+        offset += b.size
+    peer, dt, Q, R, W = blocks["peer_goal"], blocks["dt"], blocks["Q"], blocks["R"], blocks["W"]
+
+    def tracking(xk):
+        return ca.dot(Q, (world_position(xk) - goal) ** 2)
+
+    x_next = rk4(otter.reduced_dynamics(), x, u, dt)
+    none = ca.SX(0, 1)
+    return OcpDefinition(
+        name="usv",
+        nx=nx,
+        nu=nu,
+        ngoal=ng,
+        params=PARAMS,
+        stage_params=STAGE_PARAMS,
+        stage=ca.Function("usv_stage", [x, u, goal, p, s], [s[0] * tracking(x) + ca.dot(R, u**2), x_next, none]),
+        terminal=ca.Function("usv_terminal", [x, goal, p], [tracking(x), none]),
+        goal=ca.Function("usv_goal", [goal, p], [ca.dot(W, (goal - peer[0:2]) ** 2), none]),
+        sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
+        state_names=otter.REDUCED_STATE_NAMES,
+        input_names=otter.INPUT_NAMES,
+    )
