@@ -1,0 +1,310 @@
+"""Scenario files: the schema, and a strict reader.
+
+A scenario is one TOML file (or the JSON the launcher writes after resolving
+one) and the single source of truth of a run. Reading is strict: an unknown
+key, a missing key, a value of the wrong type or out of its range is an error
+that names the file and the key, and every error is reported at once.
+`--set KEY=VALUE` overrides go through the same checks.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from landing.paths import SCENARIO_DIR
+
+
+class ConfigError(ValueError):
+    """A scenario that cannot be used; the message names file and keys."""
+
+
+@dataclass(frozen=True)
+class Field:
+    kind: str  # "float", "int", "bool", "str", "vector"
+    unit: str
+    help: str
+    lo: float | None = None
+    hi: float | None = None
+    length: int | None = None  # for vectors
+    choices: tuple[str, ...] = ()
+    lo_open: bool = False  # lo is excluded from the range
+
+
+def F(unit, help, lo=None, hi=None, lo_open=False):  # noqa: N802 - reads as a table
+    return Field("float", unit, help, lo, hi, lo_open=lo_open)
+
+
+def I(unit, help, lo=None, hi=None):  # noqa: N802,E743
+    return Field("int", unit, help, lo, hi)
+
+
+def V(length, unit, help, lo=None, hi=None):  # noqa: N802
+    return Field("vector", unit, help, lo, hi, length=length)
+
+
+def B(help):  # noqa: N802
+    return Field("bool", "-", help)
+
+
+def S(help, choices):  # noqa: N802
+    return Field("str", "-", help, choices=tuple(choices))
+
+
+def _ipopt_schema() -> dict:
+    return {
+        "tol": F("-", "Ipopt tol: desired convergence tolerance", 0, 1, lo_open=True),
+        "acceptable_tol": F("-", "Ipopt acceptable_tol", 0, 1e6, lo_open=True),
+        "acceptable_iter": I("iterations", "Ipopt acceptable_iter (0 disables the acceptable heuristic)", 0, 1000),
+        "max_iter": I("iterations", "Ipopt max_iter: iteration cap per solve", 1, 10000),
+        "max_wall_time": F("s", "Ipopt max_wall_time: wall-time cap per solve", 0, 1e6, lo_open=True),
+        "mu_strategy": S("Ipopt mu_strategy", ("monotone", "adaptive")),
+        "mu_init": F("-", "Ipopt mu_init: initial barrier parameter", 0, 1e3, lo_open=True),
+        "warm_start_bound_push": F("-", "Ipopt warm_start_bound_push", 0, 1, lo_open=True),
+        "warm_start_mult_bound_push": F("-", "Ipopt warm_start_mult_bound_push", 0, 1, lo_open=True),
+        "print_level": I("-", "Ipopt print_level (0 silent .. 12)", 0, 12),
+    }
+
+
+def _horizon_schema() -> dict:
+    return {
+        "horizon_steps": I("steps", "prediction steps N over the look-ahead", 1, 400),
+        "horizon": F("s", "look-ahead time; the prediction step is horizon / horizon_steps", 0, 60, lo_open=True),
+        "control_rate": F("Hz", "control (and state message) rate", 0, 1000, lo_open=True),
+    }
+
+
+AREA = 1e4  # m, bound of any coordinate anywhere
+
+SCHEMA: dict[str, Any] = {
+    "description": S("one line saying what the scenario is for", ()),
+    "sim": {
+        "duration": F("s", "simulated time", 0, 3600, lo_open=True),
+        "step": F("s", "plant integration step (RK4)", 1e-5, 0.02),
+        "touchdown_height": F("m", "multirotor height above the deck that counts as touchdown", 0, 1),
+        "stop_at_touchdown": B("end the run at touchdown"),
+        "command_timeout": F("s", "lockstep: longest wall-time wait for a command before the run fails", 0.1, 600),
+        "seed": I("-", "seed of every random generator of the run", 0, 2**31 - 1),
+    },
+    "wave": {
+        "calm_x": F("m", "x of the calm line of A_W (40 in the paper)", -AREA, AREA),
+        "amplitude_slope": F("m/m", "amplitude growth per metre away from the calm line (1/20)", 0, 10),
+        "omega": F("rad/s", "temporal frequency of A_W (pi/5)", 0, 100),
+        "wavenumber": F("rad/m", "spatial frequency of A_W along x (2 pi/5)", -100, 100),
+    },
+    "link": {
+        "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
+    },
+    "landing": {
+        "h_d": F("m", "holding height above the USV goal (15) and centre of the landing function (25)", 0, 20),
+        "touchdown_hold_height": F("m", "holding height in (15) once the landing has started", 0, 20),
+        "eps1": F("m", "(21): USV within this distance of its goal -> 'landing possible'", 0, 100),
+        "eps2": F("m", "(22): multirotor goal within this distance of the USV goal raised by h_d", 0, 100),
+        "eps3": F("m", "(23): multirotor within this distance of its goal", 0, 100),
+        "hold_time": F("s", "(21)-(23) must hold this long before the landing starts (then latched)", 0, 60),
+        "lambda_m": F("-", "weight of the multirotor tilt term (24)", 0, 1e9),
+    },
+    "area": {
+        "x": V(2, "m", "operating area: [min, max] of x (goal bounds)", -AREA, AREA),
+        "y": V(2, "m", "operating area: [min, max] of y (goal bounds)", -AREA, AREA),
+        "z": V(2, "m", "operating area: [min, max] of z (goal bounds)", -AREA, AREA),
+    },
+    "uav": {
+        **_horizon_schema(),
+        "initial_position": V(3, "m", "initial position, world frame", -AREA, AREA),
+        "initial_velocity": V(3, "m/s", "initial velocity, world frame", -100, 100),
+        "initial_attitude": V(4, "-", "initial unit quaternion [qw, qx, qy, qz]", -1, 1),
+        "initial_goal": V(3, "m", "initial artificial goal, world frame", -AREA, AREA),
+        "Q": V(3, "1/m^2", "diagonal of Q_m (x, y, z)", 0, 1e9),
+        "R": V(4, "1/(m/s^2)^2, 1/(rad/s)^2", "diagonal of R_m (thrust, wx, wy, wz)", 0, 1e9),
+        "W": V(3, "1/m^2", "diagonal of W_m (x, y, z)", 0, 1e9),
+        "input_reference": V(4, "m/s^2, rad/s", "input R_m is taken about (hover thrust)", -100, 100),
+        "thrust_bounds": V(2, "m/s^2", "[min, max] mass-normalised thrust", 0, 100),
+        "body_rate_bound": F("rad/s", "bound on |body rate| per axis", 0, 100, lo_open=True),
+        "speed_bound": F("m/s", "bound on |velocity| per axis in the prediction", 0, 100, lo_open=True),
+        "ipopt": _ipopt_schema(),
+    },
+    "usv": {
+        **_horizon_schema(),
+        "initial_eta": V(6, "m, rad", "initial pose [x, y, z, phi, theta, psi], NED", -AREA, AREA),
+        "initial_goal": V(2, "m", "initial artificial goal [x, y], world frame", -AREA, AREA),
+        "deck_height": F("m", "landing deck above the hull reference point; the USV goal's z", -10, 10),
+        "Q": V(2, "1/m^2", "diagonal of Q_s (x, y)", 0, 1e9),
+        "R": V(2, "1/(rad/s)^2", "diagonal of R_s (propeller speeds)", 0, 1e9),
+        "W": V(2, "1/m^2", "diagonal of W_s (x, y)", 0, 1e9),
+        "propeller_bounds": V(2, "rad/s", "[min, max] commanded propeller speed", -1000, 1000),
+        "strategy": S("USV tilt strategy", ("cooperative",)),
+        "ipopt": _ipopt_schema(),
+    },
+}
+
+
+def scenario_path(name_or_file: str) -> Path:
+    """A scenario file from its name (a file in landing/scenarios) or its path."""
+    candidate = Path(name_or_file)
+    if candidate.suffix in (".toml", ".json"):
+        if not candidate.is_file():
+            raise ConfigError(f"scenario file {candidate} does not exist")
+        return candidate
+    builtin = SCENARIO_DIR / f"{name_or_file}.toml"
+    if not builtin.is_file():
+        known = ", ".join(sorted(p.stem for p in SCENARIO_DIR.glob("*.toml")))
+        raise ConfigError(f"no scenario named '{name_or_file}' (known: {known}); or give a .toml file")
+    return builtin
+
+
+def _check_value(field: Field, value: Any, key: str) -> tuple[Any, str | None]:
+    """The value converted to its kind, or an error message."""
+    if field.kind == "bool":
+        return (value, None) if isinstance(value, bool) else (None, f"{key}: expected true or false, got {value!r}")
+    if field.kind == "str":
+        if not isinstance(value, str):
+            return None, f"{key}: expected a string, got {value!r}"
+        if field.choices and value not in field.choices:
+            return None, f"{key}: '{value}' is not one of {', '.join(field.choices)}"
+        return value, None
+    if field.kind == "vector":
+        if not isinstance(value, list) or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+            return None, f"{key}: expected a list of {field.length} numbers ({field.unit}), got {value!r}"
+        if len(value) != field.length:
+            return None, f"{key}: expected {field.length} numbers, got {len(value)}"
+        items = [float(v) for v in value]
+    else:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return None, f"{key}: expected a number ({field.unit}), got {value!r}"
+        if field.kind == "int" and not isinstance(value, int):
+            return None, f"{key}: expected an integer, got {value!r}"
+        items = [value if field.kind == "int" else float(value)]
+    for v in items:
+        if not math.isfinite(v):
+            return None, f"{key}: {v} is not finite"
+        low_bad = field.lo is not None and (v <= field.lo if field.lo_open else v < field.lo)
+        if low_bad or (field.hi is not None and v > field.hi):
+            lo = "(" if field.lo_open else "["
+            return None, f"{key}: {v} is outside {lo}{field.lo}, {field.hi}] {field.unit}"
+    return (items if field.kind == "vector" else items[0]), None
+
+
+def _validate(schema: dict, data: Any, prefix: str, errors: list[str]) -> dict:
+    if not isinstance(data, dict):
+        errors.append(f"{prefix or 'top level'}: expected a table, got {data!r}")
+        return {}
+    out = {}
+    for key in data:
+        if key not in schema:
+            errors.append(f"{prefix}{key}: unknown key")
+    for key, spec in schema.items():
+        full = f"{prefix}{key}"
+        if key not in data:
+            errors.append(f"{full}: missing key" + ("" if isinstance(spec, dict) else f" ({spec.help}, {spec.unit})"))
+            continue
+        if isinstance(spec, dict):
+            out[key] = _validate(spec, data[key], full + ".", errors)
+        else:
+            value, error = _check_value(spec, data[key], full)
+            if error:
+                errors.append(error)
+            else:
+                out[key] = value
+    return out
+
+
+def _cross_checks(cfg: dict) -> list[str]:
+    """Relations between keys that single-key ranges cannot express."""
+    errors = []
+    for name in ("x", "y", "z"):
+        lo, hi = cfg["area"][name]
+        if lo >= hi:
+            errors.append(f"area.{name}: min {lo} must be below max {hi}")
+    for vehicle, key in (("uav", "thrust_bounds"), ("usv", "propeller_bounds")):
+        lo, hi = cfg[vehicle][key]
+        if lo >= hi:
+            errors.append(f"{vehicle}.{key}: min {lo} must be below max {hi}")
+    q = cfg["uav"]["initial_attitude"]
+    if abs(math.sqrt(sum(v * v for v in q)) - 1) > 1e-6:
+        errors.append(f"uav.initial_attitude: {q} is not a unit quaternion")
+    rates = cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"]
+    if abs(rates - round(rates)) > 1e-9 or round(rates) < 1:
+        errors.append("uav.control_rate: must be an integer multiple of usv.control_rate (the simulator's tick)")
+    tick = 1 / cfg["uav"]["control_rate"]
+    if abs(tick / cfg["sim"]["step"] - round(tick / cfg["sim"]["step"])) > 1e-6:
+        errors.append("sim.step: must divide the multirotor control period 1/uav.control_rate")
+    return errors
+
+
+def _lookup(schema: dict, dotted: str) -> Field:
+    node: Any = schema
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise ConfigError(f"--set {dotted}: unknown key")
+        node = node[part]
+    if isinstance(node, dict):
+        raise ConfigError(f"--set {dotted}: is a table, give one of its keys")
+    return node
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """'KEY=VALUE' with VALUE in TOML syntax (strings may go unquoted)."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r}: expected KEY=VALUE")
+    key, raw = (s.strip() for s in text.split("=", 1))
+    field = _lookup(SCHEMA, key)
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        if field.kind != "str":
+            raise ConfigError(f"--set {key}: cannot read {raw!r} as a {field.kind}") from None
+        value = raw
+    return key, value
+
+
+def _apply_override(data: dict, key: str, value: Any) -> None:
+    node = data
+    parts = key.split(".")
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+    node[parts[-1]] = value
+
+
+def _read(path: Path) -> dict:
+    try:
+        if path.suffix == ".json":
+            return json.loads(path.read_text())
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{path}: does not parse: {exc}") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be read: {exc.strerror}") from None
+
+
+def load(name_or_file: str, overrides: list[str] | tuple[str, ...] = ()) -> dict:
+    """The validated scenario (a plain dict), with `overrides` applied."""
+    path = scenario_path(name_or_file)
+    data = copy.deepcopy(_read(path))
+    for text in overrides:
+        _apply_override(data, *parse_override(text))
+    errors: list[str] = []
+    cfg = _validate(SCHEMA, data, "", errors)
+    if not errors:
+        errors = _cross_checks(cfg)
+    if errors:
+        raise ConfigError(f"{path}:\n  " + "\n  ".join(errors))
+    return cfg
+
+
+def describe(schema: dict = SCHEMA, prefix: str = "") -> list[str]:
+    """One line per key: name, unit, range and meaning (for docs and --help)."""
+    lines = []
+    for key, spec in schema.items():
+        if isinstance(spec, dict):
+            lines += describe(spec, f"{prefix}{key}.")
+            continue
+        rng = f" in [{spec.lo}, {spec.hi}]" if spec.lo is not None else ""
+        opts = f" one of {', '.join(spec.choices)}" if spec.choices else ""
+        lines.append(f"{prefix}{key} ({spec.kind}, {spec.unit}){rng}{opts}: {spec.help}")
+    return lines
