@@ -1,0 +1,147 @@
+"""The run-time parameter file of each C++ controller, resolved from a scenario.
+
+The controllers read no TOML: `landing run` (or `python -m landing.controller_params`)
+writes one flat file per controller, `key = v1 v2 ...` per line, and the
+controller reads it strictly (unknown or missing keys are errors). The OCP's
+static parameter blocks appear as `param.<block>`; this module checks it
+writes exactly the blocks the OCP definition declares, so the two cannot drift.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from landing import config
+from landing.ocp import get_definition
+
+INF = math.inf
+
+
+def _fmt(value) -> str:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    values = value if isinstance(value, (list, tuple)) else [value]
+    return " ".join("inf" if v == INF else "-inf" if v == -INF else repr(float(v)) for v in values)
+
+
+def _wave(cfg: dict) -> list[float]:
+    w = cfg["wave"]
+    return [w["calm_x"], w["amplitude_slope"], w["omega"], w["wavenumber"]]
+
+
+def _horizon(cfg: dict, vehicle: str) -> dict:
+    v = cfg[vehicle]
+    return {
+        "horizon_steps": float(v["horizon_steps"]),
+        "control_period": 1.0 / v["control_rate"],
+        "param.dt": v["horizon"] / v["horizon_steps"],
+    }
+
+
+def _ipopt(cfg: dict, vehicle: str) -> dict:
+    out = {}
+    for key, value in cfg[vehicle]["ipopt"].items():
+        kind = "str" if isinstance(value, str) else "int" if isinstance(value, int) else "num"
+        out[f"ipopt.{kind}.{key}"] = value
+    return out
+
+
+def _uav(cfg: dict) -> dict:
+    u, land, area = cfg["uav"], cfg["landing"], cfg["area"]
+    rate, speed = u["body_rate_bound"], u["speed_bound"]
+    usv_goal = [*cfg["usv"]["initial_goal"], cfg["usv"]["deck_height"]]
+    return {
+        "vehicle": "uav",
+        **_horizon(cfg, "uav"),
+        "initial_goal": u["initial_goal"],
+        "peer_initial_goal": usv_goal,
+        "input_guess": u["input_reference"],
+        "param.Q": u["Q"],
+        "param.R": u["R"],
+        "param.u_ref": u["input_reference"],
+        "param.W": u["W"],
+        "param.h_d": land["h_d"],
+        "param.wave": _wave(cfg),
+        "bounds.x_lower": [-INF] * 3 + [-speed] * 3 + [-INF] * 4,
+        "bounds.x_upper": [INF] * 3 + [speed] * 3 + [INF] * 4,
+        "bounds.u_lower": [u["thrust_bounds"][0], -rate, -rate, -rate],
+        "bounds.u_upper": [u["thrust_bounds"][1], rate, rate, rate],
+        "bounds.goal_lower": [area["x"][0], area["y"][0], area["z"][0]],
+        "bounds.goal_upper": [area["x"][1], area["y"][1], area["z"][1]],
+        "landing.h_d": land["h_d"],
+        "landing.touchdown_hold_height": land["touchdown_hold_height"],
+        "landing.eps2": land["eps2"],
+        "landing.eps3": land["eps3"],
+        "landing.hold_time": land["hold_time"],
+        "landing.lambda_m": land["lambda_m"],
+        **_ipopt(cfg, "uav"),
+    }
+
+
+def _usv(cfg: dict) -> dict:
+    s, area = cfg["usv"], cfg["area"]
+    nx = get_definition("usv").nx
+    return {
+        "vehicle": "usv",
+        **_horizon(cfg, "usv"),
+        "initial_goal": s["initial_goal"],
+        "peer_initial_goal": cfg["uav"]["initial_goal"],
+        "input_guess": [0.0, 0.0],
+        "deck_height": s["deck_height"],
+        "strategy": s["strategy"],
+        "param.Q": s["Q"],
+        "param.R": s["R"],
+        "param.W": s["W"],
+        "param.wave": _wave(cfg),
+        "bounds.x_lower": [-INF] * nx,
+        "bounds.x_upper": [INF] * nx,
+        "bounds.u_lower": [s["propeller_bounds"][0]] * 2,
+        "bounds.u_upper": [s["propeller_bounds"][1]] * 2,
+        "bounds.goal_lower": [area["x"][0], area["y"][0]],
+        "bounds.goal_upper": [area["x"][1], area["y"][1]],
+        "landing.eps1": cfg["landing"]["eps1"],
+        **_ipopt(cfg, "usv"),
+    }
+
+
+def resolve(cfg: dict, vehicle: str) -> dict:
+    """The controller parameters of `vehicle` as an ordered key -> value dict."""
+    params = {"uav": _uav, "usv": _usv}[vehicle](cfg)
+    declared = {b.name for b in get_definition(vehicle).params if not b.live}
+    written = {k.split(".", 1)[1] for k in params if k.startswith("param.")}
+    if declared != written:
+        raise RuntimeError(f"{vehicle}: parameter file blocks {sorted(written)} != OCP static blocks {sorted(declared)}")
+    return params
+
+
+def render(cfg: dict, vehicle: str, source: str) -> str:
+    lines = [f"# {vehicle}_mpc parameters resolved from {source}; regenerate, do not edit"]
+    lines += [f"{key} = {_fmt(value)}" for key, value in resolve(cfg, vehicle).items()]
+    return "\n".join(lines) + "\n"
+
+
+def write(cfg: dict, vehicle: str, path: Path, source: str) -> Path:
+    path.write_text(render(cfg, vehicle, source))
+    return path
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description="Write a controller's parameter file from a scenario.")
+    parser.add_argument("--scenario", required=True, help="scenario name or file")
+    parser.add_argument("--vehicle", required=True, choices=("uav", "usv"))
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scenario key")
+    parser.add_argument("--out", type=Path, required=True, help="file to write")
+    args = parser.parse_args()
+    try:
+        cfg = config.load(args.scenario, args.set)
+    except config.ConfigError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    write(cfg, args.vehicle, args.out, args.scenario)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
