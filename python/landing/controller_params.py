@@ -23,6 +23,8 @@ def _fmt(value) -> str:
         return value
     if isinstance(value, bool):
         return "1" if value else "0"
+    if isinstance(value, int):
+        return str(value)
     values = value if isinstance(value, (list, tuple)) else [value]
     return " ".join("inf" if v == INF else "-inf" if v == -INF else repr(float(v)) for v in values)
 
@@ -35,7 +37,7 @@ def _wave(cfg: dict) -> list[float]:
 def _horizon(cfg: dict, vehicle: str) -> dict:
     v = cfg[vehicle]
     return {
-        "horizon_steps": float(v["horizon_steps"]),
+        "horizon_steps": v["horizon_steps"],
         "control_period": 1.0 / v["control_rate"],
         "param.dt": v["horizon"] / v["horizon_steps"],
     }
