@@ -1,0 +1,1 @@
+"""The wave-and-plant simulator: both vehicles, the sea, and the radio between them."""

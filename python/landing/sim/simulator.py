@@ -1,0 +1,222 @@
+"""The simulator process: plants, wave, radio relay, and the clock of the run.
+
+Each tick (the multirotor's control period) the simulator
+  1. for each vehicle due this tick, USV first (the sequential scheme: the
+     multirotor then solves with the USV goal of this very tick): delivers the
+     relayed peer goals that are due, publishes the vehicle's state, and
+  2. in lockstep mode waits for the command that answers that state; in
+     real-time mode it waits for nothing: commands are applied from the first
+     tick after they arrive, and a command that has not come within the
+     vehicle's control period is a deadline miss (the last one stays applied);
+  3. integrates both plants over the tick with the commands held.
+Touchdown (or water contact) is published as a SIM_EVENT and ends the run if
+`sim.stop_at_touchdown`; the run ends with a RUN_END event carrying its figures.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import lcm
+import numpy as np
+
+from landing import channels
+from landing.messages import (
+    artificial_goal_t,
+    controller_status_t,
+    multirotor_command_t,
+    multirotor_state_t,
+    sim_event_t,
+    usv_command_t,
+    usv_state_t,
+)
+from landing.models import multirotor
+from landing.sim.plants import Contact, Plants
+from landing.sim.relay import GoalRelay
+
+US = 1_000_000  # microseconds per second
+READY_TIMEOUT = 30.0  # s (wall) for both controllers to report ready
+
+
+class ControllerLost(RuntimeError):
+    """A controller stopped answering; the message names it."""
+
+
+@dataclass
+class Vehicle:
+    """What the simulator tracks about one controlled vehicle."""
+
+    name: str
+    period_ticks: int
+    state_channel: str
+    command_channel: str
+    goal_channel: str
+    relayed_goal_channel: str  # where this vehicle's controller hears its peer
+    command: np.ndarray
+    command_type: type
+    ready: bool = False
+    awaiting: int | None = None  # utime of the state whose command is awaited
+    answered_utime: int = -1
+    pending: np.ndarray | None = None  # real-time mode: arrived, applied next tick
+    deadline_misses: int = 0
+    rejected: int = 0
+    commands: int = 0
+    sent_at: dict[int, float] = field(default_factory=dict)
+
+
+class Simulator:
+    def __init__(self, cfg: dict, lcm_url: str, realtime: bool):
+        self.cfg = cfg
+        self.realtime = realtime
+        self.lc = lcm.LCM(lcm_url)
+        self.plants = Plants(cfg)
+        self.relay = GoalRelay(cfg["link"]["delay"])
+        self.tick = self.plants.tick
+        usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
+        c = channels.channel
+        self.usv = Vehicle("usv", usv_ticks, c("USV_STATE"), c("USV_COMMAND"), c("USV_GOAL"),
+                           c("UAV_GOAL_RELAYED"), np.zeros(2), usv_command_t)
+        self.uav = Vehicle("uav", 1, c("UAV_STATE"), c("UAV_COMMAND"), c("UAV_GOAL"),
+                           c("USV_GOAL_RELAYED"), np.array(multirotor.HOVER_INPUT), multirotor_command_t)
+        self.vehicles = (self.usv, self.uav)  # service order within a tick
+        # a goal published by one vehicle is relayed to where the other listens
+        self._peer_relay = {self.usv.goal_channel: self.uav.relayed_goal_channel,
+                            self.uav.goal_channel: self.usv.relayed_goal_channel}
+        for v in self.vehicles:
+            self.lc.subscribe(v.command_channel, self._on_command)
+            self.lc.subscribe(v.goal_channel, self._on_goal)
+        self.lc.subscribe(c("UAV_STATUS"), self._on_status)
+        self.lc.subscribe(c("USV_STATUS"), self._on_status)
+
+    # --- message handlers -------------------------------------------------------
+    def _vehicle_by_command(self, channel: str) -> Vehicle:
+        return self.uav if channel == self.uav.command_channel else self.usv
+
+    def _on_command(self, channel: str, data: bytes) -> None:
+        v = self._vehicle_by_command(channel)
+        try:
+            msg = v.command_type.decode(data)
+        except ValueError:
+            v.rejected += 1
+            return
+        values = np.array([msg.thrust, *msg.body_rate]) if v is self.uav else np.array(msg.propeller_speed)
+        if not np.all(np.isfinite(values)) or msg.state_utime <= v.answered_utime:
+            v.rejected += 1
+            return
+        v.answered_utime = msg.state_utime
+        v.commands += 1
+        if self.realtime:
+            v.pending = values
+        elif msg.state_utime == v.awaiting:
+            v.command = values
+            v.awaiting = None
+
+    def _on_goal(self, channel: str, data: bytes) -> None:
+        try:
+            msg = artificial_goal_t.decode(data)
+        except ValueError:
+            return
+        self.relay.push(msg.utime / US, self._peer_relay[channel], data)
+
+    def _on_status(self, channel: str, data: bytes) -> None:
+        try:
+            msg = controller_status_t.decode(data)
+        except ValueError:
+            return
+        v = self.uav if msg.vehicle == artificial_goal_t.SENDER_UAV else self.usv
+        v.ready = True
+
+    # --- messages out -----------------------------------------------------------
+    def _publish_state(self, v: Vehicle, utime: int) -> None:
+        p = self.plants
+        if v is self.uav:
+            msg = multirotor_state_t()
+            msg.position, msg.velocity, msg.quaternion = list(p.uav[0:3]), list(p.uav[3:6]), list(p.uav[6:10])
+        else:
+            msg = usv_state_t()
+            msg.eta, msg.nu, msg.propeller_speed = list(p.usv[0:6]), list(p.usv[6:12]), list(p.usv[12:14])
+            msg.deck_height = p.deck_height(p.usv, p.t)
+        msg.utime = utime
+        self.lc.publish(v.state_channel, msg.encode())
+
+    def _publish_event(self, kind: int, description: str, contact: Contact | None = None, values=None) -> None:
+        msg = sim_event_t()
+        msg.utime = round(self.plants.t * US)
+        msg.kind = kind
+        msg.description = description
+        if contact is not None:
+            msg.position, msg.f_w, msg.v_rel = list(contact.position), contact.f_w, list(contact.v_rel)
+        values = values or {}
+        msg.n_values = len(values)
+        msg.value_names = list(values)
+        msg.values = [float(x) for x in values.values()]
+        self.lc.publish(channels.channel("SIM_EVENT"), msg.encode())
+
+    # --- the run ----------------------------------------------------------------
+    def _wait_ready(self) -> None:
+        deadline = time.monotonic() + READY_TIMEOUT
+        while not all(v.ready for v in self.vehicles):
+            if time.monotonic() > deadline:
+                missing = [v.name for v in self.vehicles if not v.ready]
+                raise ControllerLost(f"controller(s) {', '.join(missing)} did not report ready in {READY_TIMEOUT} s")
+            self.lc.handle_timeout(50)
+
+    def _await_command(self, v: Vehicle) -> None:
+        deadline = time.monotonic() + self.cfg["sim"]["command_timeout"]
+        while v.awaiting is not None:
+            if time.monotonic() > deadline:
+                raise ControllerLost(f"{v.name}_mpc sent no command for t = {v.awaiting / US:.3f} s "
+                                     f"within {self.cfg['sim']['command_timeout']} s")
+            self.lc.handle_timeout(100)
+
+    def _service(self, v: Vehicle, utime: int) -> None:
+        for data in self.relay.due(utime / US, v.relayed_goal_channel):
+            self.lc.publish(v.relayed_goal_channel, data)
+        if self.realtime and v.awaiting is not None:
+            v.deadline_misses += 1
+        v.awaiting = utime
+        self._publish_state(v, utime)
+        if not self.realtime:
+            self._await_command(v)
+
+    def _drain_until(self, wall_deadline: float) -> None:
+        while (left := wall_deadline - time.monotonic()) > 0:
+            self.lc.handle_timeout(max(1, int(left * 1000)))
+
+    def run(self) -> dict:
+        """Simulate to the end; returns the figures also sent in RUN_END."""
+        self._wait_ready()
+        ticks = round(self.cfg["sim"]["duration"] / self.tick)
+        wall_start = time.monotonic()
+        contact = None
+        for i in range(ticks):
+            utime = round(i * self.tick * US)
+            for v in self.vehicles:
+                if i % v.period_ticks == 0:
+                    self._service(v, utime)
+            if self.realtime:
+                self._drain_until(wall_start + (i + 1) * self.tick)
+                for v in self.vehicles:
+                    if v.pending is not None:
+                        v.command, v.pending = v.pending, None
+                        v.awaiting = None
+            contact = self.plants.advance(self.uav.command, self.usv.command)
+            if contact is not None:
+                kind = sim_event_t.TOUCHDOWN if contact.kind == "deck" else sim_event_t.WATER_CONTACT
+                self._publish_event(kind, f"{contact.kind} contact at t = {contact.t:.3f} s", contact)
+                if self.cfg["sim"]["stop_at_touchdown"]:
+                    break
+        figures = {
+            "sim_time": self.plants.t,
+            "wall_time": time.monotonic() - wall_start,
+            "uav_deadline_misses": self.uav.deadline_misses,
+            "usv_deadline_misses": self.usv.deadline_misses,
+            "uav_commands": self.uav.commands,
+            "usv_commands": self.usv.commands,
+            "uav_rejected_commands": self.uav.rejected,
+            "usv_rejected_commands": self.usv.rejected,
+            "goals_relayed": self.relay.delivered,
+            "realtime": float(self.realtime),
+        }
+        self._publish_event(sim_event_t.RUN_END, "run complete", values=figures)
+        return figures
