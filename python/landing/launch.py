@@ -1,0 +1,216 @@
+"""Run one scenario: logger, both controllers and the simulator, supervised.
+
+`landing run --scenario cooperative` starts lcm-logger, uav_mpc, usv_mpc and
+the simulator on an LCM port of their own, waits for the simulator to finish,
+then writes summary.json and the figures into --out (default: a new folder
+under runs/). A process that dies ends the run with a message naming it and
+its exit status; the log is kept either way, and Ctrl-C (or SIGTERM) stops
+every child and leaves an incomplete summary.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import signal
+import socket
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import lcm
+
+from landing import config, controller_params, logs, paths, plots, summary
+
+LCM_GROUP = "239.255.76.67"
+STOP_GRACE = 5.0  # s a child gets to exit after a signal before it is killed
+POLL = 0.05  # s between looks at the children
+
+
+class LaunchError(RuntimeError):
+    """The run could not start or did not finish; the message says why."""
+
+
+def lcm_binary(name: str) -> Path:
+    """A real LCM tool from the wheel (not its Python wrapper, which drops signals)."""
+    return Path(lcm.__file__).resolve().parents[1] / "bin" / name
+
+
+def free_port() -> int:
+    """A UDP port no socket on this host is bound to (LCM sockets set SO_REUSEADDR,
+    so a plain bind fails wherever another run's bus lives)."""
+    rng = random.Random(os.getpid() ^ time.monotonic_ns())  # port choice only, never the results
+    for _ in range(200):
+        port = rng.randrange(20000, 60000)
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            try:
+                s.bind(("", port))
+            except OSError:
+                continue
+            return port
+    raise LaunchError("no free UDP port for the run's LCM bus")
+
+
+def lcm_url(port: int) -> str:
+    return f"udpm://{LCM_GROUP}:{port}?ttl=0"
+
+
+class Children:
+    """The run's processes, each in its own session, with its output in the run folder."""
+
+    def __init__(self, out_dir: Path):
+        self.out_dir = out_dir
+        self.procs: dict[str, subprocess.Popen] = {}
+        self._files = []
+
+    def start(self, name: str, argv: list[str], env: dict | None = None) -> None:
+        log = open(self.out_dir / f"{name}.log", "wb")  # noqa: SIM115 - closed in stop_all
+        self._files.append(log)
+        self.procs[name] = subprocess.Popen(
+            argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, env={**os.environ, **(env or {})}
+        )
+
+    def first_exit(self) -> tuple[str, int] | None:
+        for name, proc in self.procs.items():
+            code = proc.poll()
+            if code is not None:
+                return name, code
+        return None
+
+    def stop(self, name: str, sig: int) -> int | None:
+        proc = self.procs[name]
+        if proc.poll() is None:
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                pass
+            try:
+                proc.wait(STOP_GRACE)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+        return proc.returncode
+
+    def stop_all(self, order: list[str]) -> None:
+        for name in order:
+            if name in self.procs:
+                # lcm-logger flushes its file on SIGINT; the others exit on SIGTERM
+                self.stop(name, signal.SIGINT if name == "lcm-logger" else signal.SIGTERM)
+        for f in self._files:
+            f.close()
+
+    def tail(self, name: str, lines: int = 5) -> str:
+        text = (self.out_dir / f"{name}.log").read_text(errors="replace").strip().splitlines()
+        return "\n".join("    " + line for line in text[-lines:])
+
+
+def _out_dir(arg: Path | None, scenario: str) -> Path:
+    if arg is None:
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S-%f")
+        arg = paths.REPO_ROOT / "runs" / f"{Path(scenario).stem}-{stamp}"
+    arg.mkdir(parents=True, exist_ok=True)
+    stale = arg / "log.lcm"
+    if stale.exists():
+        stale.unlink()
+    return arg
+
+
+def _check_built() -> dict[str, Path]:
+    binaries = {"uav_mpc": paths.controller_binary("uav"), "usv_mpc": paths.controller_binary("usv"),
+                "lcm-logger": lcm_binary("lcm-logger")}
+    missing = [f"{name} ({path})" for name, path in binaries.items() if not path.is_file()]
+    if missing:
+        raise LaunchError(f"not built: {', '.join(missing)}; run `make build`")
+    return binaries
+
+
+def _wait_for_file(path: Path, children: Children, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not path.exists():
+        if (ended := children.first_exit()) is not None:
+            raise LaunchError(f"{ended[0]} exited with status {ended[1]} at start:\n{children.tail(ended[0])}")
+        if time.monotonic() > deadline:
+            raise LaunchError(f"lcm-logger did not create {path} within {timeout} s")
+        time.sleep(POLL)
+
+
+class _Interrupted(Exception):
+    pass
+
+
+def _raise_interrupt(signum, frame):  # noqa: ARG001 - signal handler signature
+    raise _Interrupted(signal.Signals(signum).name)
+
+
+def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -> tuple[dict, Path]:
+    """Run a scenario end to end; returns (summary, run folder). Raises LaunchError."""
+    cfg = config.load(scenario, overrides)
+    binaries = _check_built()
+    out_dir = _out_dir(out, scenario)
+    (out_dir / "scenario.json").write_text(json.dumps(cfg, indent=2) + "\n")
+    for vehicle in ("uav", "usv"):
+        controller_params.write(cfg, vehicle, out_dir / f"{vehicle}.params", f"{scenario} {' '.join(overrides)}")
+    url = lcm_url(free_port())
+    (out_dir / "lcm_url").write_text(url + "\n")
+    children = Children(out_dir)
+    failure = None
+    previous = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+    single_thread = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # deterministic and no oversubscription
+    try:
+        children.start("lcm-logger", [str(binaries["lcm-logger"]), f"--lcm-url={url}", "-f", "-q",
+                                      str(out_dir / "log.lcm")])
+        _wait_for_file(out_dir / "log.lcm", children)
+        for vehicle in ("uav", "usv"):
+            children.start(f"{vehicle}_mpc", [str(binaries[f"{vehicle}_mpc"]), "--params",
+                                              str(out_dir / f"{vehicle}.params"), "--lcm-url", url], single_thread)
+        sim = [sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
+        children.start("simulator", sim + (["--realtime"] if realtime else []), {"PYTHONPATH": str(paths.REPO_ROOT / "python")})
+        while (ended := children.first_exit()) is None:
+            time.sleep(POLL)
+        name, code = ended
+        if name != "simulator" or code != 0:
+            failure = f"{name} exited with status {code}:\n{children.tail(name)}"
+    except _Interrupted as exc:
+        failure = f"interrupted by {exc}"
+    finally:
+        time.sleep(0.2)  # let the logger receive the last messages
+        children.stop_all(["simulator", "uav_mpc", "usv_mpc", "lcm-logger"])
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    run_log = logs.read(out_dir / "log.lcm")
+    result = {**summary.summarize(run_log), "scenario": scenario, "overrides": overrides, "lcm_url": url,
+              "failure": failure}
+    if failure:
+        result["complete"] = False
+    summary.write(result, out_dir)
+    plots.plot_run(run_log, out_dir)
+    if failure:
+        raise LaunchError(f"run failed: {failure}\n(log and summary kept in {out_dir})")
+    return result, out_dir
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default="cooperative", help="scenario name (in landing/scenarios) or file")
+    parser.add_argument("--out", type=Path, help="run folder (default: runs/<scenario>-<time>)")
+    parser.add_argument("--realtime", action="store_true", help="pace the simulator by the wall clock")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a scenario key, e.g. --set uav.W=[1000,0,100] (repeatable)")
+    parser.add_argument("--seed", type=int, help="seed of the run's random generators (sets sim.seed)")
+
+
+def main(args: argparse.Namespace) -> int:
+    overrides = list(args.set) + ([f"sim.seed={args.seed}"] if args.seed is not None else [])
+    try:
+        result, out_dir = run(args.scenario, overrides, args.out, args.realtime)
+    except config.ConfigError as exc:
+        print(f"landing run: invalid scenario: {exc}", file=sys.stderr)
+        return 2
+    except LaunchError as exc:
+        print(f"landing run: {exc}", file=sys.stderr)
+        return 1
+    print(summary.format_text(result))
+    print(f"run folder: {out_dir}")
+    return 0

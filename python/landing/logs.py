@@ -1,0 +1,86 @@
+"""Read an lcm-logger log of a run into plain numpy arrays, channel by channel."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import lcm
+import numpy as np
+
+from landing import channels, messages
+
+US = 1e-6  # s per microsecond
+
+
+@dataclass
+class Series:
+    """The messages of one channel: time (s, from utime) and named fields."""
+
+    t: np.ndarray
+    fields: dict[str, np.ndarray]
+    messages: list = field(repr=False, default_factory=list)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.fields[name]
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+# channel key -> fields extracted as arrays
+_FIELDS = {
+    "UAV_STATE": ("position", "velocity", "quaternion"),
+    "USV_STATE": ("eta", "nu", "propeller_speed", "deck_height"),
+    "UAV_COMMAND": ("state_utime", "thrust", "body_rate"),
+    "USV_COMMAND": ("state_utime", "propeller_speed"),
+    "UAV_GOAL": ("sequence", "position", "landing_possible"),
+    "USV_GOAL": ("sequence", "position", "landing_possible"),
+    "UAV_GOAL_RELAYED": ("sequence", "position", "landing_possible"),
+    "USV_GOAL_RELAYED": ("sequence", "position", "landing_possible"),
+    "UAV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
+                   "rejected_messages", "tilt_active", "peer_goal_age"),
+    "USV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
+                   "rejected_messages", "tilt_active", "peer_goal_age"),
+}
+
+
+@dataclass
+class RunLog:
+    path: Path
+    series: dict[str, Series]
+    events: list  # sim_event_t messages in log order
+    undecodable: int  # events on known channels that did not decode
+
+    def __getitem__(self, key: str) -> Series:
+        return self.series[key]
+
+    def event(self, kind: int):
+        """The first event of `kind`, or None."""
+        return next((e for e in self.events if e.kind == kind), None)
+
+
+def _series(msgs: list, names: tuple[str, ...]) -> Series:
+    t = np.array([m.utime * US for m in msgs])
+    return Series(t, {n: np.array([getattr(m, n) for m in msgs]) for n in names}, msgs)
+
+
+def read(path: Path | str) -> RunLog:
+    """All messages of a run's log, decoded by the channel table."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "log.lcm"
+    if not path.is_file():
+        raise FileNotFoundError(f"no log at {path}")
+    types = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}
+    by_channel: dict[str, list] = {chan: [] for chan in types}
+    bad = 0
+    for event in lcm.EventLog(str(path), "r"):
+        msg_type = types.get(event.channel)
+        if msg_type is None:
+            continue
+        try:
+            by_channel[event.channel].append(msg_type.decode(event.data))
+        except ValueError:
+            bad += 1
+    series = {key: _series(by_channel[channels.channel(key)], names) for key, names in _FIELDS.items()}
+    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bad)

@@ -1,0 +1,187 @@
+"""Export a vehicle's OCP functions and their derivatives as C for the solver core.
+
+    python -m landing.ocp.codegen --vehicle uav --out DIR
+
+Each function group of `definition` (stage, terminal, goal, sample) becomes
+three C functions of the group's own decision variables z (stage: [x; u; goal],
+terminal: [x; goal], goal and sample: [goal]), its parameter vector p and its
+own per-instance parameter q (stage: s_k, sample: t_j, otherwise empty):
+
+    <vehicle>_<group>_value(z, p, q)               -> (l, c)       c = [f; h] or h
+    <vehicle>_<group>_derivatives(z, p, q)         -> (dl/dz, dc/dz)
+    <vehicle>_<group>_hessian(z, p, q, sigma, lam) -> lower triangle of
+                                                     d2(sigma l + lam' c)/dz2
+
+l, c and dl/dz are dense; the Jacobian and the Hessian are sparse. The C
+descriptor `<vehicle>_ocp_descriptor()` (type in cpp/ocp/ocp_descriptor.h)
+lists the dimensions, the parameter blocks and these functions, so the C++
+core assembles any horizon N and any number of samples without knowing the
+vehicle. Files are rewritten only when their content changes.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+
+from landing.ocp import VEHICLES, get_definition
+from landing.ocp.definition import OcpDefinition
+
+GROUPS = ("stage", "terminal", "goal", "sample")
+COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt"}
+KINDS = ("value", "derivatives", "hessian")
+FUNCTION_OPTIONS = {"cse": True}
+
+
+@dataclass(frozen=True)
+class GroupExpressions:
+    """One group in the uniform form (z, p, q) -> (l, c)."""
+
+    name: str
+    z: ca.SX
+    p: ca.SX
+    q: ca.SX
+    l: ca.SX
+    c: ca.SX
+    n_dynamics: int  # leading rows of c that predict x_{k+1}
+
+
+def group_expressions(d: OcpDefinition) -> list[GroupExpressions]:
+    """The four groups of `d` with their decision variables stacked into z."""
+    x, u = ca.SX.sym("x", d.nx), ca.SX.sym("u", d.nu)
+    goal, p = ca.SX.sym("goal", d.ngoal), ca.SX.sym("p", d.np)
+    s, t, none = ca.SX.sym("s", d.ns), ca.SX.sym("t"), ca.SX.sym("none", 0)
+    l_stage, f, h_stage = d.stage(x, u, goal, p, s)
+    l_terminal, h_terminal = d.terminal(x, goal, p)
+    l_goal, h_goal = d.goal(goal, p)
+    l_sample = d.sample(goal, p, t)
+    return [
+        GroupExpressions("stage", ca.vertcat(x, u, goal), p, s, l_stage, ca.vertcat(f, h_stage), d.nx),
+        GroupExpressions("terminal", ca.vertcat(x, goal), p, none, l_terminal, h_terminal, 0),
+        GroupExpressions("goal", goal, p, none, l_goal, h_goal, 0),
+        GroupExpressions("sample", goal, p, t, l_sample, ca.SX(0, 1), 0),
+    ]
+
+
+def group_functions(vehicle: str, g: GroupExpressions) -> dict[str, ca.Function]:
+    """The value, derivative and Hessian functions of one group."""
+    sigma, lam = ca.SX.sym("sigma"), ca.SX.sym("lam", g.c.numel())
+    lagrangian = sigma * g.l + ca.dot(lam, g.c)
+    hessian = ca.tril(ca.hessian(lagrangian, g.z)[0])
+    args, names = [g.z, g.p, g.q], ["z", "p", "q"]
+    prefix = f"{vehicle}_{g.name}"
+    return {
+        "value": ca.Function(
+            f"{prefix}_value", args, [g.l, ca.densify(g.c)], names, ["l", "c"], FUNCTION_OPTIONS
+        ),
+        "derivatives": ca.Function(
+            f"{prefix}_derivatives",
+            args,
+            [ca.densify(ca.gradient(g.l, g.z)), ca.jacobian(g.c, g.z)],
+            names,
+            ["grad_l", "jac_c"],
+            FUNCTION_OPTIONS,
+        ),
+        "hessian": ca.Function(
+            f"{prefix}_hessian", args + [sigma, lam], [hessian], names + ["sigma", "lam"], ["hess"], FUNCTION_OPTIONS
+        ),
+    }
+
+
+def _c_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _c_string_array(name: str, items) -> tuple[str, str]:
+    """A static array of C strings (definition, reference); NULL when empty: C has no empty arrays."""
+    if not items:
+        return "", "NULL"
+    body = ", ".join(_c_string(i) for i in items)
+    return f"static const char* const {name}[] = {{{body}}};\n", name
+
+
+def descriptor_source(d: OcpDefinition, groups: list[GroupExpressions]) -> str:
+    """C source of `<vehicle>_ocp_descriptor()`."""
+    v = d.name
+    blocks, offset = [], 0
+    for b in d.params:
+        blocks.append(f"    {{{_c_string(b.name)}, {b.size}, {offset}, {int(b.live)}}},")
+        offset += b.size
+    arrays = [
+        _c_string_array(f"{v}_stage_param_names", d.stage_params),
+        _c_string_array(f"{v}_state_names", d.state_names),
+        _c_string_array(f"{v}_input_names", d.input_names),
+    ]
+    group_entries = []
+    for g in groups:
+        fns = ", ".join(f"LANDING_OCP_FUNCTION({v}_{g.name}_{kind})" for kind in KINDS)
+        group_entries.append(
+            f"    {{{_c_string(g.name)}, {_c_string(COST_NAMES[g.name])}, "
+            f"{g.z.numel()}, {g.q.numel()}, {g.c.numel()}, {g.n_dynamics}, {fns}}},"
+        )
+    stage_names, state_names, input_names = (ref for _, ref in arrays)
+    return (
+        f"/* Generated by landing.ocp.codegen: the {v} OCP for the solver core. */\n"
+        f'#include "{v}_ocp.h"\n#include "{v}_ocp_functions.h"\n\n'
+        f"static const landing_ocp_param_block {v}_params[] = {{\n" + "\n".join(blocks) + "\n};\n"
+        + "".join(definition for definition, _ in arrays)
+        + f"\nstatic const landing_ocp_descriptor {v}_descriptor = {{\n"
+        f"  {_c_string(v)}, {d.nx}, {d.nu}, {d.ngoal}, {d.np}, {d.ns},\n"
+        f"  {len(d.params)}, {v}_params, {stage_names}, {state_names}, {input_names},\n"
+        "  {\n" + "\n".join(group_entries) + "\n  }\n};\n\n"
+        f"const landing_ocp_descriptor* {v}_ocp_descriptor(void) {{ return &{v}_descriptor; }}\n"
+    )
+
+
+def descriptor_header(vehicle: str) -> str:
+    guard = f"LANDING_{vehicle.upper()}_OCP_H"
+    return (
+        f"/* Generated by landing.ocp.codegen. */\n#ifndef {guard}\n#define {guard}\n"
+        '#include "ocp_descriptor.h"\n#ifdef __cplusplus\nextern "C" {\n#endif\n'
+        f"const landing_ocp_descriptor* {vehicle}_ocp_descriptor(void);\n"
+        "#ifdef __cplusplus\n}\n#endif\n#endif\n"
+    )
+
+
+def generated_files(vehicle: str) -> dict[str, str]:
+    """File name -> content of everything generated for `vehicle`."""
+    d = get_definition(vehicle)
+    groups = group_expressions(d)
+    cg = ca.CodeGenerator(f"{vehicle}_ocp_functions.c", {"with_header": True})
+    for g in groups:
+        for fn in group_functions(vehicle, g).values():
+            cg.add(fn)
+    with tempfile.TemporaryDirectory() as tmp:
+        cg.generate(tmp + "/")
+        files = {p.name: p.read_text() for p in Path(tmp).iterdir()}
+    files[f"{vehicle}_ocp.h"] = descriptor_header(vehicle)
+    files[f"{vehicle}_ocp.c"] = descriptor_source(d, groups)
+    return files
+
+
+def write_if_changed(path: Path, content: str) -> bool:
+    """Write `content` unless `path` already holds it (keeps mtimes, so no rebuild)."""
+    if path.exists() and path.read_text() == content:
+        return False
+    path.write_text(content)
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--vehicle", required=True, choices=VEHICLES)
+    parser.add_argument("--out", required=True, type=Path, help="output directory")
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    for name, content in sorted(generated_files(args.vehicle).items()):
+        if write_if_changed(args.out / name, content):
+            print(f"wrote {args.out / name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""Redraw a run's figures from its log alone: `landing plot DIR_OR_LOG`.
+
+x_t.png: x over time of both vehicles and both goals (as the paper's Fig. 2);
+altitude.png: multirotor altitude with the deck height (as Fig. 5);
+solve_times.png: each controller's solve time per control step.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from landing import logs  # noqa: E402
+from landing.messages import sim_event_t  # noqa: E402
+
+UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"
+
+
+def _touchdown_marker(ax, run: logs.RunLog) -> None:
+    td = run.event(sim_event_t.TOUCHDOWN)
+    if td is not None:
+        ax.axvline(td.utime * logs.US, color="k", lw=0.8, ls=":", label="touchdown")
+
+
+def plot_x(run: logs.RunLog, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    uav, usv = run["UAV_STATE"], run["USV_STATE"]
+    ax.plot(uav.t, uav["position"][:, 0], color=UAV_COLOUR, label="multirotor")
+    ax.plot(run["UAV_GOAL"].t, run["UAV_GOAL"]["position"][:, 0], "--", color=UAV_COLOUR, label="multirotor goal")
+    ax.plot(usv.t, usv["eta"][:, 0], color=USV_COLOUR, label="USV")
+    ax.plot(run["USV_GOAL"].t, run["USV_GOAL"]["position"][:, 0], "--", color=USV_COLOUR, label="USV goal")
+    _touchdown_marker(ax, run)
+    ax.set(xlabel="t (s)", ylabel="x (m)", title="Positions and artificial goals along x")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_altitude(run: logs.RunLog, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    uav, usv = run["UAV_STATE"], run["USV_STATE"]
+    ax.plot(uav.t, uav["position"][:, 2], color=UAV_COLOUR, label="multirotor z")
+    ax.plot(run["UAV_GOAL"].t, run["UAV_GOAL"]["position"][:, 2], "--", color=UAV_COLOUR, label="multirotor goal z")
+    ax.plot(usv.t, usv["deck_height"], color="tab:blue", label="deck height")
+    _touchdown_marker(ax, run)
+    ax.set(xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude and deck height")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_solve_times(run: logs.RunLog, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for vehicle, colour in (("uav", UAV_COLOUR), ("usv", USV_COLOUR)):
+        status = run[f"{vehicle.upper()}_STATUS"]
+        if len(status):
+            ax.plot(status.t, status["solve_time_us"] / 1000.0, ".", ms=2, color=colour, label=f"{vehicle}_mpc")
+    ax.set(xlabel="t (s)", ylabel="solve time (ms)", title="Controller solve times", yscale="log")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+FIGURES = {"x_t.png": plot_x, "altitude.png": plot_altitude, "solve_times.png": plot_solve_times}
+
+
+def plot_run(run: logs.RunLog, out_dir: Path) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, draw in FIGURES.items():
+        draw(run, out_dir / name)
+        written.append(out_dir / name)
+    return written
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("source", type=Path, metavar="DIR_OR_LOG", help="a run folder or its log.lcm")
+    parser.add_argument("--out", type=Path, help="folder for the PNGs (default: beside the log)")
+
+
+def main(args: argparse.Namespace) -> int:
+    try:
+        run = logs.read(args.source)
+    except FileNotFoundError as exc:
+        print(f"landing plot: {exc}")
+        return 2
+    for path in plot_run(run, args.out or run.path.parent):
+        print(path)
+    return 0

@@ -1,0 +1,125 @@
+"""The figures of a run, computed from its log alone (summary.json)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from landing import logs
+from landing.messages import controller_status_t, sim_event_t
+
+CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
+
+
+def _latest_at(t_query: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """values[i] of the last sample with t[i] <= t_query (NaN before the first)."""
+    idx = np.searchsorted(t, t_query, side="right") - 1
+    out = np.where(idx >= 0, values[np.clip(idx, 0, None)], np.nan)
+    return out
+
+
+def consensus_time(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> float | None:
+    """First time the two published goals' x differ by less than `tol` (s)."""
+    uav, usv = run["UAV_GOAL"], run["USV_GOAL"]
+    if not len(uav) or not len(usv):
+        return None
+    t = np.union1d(uav.t, usv.t)
+    gap = np.abs(_latest_at(t, uav.t, uav["position"][:, 0]) - _latest_at(t, usv.t, usv["position"][:, 0]))
+    hits = np.flatnonzero(gap < tol)
+    return float(t[hits[0]]) if hits.size else None
+
+
+def _percentiles(values: np.ndarray) -> dict:
+    if not values.size:
+        return {"median": None, "p99": None, "max": None}
+    return {
+        "median": float(np.median(values)),
+        "p99": float(np.percentile(values, 99)),
+        "max": float(np.max(values)),
+    }
+
+
+def controller_figures(status: logs.Series, deadline_misses: int | None) -> dict:
+    solving = status["mode"] != controller_status_t.MODE_READY if len(status) else np.array([], bool)
+    solve_ms = status["solve_time_us"][solving] / 1000.0 if len(status) else np.array([])
+    iterations = status["iterations"][solving] if len(status) else np.array([])
+    return {
+        "solves": int(solving.sum()),
+        "solve_ms": _percentiles(solve_ms),
+        "iterations_median": float(np.median(iterations)) if iterations.size else None,
+        "deadline_misses": deadline_misses,
+        "failures": int(status["failures"][-1]) if len(status) else 0,
+    }
+
+
+def path_length(xy: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else 0.0
+
+
+def summarize(run: logs.RunLog) -> dict:
+    end = run.event(sim_event_t.RUN_END)
+    end_values = dict(zip(end.value_names, end.values)) if end else {}
+    touchdown = run.event(sim_event_t.TOUCHDOWN)
+    usv = run["USV_STATE"]
+    usv_xy = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]]) if len(usv) else np.zeros((0, 2))
+    goals = {k: run[f"{k.upper()}_GOAL"] for k in ("uav", "usv")}
+
+    def misses(vehicle):
+        key = f"{vehicle}_deadline_misses"
+        return int(end_values[key]) if key in end_values else None
+
+    return {
+        "landed": touchdown is not None,
+        "t_touchdown": touchdown.utime * logs.US if touchdown else None,
+        "touchdown": {
+            "x": touchdown.position[0],
+            "y": touchdown.position[1],
+            "f_w": touchdown.f_w,
+            "v_rel_z": touchdown.v_rel[2],
+            "v_rel_xy": float(np.hypot(touchdown.v_rel[0], touchdown.v_rel[1])),
+        }
+        if touchdown
+        else None,
+        "water_contact": run.event(sim_event_t.WATER_CONTACT) is not None,
+        "usv_distance": path_length(usv_xy),
+        "consensus_time": consensus_time(run),
+        "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
+        "complete": end is not None,
+        "sim_time": end_values.get("sim_time"),
+        "wall_time": end_values.get("wall_time"),
+        "controllers": {
+            v: controller_figures(run[f"{v.upper()}_STATUS"], misses(v)) for v in ("uav", "usv")
+        },
+        "undecodable_messages": run.undecodable,
+    }
+
+
+def write(summary: dict, out_dir: Path) -> Path:
+    path = out_dir / "summary.json"
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+    return path
+
+
+def format_text(summary: dict) -> str:
+    """A few lines for the terminal."""
+    lines = []
+    if summary["landed"]:
+        td = summary["touchdown"]
+        lines.append(f"touchdown at t = {summary['t_touchdown']:.2f} s, x = {td['x']:.2f} m, f_W = {td['f_w']:.4f}, "
+                     f"v_rel_z = {td['v_rel_z']:.3f} m/s")
+    else:
+        lines.append("no touchdown")
+    ct = summary["consensus_time"]
+    lines.append(f"consensus (|dx| < {CONSENSUS_TOLERANCE} m) at t = {ct:.2f} s" if ct is not None else "no consensus")
+    lines.append(f"USV travelled {summary['usv_distance']:.2f} m; final goals {summary['final_goals']}")
+    for v, c in summary["controllers"].items():
+        ms = c["solve_ms"]
+        if ms["median"] is None:
+            lines.append(f"{v}_mpc: no solves")
+            continue
+        lines.append(f"{v}_mpc: {c['solves']} solves, median {ms['median']:.2f} ms, p99 {ms['p99']:.2f} ms, "
+                     f"max {ms['max']:.2f} ms, iterations {c['iterations_median']:.0f}, "
+                     f"failures {c['failures']}, deadline misses {c['deadline_misses']}")
+    lines.append("complete" if summary["complete"] else "INCOMPLETE run")
+    return "\n".join(lines)
