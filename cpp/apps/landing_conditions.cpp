@@ -1,0 +1,29 @@
+#include "landing_conditions.hpp"
+
+#include <cmath>
+
+namespace landing {
+
+double distance(const Vec3& a, const Vec3& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+bool usv_landing_possible(double x, double y, double goal_x, double goal_y, double eps1) {
+  return std::hypot(x - goal_x, y - goal_y) <= eps1;
+}
+
+void UavLanding::update(double t, bool usv_reports_possible, const Vec3& own_goal, const Vec3& usv_goal,
+                        const Vec3& position) {
+  if (active_) return;
+  const Vec3 holding_point{usv_goal[0], usv_goal[1], usv_goal[2] + config_.h_d};
+  const bool now = usv_reports_possible && distance(own_goal, holding_point) <= config_.eps2 &&
+                   distance(position, own_goal) <= config_.eps3;
+  if (now && !holding_) holding_since_ = t;
+  holding_ = now;
+  if (holding_ && t - holding_since_ >= config_.hold_time - 1e-9) {
+    active_ = true;
+    active_since_ = t;
+  }
+}
+
+}  // namespace landing
