@@ -89,10 +89,9 @@ class OtterParams:
     m_payload: float = 25.0  # payload mass, kg
     r_g_hull: tuple[float, float, float] = (0.2, 0.0, -0.2)  # hull CG, m
     r_p: tuple[float, float, float] = (0.05, 0.0, -0.35)  # payload position, m
-    radius_roll: float = 0.4 * 1.08  # roll radius of gyration of the hull, 0.4 B, m
-    radius_pitch: float = 0.25 * 2.0  # pitch radius of gyration, 0.25 L, m
-    radius_yaw: float = 0.25 * 2.0  # yaw radius of gyration, 0.25 L, m
-    added_mass_ratios: tuple[float, ...] = (0.1, 1.5, 1.0, 0.2, 0.8, 1.7)  # -X_udot/m_hull .. -N_rdot/I_zz, -
+    gyration_ratios: tuple[float, float, float] = (0.4, 0.25, 0.25)  # hull R44/B, R55/L, R66/L, -
+    # Added mass over hull mass (surge, sway, heave) and over the dyadic's diagonal (K, M, N), -
+    added_mass_ratios: tuple[float, ...] = (0.1, 1.5, 1.0, 0.2, 0.8, 1.7)
     B_pont: float = 0.25  # beam of one pontoon, m
     y_pont: float = 0.395  # pontoon waterline centroid from the centreline, m
     Cw_pont: float = 0.75  # pontoon waterline area coefficient, -
@@ -110,13 +109,17 @@ class OtterParams:
     bollard_rev: float = 13.6  # reverse bollard pull of both propellers, kgf
     k_pos: float = 0.02216 / 2  # thrust coefficient for n > 0, N s^2/rad^2
     k_neg: float = 0.01289 / 2  # thrust coefficient for n < 0, N s^2/rad^2
-    y_prop: tuple[float, float] = (-0.395, 0.395)  # left, right propeller y, m
     T_n: float = 0.1  # propeller speed time constant, s
 
     @property
     def m(self) -> float:
         """Total mass, hull plus payload, kg."""
         return self.m_hull + self.m_payload
+
+    @property
+    def y_prop(self) -> tuple[float, float]:
+        """Lateral positions of the left and right propellers, under the pontoons, m."""
+        return (-self.y_pont, self.y_pont)
 
     @property
     def n_max(self) -> float:
@@ -165,7 +168,8 @@ def _transport(r) -> ca.DM:
 
 def _rotation(phi, theta, psi):
     """R(phi, theta, psi), zyx convention: body vectors to NED."""
-    cf, sf, ct, st, cp, sp = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta), ca.cos(psi), ca.sin(psi)
+    cf, sf, ct, st = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta)
+    cp, sp = ca.cos(psi), ca.sin(psi)
     return ca.vertcat(
         ca.horzcat(cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
         ca.horzcat(sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
@@ -183,7 +187,7 @@ def _matrices(p: OtterParams) -> OtterMatrices:
     r_g = (p.m_hull * np.array(p.r_g_hull) + p.m_payload * np.array(p.r_p)) / p.m
     s_g, s_p = _skew(ca.DM(r_g)), _skew(ca.DM(p.r_p))
     # Fossen's dyadic: hull radii of gyration, then parallel-axis terms using the combined CG.
-    radii = ca.DM([p.radius_roll, p.radius_pitch, p.radius_yaw])
+    radii = ca.DM(p.gyration_ratios) * ca.DM([p.B, p.L, p.L])
     i_g = p.m_hull * ca.diag(radii**2) - p.m_hull * s_g @ s_g - p.m_payload * s_p @ s_p
     h_g = _transport(r_g)
     m_rb = h_g.T @ ca.diagcat(p.m * ca.DM.eye(3), i_g) @ h_g
@@ -208,15 +212,15 @@ def _matrices(p: OtterParams) -> OtterMatrices:
     h_f = _transport([p.x_cf, 0.0, 0.0])
     restoring = h_f.T @ ca.diag(ca.DM([0, 0, g33, g44, g55, 0])) @ h_f
 
-    def critical(stiffness, inertia, zeta):
+    def relative_damping(stiffness, inertia, zeta):
         return 2 * zeta * np.sqrt(stiffness / inertia) * inertia
 
     damping = ca.diag(ca.DM([
         p.bollard_fwd * p.g / p.U_max,  # full bollard pull balances the drag at U_max
         float(mass[1, 1]) / p.T_sway,
-        critical(g33, float(mass[2, 2]), p.zeta_heave),
-        critical(g44, float(mass[3, 3]), p.zeta_roll),
-        critical(g55, float(mass[4, 4]), p.zeta_pitch),
+        relative_damping(g33, float(mass[2, 2]), p.zeta_heave),
+        relative_damping(g44, float(mass[3, 3]), p.zeta_roll),
+        relative_damping(g55, float(mass[4, 4]), p.zeta_pitch),
         float(mass[5, 5]) / p.T_yaw,
     ]))
     # Small-angle equilibrium of heave, roll, pitch: G eta = g_0 at level attitude.
@@ -225,26 +229,26 @@ def _matrices(p: OtterParams) -> OtterMatrices:
     trim = np.linalg.solve(np.array(restoring)[heave_roll_pitch, heave_roll_pitch],
                            level_load[heave_roll_pitch])
     cd_2d = float(np.interp(p.B_pont / (2 * draft), _HOERNER_B_2T, _HOERNER_CD))
-    as_np = lambda a: np.array(ca.DM(a))  # noqa: E731
-    return OtterMatrices(r_g, as_np(i_g), as_np(m_rb), as_np(m_a), as_np(mass),
-                         as_np(damping), as_np(restoring), trim, draft, cd_2d)
+    arrays = (np.array(a) for a in (i_g, m_rb, m_a, mass, damping, restoring))
+    return OtterMatrices(r_g, *arrays, trim, draft, cd_2d)
 
 
 MATRICES = _matrices(PARAMS)
 
 
-def _thrust_forces(n, p: OtterParams = PARAMS):
+def _thrust_forces(n, p: OtterParams):
     """Generalised propeller force in surge, sway, yaw (N, N, N m)."""
     k = ca.if_else(n > 0, p.k_pos, p.k_neg)
     thrust = k * n * ca.fabs(n)
     return ca.vertcat(thrust[0] + thrust[1], 0, -p.y_prop[0] * thrust[0] - p.y_prop[1] * thrust[1])
 
 
-def _propeller_lag(n, n_cmd, p: OtterParams = PARAMS):
+def _propeller_lag(n, n_cmd, p: OtterParams):
+    """n' (rad/s^2): first-order lag towards the saturated command."""
     return (ca.fmin(ca.fmax(n_cmd, p.n_min), p.n_max) - n) / p.T_n
 
 
-def _planar_nonlinear_damping(v, r, p: OtterParams = PARAMS, mats: OtterMatrices = MATRICES):
+def _planar_nonlinear_damping(v, r, p: OtterParams, mats: OtterMatrices):
     """Quadratic yaw damping plus cross-flow drag on surge, sway, yaw (N, N, N m)."""
     x_strip = ca.DM(np.linspace(-p.L / 2, p.L / 2, p.cross_flow_strips + 1))
     v_strip = v + x_strip * r  # local sway velocity of each strip
@@ -255,7 +259,7 @@ def _planar_nonlinear_damping(v, r, p: OtterParams = PARAMS, mats: OtterMatrices
     return ca.vertcat(0, ca.sum1(drag), yaw_quad + ca.dot(x_strip, drag))
 
 
-def _coriolis_rb(nu, p: OtterParams = PARAMS, mats: OtterMatrices = MATRICES):
+def _coriolis_rb(nu, p: OtterParams, mats: OtterMatrices):
     """C_RB(nu), formed at the CG and moved to CO as Fossen does."""
     w = nu[3:6]
     c_cg = ca.diagcat(p.m * _skew(w), -_skew(ca.mtimes(ca.DM(mats.I_g), w)))
