@@ -1,0 +1,124 @@
+"""The generated LCM types: wire round trips, fingerprints and the lcm-spy jar."""
+import math
+import shutil
+import zipfile
+
+import pytest
+
+from landing import messages
+from landing.messages import (
+    artificial_goal_t,
+    controller_status_t,
+    multirotor_command_t,
+    multirotor_state_t,
+    sim_event_t,
+    usv_command_t,
+    usv_state_t,
+)
+from landing.paths import REPO_ROOT, lcm_types_jar
+
+HORIZON = 20  # steps of the multirotor OCP (2 s at 0.1 s)
+
+
+def make(message_type, **fields):
+    message = message_type()
+    for name, value in fields.items():
+        setattr(message, name, value)
+    return message
+
+
+def uav_status():
+    costs = {"tracking": 812.5, "input": 3.2, "coop": 40.1, "tilt": 0.0}
+    return make(
+        controller_status_t,
+        utime=15_020_000, state_utime=15_000_000, vehicle=artificial_goal_t.SENDER_UAV,
+        mode=controller_status_t.MODE_RUNNING, solve_time_us=8_412, iterations=11, return_status=0,
+        failures=2, rejected_messages=1, tilt_active=True, peer_goal_age=0.08,
+        n_costs=len(costs), cost_names=list(costs), cost_values=list(costs.values()),
+        n_predicted=HORIZON + 1, state_dim=10,
+        predicted_states=[[30.0 - 0.1 * k, 0.0, 5.0 - 0.05 * k, -1.0, 0.0, -0.5, 1.0, 0.0, 0.0, 0.0] for k in range(HORIZON + 1)],
+        input_dim=4, n_inputs=HORIZON,
+        predicted_inputs=[[9.81 + 0.01 * k, 0.0, 0.05, 0.0] for k in range(HORIZON)],
+        prediction_dt=0.1,
+    )
+
+
+def usv_status_waiting():
+    """Before the first state: every variable-length array is empty."""
+    return make(
+        controller_status_t,
+        utime=0, vehicle=artificial_goal_t.SENDER_USV, mode=controller_status_t.MODE_READY,
+        peer_goal_age=-1.0, prediction_dt=0.1,
+    )
+
+
+SAMPLES = {
+    "multirotor_state_t": make(
+        multirotor_state_t,
+        utime=1_520_000, position=[30.0, 0.0, 5.0], velocity=[-0.8, 0.0, -0.25],
+        quaternion=[math.cos(0.05), 0.0, math.sin(0.05), 0.0],
+    ),
+    "usv_state_t": make(
+        usv_state_t,
+        utime=1_500_000, eta=[12.3, -0.05, 0.02, 0.01, -0.03, 0.002], nu=[1.5, 0.01, 0.0, 0.0, 0.001, 0.0005],
+        propeller_speed=[62.4, 61.9], deck_height=0.31,
+    ),
+    "multirotor_command_t": make(
+        multirotor_command_t, utime=1_540_000, state_utime=1_520_000, thrust=9.7, body_rate=[0.0, 0.12, 0.0],
+    ),
+    "usv_command_t": make(usv_command_t, utime=1_600_000, state_utime=1_500_000, propeller_speed=[80.0, 79.5]),
+    "artificial_goal_t": make(
+        artificial_goal_t,
+        utime=1_600_000, sender=artificial_goal_t.SENDER_USV, sequence=16, position=[20.4, 0.0, 0.3],
+        landing_possible=True,
+    ),
+    "controller_status_t": uav_status(),
+    "sim_event_t": make(
+        sim_event_t,
+        utime=21_340_000, kind=sim_event_t.TOUCHDOWN, description="touchdown at x = 36.1 m",
+        position=[36.1, 0.0, 0.35], f_w=0.0123, v_rel=[0.02, 0.0, -0.31],
+        n_values=2, value_names=["uav_deadline_misses", "usv_deadline_misses"], values=[0.0, 3.0],
+    ),
+}
+TYPES = {name: type(sample) for name, sample in SAMPLES.items()}
+
+
+def fields(message):
+    """The message's fields, with the tuples that decode() returns as lists."""
+    def plain(value):
+        return [plain(v) for v in value] if isinstance(value, (list, tuple)) else value
+    return {name: plain(getattr(message, name)) for name in message.__slots__}
+
+
+def test_every_lcm_file_has_a_sample_and_is_exported():
+    defined = {path.stem for path in (REPO_ROOT / "lcmtypes").glob("*.lcm")}
+    assert defined == set(SAMPLES) == set(messages.__all__)
+
+
+@pytest.mark.parametrize("message", [*SAMPLES.values(), usv_status_waiting()], ids=[*SAMPLES, "status_empty"])
+def test_round_trip(message):
+    decoded = type(message).decode(message.encode())
+    assert fields(decoded) == fields(message)
+
+
+def test_fingerprints_are_distinct():
+    fingerprints = {t._get_packed_fingerprint() for t in TYPES.values()}
+    assert len(fingerprints) == len(TYPES)
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_decode_rejects_other_types(name):
+    for other, sample in SAMPLES.items():
+        if other != name:
+            with pytest.raises(ValueError):
+                TYPES[name].decode(sample.encode())
+
+
+def test_jar_has_a_class_per_type():
+    jar = lcm_types_jar()
+    if not jar.exists() and shutil.which("javac") is None:
+        pytest.skip("no JDK: the build skips the jar")
+    assert jar.exists(), f"{jar} missing: run `make build`"
+    with zipfile.ZipFile(jar) as archive:
+        classes = set(archive.namelist())
+    assert {f"landing_msgs/{name}.class" for name in TYPES} <= classes
