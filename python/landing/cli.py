@@ -1,30 +1,34 @@
-"""`landing`: the project's command line (run, plot, spy)."""
+"""`landing`: the project's command line."""
 from __future__ import annotations
 
 import argparse
 import importlib
 import sys
 
-# subcommand -> module providing add_arguments(parser) and main(args) -> int
+# subcommand -> (module with add_arguments(parser) and main(args) -> int, one-line help).
+# Modules load only when their subcommand runs, so `landing --help` works before a build.
 SUBCOMMANDS = {
-    "run": "landing.launch",
-    "plot": "landing.plots",
-    "spy": "landing.spy",
+    "run": ("landing.launch", "run one scenario: logger, both controllers and the simulator"),
+    "plot": ("landing.plots", "redraw a run's figures from its log"),
+    "spy": ("landing.spy", "watch the live LCM traffic in lcm-spy with the project's types"),
 }
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(prog="landing", description="Cooperative multirotor-USV landing by distributed MPC.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    modules = {}
-    for name, module_name in SUBCOMMANDS.items():
-        module = importlib.import_module(module_name)
-        doc = (module.__doc__ or "").strip().splitlines()[0]
-        sp = sub.add_parser(name, help=doc, description=module.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-        module.add_arguments(sp)
-        modules[name] = module
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    module = None
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        sp = sub.add_parser(name, help=help_text, description=help_text)
+        if name == chosen:
+            module = importlib.import_module(module_name)
+            sp.description = module.__doc__
+            sp.formatter_class = argparse.RawDescriptionHelpFormatter
+            module.add_arguments(sp)
     args = parser.parse_args(argv)
-    return int(modules[args.command].main(args) or 0)
+    return int(module.main(args) or 0)
 
 
 if __name__ == "__main__":
