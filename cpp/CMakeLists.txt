@@ -1,0 +1,66 @@
+# The OCP solver core: generated per-vehicle OCP code, the generic Ipopt-based
+# core, its tools and tests; the controller executables live in apps/.
+
+set(LANDING_VEHICLES uav usv)
+
+# Executables find libipopt (and its MUMPS, BLAS) in the casadi wheel without LD_LIBRARY_PATH.
+set(CMAKE_BUILD_RPATH "${CASADI_DIR}")
+
+add_library(landing_ipopt SHARED IMPORTED)
+set_target_properties(landing_ipopt PROPERTIES
+  IMPORTED_LOCATION "${CASADI_DIR}/libipopt.so"
+  INTERFACE_INCLUDE_DIRECTORIES "${CASADI_DIR}/include/coin-or"
+  # The wheel's Ipopt passes std::string in the pre-C++11 libstdc++ ABI.
+  INTERFACE_COMPILE_DEFINITIONS "_GLIBCXX_USE_CXX11_ABI=0")
+
+# The generator imports the whole package (models, wave): any of it may change the code.
+file(GLOB_RECURSE LANDING_PYTHON_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/python/landing/*.py")
+
+foreach(vehicle IN LISTS LANDING_VEHICLES)
+  set(out "${CMAKE_CURRENT_BINARY_DIR}/generated/${vehicle}")
+  set(sources "${out}/${vehicle}_ocp.c")
+  set(headers "${out}/${vehicle}_ocp.h")
+  foreach(kind value derivatives hessian)
+    list(APPEND sources "${out}/${vehicle}_ocp_${kind}.c")
+    list(APPEND headers "${out}/${vehicle}_ocp_${kind}.h")
+  endforeach()
+  # The generator rewrites only changed files; the stamp records the run, so
+  # an unchanged OCP is not recompiled.
+  add_custom_command(
+    OUTPUT "${out}/codegen.stamp"
+    BYPRODUCTS ${sources} ${headers}
+    COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
+            "${LANDING_PYTHON}" -m landing.ocp.codegen --vehicle ${vehicle} --out "${out}"
+    COMMAND "${CMAKE_COMMAND}" -E touch "${out}/codegen.stamp"
+    DEPENDS ${LANDING_PYTHON_SOURCES}
+    COMMENT "landing.ocp.codegen: ${vehicle} OCP"
+    VERBATIM)
+  add_library(ocp_${vehicle} STATIC ${sources} "${out}/codegen.stamp")
+  target_include_directories(ocp_${vehicle} PUBLIC "${out}" "${CMAKE_CURRENT_SOURCE_DIR}/ocp")
+  target_compile_options(ocp_${vehicle} PRIVATE -O2)
+endforeach()
+
+add_library(landing_ocp STATIC
+  ocp/generated_function.cpp
+  ocp/ipopt_options.cpp
+  ocp/ocp_instance.cpp
+  ocp/ocp_problem.cpp
+  ocp/ocp_solver.cpp
+  ocp/primal_dual.cpp
+  ocp/shooting_nlp.cpp
+  ocp/sparsity.cpp)
+target_include_directories(landing_ocp PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/ocp")
+target_link_libraries(landing_ocp PUBLIC landing_ipopt)
+target_compile_options(landing_ocp PRIVATE -Wall -Wextra)
+
+# Every vehicle by name, for the tools and tests.
+add_library(ocp_vehicles STATIC ocp/vehicles.cpp)
+list(TRANSFORM LANDING_VEHICLES PREPEND ocp_ OUTPUT_VARIABLE vehicle_libraries)
+target_link_libraries(ocp_vehicles PUBLIC landing_ocp ${vehicle_libraries})
+
+add_subdirectory(tools)
+add_subdirectory(tests)
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt")
+  add_subdirectory(apps)
+endif()

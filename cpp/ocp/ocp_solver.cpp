@@ -1,0 +1,122 @@
+#include "ocp_solver.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace landing {
+
+namespace {
+
+const IpoptOptions kDefaultOptions = {
+    {"linear_solver", std::string("mumps")},
+    {"print_level", 0},
+    {"sb", std::string("yes")},
+};
+
+void copy_block(const std::vector<double>& from, int offset, int size, double* to) {
+  std::copy_n(from.begin() + offset, size, to);
+}
+
+}  // namespace
+
+bool warm_startable(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Solved_To_Acceptable_Level:
+    case Ipopt::Maximum_Iterations_Exceeded:
+    case Ipopt::Maximum_CpuTime_Exceeded:
+    case Ipopt::Maximum_WallTime_Exceeded:
+    case Ipopt::Feasible_Point_Found:
+      return true;
+    default:
+      return false;
+  }
+}
+
+OcpSolver::OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, const IpoptOptions& options,
+                     const IpoptOptions& warm_options)
+    : problem_(descriptor),
+      instance_(problem_, horizon),
+      app_(new Ipopt::IpoptApplication()),
+      cold_input_(problem_.nu(), 0.0),
+      cold_goal_(problem_.ngoal(), 0.0) {
+  apply_ipopt_options(*app_, kDefaultOptions);
+  apply_ipopt_options(*app_, options);
+  if (app_->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt did not initialise");
+  cold_options_ = *app_->Options();
+  apply_ipopt_options(*app_, {{"warm_start_init_point", std::string("yes")}});
+  apply_ipopt_options(*app_, warm_options);
+  warm_options_ = *app_->Options();
+  *app_->Options() = cold_options_;
+
+  double infinity = 0.0;
+  app_->Options()->GetNumericValue("nlp_upper_bound_inf", infinity, "");
+  nlp_ = new ShootingNlp(problem_, instance_, infinity);
+  const NlpLayout& l = nlp_->layout();
+  result_.w.resize(l.n_w());
+  result_.goal.resize(l.ngoal);
+  result_.u0.resize(l.nu);
+  result_.states.resize((l.horizon + 1) * l.nx);
+  result_.inputs.resize(l.horizon * l.nu);
+  for (const std::string& name : problem_.cost_names()) result_.costs.push_back({name, 0.0});
+}
+
+void OcpSolver::set_cold_start(const std::vector<double>& input, const std::vector<double>& goal) {
+  if (static_cast<int>(input.size()) != problem_.nu() || static_cast<int>(goal.size()) != problem_.ngoal()) {
+    throw std::invalid_argument("the cold start needs nu inputs and ngoal goal values");
+  }
+  cold_input_ = input;
+  cold_goal_ = goal;
+}
+
+void OcpSolver::set_cold_start_point() {
+  const NlpLayout& l = nlp_->layout();
+  std::vector<double>& w = nlp_->start().w;
+  std::copy(cold_goal_.begin(), cold_goal_.end(), w.begin() + l.goal());
+  for (int k = 0; k <= l.horizon; ++k) std::copy(instance_.x_init().begin(), instance_.x_init().end(), w.begin() + l.x(k));
+  for (int k = 0; k < l.horizon; ++k) std::copy(cold_input_.begin(), cold_input_.end(), w.begin() + l.u(k));
+}
+
+void OcpSolver::use_options(bool warm) {
+  if (warm == options_warm_) return;
+  *app_->Options() = warm ? warm_options_ : cold_options_;
+  options_warm_ = warm;
+}
+
+const SolveResult& OcpSolver::solve(const std::vector<double>& x_init, double shift_stages) {
+  instance_.set_initial_state(x_init);
+  instance_.check_complete();
+  nlp_->prepare();
+  const bool warm = has_warm_start_;
+  if (warm) {
+    shift_primal_dual(nlp_->layout(), nlp_->solution(), shift_stages, nlp_->start());
+  } else {
+    set_cold_start_point();
+  }
+  nlp_->set_start_has_duals(warm);
+  use_options(warm);
+  const auto start = std::chrono::steady_clock::now();
+  const Ipopt::ApplicationReturnStatus status = app_->OptimizeTNLP(nlp_);
+  fill_result(status, warm, std::chrono::steady_clock::now() - start);
+  has_warm_start_ = warm_startable(status);
+  return result_;
+}
+
+void OcpSolver::fill_result(Ipopt::ApplicationReturnStatus status, bool warm,
+                            std::chrono::steady_clock::duration elapsed) {
+  const NlpLayout& l = nlp_->layout();
+  const std::vector<double>& w = nlp_->solution().w;
+  result_.status = status;
+  result_.warm = warm;
+  result_.iterations = nlp_->iterations();
+  result_.solve_time_us = std::chrono::duration_cast<std::chrono::microseconds>(elapsed).count();
+  result_.objective = nlp_->objective();
+  result_.w = w;
+  copy_block(w, l.goal(), l.ngoal, result_.goal.data());
+  copy_block(w, l.u(0), l.nu, result_.u0.data());
+  for (int k = 0; k <= l.horizon; ++k) copy_block(w, l.x(k), l.nx, result_.states.data() + k * l.nx);
+  for (int k = 0; k < l.horizon; ++k) copy_block(w, l.u(k), l.nu, result_.inputs.data() + k * l.nu);
+  for (std::size_t i = 0; i < result_.costs.size(); ++i) result_.costs[i].value = nlp_->costs()[i];
+}
+
+}  // namespace landing

@@ -1,0 +1,112 @@
+// The generic OCP solver core: one vehicle's generated OCP, solved by Ipopt.
+//
+// Design
+//   python/landing/ocp/definition.py defines each vehicle's OCP per stage as
+//   four function groups (stage, terminal, goal, sample); landing.ocp.codegen
+//   exports their values, first derivatives and Lagrangian Hessians (lower
+//   triangle) as C, plus a descriptor table (ocp_descriptor.h). Nothing in the
+//   generated code depends on the horizon N or on the sample list.
+//
+//   OcpProblem        wraps the descriptor: one GeneratedFunction (work arrays,
+//                     memory slot, sparsity) per generated function, checked
+//                     once against the contract.
+//   OcpInstance       the run-time data: N, parameter blocks by name, stage
+//                     parameters, samples (t_j, weight_j), bounds, x_init.
+//   ShootingNlp       the Ipopt::TNLP: the multiple-shooting NLP assembled
+//                     term by term (stage k, terminal, goal, sample j); index
+//                     arrays are built once per structure, values are written
+//                     straight from the generated functions into Ipopt's arrays.
+//                     The core owns the linear parts (x_0 - x_init, -x_{k+1}).
+//   shift_primal_dual the warm start: the last primal-dual solution moved
+//                     forward by a fractional number of stages.
+//   OcpSolver         one IpoptApplication (initialised once) per instance;
+//                     cold first solve, warm solves after, timing and results.
+//
+// Ipopt is the one inside the casadi wheel, built with the pre-C++11 libstdc++
+// string ABI: everything that includes these headers is compiled with
+// _GLIBCXX_USE_CXX11_ABI=0 (the landing_ocp CMake target says so publicly).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <IpIpoptApplication.hpp>
+
+#include "ipopt_options.hpp"
+#include "ocp_instance.hpp"
+#include "shooting_nlp.hpp"
+
+namespace landing {
+
+struct CostValue {
+  std::string name;  // "track", "coop", "tilt"
+  double value = 0.0;
+};
+
+struct SolveResult {
+  Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
+  bool warm = false;  // started from the shifted previous solution
+  int iterations = 0;
+  long long solve_time_us = 0;  // wall time of the Ipopt call
+  double objective = 0.0;
+  std::vector<double> w;       // the primal solution, NlpLayout order
+  std::vector<double> goal;    // ngoal
+  std::vector<double> u0;      // nu: the input to apply
+  std::vector<double> states;  // (N + 1) x nx, row k = x_k
+  std::vector<double> inputs;  // N x nu, row k = u_k
+  std::vector<CostValue> costs;
+
+  bool success() const { return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level; }
+};
+
+class OcpSolver {
+ public:
+  // `options` apply to every solve (defaults: linear_solver mumps, print_level 0,
+  // sb yes); `warm_options` in addition to warm solves only (warm_start_init_point
+  // yes is always among them). Throws std::invalid_argument on an option Ipopt
+  // rejects and std::runtime_error if Ipopt does not initialise.
+  OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, const IpoptOptions& options = {},
+            const IpoptOptions& warm_options = {});
+  OcpSolver(const OcpSolver&) = delete;
+  OcpSolver& operator=(const OcpSolver&) = delete;
+
+  // Parameters, stage parameters, samples and bounds are set on the instance.
+  OcpInstance& instance() { return instance_; }
+  const OcpProblem& problem() const { return problem_; }
+  const NlpLayout& layout() const { return nlp_->layout(); }
+
+  // The cold start: x_k = x_init, u_k = input, goal = goal (default zeros).
+  void set_cold_start(const std::vector<double>& input, const std::vector<double>& goal);
+  // The next solve is cold.
+  void reset() { has_warm_start_ = false; }
+
+  // Solves from x_init. A warm solve starts from the previous solution shifted
+  // by `shift_stages` (control period / prediction step). After a solve that
+  // left no usable iterate (see warm_startable) the next solve is cold.
+  const SolveResult& solve(const std::vector<double>& x_init, double shift_stages);
+  const SolveResult& result() const { return result_; }
+  // The primal-dual point of the last solve (what the next warm start shifts).
+  const PrimalDual& primal_dual() const { return nlp_->solution(); }
+
+ private:
+  void set_cold_start_point();
+  void use_options(bool warm);
+  void fill_result(Ipopt::ApplicationReturnStatus status, bool warm, std::chrono::steady_clock::duration elapsed);
+
+  OcpProblem problem_;
+  OcpInstance instance_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+  Ipopt::SmartPtr<ShootingNlp> nlp_;
+  Ipopt::OptionsList cold_options_, warm_options_;
+  bool options_warm_ = false;
+  bool has_warm_start_ = false;
+  std::vector<double> cold_input_, cold_goal_;
+  SolveResult result_;
+};
+
+// Whether Ipopt's last iterate is a sensible start for the next solve.
+bool warm_startable(Ipopt::ApplicationReturnStatus status);
+
+}  // namespace landing

@@ -1,0 +1,145 @@
+// ocp_tool eval|solve|bench FILE: the assembled NLP of a problem file (see
+// problem_file.hpp) at a point, its solution, or warm re-solve timings.
+// Output: one `key values...` line per quantity, numbers in %.17g.
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "ocp_solver.hpp"
+#include "problem_file.hpp"
+#include "vehicles.hpp"
+
+namespace landing {
+namespace {
+
+template <class T>
+void print(const char* key, const std::vector<T>& values) {
+  std::printf("%s", key);
+  for (const T& v : values) std::printf(" %.17g", static_cast<double>(v));
+  std::printf("\n");
+}
+
+void print(const char* key, double value) { std::printf("%s %.17g\n", key, value); }
+
+// f, grad f, g, the Jacobian and the Hessian triplets at `point`.
+int evaluate(const ProblemFile& file) {
+  OcpProblem problem(ocp_descriptor(file.vehicle));
+  OcpInstance instance(problem, file.horizon);
+  configure_instance(file, instance);
+  instance.check_complete();
+  Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(problem, instance, 1e19);
+  nlp->prepare();
+  Ipopt::Index n, m, nnz_jac, nnz_hess;
+  Ipopt::TNLP::IndexStyleEnum style;
+  nlp->get_nlp_info(n, m, nnz_jac, nnz_hess, style);
+  if (static_cast<int>(file.point.size()) != n || static_cast<int>(file.lambda.size()) != m) {
+    throw std::runtime_error("point needs " + std::to_string(n) + " values and lambda " + std::to_string(m));
+  }
+  const double* x = file.point.data();
+  double f = 0.0;
+  std::vector<double> grad(n), g(m), jac(nnz_jac), hess(nnz_hess);
+  std::vector<int> jac_rows(nnz_jac), jac_cols(nnz_jac), hess_rows(nnz_hess), hess_cols(nnz_hess);
+  const bool ok = nlp->eval_f(n, x, true, f) && nlp->eval_grad_f(n, x, false, grad.data()) &&
+                  nlp->eval_g(n, x, false, m, g.data()) &&
+                  nlp->eval_jac_g(n, nullptr, false, m, nnz_jac, jac_rows.data(), jac_cols.data(), nullptr) &&
+                  nlp->eval_jac_g(n, x, false, m, nnz_jac, nullptr, nullptr, jac.data()) &&
+                  nlp->eval_h(n, nullptr, false, 0.0, m, nullptr, false, nnz_hess, hess_rows.data(), hess_cols.data(),
+                              nullptr) &&
+                  nlp->eval_h(n, x, false, file.obj_factor, m, file.lambda.data(), true, nnz_hess, nullptr, nullptr,
+                              hess.data());
+  if (!ok) throw std::runtime_error("an evaluation failed");
+  print("f", f);
+  print("grad_f", grad);
+  print("g", g);
+  print("jac_rows", jac_rows);
+  print("jac_cols", jac_cols);
+  print("jac_values", jac);
+  print("hess_rows", hess_rows);
+  print("hess_cols", hess_cols);
+  print("hess_values", hess);
+  return 0;
+}
+
+std::unique_ptr<OcpSolver> make_solver(const ProblemFile& file) {
+  auto solver = std::make_unique<OcpSolver>(ocp_descriptor(file.vehicle), file.horizon, file.options,
+                                            file.warm_options);
+  configure_instance(file, solver->instance());
+  solver->set_cold_start(file.cold_input, file.cold_goal);
+  return solver;
+}
+
+int solve(const ProblemFile& file) {
+  std::unique_ptr<OcpSolver> solver = make_solver(file);
+  const SolveResult& r = solver->solve(file.x_init, 0.0);
+  print("status", static_cast<double>(r.status));
+  print("iterations", static_cast<double>(r.iterations));
+  print("solve_time_us", static_cast<double>(r.solve_time_us));
+  print("objective", r.objective);
+  print("w", r.w);
+  print("goal", r.goal);
+  print("u0", r.u0);
+  for (const CostValue& c : r.costs) print(("cost_" + c.name).c_str(), c.value);
+  print("z_lower", solver->primal_dual().z_lower);
+  print("z_upper", solver->primal_dual().z_upper);
+  print("lambda", solver->primal_dual().lambda);
+  return r.success() ? 0 : 1;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// A cold solve, then `repeats` warm solves, each from the state the last
+// solution predicts `shift` stages ahead (a plant that matches the model).
+int bench(const ProblemFile& file) {
+  std::unique_ptr<OcpSolver> solver = make_solver(file);
+  const NlpLayout& l = solver->layout();
+  std::vector<double> x = file.x_init, times, iterations;
+  const SolveResult& cold = solver->solve(x, 0.0);
+  print("cold_status", static_cast<double>(cold.status));
+  print("cold_iterations", static_cast<double>(cold.iterations));
+  print("cold_time_us", static_cast<double>(cold.solve_time_us));
+  int failures = cold.success() ? 0 : 1;
+  for (int i = 0; i < file.repeats; ++i) {
+    const int k = static_cast<int>(file.shift);
+    const double a = file.shift - k;
+    const std::vector<double>& s = solver->result().states;
+    for (int e = 0; e < l.nx; ++e) x[e] = (1 - a) * s[k * l.nx + e] + a * s[std::min(k + 1, l.horizon) * l.nx + e];
+    const SolveResult& r = solver->solve(x, file.shift);
+    times.push_back(static_cast<double>(r.solve_time_us));
+    iterations.push_back(r.iterations);
+    failures += r.success() ? 0 : 1;
+  }
+  print("warm_time_us", times);
+  print("warm_iterations", iterations);
+  print("warm_median_time_us", median(times));
+  print("warm_median_iterations", median(iterations));
+  print("failures", static_cast<double>(failures));
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace landing
+
+int main(int argc, char** argv) {
+  const std::string usage = "usage: ocp_tool eval|solve|bench PROBLEM_FILE\n";
+  if (argc != 3) {
+    std::fputs(usage.c_str(), stderr);
+    return 2;
+  }
+  try {
+    const landing::ProblemFile file = landing::read_problem_file(argv[2]);
+    const std::string command = argv[1];
+    if (command == "eval") return landing::evaluate(file);
+    if (command == "solve") return landing::solve(file);
+    if (command == "bench") return landing::bench(file);
+    std::fputs(usage.c_str(), stderr);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ocp_tool: %s\n", e.what());
+    return 1;
+  }
+}
