@@ -10,13 +10,10 @@ namespace landing {
 
 struct NlpLayout {
   NlpLayout(const OcpProblem& problem, int horizon)
-      : nx(problem.nx()),
-        nu(problem.nu()),
-        ngoal(problem.ngoal()),
-        horizon(horizon),
-        nh_stage(problem.nh(LANDING_OCP_STAGE)),
-        nh_terminal(problem.nh(LANDING_OCP_TERMINAL)),
-        nh_goal(problem.nh(LANDING_OCP_GOAL)) {}
+      : NlpLayout(problem.nx(), problem.nu(), problem.ngoal(), horizon, problem.nh(LANDING_OCP_STAGE),
+                  problem.nh(LANDING_OCP_TERMINAL), problem.nh(LANDING_OCP_GOAL)) {}
+  NlpLayout(int nx, int nu, int ngoal, int horizon, int nh_stage, int nh_terminal, int nh_goal)
+      : nx(nx), nu(nu), ngoal(ngoal), horizon(horizon), nh_stage(nh_stage), nh_terminal(nh_terminal), nh_goal(nh_goal) {}
 
   int nx, nu, ngoal, horizon, nh_stage, nh_terminal, nh_goal;
 

@@ -13,6 +13,15 @@ const IpoptOptions kDefaultOptions = {
     {"sb", std::string("yes")},
 };
 
+// A warm start is close to the solution: a small barrier parameter and small
+// pushes keep it there (default mu_init 0.1 would undo most of it).
+const IpoptOptions kDefaultWarmOptions = {
+    {"warm_start_init_point", std::string("yes")},
+    {"mu_init", 1e-4},
+    {"warm_start_bound_push", 1e-6},
+    {"warm_start_mult_bound_push", 1e-6},
+};
+
 void copy_block(const std::vector<double>& from, int offset, int size, double* to) {
   std::copy_n(from.begin() + offset, size, to);
 }
@@ -44,7 +53,7 @@ OcpSolver::OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, cons
   apply_ipopt_options(*app_, options);
   if (app_->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt did not initialise");
   cold_options_ = *app_->Options();
-  apply_ipopt_options(*app_, {{"warm_start_init_point", std::string("yes")}});
+  apply_ipopt_options(*app_, kDefaultWarmOptions);
   apply_ipopt_options(*app_, warm_options);
   warm_options_ = *app_->Options();
   *app_->Options() = cold_options_;

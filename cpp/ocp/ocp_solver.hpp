@@ -64,9 +64,10 @@ struct SolveResult {
 class OcpSolver {
  public:
   // `options` apply to every solve (defaults: linear_solver mumps, print_level 0,
-  // sb yes); `warm_options` in addition to warm solves only (warm_start_init_point
-  // yes is always among them). Throws std::invalid_argument on an option Ipopt
-  // rejects and std::runtime_error if Ipopt does not initialise.
+  // sb yes); `warm_options` in addition to warm solves only (defaults:
+  // warm_start_init_point yes, mu_init 1e-4, warm_start_bound_push 1e-6,
+  // warm_start_mult_bound_push 1e-6). Throws std::invalid_argument on an option
+  // Ipopt rejects and std::runtime_error if Ipopt does not initialise.
   OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, const IpoptOptions& options = {},
             const IpoptOptions& warm_options = {});
   OcpSolver(const OcpSolver&) = delete;

@@ -1,0 +1,6 @@
+foreach(name descriptor assembly warm_shift solver)
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE ocp_vehicles)
+  target_compile_options(test_${name} PRIVATE -Wall -Wextra)
+  add_test(NAME ocp_${name} COMMAND test_${name})
+endforeach()

@@ -1,0 +1,52 @@
+// The paper's initial situation for each vehicle (Section V), as test instances.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "ocp_instance.hpp"
+
+namespace landing::test {
+
+struct Start {
+  std::vector<double> x_init, cold_input, cold_goal;
+};
+
+inline std::vector<double> track_from_stage_one(int horizon) {
+  std::vector<double> track(horizon, 1.0);
+  track[0] = 0.0;
+  return track;
+}
+
+inline const std::vector<double> kWave = {40.0, 0.05, M_PI / 5, 2 * M_PI / 5};
+
+// Multirotor hovering at [30, 0, 5], goal guess [35, 0, 0], USV goal [20, 0, 0].
+inline Start configure_uav(OcpInstance& instance) {
+  instance.set_param("peer_goal", {20, 0, 0});
+  instance.set_param("h_hold", {1});
+  instance.set_param("dt", {0.1});
+  instance.set_param("Q", {1000, 1000, 100});
+  instance.set_param("R", {0.1, 0.1, 0.1, 0.1});
+  instance.set_param("u_ref", {9.81, 0, 0, 0});
+  instance.set_param("W", {1000, 1000, 100});
+  instance.set_param("h_d", {1});
+  instance.set_param("wave", kWave);
+  instance.set_stage_param("track", track_from_stage_one(instance.horizon()));
+  instance.set_bounds(Block::input, {2, -6, -6, -6}, {20, 6, 6, 6});
+  return {{30, 0, 5, 0, 0, 0, 1, 0, 0, 0}, {9.81, 0, 0, 0}, {35, 0, 0}};
+}
+
+// USV at rest at the origin, goal guess [20, 0], multirotor goal [35, 0, 0].
+inline Start configure_usv(OcpInstance& instance) {
+  instance.set_param("peer_goal", {35, 0, 0});
+  instance.set_param("dt", {0.1});
+  instance.set_param("Q", {1000, 1000});
+  instance.set_param("R", {0.1, 0.1});
+  instance.set_param("W", {1000, 0});
+  instance.set_param("wave", kWave);
+  instance.set_stage_param("track", track_from_stage_one(instance.horizon()));
+  instance.set_bounds(Block::input, {-101.74, -101.74}, {103.93, 103.93});
+  return {std::vector<double>(8, 0.0), {0, 0}, {20, 0}};
+}
+
+}  // namespace landing::test

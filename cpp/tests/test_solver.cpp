@@ -1,0 +1,107 @@
+// The solver: warm starts, resets, setters and options.
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "check.hpp"
+#include "ocp_solver.hpp"
+#include "scenarios.hpp"
+#include "vehicles.hpp"
+
+using namespace landing;
+
+namespace {
+
+const IpoptOptions kOptions = {{"tol", 1e-8}, {"max_iter", 500}};
+
+struct UsvSolver {
+  UsvSolver() : solver(ocp_descriptor("usv"), 20, kOptions) {
+    start = test::configure_usv(solver.instance());
+    solver.set_cold_start(start.cold_input, start.cold_goal);
+  }
+  // The state the last solution predicts one stage ahead, nudged.
+  std::vector<double> next_state() const {
+    const std::vector<double>& s = solver.result().states;
+    std::vector<double> x(s.begin() + 8, s.begin() + 16);
+    x[0] += 0.01;
+    return x;
+  }
+  OcpSolver solver;
+  test::Start start;
+};
+
+}  // namespace
+
+TEST(warm_solve_from_a_moved_state_takes_fewer_iterations) {
+  UsvSolver usv;
+  const SolveResult cold = usv.solver.solve(usv.start.x_init, 1.0);
+  CHECK(cold.success());
+  CHECK(!cold.warm);
+  const SolveResult warm = usv.solver.solve(usv.next_state(), 1.0);
+  CHECK(warm.success());
+  CHECK(warm.warm);
+  std::printf("  cold %d iterations (%lld us), warm %d iterations (%lld us)\n", cold.iterations, cold.solve_time_us,
+              warm.iterations, warm.solve_time_us);
+  CHECK(warm.iterations < cold.iterations);
+}
+
+TEST(reset_makes_the_next_solve_cold_and_repeatable) {
+  UsvSolver usv;
+  const SolveResult first = usv.solver.solve(usv.start.x_init, 1.0);
+  usv.solver.solve(usv.next_state(), 1.0);
+  usv.solver.reset();
+  const SolveResult again = usv.solver.solve(usv.start.x_init, 1.0);
+  CHECK(!again.warm);
+  CHECK(again.iterations == first.iterations);
+  CHECK(again.w == first.w);
+}
+
+TEST(result_blocks_are_views_of_the_solution) {
+  UsvSolver usv;
+  usv.solver.instance().set_samples({0.0, 2.5}, {1e3, 1e3});
+  const SolveResult r = usv.solver.solve(usv.start.x_init, 1.0);
+  const NlpLayout& l = usv.solver.layout();
+  CHECK(r.success());
+  CHECK(r.goal == std::vector<double>(r.w.begin(), r.w.begin() + l.ngoal));
+  CHECK(r.u0 == std::vector<double>(r.w.begin() + l.u(0), r.w.begin() + l.u(0) + l.nu));
+  CHECK(std::vector<double>(r.inputs.begin(), r.inputs.begin() + l.nu) == r.u0);
+  CHECK(std::vector<double>(r.states.end() - l.nx, r.states.end()) ==
+        std::vector<double>(r.w.end() - l.nx, r.w.end()));
+  for (int i = 0; i < l.nx; ++i) CHECK_NEAR(r.states[i], usv.start.x_init[i], 1e-8);
+  double total = 0.0;
+  for (const CostValue& c : r.costs) total += c.value;
+  CHECK_NEAR(total, r.objective, 1e-9 * r.objective);
+  CHECK(r.costs[2].name == "tilt" && r.costs[2].value > 0.0);
+}
+
+TEST(setters_reject_unknown_names_and_wrong_sizes) {
+  UsvSolver usv;
+  OcpInstance& instance = usv.solver.instance();
+  CHECK_THROWS(instance.set_param("no_such_block", {1.0}));
+  CHECK_THROWS(instance.set_param("Q", {1.0}));
+  CHECK_THROWS(instance.set_stage_param("no_such_param", std::vector<double>(20, 1.0)));
+  CHECK_THROWS(instance.set_stage_param("track", std::vector<double>(19, 1.0)));
+  CHECK_THROWS(instance.set_samples({0.0, 1.0}, {1.0}));
+  CHECK_THROWS(instance.set_bounds(Block::input, {0.0}, {1.0, 1.0}));
+  CHECK_THROWS(instance.set_bounds(Block::goal, {0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}));
+  CHECK_THROWS(usv.solver.set_cold_start({0.0}, {0.0, 0.0}));
+  CHECK_THROWS(usv.solver.solve({0.0, 0.0}, 1.0));
+}
+
+TEST(an_incomplete_instance_is_not_solved) {
+  OcpSolver solver(ocp_descriptor("usv"), 10);
+  CHECK_THROWS(solver.solve(std::vector<double>(8, 0.0), 1.0));
+  solver.instance().set_param("Q", {1, 1});
+  CHECK_THROWS(solver.solve(std::vector<double>(8, 0.0), 1.0));
+}
+
+TEST(options_ipopt_rejects_are_errors) {
+  const landing_ocp_descriptor& usv = ocp_descriptor("usv");
+  CHECK_THROWS(OcpSolver(usv, 5, {{"no_such_option", 1}}));
+  CHECK_THROWS(OcpSolver(usv, 5, {{"tol", -1.0}}));
+  CHECK_THROWS(OcpSolver(usv, 5, {{"max_iter", 1.5}}));
+  CHECK_THROWS(OcpSolver(usv, 5, {}, {{"mu_init", std::string("small")}}));
+  OcpSolver accepts_an_integer_tolerance(usv, 5, {{"tol", 1}});
+}
+
+RUN_TESTS()
