@@ -1,0 +1,106 @@
+"""The compiled C++ solver finds the same solution as CasADi's nlpsol('ipopt').
+
+The same OCP instance (the paper's initial situation of each vehicle), the same
+Ipopt options with a tight tolerance and the same cold initial guess go to
+`ocp_tool solve` and to CasADi's own Ipopt interface on `build_nlp`.
+"""
+import dataclasses
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from landing.ocp import get_definition
+from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
+
+N = 20
+WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]
+TRACK_FROM_STAGE_ONE = [0.0] + [1.0] * (N - 1)
+OPTIONS = {"tol": 1e-10, "max_iter": 3000, "linear_solver": "mumps"}
+SUCCEEDED, ACCEPTABLE = 0, 1  # Ipopt's ApplicationReturnStatus
+
+UAV = Instance(
+    vehicle="uav",
+    horizon=N,
+    params={
+        "peer_goal": [20.0, 0.0, 0.0],
+        "h_hold": [1.0],
+        "dt": [0.1],
+        "Q": [1000.0, 1000.0, 100.0],
+        "R": [0.1] * 4,
+        "u_ref": [9.81, 0.0, 0.0, 0.0],
+        "W": [1000.0, 1000.0, 100.0],
+        "h_d": [1.0],
+        "wave": WAVE,
+    },
+    stage_params={"track": TRACK_FROM_STAGE_ONE},
+    x_init=[30.0, 0.0, 5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+    cold_input=[9.81, 0.0, 0.0, 0.0],
+    cold_goal=[35.0, 0.0, 0.0],
+    bounds={"input": ([2.0, -6.0, -6.0, -6.0], [20.0, 6.0, 6.0, 6.0])},
+    options=OPTIONS,
+)
+USV = Instance(
+    vehicle="usv",
+    horizon=N,
+    params={
+        "peer_goal": [35.0, 0.0, 0.0],
+        "dt": [0.1],
+        "Q": [1000.0, 1000.0],
+        "R": [0.1, 0.1],
+        "W": [1000.0, 0.0],
+        "wave": WAVE,
+    },
+    stage_params={"track": TRACK_FROM_STAGE_ONE},
+    x_init=[0.0] * 8,
+    cold_input=[0.0, 0.0],
+    cold_goal=[20.0, 0.0],
+    bounds={"input": ([-101.74] * 2, [103.93] * 2)},
+    options=OPTIONS,
+)
+
+
+CASES = {
+    "uav": UAV,
+    "usv": USV,
+    # J_M^tilt (24): t_k = k dt, lambda_m = 1e4, the multirotor goal guessed 1 m above the USV's.
+    "uav_tilt": dataclasses.replace(
+        UAV, cold_goal=[20.0, 0.0, 1.0], samples=[(0.1 * k, 1e4) for k in range(1, N + 1)]
+    ),
+    # Calm (22): one wave period in N_W + 1 = 11 samples, lambda_s = 1e5.
+    "usv_calm": dataclasses.replace(USV, samples=[(0.5 * j, 1e5 / 11) for j in range(11)]),
+}
+
+
+def solve_with_casadi(instance: Instance) -> tuple[np.ndarray, dict, dict]:
+    """The primal solution, the solver statistics and each cost at the solution."""
+    nlp = build_nlp(get_definition(instance.vehicle), instance.horizon, len(instance.samples))
+    ipopt = {f"ipopt.{k}": v for k, v in instance.options.items()}
+    options = {**ipopt, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
+    solver = ca.nlpsol("reference", "ipopt", nlp.nlp(), options)
+    lbx, ubx = nlp.bounds(instance)
+    parameters = nlp.parameters(instance)
+    solution = solver(x0=nlp.cold_guess(instance), p=parameters, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+    w = np.array(solution["x"]).ravel()
+    costs = ca.Function("costs", [nlp.w, nlp.P], list(nlp.costs.values()))(w, parameters)
+    return w, solver.stats(), {name: float(v) for name, v in zip(nlp.costs, costs)}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_cpp_primal_equals_casadi(case, tmp_path):
+    instance = CASES[case]
+    problem = tmp_path / "problem.txt"
+    problem.write_text(instance.to_text())
+    cpp = run_ocp_tool("solve", problem)
+    reference, stats, reference_costs = solve_with_casadi(instance)
+
+    assert stats["return_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level"), stats["return_status"]
+    assert cpp["status"][0] in (SUCCEEDED, ACCEPTABLE)
+    difference = np.abs(cpp["w"] - reference).max()
+    print(f"{case}: {int(cpp['iterations'][0])} iterations (CasADi {stats['iter_count']}), max |dw| = {difference:.1e}")
+    assert difference <= 1e-6
+    for name, value in reference_costs.items():
+        assert cpp[f"cost_{name}"][0] == pytest.approx(value, rel=1e-8, abs=1e-8), name
+    assert sum(reference_costs.values()) == pytest.approx(cpp["objective"][0], rel=1e-8)
+    assert (reference_costs["tilt"] > 0) == bool(instance.samples)
