@@ -21,6 +21,10 @@
 //                     forward by a fractional number of stages.
 //   OcpSolver         one IpoptApplication (initialised once) per instance;
 //                     cold first solve, warm solves after, timing and results.
+//                     Every solve is an OptimizeTNLP: ReOptimizeTNLP re-reads
+//                     bounds and starting point too (so it would be correct),
+//                     but measured no faster (identical iterates, < 2 %) and it
+//                     keeps algorithm objects built from the first solve's options.
 //
 // Ipopt is the one inside the casadi wheel, built with the pre-C++11 libstdc++
 // string ABI: everything that includes these headers is compiled with

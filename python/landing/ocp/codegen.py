@@ -31,7 +31,6 @@ import casadi as ca
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.definition import OcpDefinition
 
-GROUPS = ("stage", "terminal", "goal", "sample")
 COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt"}
 KINDS = ("value", "derivatives", "hessian")
 FUNCTION_OPTIONS = {"cse": True}

@@ -23,8 +23,6 @@ import numpy as np
 from landing import paths
 from landing.ocp.definition import OcpDefinition
 
-BLOCKS = ("state", "input", "goal")
-
 
 @dataclass
 class Instance:
@@ -76,10 +74,6 @@ class ShootingNlp:
 
     def nlp(self) -> dict:
         return {"x": self.w, "p": self.P, "f": self.f, "g": self.g}
-
-    def x_index(self, k: int) -> int:
-        d = self.definition
-        return d.ngoal + k * (d.nx + d.nu)
 
     def parameters(self, inst: Instance) -> np.ndarray:
         d = self.definition
