@@ -2,11 +2,9 @@
 // the multirotor from holding above the USV goal to landing on it.
 #pragma once
 
-#include <array>
+#include "plain_types.hpp"
 
 namespace landing {
-
-using Vec3 = std::array<double, 3>;
 
 double distance(const Vec3& a, const Vec3& b);
 

@@ -124,7 +124,7 @@ SCHEMA: dict[str, Any] = {
         "W": V(3, "1/m^2", "diagonal of W_m (x, y, z)", 0, 1e9),
         "input_reference": V(4, "m/s^2, rad/s", "input R_m is taken about (hover thrust)", -100, 100),
         "thrust_bounds": V(2, "m/s^2", "[min, max] mass-normalised thrust", 0, 100),
-        "body_rate_bound": F("rad/s", "bound on |body rate| per axis", 0, 100, lo_open=True),
+        "body_rate_bounds": V(3, "rad/s", "bounds on |wx|, |wy|, |wz| (0 holds the heading)", 0, 100),
         "speed_bound": F("m/s", "bound on |velocity| per axis in the prediction", 0, 100, lo_open=True),
         "ipopt": _ipopt_schema(),
     },

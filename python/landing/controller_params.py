@@ -44,16 +44,12 @@ def _horizon(cfg: dict, vehicle: str) -> dict:
 
 
 def _ipopt(cfg: dict, vehicle: str) -> dict:
-    out = {}
-    for key, value in cfg[vehicle]["ipopt"].items():
-        kind = "str" if isinstance(value, str) else "int" if isinstance(value, int) else "num"
-        out[f"ipopt.{kind}.{key}"] = value
-    return out
+    return {f"ipopt.{key}": value for key, value in cfg[vehicle]["ipopt"].items()}
 
 
 def _uav(cfg: dict) -> dict:
     u, land, area = cfg["uav"], cfg["landing"], cfg["area"]
-    rate, speed = u["body_rate_bound"], u["speed_bound"]
+    rates, speed = u["body_rate_bounds"], u["speed_bound"]
     usv_goal = [*cfg["usv"]["initial_goal"], cfg["usv"]["deck_height"]]
     return {
         "vehicle": "uav",
@@ -69,8 +65,8 @@ def _uav(cfg: dict) -> dict:
         "param.wave": _wave(cfg),
         "bounds.x_lower": [-INF] * 3 + [-speed] * 3 + [-INF] * 4,
         "bounds.x_upper": [INF] * 3 + [speed] * 3 + [INF] * 4,
-        "bounds.u_lower": [u["thrust_bounds"][0], -rate, -rate, -rate],
-        "bounds.u_upper": [u["thrust_bounds"][1], rate, rate, rate],
+        "bounds.u_lower": [u["thrust_bounds"][0], *(-r for r in rates)],
+        "bounds.u_upper": [u["thrust_bounds"][1], *rates],
         "bounds.goal_lower": [area["x"][0], area["y"][0], area["z"][0]],
         "bounds.goal_upper": [area["x"][1], area["y"][1], area["z"][1]],
         "landing.h_d": land["h_d"],

@@ -77,8 +77,9 @@ class Plants:
         starboard = -np.sin(psi) * dn + np.cos(psi) * de
         return abs(forward) <= otter.PARAMS.L / 2 and abs(starboard) <= otter.PARAMS.B / 2
 
-    def advance(self, uav_input: np.ndarray, usv_input: np.ndarray) -> Contact | None:
-        """Integrate one tick; stop at (and report) the first contact, if any."""
+    def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True) -> Contact | None:
+        """Integrate one tick; stop at (and report) the first deck contact, and
+        at the first water contact if `stop_at_water`."""
         uav_traj = np.array(self._uav_tick(self.uav, uav_input))
         usv_traj = np.array(self._usv_tick(self.usv, usv_input))
         prev_deck = self.deck_height(self.usv, self.t)
@@ -87,9 +88,10 @@ class Plants:
             uav, usv = uav_traj[:, k], usv_traj[:, k]
             deck = self.deck_height(usv, t)
             contact = None
-            if self._on_deck(uav, usv) and uav[2] - deck <= self.touchdown_height:
-                contact = "deck"
-            elif uav[2] <= float(wave.ELEVATION(uav[0], uav[1], t, self.wave)):
+            if self._on_deck(uav, usv):  # the deck shields the water beneath it
+                if uav[2] - deck <= self.touchdown_height:
+                    contact = "deck"
+            elif stop_at_water and uav[2] <= float(wave.ELEVATION(uav[0], uav[1], t, self.wave)):
                 contact = "water"
             if contact:
                 self._set(uav, usv, t)

@@ -72,6 +72,7 @@ class Simulator:
         self.plants = Plants(cfg)
         self.relay = GoalRelay(cfg["link"]["delay"])
         self.tick = self.plants.tick
+        self.wet = False  # the multirotor has touched the water
         usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
         c = channels.channel
         self.usv = Vehicle("usv", usv_ticks, c("USV_STATE"), c("USV_COMMAND"), c("USV_GOAL"),
@@ -200,10 +201,14 @@ class Simulator:
                     if v.pending is not None:
                         v.command, v.pending = v.pending, None
                         v.awaiting = None
-            contact = self.plants.advance(self.uav.command, self.usv.command)
-            if contact is not None:
-                kind = sim_event_t.TOUCHDOWN if contact.kind == "deck" else sim_event_t.WATER_CONTACT
-                self._publish_event(kind, f"{contact.kind} contact at t = {contact.t:.3f} s", contact)
+            contact = self.plants.advance(self.uav.command, self.usv.command, stop_at_water=not self.wet)
+            if contact is not None and contact.kind == "water":
+                # The paper's A_W is a tilt model steeper than any real sea: the
+                # crests are reported (once), not simulated as a crash.
+                self.wet = True
+                self._publish_event(sim_event_t.WATER_CONTACT, f"water contact at t = {contact.t:.3f} s", contact)
+            elif contact is not None:
+                self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact)
                 if self.cfg["sim"]["stop_at_touchdown"]:
                     break
         figures = {

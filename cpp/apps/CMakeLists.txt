@@ -1,0 +1,27 @@
+# The controller processes: solver core + vehicle logic (no LCM), the LCM edge,
+# and two thin executables.
+
+add_library(landing_controllers STATIC
+  controller_config.cpp
+  landing_conditions.cpp
+  mpc_controller.cpp
+  params_file.cpp
+  uav_controller.cpp
+  usv_controller.cpp)
+target_include_directories(landing_controllers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(landing_controllers PUBLIC landing_ocp)
+target_compile_options(landing_controllers PRIVATE -Wall -Wextra)
+
+add_library(landing_lcm_edge STATIC lcm_translate.cpp)
+target_include_directories(landing_lcm_edge PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(landing_lcm_edge PUBLIC landing_msgs_cpp)
+# Same std::string ABI as the Ipopt-facing code it is linked with.
+target_compile_definitions(landing_lcm_edge PUBLIC _GLIBCXX_USE_CXX11_ABI=0)
+
+foreach(vehicle uav usv)
+  add_executable(${vehicle}_mpc ${vehicle}_main.cpp)
+  target_link_libraries(${vehicle}_mpc PRIVATE landing_controllers landing_lcm_edge ocp_${vehicle})
+  target_compile_options(${vehicle}_mpc PRIVATE -Wall -Wextra)
+  # paths.controller_binary() expects build/cpp/<vehicle>_mpc
+  set_target_properties(${vehicle}_mpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/cpp")
+endforeach()

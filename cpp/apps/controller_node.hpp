@@ -1,0 +1,166 @@
+// The LCM edge of a controller process, shared by both vehicles: it decodes
+// and validates what arrives, steps the controller on each new state, and
+// publishes goal, status and command (in that order: the simulator's lockstep
+// waits for the command, by which time the goal is already on the bus).
+// Before the first state it publishes a READY status every kHeartbeat.
+//
+// `Vehicle` supplies: Controller, StateMsg, kName, the channel names,
+// ocp() (the generated descriptor) and command_message(Command).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <optional>
+#include <string>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "lcm_translate.hpp"
+#include "params_file.hpp"
+#include "vehicle_step.hpp"
+
+namespace landing {
+
+inline std::atomic<bool> g_stop{false};
+
+inline void request_stop(int) { g_stop = true; }
+
+template <class Vehicle>
+class ControllerNode {
+ public:
+  ControllerNode(lcm::LCM& lcm, typename Vehicle::Controller& controller) : lcm_(lcm), controller_(controller) {
+    lcm_.subscribe(Vehicle::state_channel(), &ControllerNode::on_state, this);
+    lcm_.subscribe(Vehicle::peer_goal_channel(), &ControllerNode::on_peer_goal, this);
+  }
+
+  void run() {
+    using Clock = std::chrono::steady_clock;
+    auto last_heartbeat = Clock::now() - kHeartbeat;
+    while (!g_stop) {
+      lcm_.handleTimeout(kPollMs);
+      while (!g_stop && lcm_.handleTimeout(0) > 0) {
+      }  // drain the queue: in real time only the newest state is worth solving
+      if (pending_) {
+        step(*pending_);
+        pending_.reset();
+      } else if (!started_ && Clock::now() - last_heartbeat >= kHeartbeat) {
+        publish(Vehicle::status_channel(), to_lcm(controller_.ready_status(0)));
+        last_heartbeat = Clock::now();
+      }
+    }
+  }
+
+ private:
+  static constexpr int kPollMs = 50;
+  static constexpr std::chrono::milliseconds kHeartbeat{200};
+
+  template <class Msg>
+  void publish(const char* channel, const Msg& msg) {
+    lcm_.publish(channel, &msg);
+  }
+
+  template <class Msg>
+  std::optional<Msg> decode(const lcm::ReceiveBuffer* rbuf) {
+    Msg msg;
+    if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) {
+      controller_.count_rejected();
+      return std::nullopt;
+    }
+    return msg;
+  }
+
+  void on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    auto msg = decode<typename Vehicle::StateMsg>(rbuf);
+    if (!msg) return;
+    auto state = from_lcm(*msg);
+    if (!state || state->utime <= last_state_utime_) {
+      controller_.count_rejected();
+      return;
+    }
+    last_state_utime_ = state->utime;
+    pending_ = *state;
+  }
+
+  void on_peer_goal(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    auto msg = decode<landing_msgs::artificial_goal_t>(rbuf);
+    if (!msg) return;
+    auto goal = from_lcm(*msg);
+    if (!goal) {
+      controller_.count_rejected();
+      return;
+    }
+    controller_.on_peer_goal(*goal);
+  }
+
+  void step(const typename Vehicle::State& state) {
+    started_ = true;
+    const VehicleStep out = controller_.step(state);
+    publish(Vehicle::goal_channel(), to_lcm(out.goal));
+    publish(Vehicle::status_channel(), to_lcm(out.status));
+    publish(Vehicle::command_channel(), Vehicle::command_message(out.command));
+  }
+
+  lcm::LCM& lcm_;
+  typename Vehicle::Controller& controller_;
+  std::optional<typename Vehicle::State> pending_;
+  int64_t last_state_utime_ = -1;
+  bool started_ = false;
+};
+
+inline void print_usage(const char* name) {
+  std::printf(
+      "usage: %s --params FILE [--lcm-url URL]\n"
+      "  --params FILE   controller parameters (written by `landing run`, or\n"
+      "                  `python -m landing.controller_params --scenario NAME --vehicle V --out FILE`)\n"
+      "  --lcm-url URL   LCM bus (default: $LCM_DEFAULT_URL or LCM's default)\n",
+      name);
+}
+
+// The whole process: flags, parameters, bus, loop. Exit codes: 0 after a
+// stop signal, 2 bad flags or parameters, 3 no bus.
+template <class Vehicle>
+int run_controller(int argc, char** argv) {
+  std::string params, url;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if ((arg == "--params" || arg == "--lcm-url") && i + 1 < argc) {
+      (arg == "--params" ? params : url) = argv[++i];
+    } else if (arg == "--help" || arg == "-h") {
+      print_usage(Vehicle::kName);
+      return 0;
+    } else {
+      std::fprintf(stderr, "%s: unknown or incomplete argument '%s'\n", Vehicle::kName, arg.c_str());
+      print_usage(Vehicle::kName);
+      return 2;
+    }
+  }
+  if (params.empty()) {
+    std::fprintf(stderr, "%s: --params FILE is required\n", Vehicle::kName);
+    return 2;
+  }
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  try {
+    ParamsFile file = ParamsFile::read(params);
+    typename Vehicle::Controller controller(Vehicle::ocp(), file);
+    lcm::LCM lcm(url);
+    if (!lcm.good()) {
+      std::fprintf(stderr, "%s: cannot open the LCM bus '%s' (is there a multicast route?)\n", Vehicle::kName,
+                   url.c_str());
+      return 3;
+    }
+    ControllerNode<Vehicle> node(lcm, controller);
+    std::fprintf(stderr, "%s: ready on %s\n", Vehicle::kName, url.empty() ? "the default LCM URL" : url.c_str());
+    node.run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", Vehicle::kName, e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace landing

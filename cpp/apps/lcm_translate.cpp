@@ -1,0 +1,142 @@
+#include "lcm_translate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
+namespace landing {
+namespace {
+
+template <class Range>
+bool finite(const Range& values) {
+  return std::all_of(std::begin(values), std::end(values), [](double v) { return std::isfinite(v); });
+}
+
+template <std::size_t N>
+std::array<double, N> to_array(const double (&values)[N]) {
+  std::array<double, N> out{};
+  std::copy(std::begin(values), std::end(values), out.begin());
+  return out;
+}
+
+template <std::size_t N>
+void copy_to(const std::array<double, N>& from, double (&to)[N]) {
+  std::copy(from.begin(), from.end(), std::begin(to));
+}
+
+}  // namespace
+
+std::optional<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg) {
+  MultirotorState s;
+  s.utime = msg.utime;
+  s.position = to_array(msg.position);
+  s.velocity = to_array(msg.velocity);
+  s.quaternion = to_array(msg.quaternion);
+  if (!finite(s.position) || !finite(s.velocity) || !finite(s.quaternion)) return std::nullopt;
+  double norm2 = 0.0;
+  for (double q : s.quaternion) norm2 += q * q;
+  if (std::fabs(std::sqrt(norm2) - 1.0) > kQuaternionNormTolerance) return std::nullopt;
+  return s;
+}
+
+std::optional<UsvState> from_lcm(const landing_msgs::usv_state_t& msg) {
+  UsvState s;
+  s.utime = msg.utime;
+  s.eta = to_array(msg.eta);
+  s.nu = to_array(msg.nu);
+  s.propeller_speed = to_array(msg.propeller_speed);
+  s.deck_height = msg.deck_height;
+  if (!finite(s.eta) || !finite(s.nu) || !finite(s.propeller_speed) || !std::isfinite(s.deck_height)) {
+    return std::nullopt;
+  }
+  return s;
+}
+
+std::optional<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
+  if (msg.sender != landing_msgs::artificial_goal_t::SENDER_UAV &&
+      msg.sender != landing_msgs::artificial_goal_t::SENDER_USV) {
+    return std::nullopt;
+  }
+  Goal g;
+  g.utime = msg.utime;
+  g.sender = static_cast<Sender>(msg.sender);
+  g.sequence = msg.sequence;
+  g.position = to_array(msg.position);
+  g.landing_possible = msg.landing_possible;
+  if (!finite(g.position)) return std::nullopt;
+  return g;
+}
+
+landing_msgs::multirotor_state_t to_lcm(const MultirotorState& s) {
+  landing_msgs::multirotor_state_t msg;
+  msg.utime = s.utime;
+  copy_to(s.position, msg.position);
+  copy_to(s.velocity, msg.velocity);
+  copy_to(s.quaternion, msg.quaternion);
+  return msg;
+}
+
+landing_msgs::usv_state_t to_lcm(const UsvState& s) {
+  landing_msgs::usv_state_t msg;
+  msg.utime = s.utime;
+  copy_to(s.eta, msg.eta);
+  copy_to(s.nu, msg.nu);
+  copy_to(s.propeller_speed, msg.propeller_speed);
+  msg.deck_height = s.deck_height;
+  return msg;
+}
+
+landing_msgs::artificial_goal_t to_lcm(const Goal& g) {
+  landing_msgs::artificial_goal_t msg;
+  msg.utime = g.utime;
+  msg.sender = static_cast<int8_t>(g.sender);
+  msg.sequence = g.sequence;
+  copy_to(g.position, msg.position);
+  msg.landing_possible = g.landing_possible;
+  return msg;
+}
+
+landing_msgs::controller_status_t to_lcm(const Status& s) {
+  landing_msgs::controller_status_t msg;
+  msg.utime = s.utime;
+  msg.state_utime = s.state_utime;
+  msg.vehicle = static_cast<int8_t>(s.vehicle);
+  msg.mode = static_cast<int8_t>(s.mode);
+  msg.solve_time_us = s.solve_time_us;
+  msg.iterations = s.iterations;
+  msg.return_status = s.return_status;
+  msg.failures = s.failures;
+  msg.rejected_messages = s.rejected_messages;
+  msg.tilt_active = s.tilt_active;
+  msg.peer_goal_age = s.peer_goal_age;
+  msg.n_costs = static_cast<int32_t>(s.cost_names.size());
+  msg.cost_names = s.cost_names;
+  msg.cost_values = s.cost_values;
+  msg.n_predicted = static_cast<int32_t>(s.predicted_states.size());
+  msg.state_dim = s.predicted_states.empty() ? 0 : static_cast<int32_t>(s.predicted_states[0].size());
+  msg.predicted_states = s.predicted_states;
+  msg.n_inputs = static_cast<int32_t>(s.predicted_inputs.size());
+  msg.input_dim = s.predicted_inputs.empty() ? 0 : static_cast<int32_t>(s.predicted_inputs[0].size());
+  msg.predicted_inputs = s.predicted_inputs;
+  msg.prediction_dt = s.prediction_dt;
+  return msg;
+}
+
+landing_msgs::multirotor_command_t to_multirotor_command(const Command& c) {
+  landing_msgs::multirotor_command_t msg;
+  msg.utime = c.utime;
+  msg.state_utime = c.state_utime;
+  msg.thrust = c.input.at(0);
+  for (int i = 0; i < 3; ++i) msg.body_rate[i] = c.input.at(1 + i);
+  return msg;
+}
+
+landing_msgs::usv_command_t to_usv_command(const Command& c) {
+  landing_msgs::usv_command_t msg;
+  msg.utime = c.utime;
+  msg.state_utime = c.state_utime;
+  for (int i = 0; i < 2; ++i) msg.propeller_speed[i] = c.input.at(i);
+  return msg;
+}
+
+}  // namespace landing

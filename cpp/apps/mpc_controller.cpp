@@ -1,0 +1,125 @@
+#include "mpc_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace landing {
+namespace {
+
+constexpr double kMicro = 1e-6;
+
+std::vector<std::vector<double>> rows(const std::vector<double>& flat, int width) {
+  std::vector<std::vector<double>> out;
+  for (std::size_t i = 0; i + width <= flat.size(); i += width) out.emplace_back(flat.begin() + i, flat.begin() + i + width);
+  return out;
+}
+
+// Ipopt may end a little outside a bound (bound_relax_factor, 1e-8 relative).
+double bound_slack(double bound) { return 1e-6 * (1.0 + std::fabs(bound)); }
+
+// Clamps an input that is finite and within the bounds' slack into the bounds;
+// false (nothing to apply) otherwise.
+bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const double lo = bounds.lower[i], hi = bounds.upper[i];
+    if (!std::isfinite(u[i]) || u[i] < lo - bound_slack(lo) || u[i] > hi + bound_slack(hi)) return false;
+    u[i] = std::min(hi, std::max(lo, u[i]));
+  }
+  return true;
+}
+
+}  // namespace
+
+MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self)
+    : config_(config), self_(self), solver_(ocp, config.horizon_steps, config.ipopt), goal_(config.initial_goal) {
+  apply_config(config_, solver_.instance());
+  std::copy(config.peer_initial_goal.begin(), config.peer_initial_goal.end(), peer_goal_.begin());
+  std::vector<double> track(config.horizon_steps, 1.0);
+  track[0] = 0.0;  // the tracking sums (13)-(14) start at k = 1
+  solver_.instance().set_stage_param("track", track);
+  solver_.set_cold_start(config.input_guess, config.initial_goal);
+}
+
+bool MpcController::on_peer_goal(const Goal& goal) {
+  const Sender peer = self_ == Sender::Uav ? Sender::Usv : Sender::Uav;
+  if (goal.sender != peer || (last_peer_ && goal.sequence <= last_peer_->sequence)) {
+    ++rejected_;
+    return false;
+  }
+  last_peer_ = goal;
+  peer_goal_ = goal.position;
+  peer_landing_possible_ = goal.landing_possible;
+  return true;
+}
+
+double MpcController::peer_goal_age(int64_t utime) const {
+  return last_peer_ ? (utime - last_peer_->utime) * kMicro : -1.0;
+}
+
+std::vector<double> MpcController::held_input(int64_t utime) const {
+  const int nu = static_cast<int>(config_.input_guess.size());
+  if (plan_inputs_.empty() || consecutive_failures_ > kMaxHeldSolves) return config_.input_guess;
+  const int steps = static_cast<int>(plan_inputs_.size()) / nu;
+  const int k = std::min(steps - 1, static_cast<int>((utime - plan_utime_) * kMicro / config_.dt));
+  return {plan_inputs_.begin() + k * nu, plan_inputs_.begin() + (k + 1) * nu};
+}
+
+void MpcController::fill_prediction(Status& status) const {
+  const SolveResult& r = solver_.result();
+  for (const CostValue& c : r.costs) {
+    status.cost_names.push_back(c.name);
+    status.cost_values.push_back(c.value);
+  }
+  status.predicted_states = rows(r.states, solver_.problem().nx());
+  status.predicted_inputs = rows(r.inputs, solver_.problem().nu());
+  status.prediction_dt = config_.dt;
+}
+
+StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init) {
+  const double shift = last_utime_ < 0 ? 0.0 : (utime - last_utime_) * kMicro / config_.dt;
+  last_utime_ = utime;
+  const SolveResult& r = solver_.solve(x_init, shift);
+
+  StepOutcome out;
+  Status& s = out.status;
+  s.utime = utime;
+  s.state_utime = utime;
+  s.vehicle = self_;
+  s.solve_time_us = static_cast<int32_t>(r.solve_time_us);
+  s.iterations = r.iterations;
+  s.return_status = static_cast<int32_t>(r.status);
+  s.peer_goal_age = peer_goal_age(utime);
+
+  std::vector<double> u0 = r.u0;
+  if (r.success() && clamp_usable(u0, config_.input_bounds)) {
+    consecutive_failures_ = 0;
+    goal_ = r.goal;
+    plan_inputs_ = r.inputs;
+    plan_utime_ = utime;
+    out.command.input = u0;
+    s.mode = Mode::Running;
+  } else {
+    ++failures_;
+    ++consecutive_failures_;
+    out.command.input = held_input(utime);
+    s.mode = consecutive_failures_ > kMaxHeldSolves || plan_inputs_.empty() ? Mode::Failsafe : Mode::HoldPrevious;
+  }
+  fill_prediction(s);
+  s.failures = failures_;
+  s.rejected_messages = rejected_;
+  out.command.utime = utime;
+  out.command.state_utime = utime;
+  out.goal = goal_;
+  return out;
+}
+
+Status MpcController::ready_status(int64_t utime) const {
+  Status s;
+  s.utime = utime;
+  s.vehicle = self_;
+  s.mode = Mode::Ready;
+  s.rejected_messages = rejected_;
+  return s;
+}
+
+}  // namespace landing

@@ -1,0 +1,73 @@
+// The vehicle-independent part of a controller: it owns the OCP solver, keeps
+// the peer's latest goal, solves once per state, and never lets a failed solve
+// reach the actuators (the previous plan is replayed, then the failsafe input).
+// It knows nothing of LCM: inputs and outputs are the plain structs.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "controller_config.hpp"
+#include "ocp_solver.hpp"
+#include "plain_types.hpp"
+
+namespace landing {
+
+// Consecutive failed solves answered from the previous plan before the failsafe input.
+constexpr int kMaxHeldSolves = 5;
+
+struct StepOutcome {
+  Command command;
+  Status status;
+  std::vector<double> goal;  // OCP goal (ngoal) now in force
+};
+
+class MpcController {
+ public:
+  MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self);
+
+  // Vehicle code sets live parameters, stage parameters and samples here.
+  OcpInstance& instance() { return solver_.instance(); }
+  const ControllerConfig& config() const { return config_; }
+
+  // Accepts the peer's goal if it comes from the peer and is newer than the last.
+  bool on_peer_goal(const Goal& goal);
+  const Vec3& peer_goal() const { return peer_goal_; }
+  bool peer_landing_possible() const { return peer_landing_possible_; }
+  double peer_goal_age(int64_t utime) const;  // s, -1 if none received
+  void count_rejected() { ++rejected_; }
+
+  // The goal of the last successful solve (the initial goal before any).
+  const std::vector<double>& goal() const { return goal_; }
+
+  // One control step for the state x_init (OCP state) measured at utime.
+  StepOutcome step(int64_t utime, const std::vector<double>& x_init);
+
+  // Sequence number of the next goal this vehicle sends.
+  int64_t next_goal_sequence() { return ++sequence_; }
+
+  // A ready heartbeat before the first state arrives.
+  Status ready_status(int64_t utime) const;
+
+ private:
+  std::vector<double> held_input(int64_t utime) const;
+  void fill_prediction(Status& status) const;
+
+  ControllerConfig config_;
+  Sender self_;
+  OcpSolver solver_;
+  Vec3 peer_goal_{};
+  bool peer_landing_possible_ = false;
+  std::optional<Goal> last_peer_;
+  std::vector<double> goal_;
+  // The last successful plan: inputs u_0..u_{N-1} from plan_utime_ on.
+  std::vector<double> plan_inputs_;
+  int64_t plan_utime_ = 0;
+  int64_t last_utime_ = -1;
+  int failures_ = 0;
+  int consecutive_failures_ = 0;
+  int rejected_ = 0;
+  int64_t sequence_ = 0;
+};
+
+}  // namespace landing

@@ -1,0 +1,68 @@
+// Plain structs for what crosses the bus, so the controller core is written
+// and tested without LCM. lcm_translate.hpp converts at the edge.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace landing {
+
+using Vec3 = std::array<double, 3>;
+
+struct MultirotorState {
+  int64_t utime = 0;                      // us, simulation time
+  Vec3 position{};                        // m, world (x north, y west, z up)
+  Vec3 velocity{};                        // m/s, world
+  std::array<double, 4> quaternion{1, 0, 0, 0};  // qw, qx, qy, qz: body -> world
+};
+
+struct UsvState {
+  int64_t utime = 0;
+  std::array<double, 6> eta{};  // NED x, y, z (m); phi, theta, psi (rad)
+  std::array<double, 6> nu{};   // body u, v, w (m/s); p, q, r (rad/s)
+  std::array<double, 2> propeller_speed{};  // rad/s, actual
+  double deck_height = 0.0;     // m, world z of the deck
+};
+
+enum class Sender : int8_t { Uav = 1, Usv = 2 };
+
+struct Goal {
+  int64_t utime = 0;
+  Sender sender = Sender::Uav;
+  int64_t sequence = 0;
+  Vec3 position{};  // m, world
+  bool landing_possible = false;
+};
+
+// A command answers one state message (state_utime); `input` is the OCP input:
+// multirotor [thrust (m/s^2), wx, wy, wz (rad/s)], USV [n1, n2] (rad/s).
+struct Command {
+  int64_t utime = 0;
+  int64_t state_utime = 0;
+  std::vector<double> input;
+};
+
+enum class Mode : int8_t { Ready = 0, Running = 1, HoldPrevious = 2, Failsafe = 3 };
+
+struct Status {
+  int64_t utime = 0;
+  int64_t state_utime = -1;
+  Sender vehicle = Sender::Uav;
+  Mode mode = Mode::Ready;
+  int32_t solve_time_us = 0;
+  int32_t iterations = 0;
+  int32_t return_status = 0;
+  int32_t failures = 0;
+  int32_t rejected_messages = 0;
+  bool tilt_active = false;
+  double peer_goal_age = -1.0;  // s
+  std::vector<std::string> cost_names;
+  std::vector<double> cost_values;
+  std::vector<std::vector<double>> predicted_states;  // N + 1 rows of nx
+  std::vector<std::vector<double>> predicted_inputs;  // N rows of nu
+  double prediction_dt = 0.0;  // s
+};
+
+}  // namespace landing

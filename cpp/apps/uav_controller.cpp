@@ -1,0 +1,62 @@
+#include "uav_controller.hpp"
+
+namespace landing {
+namespace {
+
+constexpr double kMicro = 1e-6;
+
+Vec3 to_vec3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)}; }
+
+}  // namespace
+
+UavLandingConfig UavController::read_landing(ParamsFile& file) {
+  UavLandingConfig c;
+  c.h_d = file.number("landing.h_d");
+  c.touchdown_hold_height = file.number("landing.touchdown_hold_height");
+  c.eps2 = file.number("landing.eps2");
+  c.eps3 = file.number("landing.eps3");
+  c.hold_time = file.number("landing.hold_time");
+  c.lambda_m = file.number("landing.lambda_m");
+  return c;
+}
+
+UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file)
+    : mpc_(ocp, read_controller_config(file, ocp), Sender::Uav), landing_(read_landing(file)) {
+  file.finish();
+  mpc_.instance().set_samples({}, {});
+}
+
+VehicleStep UavController::step(const MultirotorState& state) {
+  const double t = state.utime * kMicro;
+  landing_.update(t, mpc_.peer_landing_possible(), to_vec3(mpc_.goal()), mpc_.peer_goal(), state.position);
+
+  OcpInstance& ocp = mpc_.instance();
+  const Vec3& peer = mpc_.peer_goal();
+  ocp.set_param("peer_goal", {peer[0], peer[1], peer[2]});
+  ocp.set_param("h_hold", {landing_.hold_height()});
+  const double weight = landing_.tilt_weight();
+  if (weight > 0) {
+    const int n = mpc_.config().horizon_steps;
+    std::vector<double> times(n), weights(n, weight);
+    for (int k = 1; k <= n; ++k) times[k - 1] = t + k * mpc_.config().dt;  // t_k of (24)
+    ocp.set_samples(times, weights);
+  }
+
+  std::vector<double> x(state.position.begin(), state.position.end());
+  x.insert(x.end(), state.velocity.begin(), state.velocity.end());
+  x.insert(x.end(), state.quaternion.begin(), state.quaternion.end());
+  StepOutcome out = mpc_.step(state.utime, x);
+
+  VehicleStep step;
+  step.command = out.command;
+  step.goal.utime = state.utime;
+  step.goal.sender = Sender::Uav;
+  step.goal.sequence = mpc_.next_goal_sequence();
+  step.goal.position = to_vec3(out.goal);
+  step.goal.landing_possible = false;
+  step.status = out.status;
+  step.status.tilt_active = landing_.active();
+  return step;
+}
+
+}  // namespace landing

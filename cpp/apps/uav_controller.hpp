@@ -1,0 +1,31 @@
+// The multirotor's controller: eq. (12) with the landing logic (21)-(23).
+// While the conditions have not latched, the goal holds h_d above the USV
+// goal; once they have, the holding height drops to the touchdown height and
+// J_M^tilt (24) enters with weight lambda_m at t_k = t_c + k dt.
+#pragma once
+
+#include "landing_conditions.hpp"
+#include "mpc_controller.hpp"
+#include "params_file.hpp"
+#include "vehicle_step.hpp"
+
+namespace landing {
+
+class UavController {
+ public:
+  UavController(const landing_ocp_descriptor& ocp, ParamsFile& file);
+
+  bool on_peer_goal(const Goal& goal) { return mpc_.on_peer_goal(goal); }
+  void count_rejected() { mpc_.count_rejected(); }
+  VehicleStep step(const MultirotorState& state);
+  Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
+  const UavLanding& landing() const { return landing_; }
+
+ private:
+  static UavLandingConfig read_landing(ParamsFile& file);
+
+  MpcController mpc_;
+  UavLanding landing_;
+};
+
+}  // namespace landing
