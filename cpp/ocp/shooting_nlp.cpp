@@ -172,7 +172,11 @@ bool ShootingNlp::get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Numbe
     }
   };
   put(Block::goal, l.goal());
-  for (int k = 0; k <= l.horizon; ++k) put(Block::state, l.x(k));
+  // x_0 is pinned by x_0 = x_init; bounding it too would make a measured state
+  // just outside the bounds an infeasible problem.
+  std::fill_n(x_l + l.x(0), l.nx, -infinity_);
+  std::fill_n(x_u + l.x(0), l.nx, infinity_);
+  for (int k = 1; k <= l.horizon; ++k) put(Block::state, l.x(k));
   for (int k = 0; k < l.horizon; ++k) put(Block::input, l.u(k));
   // Equalities x_0 - x_init and f - x_{k+1}; every other row is h >= 0.
   std::fill_n(g_l, l.n_g(), 0.0);

@@ -87,15 +87,16 @@ class ShootingNlp:
         return np.concatenate([p, inst.x_init, stage, times, weights])
 
     def bounds(self, inst: Instance) -> tuple[np.ndarray, np.ndarray]:
-        """lbx, ubx from the per-block bounds of `inst`."""
+        """lbx, ubx from the per-block bounds of `inst` (none on x_0, as in the C++ core)."""
         d = self.definition
         sizes = {"state": d.nx, "input": d.nu, "goal": d.ngoal}
         per_block = {b: inst.bounds.get(b, ([-np.inf] * n, [np.inf] * n)) for b, n in sizes.items()}
+        free_state = {0: [-np.inf] * d.nx, 1: [np.inf] * d.nx}  # x_0 is pinned by x_0 = x_init
         lbx, ubx = [], []
         for side, out in ((0, lbx), (1, ubx)):
             out.append(per_block["goal"][side])
-            for _ in range(self.horizon):
-                out += [per_block["state"][side], per_block["input"][side]]
+            for k in range(self.horizon):
+                out += [free_state[side] if k == 0 else per_block["state"][side], per_block["input"][side]]
             out.append(per_block["state"][side])
         return np.concatenate(lbx), np.concatenate(ubx)
 
