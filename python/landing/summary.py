@@ -57,6 +57,12 @@ def path_length(xy: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else 0.0
 
 
+def first_time(series: logs.Series, flag: str) -> float | None:
+    """Time of the first message whose boolean field `flag` is set (s)."""
+    hits = np.flatnonzero(series[flag]) if len(series) else np.array([])
+    return float(series.t[hits[0]]) if hits.size else None
+
+
 def summarize(run: logs.RunLog) -> dict:
     end = run.event(sim_event_t.RUN_END)
     end_values = dict(zip(end.value_names, end.values)) if end else {}
@@ -84,6 +90,7 @@ def summarize(run: logs.RunLog) -> dict:
         "water_contact": run.event(sim_event_t.WATER_CONTACT) is not None,
         "usv_distance": path_length(usv_xy),
         "consensus_time": consensus_time(run),
+        "tilt_active_time": first_time(run["UAV_STATUS"], "tilt_active"),
         "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
         "complete": end is not None,
         "sim_time": end_values.get("sim_time"),
