@@ -26,6 +26,15 @@ def _touchdown_marker(ax, run: logs.RunLog) -> None:
         ax.axvline(td.utime * logs.US, color="k", lw=0.8, ls=":", label="touchdown")
 
 
+def _finish(fig, ax, path: Path, **labels) -> None:
+    ax.set(**labels)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def plot_x(run: logs.RunLog, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     uav, usv = run["UAV_STATE"], run["USV_STATE"]
@@ -34,12 +43,7 @@ def plot_x(run: logs.RunLog, path: Path) -> None:
     ax.plot(usv.t, usv["eta"][:, 0], color=USV_COLOUR, label="USV")
     ax.plot(run["USV_GOAL"].t, run["USV_GOAL"]["position"][:, 0], "--", color=USV_COLOUR, label="USV goal")
     _touchdown_marker(ax, run)
-    ax.set(xlabel="t (s)", ylabel="x (m)", title="Positions and artificial goals along x")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, ax, path, xlabel="t (s)", ylabel="x (m)", title="Positions and artificial goals along x")
 
 
 def plot_altitude(run: logs.RunLog, path: Path) -> None:
@@ -49,12 +53,7 @@ def plot_altitude(run: logs.RunLog, path: Path) -> None:
     ax.plot(run["UAV_GOAL"].t, run["UAV_GOAL"]["position"][:, 2], "--", color=UAV_COLOUR, label="multirotor goal z")
     ax.plot(usv.t, usv["deck_height"], color="tab:blue", label="deck height")
     _touchdown_marker(ax, run)
-    ax.set(xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude and deck height")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, ax, path, xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude and deck height")
 
 
 def plot_solve_times(run: logs.RunLog, path: Path) -> None:
@@ -63,12 +62,7 @@ def plot_solve_times(run: logs.RunLog, path: Path) -> None:
         status = run[f"{vehicle.upper()}_STATUS"]
         if len(status):
             ax.plot(status.t, status["solve_time_us"] / 1000.0, ".", ms=2, color=colour, label=f"{vehicle}_mpc")
-    ax.set(xlabel="t (s)", ylabel="solve time (ms)", title="Controller solve times", yscale="log")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _finish(fig, ax, path, xlabel="t (s)", ylabel="solve time (ms)", title="Controller solve times", yscale="log")
 
 
 FIGURES = {"x_t.png": plot_x, "altitude.png": plot_altitude, "solve_times.png": plot_solve_times}

@@ -121,3 +121,33 @@ class OcpDefinition:
         names = [b.name for b in self.params]
         if len(set(names)) != len(names):
             raise ValueError(f"{self.name} parameter block names repeat: {names}")
+
+
+@dataclass(frozen=True)
+class Symbols:
+    """The symbolic arguments of an OCP's four functions, p split into its blocks."""
+
+    x: ca.SX
+    u: ca.SX
+    goal: ca.SX
+    p: ca.SX
+    s: ca.SX
+    t: ca.SX
+    blocks: dict[str, ca.SX]
+
+
+def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_params: tuple[str, ...]) -> Symbols:
+    p = ca.SX.sym("p", sum(b.size for b in params))
+    blocks, offset = {}, 0
+    for b in params:
+        blocks[b.name] = p[offset : offset + b.size]
+        offset += b.size
+    return Symbols(
+        x=ca.SX.sym("x", nx),
+        u=ca.SX.sym("u", nu),
+        goal=ca.SX.sym("goal", ngoal),
+        p=p,
+        s=ca.SX.sym("s", len(stage_params)),
+        t=ca.SX.sym("t"),
+        blocks=blocks,
+    )

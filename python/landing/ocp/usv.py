@@ -16,7 +16,7 @@ import casadi as ca
 from landing import wave
 from landing.models import otter
 from landing.models.integrators import rk4
-from landing.ocp.definition import OcpDefinition, ParamBlock
+from landing.ocp.definition import OcpDefinition, ParamBlock, symbols
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="multirotor artificial goal, world frame"),
@@ -36,15 +36,8 @@ def world_position(x):
 
 def definition() -> OcpDefinition:
     nx, nu, ng = otter.NX_REDUCED, otter.NU, 2
-    np_ = sum(b.size for b in PARAMS)
-    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    goal, p, s = ca.SX.sym("goal", ng), ca.SX.sym("p", np_), ca.SX.sym("s", len(STAGE_PARAMS))
-    t = ca.SX.sym("t")
-
-    blocks, offset = {}, 0
-    for b in PARAMS:
-        blocks[b.name] = p[offset : offset + b.size]
-        offset += b.size
+    sym = symbols(nx, nu, ng, PARAMS, STAGE_PARAMS)
+    x, u, goal, p, s, t, blocks = sym.x, sym.u, sym.goal, sym.p, sym.s, sym.t, sym.blocks
     peer, dt, Q, R, W = blocks["peer_goal"], blocks["dt"], blocks["Q"], blocks["R"], blocks["W"]
 
     def tracking(xk):
