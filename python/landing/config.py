@@ -25,7 +25,7 @@ class ConfigError(ValueError):
 
 @dataclass(frozen=True)
 class Field:
-    kind: str  # "float", "int", "bool", "str", "vector"
+    kind: str  # "float", "int", "bool", "str", "vector", "windows"
     unit: str
     help: str
     lo: float | None = None
@@ -45,6 +45,11 @@ def I(unit, help, lo=None, hi=None):  # noqa: N802,E743
 
 def V(length, unit, help, lo=None, hi=None):  # noqa: N802
     return Field("vector", unit, help, lo, hi, length=length)
+
+
+def WINDOWS(unit, help, hi):  # noqa: N802
+    """A list of [start, duration] pairs, each value in [0, hi]."""
+    return Field("windows", unit, help, 0, hi)
 
 
 def B(help):  # noqa: N802
@@ -98,6 +103,7 @@ SCHEMA: dict[str, Any] = {
     },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
+        "loss_windows": WINDOWS("s", "[start, duration] intervals in which every goal sent is lost", 3600),
     },
     "landing": {
         "h_d": F("m", "holding height above the USV goal (15) and centre of the landing function (25)", 0, 20),
@@ -167,6 +173,16 @@ def _check_value(field: Field, value: Any, key: str) -> tuple[Any, str | None]:
         if field.choices and value not in field.choices:
             return None, f"{key}: '{value}' is not one of {', '.join(field.choices)}"
         return value, None
+    if field.kind == "windows":
+        if not isinstance(value, list) or not all(isinstance(w, list) and len(w) == 2 for w in value):
+            return None, f"{key}: expected a list of [start, duration] pairs ({field.unit}), got {value!r}"
+        pairs = []
+        for w in value:
+            checked, error = _check_value(Field("vector", field.unit, field.help, field.lo, field.hi, length=2), w, key)
+            if error:
+                return None, error
+            pairs.append(checked)
+        return pairs, None
     if field.kind == "vector":
         if not isinstance(value, list) or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
             return None, f"{key}: expected a list of {field.length} numbers ({field.unit}), got {value!r}"

@@ -1,7 +1,8 @@
 """The radio link between the vehicles: it carries only the artificial goals.
 
 The simulator plays the radio: each goal a controller publishes is delivered
-to the other vehicle's controller `delay` seconds (simulated) later, in order.
+to the other vehicle's controller `delay` seconds (simulated) later, in order,
+unless it was sent inside one of the loss windows [start, duration).
 """
 from __future__ import annotations
 
@@ -10,8 +11,10 @@ import itertools
 
 
 class GoalRelay:
-    def __init__(self, delay: float):
+    def __init__(self, delay: float, loss_windows: list[list[float]] = ()):
         self.delay = delay
+        self.loss_windows = [(start, start + duration) for start, duration in loss_windows]
+        self.lost = 0
         self._queue: list[tuple[float, int, str, bytes]] = []
         self._order = itertools.count()
         self.sent = 0
@@ -19,6 +22,9 @@ class GoalRelay:
 
     def push(self, sent_at: float, channel_out: str, data: bytes) -> None:
         """Queue `data` (an encoded goal) for `channel_out`, sent at sim time `sent_at` (s)."""
+        if any(start <= sent_at < end for start, end in self.loss_windows):
+            self.lost += 1
+            return
         heapq.heappush(self._queue, (sent_at + self.delay, next(self._order), channel_out, data))
         self.sent += 1
 

@@ -70,7 +70,7 @@ class Simulator:
         self.realtime = realtime
         self.lc = lcm.LCM(lcm_url)
         self.plants = Plants(cfg)
-        self.relay = GoalRelay(cfg["link"]["delay"])
+        self.relay = GoalRelay(cfg["link"]["delay"], cfg["link"]["loss_windows"])
         self.tick = self.plants.tick
         self.wet = False  # the multirotor has touched the water
         usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
@@ -221,6 +221,7 @@ class Simulator:
             "uav_rejected_commands": self.uav.rejected,
             "usv_rejected_commands": self.usv.rejected,
             "goals_relayed": self.relay.delivered,
+            "goals_lost": self.relay.lost,
             "realtime": float(self.realtime),
         }
         self._publish_event(sim_event_t.RUN_END, "run complete", values=figures)
