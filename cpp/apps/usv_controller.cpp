@@ -1,15 +1,45 @@
 #include "usv_controller.hpp"
 
 namespace landing {
+namespace {
+
+constexpr double kMicro = 1e-6;
+
+}  // namespace
+
+UsvStrategy parse_usv_strategy(const std::string& name) {
+  if (name == "cooperative") return UsvStrategy::Cooperative;
+  if (name == "calm") return UsvStrategy::Calm;
+  if (name == "ride_the_wave") return UsvStrategy::RideTheWave;
+  throw ParamsError("strategy: unknown strategy '" + name + "' (cooperative, calm, ride_the_wave)");
+}
 
 UsvController::UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file)
     : mpc_(ocp, read_controller_config(file, ocp), Sender::Usv),
       deck_height_(file.number("deck_height")),
       eps1_(file.number("landing.eps1")),
-      strategy_(file.text("strategy")) {
-  if (strategy_ != "cooperative") throw ParamsError("strategy: unknown strategy '" + strategy_ + "'");
+      strategy_(parse_usv_strategy(file.text("strategy"))),
+      lambda_s_(file.number("tilt.lambda_s")),
+      tilt_period_(file.number("tilt.period")),
+      calm_samples_(file.integer("tilt.samples")) {
   file.finish();
-  mpc_.instance().set_samples({}, {});
+  if (lambda_s_ < 0 || tilt_period_ <= 0 || calm_samples_ < 1) {
+    throw ParamsError("tilt: lambda_s >= 0, period > 0 and samples >= 1 are required");
+  }
+  set_tilt_samples(0.0);
+}
+
+void UsvController::set_tilt_samples(double t) {
+  std::vector<double> times, weights;
+  if (strategy_ == UsvStrategy::Calm) {
+    for (int j = 0; j <= calm_samples_; ++j) times.push_back(j * tilt_period_ / calm_samples_);
+    weights.assign(times.size(), lambda_s_ / (calm_samples_ + 1));
+  } else if (strategy_ == UsvStrategy::RideTheWave) {
+    const ControllerConfig& c = mpc_.config();
+    for (int k = 1; k <= c.horizon_steps; ++k) times.push_back(t + k * c.dt);
+    weights.assign(times.size(), lambda_s_);
+  }
+  mpc_.instance().set_samples(times, weights);
 }
 
 std::vector<double> UsvController::reduced_state(const UsvState& s) {
@@ -19,6 +49,7 @@ std::vector<double> UsvController::reduced_state(const UsvState& s) {
 VehicleStep UsvController::step(const UsvState& state) {
   const Vec3& peer = mpc_.peer_goal();
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
+  if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kMicro);
   StepOutcome out = mpc_.step(state.utime, reduced_state(state));
 
   VehicleStep step;
@@ -31,6 +62,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   // (21) with the USV's world position (NED y points the other way).
   step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], out.goal[0], out.goal[1], eps1_);
   step.status = out.status;
+  step.status.tilt_active = strategy_ != UsvStrategy::Cooperative;
   return step;
 }
 

@@ -1,6 +1,13 @@
 // The USV's controller: eq. (11) on the Otter's surge-sway-yaw model. It
 // reports "landing possible" (21) with its goal, whose z is the deck's
 // still-water height (the USV cannot choose its height).
+//
+// The strategy decides the tilt term J_S^tilt, a sampled cost of f_W at the goal:
+//   cooperative    none;
+//   calm           eq. (20): the mean over one period of f_W, samples
+//                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1);
+//   ride_the_wave  the sum over the prediction, t_k = t_c + k dt, k = 1..N,
+//                  weight lambda_s each.
 #pragma once
 
 #include <string>
@@ -11,6 +18,10 @@
 #include "vehicle_step.hpp"
 
 namespace landing {
+
+enum class UsvStrategy { Cooperative, Calm, RideTheWave };
+
+UsvStrategy parse_usv_strategy(const std::string& name);
 
 class UsvController {
  public:
@@ -25,10 +36,15 @@ class UsvController {
   static std::vector<double> reduced_state(const UsvState& state);
 
  private:
+  void set_tilt_samples(double t);
+
   MpcController mpc_;
   double deck_height_;  // m, world z of the deck in still water
   double eps1_;
-  std::string strategy_;
+  UsvStrategy strategy_;
+  double lambda_s_;
+  double tilt_period_;  // s, period of f_W
+  int calm_samples_;    // N_W
 };
 
 }  // namespace landing

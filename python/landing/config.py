@@ -1,7 +1,8 @@
 """Scenario files: the schema, and a strict reader.
 
 A scenario is one TOML file (or the JSON the launcher writes after resolving
-one) and the single source of truth of a run. Reading is strict: an unknown
+one) and the single source of truth of a run. A file may start from another
+with `extends = "NAME"` and give only what differs. Reading is strict: an unknown
 key, a missing key, a value of the wrong type or out of its range is an error
 that names the file and the key, and every error is reported at once.
 `--set KEY=VALUE` overrides go through the same checks.
@@ -143,7 +144,10 @@ SCHEMA: dict[str, Any] = {
         "R": V(2, "1/(rad/s)^2", "diagonal of R_s (propeller speeds)", 0, 1e9),
         "W": V(2, "1/m^2", "diagonal of W_s (x, y)", 0, 1e9),
         "propeller_bounds": V(2, "rad/s", "[min, max] commanded propeller speed", -1000, 1000),
-        "strategy": S("USV tilt strategy", ("cooperative",)),
+        "strategy": S("USV tilt strategy: none, J_S^tilt of (20), or the short-horizon sum",
+                      ("cooperative", "calm", "ride_the_wave")),
+        "lambda_s": F("-", "weight of the USV tilt term (calm and ride_the_wave)", 0, 1e12),
+        "calm_samples": I("-", "N_W of (20): f_W samples over one wave period (N_W + 1 points)", 1, 10000),
         "ipopt": _ipopt_schema(),
     },
 }
@@ -298,10 +302,34 @@ def _read(path: Path) -> dict:
         raise ConfigError(f"{path}: cannot be read: {exc.strerror}") from None
 
 
+def _merge(base: dict, top: dict) -> dict:
+    """`top` over `base`: tables merge key by key, any other value replaces."""
+    out = copy.deepcopy(base)
+    for key, value in top.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _read_extended(path: Path, chain: tuple[Path, ...] = ()) -> dict:
+    """A scenario file with its `extends = "NAME"` base (recursively) merged under it."""
+    if path.resolve() in chain:
+        raise ConfigError(f"{path}: extends itself through {' -> '.join(str(p) for p in chain)}")
+    data = _read(path)
+    base = data.pop("extends", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise ConfigError(f"{path}: extends: expected a scenario name, got {base!r}")
+    return _merge(_read_extended(scenario_path(base), chain + (path.resolve(),)), data)
+
+
 def load(name_or_file: str, overrides: list[str] | tuple[str, ...] = ()) -> dict:
     """The validated scenario (a plain dict), with `overrides` applied."""
     path = scenario_path(name_or_file)
-    data = copy.deepcopy(_read(path))
+    data = _read_extended(path)
     for text in overrides:
         _apply_override(data, *parse_override(text))
     errors: list[str] = []

@@ -12,7 +12,7 @@ import argparse
 import math
 from pathlib import Path
 
-from landing import config
+from landing import config, wave
 from landing.ocp import get_definition
 
 INF = math.inf
@@ -90,6 +90,9 @@ def _usv(cfg: dict) -> dict:
         "input_guess": [0.0, 0.0],
         "deck_height": s["deck_height"],
         "strategy": s["strategy"],
+        "tilt.lambda_s": s["lambda_s"],
+        "tilt.period": wave.wave_map_period(_wave(cfg)),
+        "tilt.samples": s["calm_samples"],
         "param.Q": s["Q"],
         "param.R": s["R"],
         "param.W": s["W"],

@@ -181,8 +181,8 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -
         for s, handler in previous.items():
             signal.signal(s, handler)
     run_log = logs.read(out_dir / "log.lcm")
-    result = {**summary.summarize(run_log), "scenario": scenario, "overrides": overrides, "lcm_url": url,
-              "failure": failure}
+    result = {**summary.summarize(run_log), "scenario": scenario, "strategy": cfg["usv"]["strategy"],
+              "overrides": overrides, "lcm_url": url, "failure": failure}
     if failure:
         result["complete"] = False
     summary.write(result, out_dir)

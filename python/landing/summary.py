@@ -19,15 +19,18 @@ def _latest_at(t_query: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.nda
     return out
 
 
-def consensus_time(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> float | None:
-    """First time the two published goals' x differ by less than `tol` (s)."""
+def consensus(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> tuple[float, float] | tuple[None, None]:
+    """First time (s) the two published goals' x differ by less than `tol`, and
+    the x (m) they meet at (their mean then)."""
     uav, usv = run["UAV_GOAL"], run["USV_GOAL"]
     if not len(uav) or not len(usv):
-        return None
+        return None, None
     t = np.union1d(uav.t, usv.t)
-    gap = np.abs(_latest_at(t, uav.t, uav["position"][:, 0]) - _latest_at(t, usv.t, usv["position"][:, 0]))
-    hits = np.flatnonzero(gap < tol)
-    return float(t[hits[0]]) if hits.size else None
+    x_uav, x_usv = _latest_at(t, uav.t, uav["position"][:, 0]), _latest_at(t, usv.t, usv["position"][:, 0])
+    hits = np.flatnonzero(np.abs(x_uav - x_usv) < tol)
+    if not hits.size:
+        return None, None
+    return float(t[hits[0]]), float((x_uav[hits[0]] + x_usv[hits[0]]) / 2)
 
 
 def _percentiles(values: np.ndarray) -> dict:
@@ -67,6 +70,8 @@ def summarize(run: logs.RunLog) -> dict:
     end = run.event(sim_event_t.RUN_END)
     end_values = dict(zip(end.value_names, end.values)) if end else {}
     touchdown = run.event(sim_event_t.TOUCHDOWN)
+    touchdown_values = dict(zip(touchdown.value_names, touchdown.values)) if touchdown else {}
+    t_consensus, x_consensus = consensus(run)
     usv = run["USV_STATE"]
     usv_xy = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]]) if len(usv) else np.zeros((0, 2))
     goals = {k: run[f"{k.upper()}_GOAL"] for k in ("uav", "usv")}
@@ -89,7 +94,9 @@ def summarize(run: logs.RunLog) -> dict:
         else None,
         "water_contact": run.event(sim_event_t.WATER_CONTACT) is not None,
         "usv_distance": path_length(usv_xy),
-        "consensus_time": consensus_time(run),
+        "mean_f_w_at_touchdown": touchdown_values.get("mean_f_w"),
+        "consensus_time": t_consensus,
+        "consensus_x": x_consensus,
         "tilt_active_time": first_time(run["UAV_STATUS"], "tilt_active"),
         "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
         "complete": end is not None,

@@ -11,6 +11,8 @@ simulator both build on it.
 """
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 
 WAVE_PARAM_NAMES = ("calm_x", "amplitude_slope", "omega", "wavenumber")
@@ -50,3 +52,14 @@ def _numeric_functions():
 
 
 ELEVATION, ELEVATION_RATE, WAVE_MAP = _numeric_functions()
+
+
+def wave_map_period(wave) -> float:
+    """Period of f_W in time (s): half that of A_W, since f_W is a squared sinusoid."""
+    return float(math.pi / wave[2])
+
+
+def mean_wave_map(x: float, y: float, wave, samples: int = 200) -> float:
+    """f_W at (x, y) averaged over one of its periods."""
+    period = wave_map_period(wave)
+    return float(sum(float(WAVE_MAP(x, y, period * j / samples, wave)) for j in range(samples)) / samples)

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import lcm
 import numpy as np
 
-from landing import channels
+from landing import channels, wave
 from landing.messages import (
     artificial_goal_t,
     controller_status_t,
@@ -208,7 +208,9 @@ class Simulator:
                 self.wet = True
                 self._publish_event(sim_event_t.WATER_CONTACT, f"water contact at t = {contact.t:.3f} s", contact)
             elif contact is not None:
-                self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact)
+                x, y = self.plants.usv_world_xy(self.plants.usv)
+                mean = {"mean_f_w": wave.mean_wave_map(x, y, self.plants.wave)}  # m^2/s^2 over one period
+                self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, mean)
                 if self.cfg["sim"]["stop_at_touchdown"]:
                     break
         figures = {

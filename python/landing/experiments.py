@@ -1,0 +1,256 @@
+"""Rerun the paper's studies from scratch: `landing experiments [--only NAMES] [--jobs N] [--out DIR]`.
+
+fig2  the three USV strategies' x-t trajectories and goals
+fig3  a lambda_s sweep: f_W at touchdown against the USV's distance travelled
+fig4  the Calm strategy with a 10 s loss of the goal link from 0.02 s and from 5 s
+fig5  multirotor altitude over time for several lambda_m
+fig6  a lambda_m sweep: f_W at touchdown against the time to land
+
+Every run is an ordinary `landing run` in its own folder, on its own LCM port,
+named by a hash of its resolved scenario; a folder whose summary is complete
+is reused when the command is repeated with the same settings (--fresh
+reruns everything). The command writes one PNG per figure, results.json and
+results.md into --out.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from landing import config, logs, paths  # noqa: E402
+
+LOSS = 10.0  # s, the link outage of Fig. 4
+
+
+@dataclass(frozen=True)
+class Run:
+    label: str
+    scenario: str
+    overrides: tuple[str, ...] = ()
+
+    def resolved(self) -> dict:
+        return config.load(self.scenario, list(self.overrides))
+
+    def key(self) -> str:
+        text = json.dumps(self.resolved(), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def _sweep(scenario: str, key: str, values, label: str) -> list[Run]:
+    return [Run(f"{label}={v:g}", scenario, (f"{key}={v!r}",)) for v in values]
+
+
+LAMBDA_S = (0.0, 1e2, 1e3, 1e4, 1e5, 1e6)
+LAMBDA_M_ALTITUDE = (0.0, 1e3, 1e4, 1e5)
+LAMBDA_M_SWEEP = (0.0, 1e2, 1e3, 3e3, 1e4, 3e4, 1e5)
+
+EXPERIMENTS: dict[str, list[Run]] = {
+    "fig2": [Run("Cooperative", "cooperative"), Run("Calm", "calm"), Run("Ride the Wave", "ride_the_wave")],
+    "fig3": _sweep("calm", "usv.lambda_s", LAMBDA_S, "lambda_s"),
+    "fig4": [
+        Run("loss from 0.02 s", "calm", (f"link.loss_windows=[[0.02, {LOSS}]]",)),
+        Run("loss from 5 s", "calm", (f"link.loss_windows=[[5.0, {LOSS}]]",)),
+    ],
+    "fig5": _sweep("calm", "landing.lambda_m", LAMBDA_M_ALTITUDE, "lambda_m"),
+    "fig6": _sweep("calm", "landing.lambda_m", LAMBDA_M_SWEEP, "lambda_m"),
+}
+
+
+# --- running ------------------------------------------------------------------
+class Progress:
+    """A one-line progress bar on stderr."""
+
+    def __init__(self, total: int):
+        self.total, self.done, self._lock = total, 0, threading.Lock()
+        self._draw()
+
+    def step(self, note: str) -> None:
+        with self._lock:
+            self.done += 1
+            self._draw(note)
+
+    def _draw(self, note: str = "") -> None:
+        width = 30
+        filled = width * self.done // max(self.total, 1)
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} runs {note[:50]:<50}")
+        if self.done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _complete(run_dir: Path) -> bool:
+    path = run_dir / "summary.json"
+    return path.exists() and json.loads(path.read_text()).get("complete") is True
+
+
+def execute(run: Run, run_dir: Path, fresh: bool) -> dict:
+    """The summary of `run`, from its folder if already complete there."""
+    if fresh or not _complete(run_dir):
+        cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", run.scenario, "--out", str(run_dir)]
+        for override in run.overrides:
+            cmd += ["--set", override]
+        env = {**os.environ, "PYTHONPATH": str(paths.REPO_ROOT / "python")}
+        with open(run_dir.parent / f"{run_dir.name}.out", "w") as out:
+            subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, check=False)
+    if not (run_dir / "summary.json").exists():
+        raise RuntimeError(f"run {run.label} ({run_dir}) left no summary; see {run_dir}.out")
+    return json.loads((run_dir / "summary.json").read_text())
+
+
+def run_all(names: list[str], out: Path, jobs: int, fresh: bool) -> dict[str, list[tuple[Run, Path, dict]]]:
+    runs = {name: [(r, out / "runs" / f"{name}-{r.key()}") for r in EXPERIMENTS[name]] for name in names}
+    unique = {d: r for pairs in runs.values() for r, d in pairs}
+    for d in unique:
+        d.mkdir(parents=True, exist_ok=True)
+    progress = Progress(len(unique))
+
+    def job(item):
+        run_dir, run = item
+        summary = execute(run, run_dir, fresh)
+        progress.step(run.label)
+        return run_dir, summary
+
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        summaries = dict(pool.map(job, unique.items()))
+    return {name: [(r, d, summaries[d]) for r, d in pairs] for name, pairs in runs.items()}
+
+
+# --- figures -----------------------------------------------------------------
+def _x_panel(ax, run_dir: Path, title: str) -> None:
+    log = logs.read(run_dir)
+    ax.plot(log["UAV_STATE"].t, log["UAV_STATE"]["position"][:, 0], color="tab:red", label="multirotor")
+    ax.plot(log["UAV_GOAL"].t, log["UAV_GOAL"]["position"][:, 0], "--", color="tab:red", label="multirotor goal")
+    ax.plot(log["USV_STATE"].t, log["USV_STATE"]["eta"][:, 0], color="goldenrod", label="USV")
+    ax.plot(log["USV_GOAL"].t, log["USV_GOAL"]["position"][:, 0], "--", color="goldenrod", label="USV goal")
+    ax.set(title=title, xlabel="t (s)", ylabel="x (m)")
+    ax.grid(alpha=0.3)
+
+
+def _panels(results, path: Path, suptitle: str) -> None:
+    fig, axes = plt.subplots(len(results), 1, figsize=(7, 3 * len(results)), squeeze=False)
+    for ax, (run, run_dir, _) in zip(axes[:, 0], results):
+        _x_panel(ax, run_dir, run.label)
+    axes[0, 0].legend(fontsize=8, loc="best")
+    fig.suptitle(suptitle)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _scatter(results, x_key, y_key, xlabel, ylabel, path: Path, title: str) -> None:
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for run, _, s in results:
+        x, y = x_key(s), y_key(s)
+        if x is not None and y is not None:
+            ax.plot(x, y, "o", color="tab:blue")
+            ax.annotate(run.label, (x, y), fontsize=7, xytext=(4, 4), textcoords="offset points")
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _altitudes(results, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (run, run_dir, _), colour in zip(results, plt.cm.viridis(np.linspace(0, 0.9, len(results)))):
+        log = logs.read(run_dir)
+        ax.plot(log["UAV_STATE"].t, log["UAV_STATE"]["position"][:, 2], color=colour, label=run.label)
+    log = logs.read(results[0][1])
+    ax.plot(log["USV_STATE"].t, log["USV_STATE"]["deck_height"], color="tab:gray", lw=0.8, label=f"deck ({results[0][0].label})")
+    ax.set(xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude for several lambda_m (Calm)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _f_w(s):
+    return s["touchdown"]["f_w"] if s["touchdown"] else None
+
+
+FIGURES = {
+    "fig2": lambda res, out: _panels(res, out / "fig2_strategies.png", "USV strategies (paper Fig. 2)"),
+    "fig3": lambda res, out: _scatter(res, lambda s: s["usv_distance"], _f_w, "USV distance travelled (m)",
+                                      "f_W at touchdown (m^2/s^2)", out / "fig3_lambda_s.png",
+                                      "lambda_s trade-off (paper Fig. 3)"),
+    "fig4": lambda res, out: _panels(res, out / "fig4_link_loss.png", f"Calm with a {LOSS:g} s goal-link loss (paper Fig. 4)"),
+    "fig5": lambda res, out: _altitudes(res, out / "fig5_altitude.png"),
+    "fig6": lambda res, out: _scatter(res, lambda s: s["t_touchdown"], _f_w, "time to land (s)",
+                                      "f_W at touchdown (m^2/s^2)", out / "fig6_lambda_m.png",
+                                      "lambda_m trade-off (paper Fig. 6)"),
+}
+
+# summary figures reported per run in results.json / results.md
+COLUMNS = ("landed", "t_touchdown", "f_w", "usv_distance", "consensus_time", "consensus_x", "tilt_active_time",
+           "mean_f_w_at_touchdown")
+
+
+def _row(s: dict) -> dict:
+    td = s.get("touchdown") or {}
+    return {
+        "landed": s["landed"],
+        "t_touchdown": s["t_touchdown"],
+        "f_w": td.get("f_w"),
+        "usv_distance": s["usv_distance"],
+        "consensus_time": s["consensus_time"],
+        "consensus_x": s.get("consensus_x"),
+        "tilt_active_time": s.get("tilt_active_time"),
+        "mean_f_w_at_touchdown": s.get("mean_f_w_at_touchdown"),
+        "complete": s["complete"],
+    }
+
+
+def _markdown(results: dict) -> str:
+    def cell(v):
+        return "-" if v is None else f"{v:.3g}" if isinstance(v, float) else str(v)
+
+    lines = []
+    for name, rows in results.items():
+        lines += [f"### {name}", "", "| run | " + " | ".join(COLUMNS) + " |", "|---" * (len(COLUMNS) + 1) + "|"]
+        lines += ["| " + r["run"] + " | " + " | ".join(cell(r[c]) for c in COLUMNS) + " |" for r in rows]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--only", nargs="+", choices=sorted(EXPERIMENTS), metavar="NAME",
+                        help=f"experiments to run (default all: {', '.join(EXPERIMENTS)})")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs in parallel (default: cores)")
+    parser.add_argument("--out", type=Path, default=paths.REPO_ROOT / "runs" / "experiments", help="output folder")
+    parser.add_argument("--fresh", action="store_true", help="rerun even where a complete run exists")
+
+
+def main(args: argparse.Namespace) -> int:
+    names = args.only or list(EXPERIMENTS)
+    args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        done = run_all(names, args.out, max(1, args.jobs), args.fresh)
+    except (config.ConfigError, RuntimeError) as exc:
+        print(f"landing experiments: {exc}", file=sys.stderr)
+        return 1
+    results = {}
+    for name in names:
+        FIGURES[name](done[name], args.out)
+        results[name] = [{"run": r.label, "scenario": r.scenario, "overrides": list(r.overrides), "folder": str(d),
+                          **_row(s)} for r, d, s in done[name]]
+    (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    (args.out / "results.md").write_text(_markdown(results))
+    print(_markdown(results))
+    print(f"figures and results in {args.out}")
+    return 0
