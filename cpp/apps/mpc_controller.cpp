@@ -102,6 +102,10 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
     ++failures_;
     ++consecutive_failures_;
     out.command.input = held_input(utime);
+    // A converged plan sits within Ipopt's bound relaxation; the actuators get it inside the bounds.
+    for (std::size_t i = 0; i < out.command.input.size(); ++i) {
+      out.command.input[i] = std::clamp(out.command.input[i], config_.input_bounds.lower[i], config_.input_bounds.upper[i]);
+    }
     s.mode = consecutive_failures_ > kMaxHeldSolves || plan_inputs_.empty() ? Mode::Failsafe : Mode::HoldPrevious;
   }
   fill_prediction(s);

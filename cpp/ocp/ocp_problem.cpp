@@ -52,7 +52,16 @@ OcpProblem::OcpProblem(const landing_ocp_descriptor& descriptor) : d_(descriptor
     if (it == cost_names_.end()) it = cost_names_.insert(cost_names_.end(), cost);
     cost_index_.push_back(static_cast<int>(it - cost_names_.begin()));
   }
+  aux_.reserve(d_.n_aux);
+  for (int i = 0; i < d_.n_aux; ++i) aux_.emplace_back(d_.aux[i]);
   check();
+}
+
+GeneratedFunction& OcpProblem::aux(const std::string& name) {
+  for (int i = 0; i < d_.n_aux; ++i) {
+    if (name == d_.aux_names[i]) return aux_[i];
+  }
+  fail(std::string(d_.vehicle) + " OCP has no auxiliary function '" + name + "'");
 }
 
 void OcpProblem::check() const {
@@ -62,6 +71,12 @@ void OcpProblem::check() const {
     offset += d_.params[i].size;
   }
   if (offset != d_.np) fail("parameter blocks do not add up to np");
+  for (const GeneratedFunction& f : aux_) {
+    expect_counts(f, 2, 1);
+    expect_column(f, true, 0, d_.ngoal);
+    expect_column(f, true, 1, d_.np);
+    expect_column(f, false, 0, 1);
+  }
   for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
     const OcpGroup& g = groups_[which];
     const landing_ocp_group& info = g.info;

@@ -43,6 +43,8 @@ class OcpProblem {
   const landing_ocp_param_block& param_block(const std::string& name) const;
   int stage_param_index(const std::string& name) const;
   // Distinct cost names in group order ("track", "coop", "tilt") and each group's index into it.
+  // An auxiliary (goal, p) -> scalar function by name; throws std::invalid_argument if unknown.
+  GeneratedFunction& aux(const std::string& name);
   const std::vector<std::string>& cost_names() const { return cost_names_; }
   int cost_index(int which) const { return cost_index_.at(which); }
 
@@ -51,6 +53,7 @@ class OcpProblem {
 
   const landing_ocp_descriptor& d_;
   std::vector<OcpGroup> groups_;
+  std::vector<GeneratedFunction> aux_;
   std::vector<std::string> cost_names_;
   std::vector<int> cost_index_;
 };

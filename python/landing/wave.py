@@ -26,6 +26,12 @@ def elevation(x, y, t, wave):
     return -slope * (x - calm_x) * ca.sin(omega * t + k * x)
 
 
+def heave_amplitude(x, y, wave):
+    """How far (m) A_W rises above still water at (x, y): its amplitude in time."""
+    del y
+    return wave[1] * ca.fabs(x - wave[0])
+
+
 def elevation_rate(x, y, t, wave):
     """dA_W/dt (m/s) by symbolic differentiation of `elevation`."""
     tt = ca.SX.sym("t")

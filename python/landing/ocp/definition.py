@@ -66,6 +66,9 @@ class OcpDefinition:
     sample: ca.Function  # (goal, p, t) -> (l)
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
+    # Auxiliary (goal, p) -> scalar functions the controller evaluates at the
+    # solution (not part of the NLP), by name.
+    aux: tuple[tuple[str, ca.Function], ...] = ()
 
     @property
     def np(self) -> int:
@@ -118,6 +121,10 @@ class OcpDefinition:
                 raise ValueError(f"{self.name}.{label} first output must be the scalar cost")
         if self.stage.size1_out(1) != self.nx:
             raise ValueError(f"{self.name}.stage f has {self.stage.size1_out(1)} rows, expected nx={self.nx}")
+        for name, fn in self.aux:
+            sizes = [fn.size_in(i) for i in range(fn.n_in())]
+            if sizes != [(self.ngoal, 1), (self.np, 1)] or fn.n_out() != 1 or fn.size_out(0) != (1, 1):
+                raise ValueError(f"{self.name} aux '{name}' must map (goal, p) to a scalar")
         names = [b.name for b in self.params]
         if len(set(names)) != len(names):
             raise ValueError(f"{self.name} parameter block names repeat: {names}")

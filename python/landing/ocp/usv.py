@@ -58,4 +58,5 @@ def definition() -> OcpDefinition:
         sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
+        aux=(("heave_amplitude", ca.Function("heave", [goal, p], [wave.heave_amplitude(goal[0], goal[1], blocks["wave"])])),),
     )
