@@ -25,3 +25,6 @@ foreach(vehicle uav usv)
   # paths.controller_binary() expects build/cpp/<vehicle>_mpc
   set_target_properties(${vehicle}_mpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/cpp")
 endforeach()
+
+add_subdirectory(tests)
+add_subdirectory(tools)

@@ -1,0 +1,232 @@
+// UavController and UsvController built from the cooperative scenario's real
+// params files: first step, reaction to the peer goal, (21), rejected files.
+#include <string>
+
+#include "controller_fixtures.hpp"
+#include "landing_conditions.hpp"
+#include "params_error.hpp"
+#include "uav_controller.hpp"
+#include "usv_controller.hpp"
+#include "vehicles.hpp"
+
+using namespace landing;
+using namespace landing::test;
+
+namespace {
+
+const landing_ocp_descriptor& uav_ocp() { return ocp_descriptor("uav"); }
+const landing_ocp_descriptor& usv_ocp() { return ocp_descriptor("usv"); }
+
+// Both vehicles step here at the prediction step, so that the predicted x_1
+// is the next state (a perfect-model closed loop, no simulator needed).
+constexpr int64_t kDtUs = 100000;  // us, param.dt of both vehicles
+
+MultirotorState uav_state(const std::vector<double>& x, int64_t utime) {
+  MultirotorState s;
+  s.utime = utime;
+  std::copy(x.begin(), x.begin() + 3, s.position.begin());
+  std::copy(x.begin() + 3, x.begin() + 6, s.velocity.begin());
+  std::copy(x.begin() + 6, x.begin() + 10, s.quaternion.begin());
+  return s;
+}
+
+// The inverse of UsvController::reduced_state (roll, pitch, heave at zero).
+UsvState usv_state(const std::vector<double>& x, int64_t utime) {
+  UsvState s;
+  s.utime = utime;
+  s.eta = {x[0], x[1], 0.0, 0.0, 0.0, x[2]};
+  s.nu = {x[3], x[4], 0.0, 0.0, 0.0, x[5]};
+  s.propeller_speed = {x[6], x[7]};
+  return s;
+}
+
+struct Uav {
+  Uav() : file(params("uav")), controller(uav_ocp(), file), config(test::config("uav", uav_ocp())) {}
+  ParamsFile file;
+  UavController controller;
+  ControllerConfig config;
+};
+
+struct Usv {
+  Usv() : file(params("usv")), controller(usv_ocp(), file), config(test::config("usv", usv_ocp())) {}
+  ParamsFile file;
+  UsvController controller;
+  ControllerConfig config;
+};
+
+Goal peer_goal(Sender sender, int64_t sequence, const Vec3& position, bool landing_possible = false) {
+  Goal g;
+  g.sender = sender;
+  g.sequence = sequence;
+  g.position = position;
+  g.landing_possible = landing_possible;
+  return g;
+}
+
+bool solved(const Status& s) { return s.mode == Mode::Running && (s.return_status == 0 || s.return_status == 1); }
+
+bool within_goal_bounds(const Vec3& p, const ControllerConfig& c) {
+  for (std::size_t i = 0; i < c.goal_bounds.lower.size(); ++i) {
+    if (!(c.goal_bounds.lower[i] <= p[i] && p[i] <= c.goal_bounds.upper[i])) return false;
+  }
+  return true;
+}
+
+// The params file `name` with `line` appended, or with the line of `key` removed.
+ParamsFile with_line(const std::string& name, const std::string& line) {
+  return ParamsFile::parse(params_text(name) + line + "\n", params_paths().at(name));
+}
+
+ParamsFile without_key(const std::string& name, const std::string& key) {
+  std::istringstream in(params_text(name));
+  std::string text, line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + " =", 0) != 0) text += line + "\n";
+  }
+  return ParamsFile::parse(text, params_paths().at(name));
+}
+
+}  // namespace
+
+TEST(uav_first_step_gives_a_bounded_command_and_a_goal) {
+  Uav uav;
+  const MultirotorState start = uav_start();
+  const VehicleStep out = uav.controller.step(start);
+  CHECK(solved(out.status));
+  CHECK(finite(out.command.input) && within(out.command.input, uav.config.input_bounds));
+  CHECK(out.command.state_utime == start.utime);
+  CHECK(out.goal.sender == Sender::Uav && out.goal.sequence == 1 && !out.goal.landing_possible);
+  CHECK(finite({out.goal.position.begin(), out.goal.position.end()}));
+  CHECK(within_goal_bounds(out.goal.position, uav.config));
+  CHECK(!out.status.tilt_active);
+  CHECK(out.status.predicted_states.size() == static_cast<std::size_t>(uav.config.horizon_steps) + 1);
+  CHECK_NEAR(out.status.predicted_states[0][2], start.position[2], 1e-9);
+}
+
+TEST(usv_first_step_gives_a_bounded_command_and_a_goal_at_deck_height) {
+  Usv usv;
+  ParamsFile file = params("usv");
+  const double deck_height = file.number("deck_height");
+  const VehicleStep out = usv.controller.step(usv_start());
+  CHECK(solved(out.status));
+  CHECK(finite(out.command.input) && within(out.command.input, usv.config.input_bounds));
+  CHECK(out.goal.sender == Sender::Usv && out.goal.sequence == 1);
+  CHECK(finite({out.goal.position.begin(), out.goal.position.end()}));
+  CHECK(within_goal_bounds(out.goal.position, usv.config));
+  CHECK(out.goal.position[2] == deck_height);
+  CHECK(!out.goal.landing_possible);  // the goal is well ahead of a USV at rest at the origin
+}
+
+// Both tests: one step with the params file's peer_initial_goal, then a fixed
+// peer goal on the other side arrives; in the closed loop after it, every goal
+// is nearer to it than the goal before it.
+
+TEST(uav_goal_moves_toward_a_fixed_usv_goal) {
+  Uav uav;
+  ParamsFile file = params("uav");
+  const double h_d = file.number("landing.h_d");
+  const Vec3 usv_goal{45.0, 0.0, 0.0};  // the file's is at x = 20, ahead of the multirotor
+  const Vec3 holding_point{usv_goal[0], usv_goal[1], usv_goal[2] + h_d};
+  MultirotorState state = uav_start();
+  VehicleStep out = uav.controller.step(state);
+  const double before = distance(out.goal.position, holding_point);
+  CHECK(uav.controller.on_peer_goal(peer_goal(Sender::Usv, 1, usv_goal)));
+  for (int k = 1; k <= 5; ++k) {
+    state = uav_state(out.status.predicted_states[1], state.utime + kDtUs);
+    out = uav.controller.step(state);
+    CHECK(solved(out.status));
+    const double now = distance(out.goal.position, holding_point);
+    std::printf("  step %d: goal %.3f %.3f %.3f, %.3f m from the holding point (%.3f m before)\n", k,
+                out.goal.position[0], out.goal.position[1], out.goal.position[2], now, before);
+    CHECK(now < before - 1.0);
+  }
+}
+
+TEST(usv_goal_moves_toward_a_fixed_uav_goal) {
+  Usv usv;
+  const Vec3 uav_goal{-30.0, 0.0, 1.0};  // the file's is at x = 35, ahead of the USV
+  UsvState state = usv_start();
+  VehicleStep out = usv.controller.step(state);
+  const double before = std::fabs(out.goal.position[0] - uav_goal[0]);  // W_s pulls x only (y weight 0)
+  CHECK(usv.controller.on_peer_goal(peer_goal(Sender::Uav, 1, uav_goal)));
+  for (int k = 1; k <= 5; ++k) {
+    state = usv_state(out.status.predicted_states[1], state.utime + kDtUs);
+    out = usv.controller.step(state);
+    CHECK(solved(out.status));
+    const double now = std::fabs(out.goal.position[0] - uav_goal[0]);
+    std::printf("  step %d: goal x %.3f, %.3f m from the multirotor goal (%.3f m before)\n", k, out.goal.position[0],
+                now, before);
+    CHECK(now < before - 1.0);
+  }
+}
+
+TEST(usv_at_its_goal_off_the_axis_reports_landing_possible) {
+  // World y = -3 is NED y = +3: a sign slip in (21) would put the USV 6 m off.
+  Usv usv;
+  UsvState state = usv_start();
+  state.eta[0] = 20.0;
+  state.eta[1] = 3.0;
+  CHECK(usv.controller.on_peer_goal(peer_goal(Sender::Uav, 1, {20.0, -3.0, 1.0})));
+  const VehicleStep out = usv.controller.step(state);
+  CHECK(solved(out.status));
+  CHECK_NEAR(out.goal.position[0], 20.0, 0.05);
+  CHECK_NEAR(out.goal.position[1], -3.0, 0.05);
+  CHECK(out.goal.landing_possible);
+}
+
+TEST(reduced_usv_state_is_x_y_psi_u_v_r_and_the_propellers) {
+  UsvState s;
+  s.eta = {1, 2, 3, 4, 5, 6};
+  s.nu = {7, 8, 9, 10, 11, 12};
+  s.propeller_speed = {13, 14};
+  CHECK(UsvController::reduced_state(s) == (std::vector<double>{1, 2, 6, 7, 8, 12, 13, 14}));
+}
+
+TEST(peer_goals_from_itself_or_not_newer_are_rejected_and_counted) {
+  Uav uav;
+  CHECK(!uav.controller.on_peer_goal(peer_goal(Sender::Uav, 1, {20, 0, 0})));
+  CHECK(uav.controller.on_peer_goal(peer_goal(Sender::Usv, 5, {20, 0, 0})));
+  CHECK(!uav.controller.on_peer_goal(peer_goal(Sender::Usv, 5, {21, 0, 0})));
+  CHECK(!uav.controller.on_peer_goal(peer_goal(Sender::Usv, 4, {21, 0, 0})));
+  CHECK(uav.controller.on_peer_goal(peer_goal(Sender::Usv, 6, {21, 0, 0})));
+  uav.controller.count_rejected();  // as the node does for a message it could not decode
+  MultirotorState state = uav_start();
+  state.utime = 40000;
+  const VehicleStep out = uav.controller.step(state);
+  CHECK(out.status.rejected_messages == 4);
+  CHECK_NEAR(out.status.peer_goal_age, 0.04, 1e-12);
+}
+
+TEST(a_params_file_for_the_other_vehicle_is_rejected) {
+  ParamsFile usv_file = params("usv");
+  CHECK(contains(params_error([&] { read_controller_config(usv_file, uav_ocp()); }), "vehicle"));
+  ParamsFile uav_file = params("uav");
+  CHECK(contains(params_error([&] { read_controller_config(uav_file, usv_ocp()); }), "vehicle"));
+  ParamsFile usv_again = params("usv");
+  CHECK(contains(params_error([&] { UavController controller(uav_ocp(), usv_again); }), "vehicle"));
+}
+
+TEST(a_params_file_with_an_unknown_key_is_rejected) {
+  for (const std::string vehicle : {"uav", "usv"}) {
+    ParamsFile file = with_line(vehicle, "landing.eps4 = 0.1");
+    const std::string message = params_error([&] {
+      if (vehicle == "uav") UavController controller(uav_ocp(), file);
+      else UsvController controller(usv_ocp(), file);
+    });
+    CHECK(contains(message, params_paths().at(vehicle)) && contains(message, "landing.eps4"));
+  }
+}
+
+TEST(a_params_file_missing_a_key_is_rejected) {
+  for (const auto& [vehicle, key] : {std::pair<std::string, std::string>{"uav", "landing.eps2"},
+                                     {"usv", "deck_height"}, {"usv", "param.wave"}, {"uav", "bounds.u_upper"}}) {
+    ParamsFile file = without_key(vehicle, key);
+    const std::string message = params_error([&] {
+      if (vehicle == "uav") UavController controller(uav_ocp(), file);
+      else UsvController controller(usv_ocp(), file);
+    });
+    CHECK(contains(message, params_paths().at(vehicle)) && contains(message, key));
+  }
+}
+
+RUN_TESTS_WITH_PARAMS("uav", "usv")

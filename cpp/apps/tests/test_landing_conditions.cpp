@@ -1,0 +1,141 @@
+// The landing conditions (21)-(23) and the latch of UavLanding.
+#include "check.hpp"
+#include "landing_conditions.hpp"
+
+using namespace landing;
+
+namespace {
+
+// The cooperative scenario's [landing] values, with a non-zero tilt weight so
+// that the switch of tilt_weight() shows.
+const UavLandingConfig kConfig{/*h_d=*/1.0, /*touchdown_hold_height=*/0.0, /*eps2=*/0.1,
+                               /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0};
+constexpr double kPeriod = 0.02;  // s, the multirotor's 50 Hz control period
+
+// A USV goal on a deck 0.3 m up: the holding point is 1.3 m up.
+const Vec3 kUsvGoal{20.0, -2.0, 0.3};
+const Vec3 kHoldingPoint{20.0, -2.0, 1.3};
+
+// What one update sees; by default (21)-(23) all hold.
+struct Situation {
+  bool usv_possible = true;
+  Vec3 own_goal = kHoldingPoint;
+  Vec3 position = kHoldingPoint;
+};
+
+// Updates once per control period over [from, to), stopping if it latches;
+// returns the time of the first update that saw it active (or `to`).
+double run(UavLanding& landing, double from, double to, const Situation& s = {}) {
+  for (int k = 0;; ++k) {
+    const double t = from + k * kPeriod;
+    if (t >= to - 1e-12) return to;
+    landing.update(t, s.usv_possible, s.own_goal, kUsvGoal, s.position);
+    if (landing.active()) return t;
+  }
+}
+
+// A situation in which exactly one of (21)-(23) fails.
+std::vector<Situation> one_condition_broken() {
+  Situation no_21, no_22, no_23;
+  no_21.usv_possible = false;
+  no_22.own_goal = {kHoldingPoint[0] + 0.11, kHoldingPoint[1], kHoldingPoint[2]};
+  no_22.position = no_22.own_goal;  // (23) still holds
+  no_23.position = {kHoldingPoint[0], kHoldingPoint[1], kHoldingPoint[2] - 0.21};
+  return {no_21, no_22, no_23};
+}
+
+}  // namespace
+
+TEST(latches_only_after_hold_time_of_continuous_conditions) {
+  UavLanding landing(kConfig);
+  CHECK(run(landing, 10.0, 11.5 - kPeriod / 2) == 11.5 - kPeriod / 2);  // every update up to 11.48 s
+  CHECK(!landing.active());
+  landing.update(11.5, true, kHoldingPoint, kUsvGoal, kHoldingPoint);
+  CHECK(landing.active());
+  CHECK_NEAR(landing.active_since(), 11.5, 1e-12);
+}
+
+TEST(a_break_in_any_condition_restarts_the_clock) {
+  for (const Situation& broken : one_condition_broken()) {
+    UavLanding landing(kConfig);
+    run(landing, 0.0, 1.4);
+    landing.update(1.4, broken.usv_possible, broken.own_goal, kUsvGoal, broken.position);
+    CHECK(!landing.active());
+    // Held again from 1.42 s: not latched at 2.90 s (old clock: 1.5 s after 0),
+    // latched at 2.92 s (1.5 s after the restart).
+    CHECK_NEAR(run(landing, 1.42, 4.0), 2.92, 1e-9);
+  }
+}
+
+TEST(no_condition_alone_is_enough) {
+  for (const Situation& broken : one_condition_broken()) {
+    UavLanding landing(kConfig);
+    CHECK(run(landing, 0.0, 5.0, broken) == 5.0);
+    CHECK(!landing.active());
+  }
+}
+
+TEST(once_latched_stays_latched) {
+  UavLanding landing(kConfig);
+  const double since = run(landing, 0.0, 5.0);
+  CHECK(landing.active());
+  for (const Situation& broken : one_condition_broken()) {
+    landing.update(since + 1.0, broken.usv_possible, broken.own_goal, kUsvGoal, broken.position);
+    CHECK(landing.active());
+  }
+  // Holding again for another hold_time does not latch anew.
+  for (int k = 1; k <= 100; ++k) {
+    landing.update(since + 1.0 + k * kPeriod, true, kHoldingPoint, kUsvGoal, kHoldingPoint);
+  }
+  CHECK(landing.active());
+  CHECK(landing.active_since() == since);
+}
+
+TEST(each_condition_holds_up_to_its_own_tolerance) {
+  Situation edge;  // (22) 0.09 m < eps2, (23) 0.19 m < eps3 (but > eps2)
+  edge.own_goal = {kHoldingPoint[0] + 0.09, kHoldingPoint[1], kHoldingPoint[2]};
+  edge.position = {edge.own_goal[0], edge.own_goal[1], edge.own_goal[2] - 0.19};
+  UavLanding landing(kConfig);
+  CHECK_NEAR(run(landing, 0.0, 5.0, edge), 1.5, 1e-9);
+}
+
+TEST(hold_height_and_tilt_weight_switch_at_the_latch) {
+  UavLanding landing(kConfig);
+  CHECK(landing.hold_height() == kConfig.h_d);
+  CHECK(landing.tilt_weight() == 0.0);
+  run(landing, 0.0, 5.0);
+  CHECK(landing.active());
+  CHECK(landing.hold_height() == kConfig.touchdown_hold_height);
+  CHECK(landing.tilt_weight() == kConfig.lambda_m);
+}
+
+TEST(condition_22_is_measured_from_h_d_above_the_usv_goal) {
+  // The multirotor goal on the USV goal itself is h_d away from the holding point.
+  Situation on_the_usv_goal;
+  on_the_usv_goal.own_goal = kUsvGoal;
+  on_the_usv_goal.position = kUsvGoal;
+  UavLanding on_deck(kConfig);
+  CHECK(run(on_deck, 0.0, 5.0, on_the_usv_goal) == 5.0);
+
+  // Within eps2 of the holding point in any direction, including the deck height.
+  for (const Vec3 offset : {Vec3{0.09, 0, 0}, Vec3{0, -0.09, 0}, Vec3{0, 0, 0.09}}) {
+    Situation near;
+    near.own_goal = {kHoldingPoint[0] + offset[0], kHoldingPoint[1] + offset[1], kHoldingPoint[2] + offset[2]};
+    near.position = near.own_goal;
+    UavLanding landing(kConfig);
+    CHECK(run(landing, 0.0, 5.0, near) < 5.0);
+  }
+  Situation above_calm_water;  // h_d above a goal at z = 0 instead of the deck's 0.3 m
+  above_calm_water.own_goal = {kUsvGoal[0], kUsvGoal[1], kConfig.h_d};
+  above_calm_water.position = above_calm_water.own_goal;
+  UavLanding landing(kConfig);
+  CHECK(run(landing, 0.0, 5.0, above_calm_water) == 5.0);
+}
+
+TEST(condition_21_uses_the_horizontal_distance_up_to_eps1) {
+  CHECK(usv_landing_possible(20.06, -1.93, 20.0, -2.0, 0.1));  // 0.092 m away
+  CHECK(!usv_landing_possible(20.0, -2.11, 20.0, -2.0, 0.1));
+  CHECK(!usv_landing_possible(19.89, -2.0, 20.0, -2.0, 0.1));
+}
+
+RUN_TESTS()

@@ -1,0 +1,210 @@
+// The LCM edge: plain structs <-> LCM messages, exact, and validated on decode.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "check.hpp"
+#include "lcm_translate.hpp"
+
+using namespace landing;
+
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// 2^53 + 1: lost if a time ever passes through a double.
+constexpr int64_t kUtime = 9007199254740993;
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+template <std::size_t N>
+bool same_bits(const std::array<double, N>& a, const std::array<double, N>& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * N) == 0;
+}
+
+// The message after encoding to bytes and decoding them again; checks that
+// both report the full size and that re-encoding gives the same bytes.
+template <class Msg>
+Msg through_bytes(const Msg& msg) {
+  const int size = msg.getEncodedSize();
+  std::vector<uint8_t> bytes(size), again(size);
+  CHECK(msg.encode(bytes.data(), 0, size) == size);
+  Msg decoded;
+  CHECK(decoded.decode(bytes.data(), 0, size) == size);
+  CHECK(decoded.encode(again.data(), 0, size) == size);
+  CHECK(bytes == again);
+  return decoded;
+}
+
+MultirotorState multirotor_sample() {
+  MultirotorState s;
+  s.utime = kUtime;
+  s.position = {30.123456789012345, -0.0, 4.9999999999999991};
+  s.velocity = {-0.8, 1e-310, -1.0 / 3.0};  // a subnormal and a repeating fraction
+  const double half = 0.05;                 // rotation of 0.1 rad about (1, 2, 2) / 3
+  s.quaternion = {std::cos(half), std::sin(half) / 3, 2 * std::sin(half) / 3, 2 * std::sin(half) / 3};
+  return s;
+}
+
+UsvState usv_sample() {
+  UsvState s;
+  s.utime = kUtime;
+  s.eta = {12.3, -0.05, 0.02, 0.01, -0.03, M_PI - 1e-15};
+  s.nu = {1.5, 0.01, -0.0, 0.0, 0.001, 5e-324};
+  s.propeller_speed = {103.93, -101.74};
+  s.deck_height = 0.31415926535897931;
+  return s;
+}
+
+Goal goal_sample(Sender sender) {
+  Goal g;
+  g.utime = kUtime;
+  g.sender = sender;
+  g.sequence = (int64_t{1} << 40) + 7;
+  g.position = {20.4, -1e-9, 1.3000000000000003};
+  g.landing_possible = sender == Sender::Usv;
+  return g;
+}
+
+bool same(const MultirotorState& a, const MultirotorState& b) {
+  return a.utime == b.utime && same_bits(a.position, b.position) && same_bits(a.velocity, b.velocity) &&
+         same_bits(a.quaternion, b.quaternion);
+}
+
+bool same(const UsvState& a, const UsvState& b) {
+  return a.utime == b.utime && same_bits(a.eta, b.eta) && same_bits(a.nu, b.nu) &&
+         same_bits(a.propeller_speed, b.propeller_speed) && same_bits(a.deck_height, b.deck_height);
+}
+
+bool same(const Goal& a, const Goal& b) {
+  return a.utime == b.utime && a.sender == b.sender && a.sequence == b.sequence && same_bits(a.position, b.position) &&
+         a.landing_possible == b.landing_possible;
+}
+
+// Every double of a message, to corrupt one at a time.
+std::vector<double*> doubles(landing_msgs::multirotor_state_t& m) {
+  std::vector<double*> out;
+  for (double& v : m.position) out.push_back(&v);
+  for (double& v : m.velocity) out.push_back(&v);
+  for (double& v : m.quaternion) out.push_back(&v);
+  return out;
+}
+
+std::vector<double*> doubles(landing_msgs::usv_state_t& m) {
+  std::vector<double*> out;
+  for (double& v : m.eta) out.push_back(&v);
+  for (double& v : m.nu) out.push_back(&v);
+  for (double& v : m.propeller_speed) out.push_back(&v);
+  out.push_back(&m.deck_height);
+  return out;
+}
+
+std::vector<double*> doubles(landing_msgs::artificial_goal_t& m) {
+  return {&m.position[0], &m.position[1], &m.position[2]};
+}
+
+// Returns how many of the corrupted messages from_lcm accepted (should be 0).
+template <class Msg>
+int accepted_with_a_non_finite_field(const Msg& valid) {
+  int accepted = 0;
+  const std::size_t fields = [&] { Msg m = valid; return doubles(m).size(); }();
+  for (std::size_t i = 0; i < fields; ++i) {
+    for (double bad : {kNan, kInf, -kInf}) {
+      Msg m = valid;
+      *doubles(m)[i] = bad;
+      if (from_lcm(m)) {
+        std::printf("  field %zu = %g accepted\n", i, bad);
+        ++accepted;
+      }
+    }
+  }
+  return accepted;
+}
+
+}  // namespace
+
+TEST(multirotor_state_round_trip_is_exact) {
+  const MultirotorState s = multirotor_sample();
+  const auto direct = from_lcm(to_lcm(s));
+  CHECK(direct && same(*direct, s));
+  const auto wire = from_lcm(through_bytes(to_lcm(s)));
+  CHECK(wire && same(*wire, s));
+}
+
+TEST(usv_state_round_trip_is_exact) {
+  const UsvState s = usv_sample();
+  const auto direct = from_lcm(to_lcm(s));
+  CHECK(direct && same(*direct, s));
+  const auto wire = from_lcm(through_bytes(to_lcm(s)));
+  CHECK(wire && same(*wire, s));
+}
+
+TEST(goal_round_trip_is_exact_for_both_senders) {
+  for (Sender sender : {Sender::Uav, Sender::Usv}) {
+    const Goal g = goal_sample(sender);
+    const auto direct = from_lcm(to_lcm(g));
+    CHECK(direct && same(*direct, g));
+    const auto wire = from_lcm(through_bytes(to_lcm(g)));
+    CHECK(wire && same(*wire, g));
+  }
+}
+
+TEST(a_nan_or_infinite_field_is_rejected) {
+  CHECK(accepted_with_a_non_finite_field(to_lcm(multirotor_sample())) == 0);
+  CHECK(accepted_with_a_non_finite_field(to_lcm(usv_sample())) == 0);
+  CHECK(accepted_with_a_non_finite_field(to_lcm(goal_sample(Sender::Usv))) == 0);
+}
+
+TEST(a_quaternion_off_unit_length_by_more_than_1e_3_is_rejected) {
+  const landing_msgs::multirotor_state_t unit = to_lcm(multirotor_sample());
+  auto scaled = [&](double factor) {
+    landing_msgs::multirotor_state_t m = unit;
+    for (double& q : m.quaternion) q *= factor;
+    return from_lcm(m).has_value();
+  };
+  CHECK(scaled(1.0 + 0.9e-3) && scaled(1.0 - 0.9e-3));
+  CHECK(!scaled(1.0 + 1.1e-3) && !scaled(1.0 - 1.1e-3));
+  CHECK(!scaled(0.0));
+  CHECK(scaled(-1.0));  // -q is the same rotation
+}
+
+TEST(a_goal_from_an_unknown_sender_is_rejected) {
+  landing_msgs::artificial_goal_t m = to_lcm(goal_sample(Sender::Uav));
+  for (int8_t sender : {int8_t{0}, int8_t{3}, int8_t{-1}, int8_t{127}}) {
+    m.sender = sender;
+    CHECK(!from_lcm(m));
+  }
+}
+
+TEST(status_and_commands_carry_their_dimensions) {
+  Status s;
+  s.utime = kUtime;
+  s.state_utime = kUtime - 1;
+  s.vehicle = Sender::Usv;
+  s.mode = Mode::HoldPrevious;
+  s.cost_names = {"track", "coop", "tilt"};
+  s.cost_values = {812.5, 40.1, 0.0};
+  s.predicted_states = std::vector<std::vector<double>>(21, std::vector<double>(8, 0.5));
+  s.predicted_inputs = std::vector<std::vector<double>>(20, {60.0, -61.5});
+  s.prediction_dt = 0.1;
+  const landing_msgs::controller_status_t m = through_bytes(to_lcm(s));
+  CHECK(m.n_costs == 3 && m.cost_names == s.cost_names && m.cost_values == s.cost_values);
+  CHECK(m.n_predicted == 21 && m.state_dim == 8 && m.predicted_states == s.predicted_states);
+  CHECK(m.n_inputs == 20 && m.input_dim == 2 && m.predicted_inputs == s.predicted_inputs);
+  CHECK(m.vehicle == landing_msgs::artificial_goal_t::SENDER_USV);
+  CHECK(m.mode == landing_msgs::controller_status_t::MODE_HOLD_PREVIOUS);
+
+  const landing_msgs::controller_status_t ready = through_bytes(to_lcm(Status{}));
+  CHECK(ready.n_predicted == 0 && ready.state_dim == 0 && ready.n_inputs == 0 && ready.input_dim == 0);
+
+  const Command c{kUtime, kUtime - 2, {9.7, 0.01, -0.12, 0.0}};
+  const landing_msgs::multirotor_command_t uav = through_bytes(to_multirotor_command(c));
+  CHECK(uav.utime == kUtime && uav.state_utime == kUtime - 2);
+  CHECK(uav.thrust == 9.7 && uav.body_rate[0] == 0.01 && uav.body_rate[1] == -0.12 && uav.body_rate[2] == 0.0);
+  const landing_msgs::usv_command_t usv = through_bytes(to_usv_command({kUtime, kUtime - 2, {80.0, -79.5}}));
+  CHECK(usv.propeller_speed[0] == 80.0 && usv.propeller_speed[1] == -79.5);
+}
+
+RUN_TESTS()
