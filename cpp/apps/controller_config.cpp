@@ -7,7 +7,7 @@ BlockBounds read_bounds(ParamsFile& file, const std::string& block, int size) {
   BlockBounds b{file.numbers("bounds." + block + "_lower", size), file.numbers("bounds." + block + "_upper", size)};
   for (int i = 0; i < size; ++i) {
     if (!(b.lower[i] <= b.upper[i])) {
-      throw ParamsError("bounds." + block + ": lower bound above upper bound at index " + std::to_string(i));
+      file.fail("bounds." + block, "lower bound above upper bound at index " + std::to_string(i));
     }
   }
   return b;
@@ -19,12 +19,12 @@ ControllerConfig read_controller_config(ParamsFile& file, const landing_ocp_desc
   ControllerConfig c;
   c.vehicle = file.text("vehicle");
   if (c.vehicle != ocp.vehicle) {
-    throw ParamsError("vehicle: the file is for '" + c.vehicle + "', this controller is '" + ocp.vehicle + "'");
+    file.fail("vehicle", "the file is for '" + c.vehicle + "', this controller is '" + ocp.vehicle + "'");
   }
   c.horizon_steps = file.integer("horizon_steps");
-  if (c.horizon_steps < 1) throw ParamsError("horizon_steps: must be at least 1");
+  if (c.horizon_steps < 1) file.fail("horizon_steps", "must be at least 1");
   c.control_period = file.number("control_period");
-  if (!(c.control_period > 0)) throw ParamsError("control_period: must be positive");
+  if (!(c.control_period > 0)) file.fail("control_period", "must be positive");
   c.initial_goal = file.numbers("initial_goal", ocp.ngoal);
   c.peer_initial_goal = file.numbers("peer_initial_goal", 3);
   c.input_guess = file.numbers("input_guess", ocp.nu);
@@ -36,7 +36,7 @@ ControllerConfig read_controller_config(ParamsFile& file, const landing_ocp_desc
   for (const auto& [name, values] : c.static_params) {
     if (name == "dt") c.dt = values[0];
   }
-  if (!(c.dt > 0)) throw ParamsError("param.dt: the prediction step must be positive");
+  if (!(c.dt > 0)) file.fail("param.dt", "the prediction step must be positive");
   c.state_bounds = read_bounds(file, "x", ocp.nx);
   c.input_bounds = read_bounds(file, "u", ocp.nu);
   c.goal_bounds = read_bounds(file, "goal", ocp.ngoal);

@@ -60,7 +60,7 @@ std::vector<double> MpcController::held_input(int64_t utime) const {
   const int nu = static_cast<int>(config_.input_guess.size());
   if (plan_inputs_.empty() || consecutive_failures_ > kMaxHeldSolves) return config_.input_guess;
   const int steps = static_cast<int>(plan_inputs_.size()) / nu;
-  const int k = std::min(steps - 1, static_cast<int>((utime - plan_utime_) * kMicro / config_.dt));
+  const int k = std::clamp(static_cast<int>((utime - plan_utime_) * kMicro / config_.dt), 0, steps - 1);
   return {plan_inputs_.begin() + k * nu, plan_inputs_.begin() + (k + 1) * nu};
 }
 

@@ -30,10 +30,11 @@ class ParamsFile {
   std::map<std::string, std::string> take_prefix(const std::string& prefix);
   // Throws if any key was never taken.
   void finish() const;
+  // Throws ParamsError "<file>: <key>: <what>", for checks made by the caller.
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
  private:
   std::string take(const std::string& key);
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
   std::string source_;
   std::map<std::string, std::string> values_;

@@ -7,25 +7,26 @@ constexpr double kMicro = 1e-6;
 
 }  // namespace
 
-UsvStrategy parse_usv_strategy(const std::string& name) {
+UsvStrategy parse_usv_strategy(ParamsFile& file) {
+  const std::string name = file.text("strategy");
   if (name == "cooperative") return UsvStrategy::Cooperative;
   if (name == "calm") return UsvStrategy::Calm;
   if (name == "ride_the_wave") return UsvStrategy::RideTheWave;
-  throw ParamsError("strategy: unknown strategy '" + name + "' (cooperative, calm, ride_the_wave)");
+  file.fail("strategy", "unknown strategy '" + name + "' (cooperative, calm, ride_the_wave)");
 }
 
 UsvController::UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file)
     : mpc_(ocp, read_controller_config(file, ocp), Sender::Usv),
       deck_height_(file.number("deck_height")),
       eps1_(file.number("landing.eps1")),
-      strategy_(parse_usv_strategy(file.text("strategy"))),
+      strategy_(parse_usv_strategy(file)),
       lambda_s_(file.number("tilt.lambda_s")),
       tilt_period_(file.number("tilt.period")),
       calm_samples_(file.integer("tilt.samples")) {
-  file.finish();
   if (lambda_s_ < 0 || tilt_period_ <= 0 || calm_samples_ < 1) {
-    throw ParamsError("tilt: lambda_s >= 0, period > 0 and samples >= 1 are required");
+    file.fail("tilt", "lambda_s >= 0, period > 0 and samples >= 1 are required");
   }
+  file.finish();
   set_tilt_samples(0.0);
 }
 

@@ -21,7 +21,8 @@ namespace landing {
 
 enum class UsvStrategy { Cooperative, Calm, RideTheWave };
 
-UsvStrategy parse_usv_strategy(const std::string& name);
+// Reads the `strategy` key.
+UsvStrategy parse_usv_strategy(ParamsFile& file);
 
 class UsvController {
  public:
