@@ -16,7 +16,7 @@ from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 
 N = 20
 WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]
-TRACK_FROM_STAGE_ONE = [0.0] + [1.0] * (N - 1)
+AFTER_START = [0.0] + [1.0] * (N - 1)
 OPTIONS = {"tol": 1e-10, "max_iter": 3000, "linear_solver": "mumps"}
 SUCCEEDED, ACCEPTABLE = 0, 1  # Ipopt's ApplicationReturnStatus
 
@@ -34,7 +34,7 @@ UAV = Instance(
         "h_d": [1.0],
         "wave": WAVE,
     },
-    stage_params={"track": TRACK_FROM_STAGE_ONE},
+    stage_params={"after_start": AFTER_START},
     x_init=[30.0, 0.0, 5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
     cold_input=[9.81, 0.0, 0.0, 0.0],
     cold_goal=[35.0, 0.0, 0.0],
@@ -52,7 +52,7 @@ USV = Instance(
         "W": [1000.0, 0.0],
         "wave": WAVE,
     },
-    stage_params={"track": TRACK_FROM_STAGE_ONE},
+    stage_params={"after_start": AFTER_START},
     x_init=[0.0] * 8,
     cold_input=[0.0, 0.0],
     cold_goal=[20.0, 0.0],

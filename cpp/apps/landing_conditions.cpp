@@ -12,11 +12,16 @@ bool usv_landing_possible(double x, double y, double goal_x, double goal_y, doub
   return std::hypot(x - goal_x, y - goal_y) <= eps1;
 }
 
-void UavLanding::update(double t, bool usv_reports_possible, const Vec3& own_goal, const Vec3& usv_goal,
-                        const Vec3& position) {
+double UavLanding::hold_height(const Goal& usv_goal) const {
+  if (active_) return config_.touchdown_hold_height;
+  return config_.h_d + (config_.clear_heave ? usv_goal.heave_amplitude : 0.0);
+}
+
+void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position) {
   if (active_) return;
-  const Vec3 holding_point{usv_goal[0], usv_goal[1], usv_goal[2] + config_.h_d};
-  const bool now = usv_reports_possible && distance(own_goal, holding_point) <= config_.eps2 &&
+  const Vec3& g = usv_goal.position;
+  const Vec3 holding_point{g[0], g[1], g[2] + hold_height(usv_goal)};
+  const bool now = usv_goal.landing_possible && distance(own_goal, holding_point) <= config_.eps2 &&
                    distance(position, own_goal) <= config_.eps3;
   if (now && !holding_) holding_since_ = t;
   holding_ = now;

@@ -18,21 +18,26 @@ struct UavLandingConfig {
   double eps3;                   // m, (23)
   double hold_time;              // s, (21)-(23) must hold this long before latching
   double lambda_m;               // weight of J_M^tilt once latched
+  bool clear_heave;              // hold h_d above the deck's crest, not its still-water height
 };
 
 // Latches on when (21)-(23) have held continuously for hold_time; stays on.
-// (22) compares the multirotor goal with the point h_d above the USV goal,
-// since the co-operation cost (15) puts the goal there, never on the USV goal.
+// (22) compares the multirotor goal with the holding point above the USV
+// goal, since the co-operation cost (15) puts the goal there, never on the
+// USV goal itself.
 class UavLanding {
  public:
   explicit UavLanding(const UavLandingConfig& config) : config_(config) {}
 
-  // t: s; own_goal: the multirotor goal of the last solve; all positions world.
-  void update(double t, bool usv_reports_possible, const Vec3& own_goal, const Vec3& usv_goal, const Vec3& position);
+  // t: s; usv_goal: the USV's last goal (it reports (21)); own_goal: the
+  // multirotor goal of the last solve; position: the multirotor's (world).
+  void update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position);
 
   bool active() const { return active_; }
   double active_since() const { return active_since_; }  // s, valid once active
-  double hold_height() const { return active_ ? config_.touchdown_hold_height : config_.h_d; }
+  // The holding height of (15) above the USV goal: h_d (plus the heave at the
+  // goal if clear_heave) while waiting, the touchdown height once landing.
+  double hold_height(const Goal& usv_goal) const;
   double tilt_weight() const { return active_ ? config_.lambda_m : 0.0; }
 
  private:

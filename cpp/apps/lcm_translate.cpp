@@ -62,8 +62,9 @@ std::optional<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   g.sender = static_cast<Sender>(msg.sender);
   g.sequence = msg.sequence;
   g.position = to_array(msg.position);
+  g.heave_amplitude = msg.heave_amplitude;
   g.landing_possible = msg.landing_possible;
-  if (!finite(g.position)) return std::nullopt;
+  if (!finite(g.position) || !std::isfinite(g.heave_amplitude) || g.heave_amplitude < 0) return std::nullopt;
   return g;
 }
 
@@ -92,6 +93,7 @@ landing_msgs::artificial_goal_t to_lcm(const Goal& g) {
   msg.sender = static_cast<int8_t>(g.sender);
   msg.sequence = g.sequence;
   copy_to(g.position, msg.position);
+  msg.heave_amplitude = g.heave_amplitude;
   msg.landing_possible = g.landing_possible;
   return msg;
 }

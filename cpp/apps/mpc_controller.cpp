@@ -33,27 +33,26 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
 MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self)
     : config_(config), self_(self), solver_(ocp, config.horizon_steps, config.ipopt), goal_(config.initial_goal) {
   apply_config(config_, solver_.instance());
-  std::copy(config.peer_initial_goal.begin(), config.peer_initial_goal.end(), peer_goal_.begin());
-  std::vector<double> track(config.horizon_steps, 1.0);
-  track[0] = 0.0;  // the tracking sums (13)-(14) start at k = 1
-  solver_.instance().set_stage_param("track", track);
+  peer_.sender = self == Sender::Uav ? Sender::Usv : Sender::Uav;
+  std::copy(config.peer_initial_goal.begin(), config.peer_initial_goal.end(), peer_.position.begin());
+  std::vector<double> after_start(config.horizon_steps, 1.0);
+  after_start[0] = 0.0;  // the tracking sums (13)-(14) (and (18)) start at k = 1
+  solver_.instance().set_stage_param("after_start", after_start);
   solver_.set_cold_start(config.input_guess, config.initial_goal);
 }
 
 bool MpcController::on_peer_goal(const Goal& goal) {
-  const Sender peer = self_ == Sender::Uav ? Sender::Usv : Sender::Uav;
-  if (goal.sender != peer || (last_peer_ && goal.sequence <= last_peer_->sequence)) {
+  if (goal.sender != peer_.sender || (peer_received_ && goal.sequence <= peer_.sequence)) {
     ++rejected_;
     return false;
   }
-  last_peer_ = goal;
-  peer_goal_ = goal.position;
-  peer_landing_possible_ = goal.landing_possible;
+  peer_ = goal;
+  peer_received_ = true;
   return true;
 }
 
 double MpcController::peer_goal_age(int64_t utime) const {
-  return last_peer_ ? (utime - last_peer_->utime) * kMicro : -1.0;
+  return peer_received_ ? (utime - peer_.utime) * kMicro : -1.0;
 }
 
 std::vector<double> MpcController::held_input(int64_t utime) const {

@@ -4,7 +4,7 @@
 // It knows nothing of LCM: inputs and outputs are the plain structs.
 #pragma once
 
-#include <optional>
+#include <string>
 #include <vector>
 
 #include "controller_config.hpp"
@@ -32,9 +32,11 @@ class MpcController {
 
   // Accepts the peer's goal if it comes from the peer and is newer than the last.
   bool on_peer_goal(const Goal& goal);
-  const Vec3& peer_goal() const { return peer_goal_; }
-  bool peer_landing_possible() const { return peer_landing_possible_; }
+  // The peer's last accepted goal (its initial goal from the config before any).
+  const Goal& peer() const { return peer_; }
   double peer_goal_age(int64_t utime) const;  // s, -1 if none received
+  // An auxiliary function of the OCP at `goal` (see OcpSolver::eval_aux).
+  double eval_aux(const std::string& name, const std::vector<double>& goal) { return solver_.eval_aux(name, goal); }
   void count_rejected() { ++rejected_; }
 
   // The goal of the last successful solve (the initial goal before any).
@@ -56,9 +58,8 @@ class MpcController {
   ControllerConfig config_;
   Sender self_;
   OcpSolver solver_;
-  Vec3 peer_goal_{};
-  bool peer_landing_possible_ = false;
-  std::optional<Goal> last_peer_;
+  Goal peer_;
+  bool peer_received_ = false;
   std::vector<double> goal_;
   // The last successful plan: inputs u_0..u_{N-1} from plan_utime_ on.
   std::vector<double> plan_inputs_;

@@ -33,6 +33,7 @@ struct Goal {
   Sender sender = Sender::Uav;
   int64_t sequence = 0;
   Vec3 position{};  // m, world
+  double heave_amplitude = 0.0;  // m, deck heave above still water at the goal
   bool landing_possible = false;
 };
 

@@ -17,6 +17,7 @@ UavLandingConfig UavController::read_landing(ParamsFile& file) {
   c.eps3 = file.number("landing.eps3");
   c.hold_time = file.number("landing.hold_time");
   c.lambda_m = file.number("landing.lambda_m");
+  c.clear_heave = file.integer("landing.clear_heave") != 0;
   return c;
 }
 
@@ -28,12 +29,12 @@ UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file
 
 VehicleStep UavController::step(const MultirotorState& state) {
   const double t = state.utime * kMicro;
-  landing_.update(t, mpc_.peer_landing_possible(), to_vec3(mpc_.goal()), mpc_.peer_goal(), state.position);
+  const Goal& usv = mpc_.peer();
+  landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
 
   OcpInstance& ocp = mpc_.instance();
-  const Vec3& peer = mpc_.peer_goal();
-  ocp.set_param("peer_goal", {peer[0], peer[1], peer[2]});
-  ocp.set_param("h_hold", {landing_.hold_height()});
+  ocp.set_param("peer_goal", {usv.position[0], usv.position[1], usv.position[2]});
+  ocp.set_param("h_hold", {landing_.hold_height(usv)});
   const double weight = landing_.tilt_weight();
   if (weight > 0) {
     const int n = mpc_.config().horizon_steps;

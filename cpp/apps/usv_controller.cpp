@@ -48,7 +48,7 @@ std::vector<double> UsvController::reduced_state(const UsvState& s) {
 }
 
 VehicleStep UsvController::step(const UsvState& state) {
-  const Vec3& peer = mpc_.peer_goal();
+  const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
   if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kMicro);
   StepOutcome out = mpc_.step(state.utime, reduced_state(state));
@@ -60,6 +60,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   step.goal.sequence = mpc_.next_goal_sequence();
   // The USV cannot choose its height: its goal's z is its deck's still-water height.
   step.goal.position = {out.goal.at(0), out.goal.at(1), deck_height_};
+  step.goal.heave_amplitude = mpc_.eval_aux("heave_amplitude", out.goal);
   // (21) with the USV's world position (NED y points the other way).
   step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], out.goal[0], out.goal[1], eps1_);
   step.status = out.status;

@@ -12,10 +12,10 @@ struct Start {
   std::vector<double> x_init, cold_input, cold_goal;
 };
 
-inline std::vector<double> track_from_stage_one(int horizon) {
-  std::vector<double> track(horizon, 1.0);
-  track[0] = 0.0;
-  return track;
+inline std::vector<double> after_start_flags(int horizon) {
+  std::vector<double> flags(horizon, 1.0);
+  flags[0] = 0.0;
+  return flags;
 }
 
 inline const std::vector<double> kWave = {40.0, 0.05, M_PI / 5, 2 * M_PI / 5};
@@ -31,7 +31,7 @@ inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("W", {1000, 1000, 100});
   instance.set_param("h_d", {1});
   instance.set_param("wave", kWave);
-  instance.set_stage_param("track", track_from_stage_one(instance.horizon()));
+  instance.set_stage_param("after_start", after_start_flags(instance.horizon()));
   instance.set_bounds(Block::input, {2, -6, -6, -6}, {20, 6, 6, 6});
   return {{30, 0, 5, 0, 0, 0, 1, 0, 0, 0}, {9.81, 0, 0, 0}, {35, 0, 0}};
 }
@@ -44,7 +44,7 @@ inline Start configure_usv(OcpInstance& instance) {
   instance.set_param("R", {0.1, 0.1});
   instance.set_param("W", {1000, 0});
   instance.set_param("wave", kWave);
-  instance.set_stage_param("track", track_from_stage_one(instance.horizon()));
+  instance.set_stage_param("after_start", after_start_flags(instance.horizon()));
   instance.set_bounds(Block::input, {-101.74, -101.74}, {103.93, 103.93});
   return {std::vector<double>(8, 0.0), {0, 0}, {20, 0}};
 }

@@ -76,7 +76,7 @@ TEST(unknown_names_are_rejected) {
   const OcpProblem problem(ocp_descriptor("uav"));
   CHECK(problem.param_block("Q").size == 3);
   CHECK_THROWS(problem.param_block("q"));
-  CHECK(problem.stage_param_index("track") == 0);
+  CHECK(problem.stage_param_index("after_start") == 0);
   CHECK_THROWS(problem.stage_param_index("tracking"));
   CHECK_THROWS(ocp_descriptor("boat"));
 }

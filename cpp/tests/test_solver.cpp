@@ -80,7 +80,7 @@ TEST(setters_reject_unknown_names_and_wrong_sizes) {
   CHECK_THROWS(instance.set_param("no_such_block", {1.0}));
   CHECK_THROWS(instance.set_param("Q", {1.0}));
   CHECK_THROWS(instance.set_stage_param("no_such_param", std::vector<double>(20, 1.0)));
-  CHECK_THROWS(instance.set_stage_param("track", std::vector<double>(19, 1.0)));
+  CHECK_THROWS(instance.set_stage_param("after_start", std::vector<double>(19, 1.0)));
   CHECK_THROWS(instance.set_samples({0.0, 1.0}, {1.0}));
   CHECK_THROWS(instance.set_bounds(Block::input, {0.0}, {1.0, 1.0}));
   CHECK_THROWS(instance.set_bounds(Block::goal, {0.0, 0.0, 0.0}, {1.0, 1.0, 1.0}));

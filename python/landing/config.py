@@ -114,6 +114,7 @@ SCHEMA: dict[str, Any] = {
         "eps3": F("m", "(23): multirotor within this distance of its goal", 0, 100),
         "hold_time": F("s", "(21)-(23) must hold this long before the landing starts (then latched)", 0, 60),
         "lambda_m": F("-", "weight of the multirotor tilt term (24)", 0, 1e9),
+        "clear_heave": B("hold h_d above the deck's crest (its heave at the USV goal), not its still-water height"),
     },
     "area": {
         "x": V(2, "m", "operating area: [min, max] of x (goal bounds)", -AREA, AREA),

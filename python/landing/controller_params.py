@@ -75,6 +75,7 @@ def _uav(cfg: dict) -> dict:
         "landing.eps3": land["eps3"],
         "landing.hold_time": land["hold_time"],
         "landing.lambda_m": land["lambda_m"],
+        "landing.clear_heave": land["clear_heave"],
         **_ipopt(cfg, "uav"),
     }
 

@@ -9,11 +9,21 @@ namespace {
 // The cooperative scenario's [landing] values, with a non-zero tilt weight so
 // that the switch of tilt_weight() shows.
 const UavLandingConfig kConfig{/*h_d=*/1.0, /*touchdown_hold_height=*/0.0, /*eps2=*/0.1,
-                               /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0};
+                               /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0, /*clear_heave=*/true};
 constexpr double kPeriod = 0.02;  // s, the multirotor's 50 Hz control period
 
 // A USV goal on a deck 0.3 m up: the holding point is 1.3 m up.
 const Vec3 kUsvGoal{20.0, -2.0, 0.3};
+
+// The USV's goal message: it reports (21) or not, and no heave (calm water).
+Goal usv_goal(bool possible, const Vec3& position = kUsvGoal, double heave = 0.0) {
+  Goal g;
+  g.sender = Sender::Usv;
+  g.position = position;
+  g.heave_amplitude = heave;
+  g.landing_possible = possible;
+  return g;
+}
 const Vec3 kHoldingPoint{20.0, -2.0, 1.3};
 
 // What one update sees; by default (21)-(23) all hold.
@@ -29,7 +39,7 @@ double run(UavLanding& landing, double from, double to, const Situation& s = {})
   for (int k = 0;; ++k) {
     const double t = from + k * kPeriod;
     if (t >= to - 1e-12) return to;
-    landing.update(t, s.usv_possible, s.own_goal, kUsvGoal, s.position);
+    landing.update(t, usv_goal(s.usv_possible), s.own_goal, s.position);
     if (landing.active()) return t;
   }
 }
@@ -50,7 +60,7 @@ TEST(latches_only_after_hold_time_of_continuous_conditions) {
   UavLanding landing(kConfig);
   CHECK(run(landing, 10.0, 11.5 - kPeriod / 2) == 11.5 - kPeriod / 2);  // every update up to 11.48 s
   CHECK(!landing.active());
-  landing.update(11.5, true, kHoldingPoint, kUsvGoal, kHoldingPoint);
+  landing.update(11.5, usv_goal(true), kHoldingPoint, kHoldingPoint);
   CHECK(landing.active());
   CHECK_NEAR(landing.active_since(), 11.5, 1e-12);
 }
@@ -59,7 +69,7 @@ TEST(a_break_in_any_condition_restarts_the_clock) {
   for (const Situation& broken : one_condition_broken()) {
     UavLanding landing(kConfig);
     run(landing, 0.0, 1.4);
-    landing.update(1.4, broken.usv_possible, broken.own_goal, kUsvGoal, broken.position);
+    landing.update(1.4, usv_goal(broken.usv_possible), broken.own_goal, broken.position);
     CHECK(!landing.active());
     // Held again from 1.42 s: not latched at 2.90 s (old clock: 1.5 s after 0),
     // latched at 2.92 s (1.5 s after the restart).
@@ -80,12 +90,12 @@ TEST(once_latched_stays_latched) {
   const double since = run(landing, 0.0, 5.0);
   CHECK(landing.active());
   for (const Situation& broken : one_condition_broken()) {
-    landing.update(since + 1.0, broken.usv_possible, broken.own_goal, kUsvGoal, broken.position);
+    landing.update(since + 1.0, usv_goal(broken.usv_possible), broken.own_goal, broken.position);
     CHECK(landing.active());
   }
   // Holding again for another hold_time does not latch anew.
   for (int k = 1; k <= 100; ++k) {
-    landing.update(since + 1.0 + k * kPeriod, true, kHoldingPoint, kUsvGoal, kHoldingPoint);
+    landing.update(since + 1.0 + k * kPeriod, usv_goal(true), kHoldingPoint, kHoldingPoint);
   }
   CHECK(landing.active());
   CHECK(landing.active_since() == since);
@@ -101,11 +111,11 @@ TEST(each_condition_holds_up_to_its_own_tolerance) {
 
 TEST(hold_height_and_tilt_weight_switch_at_the_latch) {
   UavLanding landing(kConfig);
-  CHECK(landing.hold_height() == kConfig.h_d);
+  CHECK(landing.hold_height(usv_goal(true)) == kConfig.h_d);
   CHECK(landing.tilt_weight() == 0.0);
   run(landing, 0.0, 5.0);
   CHECK(landing.active());
-  CHECK(landing.hold_height() == kConfig.touchdown_hold_height);
+  CHECK(landing.hold_height(usv_goal(true)) == kConfig.touchdown_hold_height);
   CHECK(landing.tilt_weight() == kConfig.lambda_m);
 }
 
@@ -130,6 +140,23 @@ TEST(condition_22_is_measured_from_h_d_above_the_usv_goal) {
   above_calm_water.position = above_calm_water.own_goal;
   UavLanding landing(kConfig);
   CHECK(run(landing, 0.0, 5.0, above_calm_water) == 5.0);
+}
+
+TEST(with_clear_heave_the_holding_point_rises_by_the_heave_at_the_usv_goal) {
+  const Goal heaving = usv_goal(true, kUsvGoal, 0.5);
+  UavLanding clearing(kConfig);
+  CHECK_NEAR(clearing.hold_height(heaving), kConfig.h_d + 0.5, 1e-12);
+  const Vec3 raised{kHoldingPoint[0], kHoldingPoint[1], kHoldingPoint[2] + 0.5};
+  for (int k = 0; k <= 75; ++k) clearing.update(k * kPeriod, heaving, kHoldingPoint, kHoldingPoint);
+  CHECK(!clearing.active());  // h_d above still water is 0.5 m below where (15) now holds it
+  for (int k = 0; k <= 75; ++k) clearing.update(2.0 + k * kPeriod, heaving, raised, raised);
+  CHECK(clearing.active());
+  CHECK(clearing.hold_height(heaving) == kConfig.touchdown_hold_height);
+
+  UavLandingConfig literal = kConfig;
+  literal.clear_heave = false;  // the paper's holding point, h_d above the still-water goal
+  UavLanding paper(literal);
+  CHECK(paper.hold_height(heaving) == kConfig.h_d);
 }
 
 TEST(condition_21_uses_the_horizontal_distance_up_to_eps1) {

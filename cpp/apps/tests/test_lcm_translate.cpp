@@ -64,6 +64,7 @@ Goal goal_sample(Sender sender) {
   g.sender = sender;
   g.sequence = (int64_t{1} << 40) + 7;
   g.position = {20.4, -1e-9, 1.3000000000000003};
+  g.heave_amplitude = sender == Sender::Usv ? 0.18000000000000002 : 0.0;
   g.landing_possible = sender == Sender::Usv;
   return g;
 }
@@ -80,7 +81,7 @@ bool same(const UsvState& a, const UsvState& b) {
 
 bool same(const Goal& a, const Goal& b) {
   return a.utime == b.utime && a.sender == b.sender && a.sequence == b.sequence && same_bits(a.position, b.position) &&
-         a.landing_possible == b.landing_possible;
+         same_bits(a.heave_amplitude, b.heave_amplitude) && a.landing_possible == b.landing_possible;
 }
 
 // Every double of a message, to corrupt one at a time.
@@ -102,7 +103,7 @@ std::vector<double*> doubles(landing_msgs::usv_state_t& m) {
 }
 
 std::vector<double*> doubles(landing_msgs::artificial_goal_t& m) {
-  return {&m.position[0], &m.position[1], &m.position[2]};
+  return {&m.position[0], &m.position[1], &m.position[2], &m.heave_amplitude};
 }
 
 // Returns how many of the corrupted messages from_lcm accepted (should be 0).

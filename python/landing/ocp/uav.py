@@ -27,7 +27,9 @@ PARAMS = (
     ParamBlock("h_d", 1, unit="m", doc="holding height h_d in the landing function (25)"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
 )
-STAGE_PARAMS = ("track",)  # 0 at k = 0 (the sum in (13) starts at k = 1), else 1
+# 0 at k = 0, else 1: the sum (13) and the constraint (18) start at k = 1 (x_0 is
+# the measured state: bounding it would make a state a hair below the goal infeasible)
+STAGE_PARAMS = ("after_start",)
 
 
 def landing_function(e_gz, h_d):
@@ -50,7 +52,6 @@ def definition() -> OcpDefinition:
 
     x_next = rk4(multirotor.dynamics(), x, u, dt)
     stage_l = s[0] * tracking(x) + ca.dot(R, (u - u_ref) ** 2)
-    height = lambda xk: xk[2] - goal[2]  # noqa: E731  (18): z_k - z_G^m >= 0
 
     e_coop = goal - peer - ca.vertcat(0, 0, h_hold)
     e_gz = goal[2] - peer[2]
@@ -63,8 +64,8 @@ def definition() -> OcpDefinition:
         ngoal=ng,
         params=PARAMS,
         stage_params=STAGE_PARAMS,
-        stage=ca.Function("uav_stage", [x, u, goal, p, s], [stage_l, x_next, height(x)]),
-        terminal=ca.Function("uav_terminal", [x, goal, p], [tracking(x), height(x)]),
+        stage=ca.Function("uav_stage", [x, u, goal, p, s], [stage_l, x_next, s[0] * (x[2] - goal[2])]),
+        terminal=ca.Function("uav_terminal", [x, goal, p], [tracking(x), x[2] - goal[2]]),
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz]),
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
         state_names=multirotor.STATE_NAMES,

@@ -26,7 +26,7 @@ PARAMS = (
     ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
 )
-STAGE_PARAMS = ("track",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1
+STAGE_PARAMS = ("after_start",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1
 
 
 def world_position(x):
