@@ -15,7 +15,7 @@ Touchdown (or water contact) is published as a SIM_EVENT and ends the run if
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import lcm
 import numpy as np
@@ -61,7 +61,6 @@ class Vehicle:
     deadline_misses: int = 0
     rejected: int = 0
     commands: int = 0
-    sent_at: dict[int, float] = field(default_factory=dict)
 
 
 class Simulator:
