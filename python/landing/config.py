@@ -106,6 +106,10 @@ SCHEMA: dict[str, Any] = {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
         "loss_windows": WINDOWS("s", "[start, duration] intervals in which every goal sent is lost", 3600),
     },
+    "ocp": {
+        "goal_costs_per_stage": B("apply the co-operation costs (15), (19) and the Calm tilt cost (20) at each of "
+                                  "the N prediction stages, like the tracking sums, instead of once (see README)"),
+    },
     "landing": {
         "h_d": F("m", "holding height above the USV goal (15) and centre of the landing function (25)", 0, 20),
         "touchdown_hold_height": F("m", "holding height in (15) once the landing has started", 0, 20),
@@ -133,7 +137,8 @@ SCHEMA: dict[str, Any] = {
         "input_reference": V(4, "m/s^2, rad/s", "input R_m is taken about (hover thrust)", -100, 100),
         "thrust_bounds": V(2, "m/s^2", "[min, max] mass-normalised thrust", 0, 100),
         "body_rate_bounds": V(3, "rad/s", "bounds on |wx|, |wy|, |wz| (0 holds the heading)", 0, 100),
-        "speed_bound": F("m/s", "bound on |velocity| per axis in the prediction", 0, 100, lo_open=True),
+        "speed_bounds": V(3, "m/s", "bounds on |vx|, |vy|, |vz| in the prediction (vz: how fast it may descend)",
+                          0, 100),
         "ipopt": _ipopt_schema(),
     },
     "usv": {

@@ -47,9 +47,14 @@ def _ipopt(cfg: dict, vehicle: str) -> dict:
     return {f"ipopt.{key}": value for key, value in cfg[vehicle]["ipopt"].items()}
 
 
+def goal_cost_stages(cfg: dict, vehicle: str) -> int:
+    """How many times the goal-only costs count: N if applied per stage, else once."""
+    return cfg[vehicle]["horizon_steps"] if cfg["ocp"]["goal_costs_per_stage"] else 1
+
+
 def _uav(cfg: dict) -> dict:
     u, land, area = cfg["uav"], cfg["landing"], cfg["area"]
-    rates, speed = u["body_rate_bounds"], u["speed_bound"]
+    rates, speeds = u["body_rate_bounds"], u["speed_bounds"]
     usv_goal = [*cfg["usv"]["initial_goal"], cfg["usv"]["deck_height"]]
     return {
         "vehicle": "uav",
@@ -60,11 +65,11 @@ def _uav(cfg: dict) -> dict:
         "param.Q": u["Q"],
         "param.R": u["R"],
         "param.u_ref": u["input_reference"],
-        "param.W": u["W"],
+        "param.W": [w * goal_cost_stages(cfg, "uav") for w in u["W"]],
         "param.h_d": land["h_d"],
         "param.wave": _wave(cfg),
-        "bounds.x_lower": [-INF] * 3 + [-speed] * 3 + [-INF] * 4,
-        "bounds.x_upper": [INF] * 3 + [speed] * 3 + [INF] * 4,
+        "bounds.x_lower": [-INF] * 3 + [-v for v in speeds] + [-INF] * 4,
+        "bounds.x_upper": [INF] * 3 + speeds + [INF] * 4,
         "bounds.u_lower": [u["thrust_bounds"][0], *(-r for r in rates)],
         "bounds.u_upper": [u["thrust_bounds"][1], *rates],
         "bounds.goal_lower": [area["x"][0], area["y"][0], area["z"][0]],
@@ -91,12 +96,13 @@ def _usv(cfg: dict) -> dict:
         "input_guess": [0.0, 0.0],
         "deck_height": s["deck_height"],
         "strategy": s["strategy"],
-        "tilt.lambda_s": s["lambda_s"],
+        # (20) is one term of the objective, the Ride-the-Wave sum already runs over the stages
+        "tilt.lambda_s": s["lambda_s"] * (goal_cost_stages(cfg, "usv") if s["strategy"] == "calm" else 1),
         "tilt.period": wave.wave_map_period(_wave(cfg)),
         "tilt.samples": s["calm_samples"],
         "param.Q": s["Q"],
         "param.R": s["R"],
-        "param.W": s["W"],
+        "param.W": [w * goal_cost_stages(cfg, "usv") for w in s["W"]],
         "param.wave": _wave(cfg),
         "bounds.x_lower": [-INF] * nx,
         "bounds.x_upper": [INF] * nx,
