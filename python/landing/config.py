@@ -150,6 +150,7 @@ SCHEMA: dict[str, Any] = {
         "R": V(2, "1/(rad/s)^2", "diagonal of R_s (propeller speeds)", 0, 1e9),
         "W": V(2, "1/m^2", "diagonal of W_s (x, y)", 0, 1e9),
         "propeller_bounds": V(2, "rad/s", "[min, max] commanded propeller speed", -1000, 1000),
+        "yaw_rate_bound": F("rad/s", "bound on |r| in the prediction (0 keeps the heading: the paper is planar)", 0, 10),
         "strategy": S("USV tilt strategy: none, J_S^tilt of (20), or the short-horizon sum",
                       ("cooperative", "calm", "ride_the_wave")),
         "lambda_s": F("-", "weight of the USV tilt term (calm and ride_the_wave)", 0, 1e12),

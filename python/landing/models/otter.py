@@ -236,10 +236,17 @@ def _matrices(p: OtterParams) -> OtterMatrices:
 MATRICES = _matrices(PARAMS)
 
 
-def _thrust_forces(n, p: OtterParams):
+# rad/s: the MPC's thrust map k n sqrt(n^2 + s^2) instead of k n |n|. The exact map
+# has zero slope at n = 0, so a USV at rest (or any plan with n = 0) is a stationary
+# point the optimiser cannot leave when its goal moves behind it; the smoothed map
+# differs from k n|n| by under 0.5 % above 10 rad/s.
+THRUST_SMOOTHING = 10.0
+
+
+def _thrust_forces(n, p: OtterParams, smoothing: float = 0.0):
     """Generalised propeller force in surge, sway, yaw (N, N, N m)."""
     k = ca.if_else(n > 0, p.k_pos, p.k_neg)
-    thrust = k * n * ca.fabs(n)
+    thrust = k * n * (ca.sqrt(n**2 + smoothing**2) if smoothing else ca.fabs(n))
     return ca.vertcat(thrust[0] + thrust[1], 0, -p.y_prop[0] * thrust[0] - p.y_prop[1] * thrust[1])
 
 
@@ -322,7 +329,7 @@ def reduced_dynamics(p: OtterParams = PARAMS) -> ca.Function:
     # g_0 at the static trim: the weight component along the pitched body x axis.
     _, trim_phi, trim_theta = mats.trim
     trim_load = _payload_load(_rotation(trim_phi, trim_theta, 0.0), p)[list(PLANAR_DOF)]
-    forces = (_thrust_forces(n, p) + _planar_nonlinear_damping(v, r, p, mats) + trim_load
+    forces = (_thrust_forces(n, p, THRUST_SMOOTHING) + _planar_nonlinear_damping(v, r, p, mats) + trim_load
               - ca.mtimes(coriolis, nu) - ca.mtimes(ca.DM(damping), nu))
     nu_dot = ca.mtimes(ca.DM(np.linalg.inv(mass)), forces)
     pos_dot = ca.vertcat(ca.cos(psi) * u - ca.sin(psi) * v, ca.sin(psi) * u + ca.cos(psi) * v, r)
