@@ -22,7 +22,7 @@ build: venv
 	cmake --build build -j2
 
 run: system venv build
-	$(VENV)/bin/landing run --scenario cooperative $(ARGS)
+	$(VENV)/bin/landing run --scenario calm $(ARGS)
 
 # OpenBLAS would otherwise start a thread per core in every process under test.
 test: export OPENBLAS_NUM_THREADS := 1

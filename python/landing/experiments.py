@@ -112,7 +112,7 @@ def execute(run: Run, run_dir: Path, fresh: bool) -> dict:
 
 
 def run_all(names: list[str], out: Path, jobs: int, fresh: bool) -> dict[str, list[tuple[Run, Path, dict]]]:
-    runs = {name: [(r, out / "runs" / f"{name}-{r.key()}") for r in EXPERIMENTS[name]] for name in names}
+    runs = {name: [(r, out / "runs" / r.key()) for r in EXPERIMENTS[name]] for name in names}  # shared runs once
     unique = {d: r for pairs in runs.values() for r, d in pairs}
     for d in unique:
         d.mkdir(parents=True, exist_ok=True)

@@ -194,7 +194,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.epilog = "scenario keys (unit; range):\n  " + "\n  ".join(config.describe())
-    parser.add_argument("--scenario", default="cooperative", help="scenario name (in landing/scenarios) or file")
+    parser.add_argument("--scenario", default="calm", help="scenario name (in landing/scenarios) or file (default: calm)")
     parser.add_argument("--out", type=Path, help="run folder (default: runs/<scenario>-<time>)")
     parser.add_argument("--realtime", action="store_true", help="pace the simulator by the wall clock")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

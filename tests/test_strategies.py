@@ -1,0 +1,103 @@
+"""The paper's wave-aware behaviour (Sections IV-B and V), through real lockstep runs."""
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from landing import config, logs
+from landing.experiments import Run, execute
+
+RUNS = {
+    "cooperative": Run("cooperative", "cooperative"),
+    "calm": Run("calm", "calm"),
+    "calm_lambda_s_1e3": Run("calm, lambda_s = 1e3", "calm", ("usv.lambda_s=1e3",)),
+    "calm_lambda_s_1e6": Run("calm, lambda_s = 1e6", "calm", ("usv.lambda_s=1e6",)),
+    "ride": Run("ride the wave", "ride_the_wave"),
+    "loss_at_5s": Run("calm, 10 s link loss from 5 s", "calm", ("link.loss_windows=[[5.0, 10.0]]",)),
+}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """name -> (summary, log) of every run above, two at a time."""
+    root = tmp_path_factory.mktemp("strategies")
+
+    def one(item):
+        name, run = item
+        out = root / name
+        out.mkdir()
+        return name, (execute(run, out, fresh=True), logs.read(out))
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(pool.map(one, RUNS.items()))
+
+
+def summary(runs, name):
+    s = runs[name][0]
+    assert s["complete"] and s["failure"] is None, f"{name} did not complete: {s['failure']}"
+    return s
+
+
+def test_calm_lands_in_calmer_water_than_cooperative_after_a_longer_trip(runs):
+    calm, coop = summary(runs, "calm"), summary(runs, "cooperative")
+    assert calm["landed"] and coop["landed"]
+    assert calm["touchdown"]["f_w"] < coop["touchdown"]["f_w"]
+    assert calm["mean_f_w_at_touchdown"] < 0.2 * coop["mean_f_w_at_touchdown"]
+    assert calm["usv_distance"] > coop["usv_distance"] + 10.0
+    # Calm heads for the calm line x = 40 m of the paper's wave
+    assert calm["touchdown"]["x"] > 25.0
+
+
+def test_ride_the_wave_goal_keeps_moving_with_the_wave(runs):
+    ride = summary(runs, "ride")
+    goal = runs["ride"][1]["USV_GOAL"]
+    late = goal.t > 20.0
+    x = goal["position"][late, 0]
+    # the goal follows the moving trough (phase speed omega / k = 0.5 m/s) instead of settling
+    speed = np.polyfit(goal.t[late], x, 1)[0]
+    assert abs(speed) > 0.3
+    assert np.ptp(x) > 10.0
+    assert not ride["landed"]
+
+
+def _holds_over(t, series_t, values, window):
+    """Whether `values` (sampled at series_t) are all true over [t - window, t]."""
+    sel = (series_t >= t - window - 1e-9) & (series_t <= t + 1e-9)
+    return bool(sel.any() and values[sel].all())
+
+
+def test_tilt_m_switches_on_only_after_the_landing_conditions_hold(runs):
+    s, log = summary(runs, "calm"), runs["calm"][1]
+    cfg = config.load("calm")["landing"]
+    t_on = s["tilt_active_time"]
+    assert t_on is not None
+    status = log["UAV_STATUS"]
+    assert not status["tilt_active"][status.t < t_on].any()
+    relayed = log["USV_GOAL_RELAYED"]  # what the multirotor heard from the USV: condition (21)
+    assert _holds_over(t_on - 0.02, relayed.t, relayed["landing_possible"], cfg["hold_time"] - 0.1)
+    uav, goal = log["UAV_STATE"], log["UAV_GOAL"]
+    i = np.searchsorted(uav.t, t_on)
+    j = np.searchsorted(goal.t, t_on) - 1
+    assert np.linalg.norm(uav["position"][i] - goal["position"][j]) <= cfg["eps3"] + 1e-9  # (23)
+
+
+def test_a_10_s_goal_link_loss_is_survived_and_ends_in_touchdown(runs):
+    s, log = summary(runs, "loss_at_5s"), runs["loss_at_5s"][1]
+    assert s["landed"]
+    relayed = log["USV_GOAL_RELAYED"]
+    assert not ((relayed.t >= 5.05) & (relayed.t < 15.0)).any(), "no goal crosses the link while it is down"
+    final = s["final_goals"]
+    assert abs(final["uav"][0] - final["usv"][0]) < 0.1
+    assert s["t_touchdown"] > 15.0
+
+
+def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
+    # Fig. 3: as lambda_s grows, the tilt at the landing spot falls and the USV travels further
+    sweep = [summary(runs, n) for n in ("calm_lambda_s_1e3", "calm", "calm_lambda_s_1e6")]
+    assert all(s["landed"] for s in sweep)
+    mean_f_w = [s["mean_f_w_at_touchdown"] for s in sweep]
+    distance = [s["usv_distance"] for s in sweep]
+    assert mean_f_w[0] > 2 * mean_f_w[1] > 4 * mean_f_w[2]
+    assert distance[0] + 10.0 < distance[1] < distance[2]
