@@ -244,12 +244,15 @@ def main(args: argparse.Namespace) -> int:
     except (config.ConfigError, RuntimeError) as exc:
         print(f"landing experiments: {exc}", file=sys.stderr)
         return 1
-    results = {}
+    results_path = args.out / "results.json"
+    # earlier --only runs keep their rows; the experiments rerun now replace theirs
+    results = json.loads(results_path.read_text()) if results_path.exists() else {}
     for name in names:
         FIGURES[name](done[name], args.out)
         results[name] = [{"run": r.label, "scenario": r.scenario, "overrides": list(r.overrides), "folder": str(d),
                           **_row(s)} for r, d, s in done[name]]
-    (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    results = {name: results[name] for name in EXPERIMENTS if name in results}
+    results_path.write_text(json.dumps(results, indent=2) + "\n")
     (args.out / "results.md").write_text(_markdown(results))
     print(_markdown(results))
     print(f"figures and results in {args.out}")
