@@ -151,14 +151,14 @@ def _panels(results, path: Path, suptitle: str) -> None:
     plt.close(fig)
 
 
-def _scatter(results, x_key, y_key, xlabel, ylabel, path: Path, title: str) -> None:
+def _scatter(results, x_key, y_key, xlabel, ylabel, path: Path, title: str, log_y: bool = False) -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     for run, _, s in results:
         x, y = x_key(s), y_key(s)
         if x is not None and y is not None:
             ax.plot(x, y, "o", color="tab:blue")
             ax.annotate(run.label, (x, y), fontsize=7, xytext=(4, 4), textcoords="offset points")
-    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title, yscale="log" if log_y else "linear")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -186,9 +186,9 @@ def _f_w(s):
 
 FIGURES = {
     "fig2": lambda res, out: _panels(res, out / "fig2_strategies.png", "USV strategies (paper Fig. 2)"),
-    "fig3": lambda res, out: _scatter(res, lambda s: s["usv_distance"], _f_w, "USV distance travelled (m)",
-                                      "f_W at touchdown (m^2/s^2)", out / "fig3_lambda_s.png",
-                                      "lambda_s trade-off (paper Fig. 3)"),
+    "fig3": lambda res, out: _scatter(res, lambda s: s["usv_distance"], lambda s: s["mean_f_w_at_touchdown"],
+                                      "USV distance travelled (m)", "mean f_W at the touchdown spot (m^2/s^2)",
+                                      out / "fig3_lambda_s.png", "lambda_s trade-off (paper Fig. 3)", log_y=True),
     "fig4": lambda res, out: _panels(res, out / "fig4_link_loss.png", f"Calm with a {LOSS:g} s goal-link loss (paper Fig. 4)"),
     "fig5": lambda res, out: _altitudes(res, out / "fig5_altitude.png"),
     "fig6": lambda res, out: _scatter(res, lambda s: s["t_touchdown"], _f_w, "time to land (s)",
