@@ -154,7 +154,7 @@ TEST(usv_goal_moves_toward_a_fixed_uav_goal) {
     out = usv.controller.step(state);
     CHECK(solved(out.status));
     const double now = std::fabs(out.goal.position[0] - uav_goal[0]);
-    std::printf("  step %d: goal x %.3f, %.3f m from the multirotor goal (%.3f m before)\n", k, out.goal.position[0],
+    std::printf("  step %d: status %d, goal x %.3f, %.3f m from the multirotor goal (%.3f m before)\n", k, out.status.return_status, out.goal.position[0],
                 now, before);
     CHECK(now < before - 1.0);
   }

@@ -334,7 +334,9 @@ def reduced_dynamics(p: OtterParams = PARAMS) -> ca.Function:
     nu_dot = ca.mtimes(ca.DM(np.linalg.inv(mass)), forces)
     pos_dot = ca.vertcat(ca.cos(psi) * u - ca.sin(psi) * v, ca.sin(psi) * u + ca.cos(psi) * v, r)
 
-    xdot = ca.vertcat(pos_dot, nu_dot, _propeller_lag(n, n_cmd, p))
+    # No saturation of n_cmd here: the OCP bounds it, and min/max would put a kink
+    # exactly where full thrust is optimal (Ipopt then fails to converge).
+    xdot = ca.vertcat(pos_dot, nu_dot, (n_cmd - n) / p.T_n)
     return ca.Function("otter3dof", [x, n_cmd], [xdot], ["x", "n_cmd"], ["xdot"])
 
 
