@@ -7,14 +7,15 @@ fig5  multirotor altitude over time for several lambda_m
 fig6  a lambda_m sweep: f_W at touchdown against the time to land
 
 Every run is an ordinary `landing run` in its own folder, on its own LCM port,
-named by a hash of its resolved scenario; a folder whose summary is complete
-is reused when the command is repeated with the same settings (--fresh
-reruns everything). The command writes one PNG per figure, results.json and
+named by a hash of its resolved scenario and of the code; a folder whose
+summary is complete is reused when the command is repeated with the same
+settings and code (--fresh reruns everything). The command writes one PNG per figure, results.json and
 results.md into --out.
 """
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import json
 import os
@@ -46,8 +47,19 @@ class Run:
         return config.load(self.scenario, list(self.overrides))
 
     def key(self) -> str:
-        text = json.dumps(self.resolved(), sort_keys=True)
+        text = json.dumps(self.resolved(), sort_keys=True) + code_fingerprint()
         return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+@functools.cache
+def code_fingerprint() -> str:
+    """A hash of the sources a run depends on, so a code change never reuses an old run."""
+    digest = hashlib.sha256()
+    for folder in ("python/landing", "cpp", "lcmtypes"):
+        for path in sorted((paths.REPO_ROOT / folder).rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts:
+                digest.update(str(path.relative_to(paths.REPO_ROOT)).encode() + path.read_bytes())
+    return digest.hexdigest()
 
 
 def _sweep(scenario: str, key: str, values, label: str) -> list[Run]:
