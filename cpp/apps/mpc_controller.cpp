@@ -6,8 +6,6 @@
 namespace landing {
 namespace {
 
-constexpr double kMicro = 1e-6;
-
 std::vector<std::vector<double>> rows(const std::vector<double>& flat, int width) {
   std::vector<std::vector<double>> out;
   for (std::size_t i = 0; i + width <= flat.size(); i += width) out.emplace_back(flat.begin() + i, flat.begin() + i + width);
@@ -52,14 +50,14 @@ bool MpcController::on_peer_goal(const Goal& goal) {
 }
 
 double MpcController::peer_goal_age(int64_t utime) const {
-  return peer_received_ ? (utime - peer_.utime) * kMicro : -1.0;
+  return peer_received_ ? (utime - peer_.utime) * kSecondsPerMicro : -1.0;
 }
 
 std::vector<double> MpcController::held_input(int64_t utime) const {
   const int nu = static_cast<int>(config_.input_guess.size());
   if (plan_inputs_.empty() || consecutive_failures_ > kMaxHeldSolves) return config_.input_guess;
   const int steps = static_cast<int>(plan_inputs_.size()) / nu;
-  const int k = std::clamp(static_cast<int>((utime - plan_utime_) * kMicro / config_.dt), 0, steps - 1);
+  const int k = std::clamp(static_cast<int>((utime - plan_utime_) * kSecondsPerMicro / config_.dt), 0, steps - 1);
   return {plan_inputs_.begin() + k * nu, plan_inputs_.begin() + (k + 1) * nu};
 }
 
@@ -75,7 +73,7 @@ void MpcController::fill_prediction(Status& status) const {
 }
 
 StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init) {
-  const double shift = last_utime_ < 0 ? 0.0 : (utime - last_utime_) * kMicro / config_.dt;
+  const double shift = last_utime_ < 0 ? 0.0 : (utime - last_utime_) * kSecondsPerMicro / config_.dt;
   last_utime_ = utime;
   const SolveResult& r = solver_.solve(x_init, shift);
 

@@ -9,6 +9,9 @@
 
 namespace landing {
 
+// Every utime is simulation time in microseconds.
+inline constexpr double kSecondsPerMicro = 1e-6;
+
 using Vec3 = std::array<double, 3>;
 
 struct MultirotorState {

@@ -3,8 +3,6 @@
 namespace landing {
 namespace {
 
-constexpr double kMicro = 1e-6;
-
 Vec3 to_vec3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)}; }
 
 }  // namespace
@@ -28,7 +26,7 @@ UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file
 }
 
 VehicleStep UavController::step(const MultirotorState& state) {
-  const double t = state.utime * kMicro;
+  const double t = state.utime * kSecondsPerMicro;
   const Goal& usv = mpc_.peer();
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
 

@@ -19,7 +19,6 @@ class UavController {
   void count_rejected() { mpc_.count_rejected(); }
   VehicleStep step(const MultirotorState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
-  const UavLanding& landing() const { return landing_; }
 
  private:
   static UavLandingConfig read_landing(ParamsFile& file);

@@ -1,12 +1,6 @@
 #include "usv_controller.hpp"
 
 namespace landing {
-namespace {
-
-constexpr double kMicro = 1e-6;
-
-}  // namespace
-
 UsvStrategy parse_usv_strategy(ParamsFile& file) {
   const std::string name = file.text("strategy");
   if (name == "cooperative") return UsvStrategy::Cooperative;
@@ -50,7 +44,7 @@ std::vector<double> UsvController::reduced_state(const UsvState& s) {
 VehicleStep UsvController::step(const UsvState& state) {
   const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
-  if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kMicro);
+  if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, reduced_state(state));
 
   VehicleStep step;

@@ -28,7 +28,7 @@ class Series:
 
 
 # channel key -> fields extracted as arrays
-_FIELDS = {
+FIELDS = {
     "UAV_STATE": ("position", "velocity", "quaternion"),
     "USV_STATE": ("eta", "nu", "propeller_speed", "deck_height"),
     "UAV_COMMAND": ("state_utime", "thrust", "body_rate"),
@@ -82,5 +82,5 @@ def read(path: Path | str) -> RunLog:
             by_channel[event.channel].append(msg_type.decode(event.data))
         except ValueError:
             bad += 1
-    series = {key: _series(by_channel[channels.channel(key)], names) for key, names in _FIELDS.items()}
+    series = {key: _series(by_channel[channels.channel(key)], names) for key, names in FIELDS.items()}
     return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bad)

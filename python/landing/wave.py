@@ -16,7 +16,6 @@ import math
 import casadi as ca
 
 WAVE_PARAM_NAMES = ("calm_x", "amplitude_slope", "omega", "wavenumber")
-WAVE_PARAM_UNITS = ("m", "1 (m of amplitude per m)", "rad/s", "rad/m")
 
 
 def elevation(x, y, t, wave):

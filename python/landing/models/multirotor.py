@@ -14,7 +14,6 @@ GRAVITY = 9.81  # m/s^2
 NX, NU = 10, 4
 STATE_NAMES = ("px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz")
 INPUT_NAMES = ("thrust", "wx", "wy", "wz")
-HOVER_INPUT = (GRAVITY, 0.0, 0.0, 0.0)
 
 
 def _derivative(x, u):

@@ -30,7 +30,6 @@ from landing.messages import (
     usv_command_t,
     usv_state_t,
 )
-from landing.models import multirotor
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
 
@@ -77,7 +76,7 @@ class Simulator:
         self.usv = Vehicle("usv", usv_ticks, c("USV_STATE"), c("USV_COMMAND"), c("USV_GOAL"),
                            c("UAV_GOAL_RELAYED"), np.zeros(2), usv_command_t)
         self.uav = Vehicle("uav", 1, c("UAV_STATE"), c("UAV_COMMAND"), c("UAV_GOAL"),
-                           c("USV_GOAL_RELAYED"), np.array(multirotor.HOVER_INPUT), multirotor_command_t)
+                           c("USV_GOAL_RELAYED"), np.array(cfg["uav"]["input_reference"]), multirotor_command_t)
         self.vehicles = (self.usv, self.uav)  # service order within a tick
         # a goal published by one vehicle is relayed to where the other listens
         self._peer_relay = {self.usv.goal_channel: self.uav.relayed_goal_channel,
@@ -85,8 +84,6 @@ class Simulator:
         for v in self.vehicles:
             self.lc.subscribe(v.command_channel, self._on_command)
             self.lc.subscribe(v.goal_channel, self._on_goal)
-        self.lc.subscribe(c("UAV_STATUS"), self._on_status)
-        self.lc.subscribe(c("USV_STATUS"), self._on_status)
 
     # --- message handlers -------------------------------------------------------
     def _vehicle_by_command(self, channel: str) -> Vehicle:
@@ -120,11 +117,10 @@ class Simulator:
 
     def _on_status(self, channel: str, data: bytes) -> None:
         try:
-            msg = controller_status_t.decode(data)
+            controller_status_t.decode(data)
         except ValueError:
             return
-        v = self.uav if msg.vehicle == artificial_goal_t.SENDER_UAV else self.usv
-        v.ready = True
+        (self.uav if channel == channels.channel("UAV_STATUS") else self.usv).ready = True
 
     # --- messages out -----------------------------------------------------------
     def _publish_state(self, v: Vehicle, utime: int) -> None:
@@ -154,12 +150,16 @@ class Simulator:
 
     # --- the run ----------------------------------------------------------------
     def _wait_ready(self) -> None:
+        """Wait for both controllers' READY heartbeat; statuses are not read after that."""
+        subs = [self.lc.subscribe(channels.channel(c), self._on_status) for c in ("UAV_STATUS", "USV_STATUS")]
         deadline = time.monotonic() + READY_TIMEOUT
         while not all(v.ready for v in self.vehicles):
             if time.monotonic() > deadline:
                 missing = [v.name for v in self.vehicles if not v.ready]
                 raise ControllerLost(f"controller(s) {', '.join(missing)} did not report ready in {READY_TIMEOUT} s")
             self.lc.handle_timeout(50)
+        for sub in subs:
+            self.lc.unsubscribe(sub)
 
     def _await_command(self, v: Vehicle) -> None:
         deadline = time.monotonic() + self.cfg["sim"]["command_timeout"]
@@ -221,6 +221,7 @@ class Simulator:
             "usv_commands": self.usv.commands,
             "uav_rejected_commands": self.uav.rejected,
             "usv_rejected_commands": self.usv.rejected,
+            "goals_sent": self.relay.sent,
             "goals_relayed": self.relay.delivered,
             "goals_lost": self.relay.lost,
             "realtime": float(self.realtime),
