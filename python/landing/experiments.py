@@ -26,13 +26,10 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from landing import config, logs, paths  # noqa: E402
+from landing import config, logs, paths, plots  # plots selects the Agg backend before pyplot loads
+import matplotlib.pyplot as plt  # noqa: E402,I001
 
 LOSS = 10.0  # s, the link outage of Fig. 4
 
@@ -142,25 +139,15 @@ def run_all(names: list[str], out: Path, jobs: int, fresh: bool) -> dict[str, li
 
 
 # --- figures -----------------------------------------------------------------
-def _x_panel(ax, run_dir: Path, title: str) -> None:
-    log = logs.read(run_dir)
-    ax.plot(log["UAV_STATE"].t, log["UAV_STATE"]["position"][:, 0], color="tab:red", label="multirotor")
-    ax.plot(log["UAV_GOAL"].t, log["UAV_GOAL"]["position"][:, 0], "--", color="tab:red", label="multirotor goal")
-    ax.plot(log["USV_STATE"].t, log["USV_STATE"]["eta"][:, 0], color="goldenrod", label="USV")
-    ax.plot(log["USV_GOAL"].t, log["USV_GOAL"]["position"][:, 0], "--", color="goldenrod", label="USV goal")
-    ax.set(title=title, xlabel="t (s)", ylabel="x (m)")
-    ax.grid(alpha=0.3)
-
-
 def _panels(results, path: Path, suptitle: str) -> None:
     fig, axes = plt.subplots(len(results), 1, figsize=(7, 3 * len(results)), squeeze=False)
     for ax, (run, run_dir, _) in zip(axes[:, 0], results):
-        _x_panel(ax, run_dir, run.label)
+        plots.draw_x(ax, logs.read(run_dir))
+        ax.set(title=run.label, xlabel="t (s)", ylabel="x (m)")
+        ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8, loc="best")
     fig.suptitle(suptitle)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def _scatter(results, x_key, y_key, xlabel, ylabel, path: Path, title: str, log_y: bool = False) -> None:
@@ -172,9 +159,7 @@ def _scatter(results, x_key, y_key, xlabel, ylabel, path: Path, title: str, log_
             ax.annotate(run.label, (x, y), fontsize=7, xytext=(4, 4), textcoords="offset points")
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title, yscale="log" if log_y else "linear")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def _altitudes(results, path: Path) -> None:
@@ -187,9 +172,7 @@ def _altitudes(results, path: Path) -> None:
     ax.set(xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude for several lambda_m (Calm)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def _f_w(s):

@@ -26,23 +26,32 @@ def _touchdown_marker(ax, run: logs.RunLog) -> None:
         ax.axvline(td.utime * logs.US, color="k", lw=0.8, ls=":", label="touchdown")
 
 
-def _finish(fig, ax, path: Path, **labels) -> None:
-    ax.set(**labels)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(loc="best", fontsize=8)
+def save(fig, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def plot_x(run: logs.RunLog, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(7, 4))
+def _finish(fig, ax, path: Path, **labels) -> None:
+    ax.set(**labels)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="best", fontsize=8)
+    save(fig, path)
+
+
+def draw_x(ax, run: logs.RunLog) -> None:
+    """x over time of both vehicles (solid) and both goals (dashed), as the paper's Fig. 2."""
     uav, usv = run["UAV_STATE"], run["USV_STATE"]
     ax.plot(uav.t, uav["position"][:, 0], color=UAV_COLOUR, label="multirotor")
     ax.plot(run["UAV_GOAL"].t, run["UAV_GOAL"]["position"][:, 0], "--", color=UAV_COLOUR, label="multirotor goal")
     ax.plot(usv.t, usv["eta"][:, 0], color=USV_COLOUR, label="USV")
     ax.plot(run["USV_GOAL"].t, run["USV_GOAL"]["position"][:, 0], "--", color=USV_COLOUR, label="USV goal")
     _touchdown_marker(ax, run)
+
+
+def plot_x(run: logs.RunLog, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    draw_x(ax, run)
     _finish(fig, ax, path, xlabel="t (s)", ylabel="x (m)", title="Positions and artificial goals along x")
 
 
