@@ -51,6 +51,7 @@ class Plants:
         self.touchdown_height = cfg["sim"]["touchdown_height"]
         self._uav_tick = _substep_function(multirotor.dynamics(), "uav", self.step, self.substeps)
         self._usv_tick = _substep_function(otter.full_dynamics(), "usv", self.step, self.substeps)
+        self._surface = wave.ELEVATION.map(self.substeps)  # A_W at each substep of a tick
         u = cfg["uav"]
         self.uav = np.array([*u["initial_position"], *u["initial_velocity"], *u["initial_attitude"]])
         self.usv = np.zeros(otter.NX)
@@ -69,37 +70,38 @@ class Plants:
         x, y = self.usv_world_xy(usv)
         return float(wave.WAVE_MAP(x, y, t, self.wave))
 
-    def _on_deck(self, uav: np.ndarray, usv: np.ndarray) -> bool:
-        """Is the multirotor above the deck's footprint (body-frame box L x B)?"""
+    @staticmethod
+    def _on_deck(uav: np.ndarray, usv: np.ndarray) -> np.ndarray:
+        """Is the multirotor above the deck's footprint (body-frame box L x B)? Per column."""
         dn, de = uav[0] - usv[0], -uav[1] - usv[1]  # NED offsets
         psi = usv[5]
         forward = np.cos(psi) * dn + np.sin(psi) * de
         starboard = -np.sin(psi) * dn + np.cos(psi) * de
-        return abs(forward) <= otter.PARAMS.L / 2 and abs(starboard) <= otter.PARAMS.B / 2
+        return (np.abs(forward) <= otter.PARAMS.L / 2) & (np.abs(starboard) <= otter.PARAMS.B / 2)
 
     def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True) -> Contact | None:
         """Integrate one tick; stop at (and report) the first deck contact, and
         at the first water contact if `stop_at_water`."""
         uav_traj = np.array(self._uav_tick(self.uav, uav_input))
         usv_traj = np.array(self._usv_tick(self.usv, usv_input))
-        prev_deck = self.deck_height(self.usv, self.t)
-        for k in range(self.substeps):
-            t = self.t + (k + 1) * self.step
-            uav, usv = uav_traj[:, k], usv_traj[:, k]
-            deck = self.deck_height(usv, t)
-            contact = None
-            if self._on_deck(uav, usv):  # the deck shields the water beneath it
-                if uav[2] - deck <= self.touchdown_height:
-                    contact = "deck"
-            elif stop_at_water and uav[2] <= float(wave.ELEVATION(uav[0], uav[1], t, self.wave)):
-                contact = "water"
-            if contact:
-                self._set(uav, usv, t)
-                v_deck = np.array([*self._usv_world_velocity(usv), (deck - prev_deck) / self.step])
-                return Contact(contact, t, uav[0:3].copy(), uav[3:6] - v_deck, self.f_w(usv, t))
-            prev_deck = deck
-        self._set(uav_traj[:, -1], usv_traj[:, -1], self.t + self.tick)
-        return None
+        times = self.t + self.step * np.arange(1, self.substeps + 1)
+        # one call each for the whole tick: the wave under the hull and under the multirotor
+        deck = self.deck_offset - usv_traj[2] + np.ravel(self._surface(usv_traj[0], -usv_traj[1], times, self.wave))
+        water = np.ravel(self._surface(uav_traj[0], uav_traj[1], times, self.wave))
+        on_deck = self._on_deck(uav_traj, usv_traj)  # the deck shields the water beneath it
+        hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height)
+        hits_water = ~on_deck & (uav_traj[2] <= water) & stop_at_water
+        contacts = np.flatnonzero(hits_deck | hits_water)
+        if not contacts.size:
+            self._set(uav_traj[:, -1], usv_traj[:, -1], self.t + self.tick)
+            return None
+        k = contacts[0]
+        uav, usv, t = uav_traj[:, k], usv_traj[:, k], times[k]
+        prev_deck = deck[k - 1] if k else self.deck_height(self.usv, self.t)
+        self._set(uav, usv, t)
+        v_deck = np.array([*self._usv_world_velocity(usv), (deck[k] - prev_deck) / self.step])
+        kind = "deck" if hits_deck[k] else "water"
+        return Contact(kind, t, uav[0:3].copy(), uav[3:6] - v_deck, self.f_w(usv, t))
 
     def _set(self, uav: np.ndarray, usv: np.ndarray, t: float) -> None:
         uav = uav.copy()
