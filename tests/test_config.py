@@ -114,3 +114,9 @@ def test_scenario_files_parse_as_toml():
         with path.open("rb") as f:
             tomllib.load(f)
         config.load(str(path))
+
+
+def test_propeller_bounds_beyond_the_otter_s_limits_are_an_error():
+    cfg = config.load("cooperative", ["usv.propeller_bounds=[-150.0, 103.93]"])
+    with pytest.raises(config.ConfigError, match="usv.propeller_bounds: .* exceeds the Otter's propeller limits"):
+        controller_params.resolve(cfg, "usv")

@@ -39,6 +39,7 @@ class UavLanding {
   // goal if clear_heave) while waiting, the touchdown height once landing.
   double hold_height(const Goal& usv_goal) const;
   double tilt_weight() const { return active_ ? config_.lambda_m : 0.0; }
+  const UavLandingConfig& config() const { return config_; }
 
  private:
   UavLandingConfig config_;

@@ -22,6 +22,7 @@ UavLandingConfig UavController::read_landing(ParamsFile& file) {
 UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file)
     : mpc_(ocp, read_controller_config(file, ocp), Sender::Uav), landing_(read_landing(file)) {
   file.finish();
+  mpc_.instance().set_param("h_d", {landing_.config().h_d});  // one key, landing.h_d, for (15) and (25)
   mpc_.instance().set_samples({}, {});
 }
 

@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 from landing import config, wave
+from landing.models import otter
 from landing.ocp import get_definition
 
 INF = math.inf
@@ -66,7 +67,6 @@ def _uav(cfg: dict) -> dict:
         "param.R": u["R"],
         "param.u_ref": u["input_reference"],
         "param.W": [w * goal_cost_stages(cfg, "uav") for w in u["W"]],
-        "param.h_d": land["h_d"],
         "param.wave": _wave(cfg),
         "bounds.x_lower": [-INF] * 3 + [-v for v in speeds] + [-INF] * 4,
         "bounds.x_upper": [INF] * 3 + speeds + [INF] * 4,
@@ -87,6 +87,11 @@ def _uav(cfg: dict) -> dict:
 
 def _usv(cfg: dict) -> dict:
     s, area = cfg["usv"], cfg["area"]
+    lo, hi = s["propeller_bounds"]
+    rounding = 0.01  # rad/s: the reference quotes the limits to two decimals
+    if lo < otter.PARAMS.n_min - rounding or hi > otter.PARAMS.n_max + rounding:
+        raise config.ConfigError(f"usv.propeller_bounds: {s['propeller_bounds']} exceeds the Otter's propeller "
+                                 f"limits [{otter.PARAMS.n_min}, {otter.PARAMS.n_max}] rad/s")
     nx = get_definition("usv").nx
     return {
         "vehicle": "usv",

@@ -26,8 +26,9 @@ Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
          goal.h(goal, p)]
 
 `p` is one flat vector made of named blocks (`params`); a block marked `live`
-is written by the controller before every solve (state-dependent or received
-over the radio), every other block comes from the scenario. `s_k` are per-stage
+is written by the controller itself (state-dependent, received over the radio,
+or derived from its landing settings), every other block comes from the
+scenario as `param.<block>` in the controller's parameter file. `s_k` are per-stage
 values set by the controller (for example a 0/1 flag on the tracking term).
 The cost of each function group is reported under its own name: stage and
 terminal form the tracking cost, goal the co-operation cost, sample the tilt.

@@ -24,7 +24,7 @@ PARAMS = (
     ParamBlock("R", 4, unit="1/input^2", doc="diagonal of R_m (thrust, wx, wy, wz)"),
     ParamBlock("u_ref", 4, unit="m/s^2, rad/s", doc="input the cost R_m is taken about"),
     ParamBlock("W", 3, unit="1/m^2", doc="diagonal of W_m (x, y, z)"),
-    ParamBlock("h_d", 1, unit="m", doc="holding height h_d in the landing function (25)"),
+    ParamBlock("h_d", 1, live=True, unit="m", doc="holding height h_d in the landing function (25), from landing.h_d"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
 )
 # 0 at k = 0, else 1: the sum (13) and the constraint (18) start at k = 1 (x_0 is
