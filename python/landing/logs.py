@@ -9,7 +9,7 @@ import numpy as np
 
 from landing import channels, messages
 
-US = 1e-6  # s per microsecond
+SECONDS_PER_US = 1e-6  # utime is in microseconds
 
 
 @dataclass
@@ -60,7 +60,7 @@ class RunLog:
 
 
 def _series(msgs: list, names: tuple[str, ...]) -> Series:
-    t = np.array([m.utime * US for m in msgs])
+    t = np.array([m.utime * SECONDS_PER_US for m in msgs])
     return Series(t, {n: np.array([getattr(m, n) for m in msgs]) for n in names}, msgs)
 
 

@@ -23,7 +23,7 @@ UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"
 def _touchdown_marker(ax, run: logs.RunLog) -> None:
     td = run.event(sim_event_t.TOUCHDOWN)
     if td is not None:
-        ax.axvline(td.utime * logs.US, color="k", lw=0.8, ls=":", label="touchdown")
+        ax.axvline(td.utime * logs.SECONDS_PER_US, color="k", lw=0.8, ls=":", label="touchdown")
 
 
 def save(fig, path: Path) -> None:

@@ -82,7 +82,7 @@ def summarize(run: logs.RunLog) -> dict:
 
     return {
         "landed": touchdown is not None,
-        "t_touchdown": touchdown.utime * logs.US if touchdown else None,
+        "t_touchdown": touchdown.utime * logs.SECONDS_PER_US if touchdown else None,
         "touchdown": {
             "x": touchdown.position[0],
             "y": touchdown.position[1],

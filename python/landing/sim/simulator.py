@@ -33,7 +33,7 @@ from landing.messages import (
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
 
-US = 1_000_000  # microseconds per second
+US_PER_SECOND = 1_000_000  # utime is in microseconds
 READY_TIMEOUT = 30.0  # s (wall) for both controllers to report ready
 
 
@@ -113,7 +113,7 @@ class Simulator:
             msg = artificial_goal_t.decode(data)
         except ValueError:
             return
-        self.relay.push(msg.utime / US, self._peer_relay[channel], data)
+        self.relay.push(msg.utime / US_PER_SECOND, self._peer_relay[channel], data)
 
     def _on_status(self, channel: str, data: bytes) -> None:
         try:
@@ -137,7 +137,7 @@ class Simulator:
 
     def _publish_event(self, kind: int, description: str, contact: Contact | None = None, values=None) -> None:
         msg = sim_event_t()
-        msg.utime = round(self.plants.t * US)
+        msg.utime = round(self.plants.t * US_PER_SECOND)
         msg.kind = kind
         msg.description = description
         if contact is not None:
@@ -165,12 +165,12 @@ class Simulator:
         deadline = time.monotonic() + self.cfg["sim"]["command_timeout"]
         while v.awaiting is not None:
             if time.monotonic() > deadline:
-                raise ControllerLost(f"{v.name}_mpc sent no command for t = {v.awaiting / US:.3f} s "
+                raise ControllerLost(f"{v.name}_mpc sent no command for t = {v.awaiting / US_PER_SECOND:.3f} s "
                                      f"within {self.cfg['sim']['command_timeout']} s")
             self.lc.handle_timeout(100)
 
     def _service(self, v: Vehicle, utime: int) -> None:
-        for data in self.relay.due(utime / US, v.relayed_goal_channel):
+        for data in self.relay.due(utime / US_PER_SECOND, v.relayed_goal_channel):
             self.lc.publish(v.relayed_goal_channel, data)
         if self.realtime and v.awaiting is not None:
             v.deadline_misses += 1
@@ -190,7 +190,7 @@ class Simulator:
         wall_start = time.monotonic()
         contact = None
         for i in range(ticks):
-            utime = round(i * self.tick * US)
+            utime = round(i * self.tick * US_PER_SECOND)
             for v in self.vehicles:
                 if i % v.period_ticks == 0:
                     self._service(v, utime)
