@@ -29,7 +29,7 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
 }  // namespace
 
 MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self)
-    : config_(config), self_(self), solver_(ocp, config.horizon_steps, config.ipopt), goal_(config.initial_goal) {
+    : config_(config), self_(self), solver_(ocp, config.horizon_steps, config.ipopt, config.ipopt), goal_(config.initial_goal) {
   apply_config(config_, solver_.instance());
   peer_.sender = self == Sender::Uav ? Sender::Usv : Sender::Uav;
   std::copy(config.peer_initial_goal.begin(), config.peer_initial_goal.end(), peer_.position.begin());

@@ -22,6 +22,8 @@ struct StepOutcome {
   std::vector<double> goal;  // OCP goal (ngoal) now in force
 };
 
+// The scenario's Ipopt options apply to cold and warm solves alike (they also
+// override the solver core's warm-start defaults): one source for each option.
 class MpcController {
  public:
   MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self);
