@@ -97,15 +97,22 @@ def test_controller_parameter_files_carry_the_ocp_static_blocks():
     assert "param.Q = 1000.0 1000.0 100.0" in controller_params.render(cfg, "uav", "test")
 
 
-def test_landing_run_rejects_a_malformed_scenario_before_starting_anything(tmp_path):
-    path = write(tmp_path, scenario_text(duration="duration = -5.0"))
+@pytest.mark.parametrize(
+    "edits, key",
+    [
+        ({"duration": "duration = -5.0"}, "sim.duration"),
+        ({"propeller_bounds": "propeller_bounds = [-150.0, 103.93]"}, "usv.propeller_bounds"),
+    ],
+)
+def test_landing_run_rejects_a_malformed_scenario_before_starting_anything(tmp_path, edits, key):
+    path = write(tmp_path, scenario_text(**edits))
     out = tmp_path / "run"
     proc = subprocess.run(
         [sys.executable, "-m", "landing.cli", "run", "--scenario", str(path), "--out", str(out)],
         capture_output=True, text=True, cwd=REPO_ROOT, timeout=120,
     )
     assert proc.returncode == 2
-    assert "sim.duration" in proc.stderr and str(path) in proc.stderr
+    assert key in proc.stderr and str(path) in proc.stderr
     assert not out.exists(), "no run folder (and no process) for an invalid scenario"
 
 

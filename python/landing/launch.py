@@ -148,11 +148,16 @@ def _raise_interrupt(signum, frame):  # noqa: ARG001 - signal handler signature
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -> tuple[dict, Path]:
     """Run a scenario end to end; returns (summary, run folder). Raises LaunchError."""
     cfg = config.load(scenario, overrides)
+    source = f"{scenario} {' '.join(overrides)}"
+    try:
+        params = {v: controller_params.render(cfg, v, source) for v in ("uav", "usv")}
+    except config.ConfigError as exc:  # a check that needs the models: name the file like the reader does
+        raise config.ConfigError(f"{config.scenario_path(scenario)}:\n  {exc}") from None
     binaries = _check_built()
     out_dir = _out_dir(out, scenario)
     (out_dir / "scenario.json").write_text(json.dumps(cfg, indent=2) + "\n")
-    for vehicle in ("uav", "usv"):
-        controller_params.write(cfg, vehicle, out_dir / f"{vehicle}.params", f"{scenario} {' '.join(overrides)}")
+    for vehicle, text in params.items():
+        (out_dir / f"{vehicle}.params").write_text(text)
     url = lcm_url(free_port())
     (out_dir / "lcm_url").write_text(url + "\n")
     children = Children(out_dir)
