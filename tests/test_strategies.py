@@ -16,6 +16,11 @@ RUNS = {
     "calm_lambda_s_1e6": Run("calm, lambda_s = 1e6", "calm", ("usv.lambda_s=1e6",)),
     "ride": Run("ride the wave", "ride_the_wave"),
     "loss_at_5s": Run("calm, 10 s link loss from 5 s", "calm", ("link.loss_windows=[[5.0, 10.0]]",)),
+    # a 3 s latch switches J_M^tilt on while f_W at the USV goal is rising (t = 29.4 s)
+    "latch_3s_lambda_m_0": Run("calm, latch 3 s, lambda_m = 0", "calm", ("landing.hold_time=3.0", "landing.lambda_m=0.0")),
+    "latch_3s_lambda_m_6e3": Run("calm, latch 3 s, lambda_m = 6e3", "calm",
+                                 ("landing.hold_time=3.0", "landing.lambda_m=6e3")),
+    "latch_3s": Run("calm, latch 3 s, lambda_m = 1e4", "calm", ("landing.hold_time=3.0",)),
 }
 
 
@@ -101,3 +106,27 @@ def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
     distance = [s["usv_distance"] for s in sweep]
     assert mean_f_w[0] > 2 * mean_f_w[1] > 4 * mean_f_w[2]
     assert distance[0] + 10.0 < distance[1] < distance[2]
+
+
+def test_tilt_m_times_the_touchdown_for_calmer_water_than_lambda_m_0_from_the_same_state(runs):
+    timed, blind = summary(runs, "latch_3s"), summary(runs, "latch_3s_lambda_m_0")
+    assert timed["landed"] and blind["landed"]
+    t_on = timed["tilt_active_time"]
+    assert t_on == blind["tilt_active_time"]
+    # the same state when the landing starts: lambda_m acts only from the latch on
+    for channel in ("UAV_STATE", "USV_STATE"):
+        a, b = runs["latch_3s"][1][channel], runs["latch_3s_lambda_m_0"][1][channel]
+        field = "position" if channel == "UAV_STATE" else "eta"
+        assert np.array_equal(a[field][a.t <= t_on], b[field][b.t <= t_on])
+    assert timed["touchdown"]["f_w"] < 0.5 * blind["touchdown"]["f_w"]
+    assert timed["t_touchdown"] > blind["t_touchdown"]  # it waited for the calmer moment
+
+
+def test_larger_lambda_m_trades_a_longer_wait_for_a_calmer_touchdown(runs):
+    # Fig. 6: as lambda_m grows, the tilt at touchdown falls and the wait from the latch grows
+    sweep = [summary(runs, n) for n in ("latch_3s_lambda_m_0", "latch_3s_lambda_m_6e3", "latch_3s")]
+    assert all(s["landed"] for s in sweep)
+    f_w = [s["touchdown"]["f_w"] for s in sweep]
+    wait = [s["time_to_land"] for s in sweep]
+    assert f_w[0] > f_w[1] > f_w[2]
+    assert wait[0] < wait[1] < wait[2]

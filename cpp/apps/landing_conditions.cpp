@@ -13,8 +13,12 @@ bool usv_landing_possible(double x, double y, double goal_x, double goal_y, doub
 }
 
 double UavLanding::hold_height(const Goal& usv_goal) const {
-  if (active_) return config_.touchdown_hold_height;
-  return config_.h_d + (config_.clear_heave ? usv_goal.heave_amplitude : 0.0);
+  const double heave = config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
+  return active_ ? config_.touchdown_hold_height - heave : config_.h_d + heave;
+}
+
+double UavLanding::goal_floor(const Goal& usv_goal) const {
+  return active_ && config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
 }
 
 void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position) {

@@ -19,6 +19,7 @@ struct UavLandingConfig {
   double hold_time;              // s, (21)-(23) must hold this long before latching
   double lambda_m;               // weight of J_M^tilt once latched
   bool clear_heave;              // hold h_d above the deck's crest, not its still-water height
+  double goal_z_rate;            // m/s, once landing: fastest change of the goal's height
 };
 
 // Latches on when (21)-(23) have held continuously for hold_time; stays on.
@@ -36,8 +37,12 @@ class UavLanding {
   bool active() const { return active_; }
   double active_since() const { return active_since_; }  // s, valid once active
   // The holding height of (15) above the USV goal: h_d (plus the heave at the
-  // goal if clear_heave) while waiting, the touchdown height once landing.
+  // goal if clear_heave) while waiting, the touchdown height once landing
+  // (less the heave if clear_heave: the multirotor descends until it meets the deck).
   double hold_height(const Goal& usv_goal) const;
+  // How far below the USV goal (17) lets the multirotor goal go: the deck's
+  // trough once landing with clear_heave (the landing goal lies there), else 0.
+  double goal_floor(const Goal& usv_goal) const;
   double tilt_weight() const { return active_ ? config_.lambda_m : 0.0; }
   const UavLandingConfig& config() const { return config_; }
 

@@ -1,5 +1,7 @@
 #include "uav_controller.hpp"
 
+#include <algorithm>
+
 namespace landing {
 namespace {
 
@@ -16,6 +18,8 @@ UavLandingConfig UavController::read_landing(ParamsFile& file) {
   c.hold_time = file.number("landing.hold_time");
   c.lambda_m = file.number("landing.lambda_m");
   c.clear_heave = file.integer("landing.clear_heave") != 0;
+  c.goal_z_rate = file.number("landing.goal_z_rate");
+  if (!(c.goal_z_rate > 0)) file.fail("landing.goal_z_rate", "must be positive");
   return c;
 }
 
@@ -26,6 +30,21 @@ UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file
   mpc_.instance().set_samples({}, {});
 }
 
+// Once landing, the goal's height may move only goal_z_rate per control
+// period: the solver then follows the slope of J_M^tilt down to the deck
+// instead of stepping across the barrier of h(e_Gz) in one Newton step.
+void UavController::bound_goal_height(OcpInstance& ocp) const {
+  const BlockBounds& area = mpc_.config().goal_bounds;
+  std::vector<double> lower = area.lower, upper = area.upper;
+  if (landing_.active()) {
+    const double z = mpc_.goal()[2];
+    const double step = landing_.config().goal_z_rate * mpc_.config().control_period;
+    lower[2] = std::max(lower[2], z - step);
+    upper[2] = std::min(upper[2], z + step);
+  }
+  ocp.set_bounds(Block::goal, lower, upper);
+}
+
 VehicleStep UavController::step(const MultirotorState& state) {
   const double t = state.utime * kSecondsPerMicro;
   const Goal& usv = mpc_.peer();
@@ -34,6 +53,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
   OcpInstance& ocp = mpc_.instance();
   ocp.set_param("peer_goal", {usv.position[0], usv.position[1], usv.position[2]});
   ocp.set_param("h_hold", {landing_.hold_height(usv)});
+  ocp.set_param("floor", {landing_.goal_floor(usv)});
   const double weight = landing_.tilt_weight();
   if (weight > 0) {
     const int n = mpc_.config().horizon_steps;
@@ -41,6 +61,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
     for (int k = 1; k <= n; ++k) times[k - 1] = t + k * mpc_.config().dt;  // t_k of (24)
     ocp.set_samples(times, weights);
   }
+  bound_goal_height(ocp);
 
   std::vector<double> x(state.position.begin(), state.position.end());
   x.insert(x.end(), state.velocity.begin(), state.velocity.end());

@@ -1,7 +1,8 @@
 // The multirotor's controller: eq. (12) with the landing logic (21)-(23).
 // While the conditions have not latched, the goal holds h_d above the USV
 // goal; once they have, the holding height drops to the touchdown height and
-// J_M^tilt (24) enters with weight lambda_m at t_k = t_c + k dt.
+// J_M^tilt (24) enters with weight lambda_m at t_k = t_c + k dt, and the
+// goal's height moves at a bounded rate.
 #pragma once
 
 #include "landing_conditions.hpp"
@@ -22,6 +23,7 @@ class UavController {
 
  private:
   static UavLandingConfig read_landing(ParamsFile& file);
+  void bound_goal_height(OcpInstance& ocp) const;
 
   MpcController mpc_;
   UavLanding landing_;

@@ -24,6 +24,7 @@ inline const std::vector<double> kWave = {40.0, 0.05, M_PI / 5, 2 * M_PI / 5};
 inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("peer_goal", {20, 0, 0});
   instance.set_param("h_hold", {1});
+  instance.set_param("floor", {0});
   instance.set_param("dt", {0.1});
   instance.set_param("Q", {1000, 1000, 100});
   instance.set_param("R", {0.1, 0.1, 0.1, 0.1});

@@ -119,6 +119,8 @@ SCHEMA: dict[str, Any] = {
         "hold_time": F("s", "(21)-(23) must hold this long before the landing starts (then latched)", 0, 60),
         "lambda_m": F("-", "weight of the multirotor tilt term (24)", 0, 1e9),
         "clear_heave": B("hold h_d above the deck's crest (its heave at the USV goal), not its still-water height"),
+        "goal_z_rate": F("m/s", "once landing, the multirotor goal's height moves at most this fast (see README)",
+                         1e-3, 100),
     },
     "area": {
         "x": V(2, "m", "operating area: [min, max] of x (goal bounds)", -AREA, AREA),

@@ -81,6 +81,7 @@ def _uav(cfg: dict) -> dict:
         "landing.hold_time": land["hold_time"],
         "landing.lambda_m": land["lambda_m"],
         "landing.clear_heave": land["clear_heave"],
+        "landing.goal_z_rate": land["goal_z_rate"],
         **_ipopt(cfg, "uav"),
     }
 

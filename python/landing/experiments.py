@@ -4,7 +4,7 @@ fig2  the three USV strategies' x-t trajectories and goals
 fig3  a lambda_s sweep: f_W at touchdown against the USV's distance travelled
 fig4  the Calm strategy with a 10 s loss of the goal link from 0.02 s and from 5 s
 fig5  multirotor altitude over time for several lambda_m
-fig6  a lambda_m sweep: f_W at touchdown against the time to land
+fig6  a lambda_m sweep over three latch phases: f_W at touchdown against the time to land
 
 Every run is an ordinary `landing run` in its own folder, on its own LCM port,
 named by a hash of its resolved scenario and of the code; a folder whose
@@ -64,8 +64,18 @@ def _sweep(scenario: str, key: str, values, label: str) -> list[Run]:
 
 
 LAMBDA_S = (0.0, 1e2, 1e3, 1e4, 1e5, 1e6)
-LAMBDA_M_ALTITUDE = (0.0, 1e3, 1e4, 1e5)
-LAMBDA_M_SWEEP = (0.0, 1e2, 1e3, 3e3, 1e4, 3e4, 1e5)
+LAMBDA_M_ALTITUDE = (0.0, 3e3, 1e4, 2e4)
+LAMBDA_M_SWEEP = (0.0, 1e3, 3e3, 6e3, 1e4, 1.3e4, 2e4, 3e4)
+# s, landing.hold_time: when J_M^tilt switches on relative to the wave. What
+# lambda_m changes is the wait from that moment, so Fig. 6 samples three
+# phases of f_W's 5 s period; Fig. 5 shows the middle one.
+LATCH_HOLD_TIMES = (1.5, 3.0, 4.5)
+
+
+def _lambda_m_runs(values, hold_times) -> list[Run]:
+    return [Run(f"lambda_m={v:g}, latch +{h:g} s", "calm", (f"landing.lambda_m={v!r}", f"landing.hold_time={h!r}"))
+            for h in hold_times for v in values]
+
 
 EXPERIMENTS: dict[str, list[Run]] = {
     "fig2": [Run("Cooperative", "cooperative"), Run("Calm", "calm"), Run("Ride the Wave", "ride_the_wave")],
@@ -74,8 +84,8 @@ EXPERIMENTS: dict[str, list[Run]] = {
         Run("loss from 0.02 s", "calm", (f"link.loss_windows=[[0.02, {LOSS}]]",)),
         Run("loss from 5 s", "calm", (f"link.loss_windows=[[5.0, {LOSS}]]",)),
     ],
-    "fig5": _sweep("calm", "landing.lambda_m", LAMBDA_M_ALTITUDE, "lambda_m"),
-    "fig6": _sweep("calm", "landing.lambda_m", LAMBDA_M_SWEEP, "lambda_m"),
+    "fig5": _lambda_m_runs(LAMBDA_M_ALTITUDE, LATCH_HOLD_TIMES[1:2]),
+    "fig6": _lambda_m_runs(LAMBDA_M_SWEEP, LATCH_HOLD_TIMES),
 }
 
 
@@ -179,6 +189,30 @@ def _f_w(s):
     return s["touchdown"]["f_w"] if s["touchdown"] else None
 
 
+def _lambda_m_tradeoff(results, path: Path) -> None:
+    """Fig. 6: f_W at touchdown against the time from the latch to touchdown,
+    one colour per lambda_m, one point per latch phase, the mean over phases joined."""
+    by_lambda: dict[float, list[tuple[float, float]]] = {}
+    for run, _, s in results:
+        weight = run.resolved()["landing"]["lambda_m"]
+        if s["time_to_land"] is not None:
+            by_lambda.setdefault(weight, []).append((s["time_to_land"], _f_w(s)))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    means = []
+    for (weight, points), colour in zip(sorted(by_lambda.items()), plt.cm.viridis(np.linspace(0, 0.9, len(by_lambda)))):
+        t, f = np.array(points).T
+        ax.plot(t, f, "o", color=colour, alpha=0.45)
+        means.append((t.mean(), f.mean()))
+        ax.plot(*means[-1], "s", color=colour, ms=8, label=f"lambda_m = {weight:g} (mean of {len(t)})")
+    if means:
+        ax.plot(*np.array(means).T, "-", color="tab:gray", lw=0.8)
+    ax.set(xlabel="time from the landing latch to touchdown (s)", ylabel="f_W at touchdown (m^2/s^2)",
+           title="lambda_m trade-off over three latch phases (paper Fig. 6)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    plots.save(fig, path)
+
+
 FIGURES = {
     "fig2": lambda res, out: _panels(res, out / "fig2_strategies.png", "USV strategies (paper Fig. 2)"),
     "fig3": lambda res, out: _scatter(res, lambda s: s["usv_distance"], lambda s: s["mean_f_w_at_touchdown"],
@@ -186,14 +220,12 @@ FIGURES = {
                                       out / "fig3_lambda_s.png", "lambda_s trade-off (paper Fig. 3)", log_y=True),
     "fig4": lambda res, out: _panels(res, out / "fig4_link_loss.png", f"Calm with a {LOSS:g} s goal-link loss (paper Fig. 4)"),
     "fig5": lambda res, out: _altitudes(res, out / "fig5_altitude.png"),
-    "fig6": lambda res, out: _scatter(res, lambda s: s["t_touchdown"], _f_w, "time to land (s)",
-                                      "f_W at touchdown (m^2/s^2)", out / "fig6_lambda_m.png",
-                                      "lambda_m trade-off (paper Fig. 6)"),
+    "fig6": lambda res, out: _lambda_m_tradeoff(res, out / "fig6_lambda_m.png"),
 }
 
 # summary figures reported per run in results.json / results.md
 COLUMNS = ("landed", "t_touchdown", "f_w", "usv_distance", "consensus_time", "consensus_x", "tilt_active_time",
-           "mean_f_w_at_touchdown")
+           "time_to_land", "mean_f_w_at_touchdown")
 
 
 def _row(s: dict) -> dict:
@@ -206,6 +238,7 @@ def _row(s: dict) -> dict:
         "consensus_time": s["consensus_time"],
         "consensus_x": s.get("consensus_x"),
         "tilt_active_time": s.get("tilt_active_time"),
+        "time_to_land": s.get("time_to_land"),
         "mean_f_w_at_touchdown": s.get("mean_f_w_at_touchdown"),
         "complete": s["complete"],
     }

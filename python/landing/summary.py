@@ -80,9 +80,11 @@ def summarize(run: logs.RunLog) -> dict:
         key = f"{vehicle}_deadline_misses"
         return int(end_values[key]) if key in end_values else None
 
+    t_touchdown = touchdown.utime * logs.SECONDS_PER_US if touchdown else None
+    t_tilt = first_time(run["UAV_STATUS"], "tilt_active")
     return {
         "landed": touchdown is not None,
-        "t_touchdown": touchdown.utime * logs.SECONDS_PER_US if touchdown else None,
+        "t_touchdown": t_touchdown,
         "touchdown": {
             "x": touchdown.position[0],
             "y": touchdown.position[1],
@@ -97,7 +99,9 @@ def summarize(run: logs.RunLog) -> dict:
         "mean_f_w_at_touchdown": touchdown_values.get("mean_f_w"),
         "consensus_time": t_consensus,
         "consensus_x": x_consensus,
-        "tilt_active_time": first_time(run["UAV_STATUS"], "tilt_active"),
+        "tilt_active_time": t_tilt,
+        # s from the landing latch to touchdown: what lambda_m trades against f_W (Fig. 6)
+        "time_to_land": t_touchdown - t_tilt if t_touchdown is not None and t_tilt is not None else None,
         "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
         "complete": end is not None,
         "sim_time": end_values.get("sim_time"),

@@ -9,7 +9,8 @@ namespace {
 // The cooperative scenario's [landing] values, with a non-zero tilt weight so
 // that the switch of tilt_weight() shows.
 const UavLandingConfig kConfig{/*h_d=*/1.0, /*touchdown_hold_height=*/0.0, /*eps2=*/0.1,
-                               /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0, /*clear_heave=*/true};
+                               /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0, /*clear_heave=*/true,
+                               /*goal_z_rate=*/1.0};
 constexpr double kPeriod = 0.02;  // s, the multirotor's 50 Hz control period
 
 // A USV goal on a deck 0.3 m up: the holding point is 1.3 m up.
@@ -151,12 +152,21 @@ TEST(with_clear_heave_the_holding_point_rises_by_the_heave_at_the_usv_goal) {
   CHECK(!clearing.active());  // h_d above still water is 0.5 m below where (15) now holds it
   for (int k = 0; k <= 75; ++k) clearing.update(2.0 + k * kPeriod, heaving, raised, raised);
   CHECK(clearing.active());
-  CHECK(clearing.hold_height(heaving) == kConfig.touchdown_hold_height);
+  // landing, the goal heads for the deck's trough and (17) lets it go there
+  CHECK_NEAR(clearing.hold_height(heaving), kConfig.touchdown_hold_height - 0.5, 1e-12);
+  CHECK_NEAR(clearing.goal_floor(heaving), 0.5, 1e-12);
 
   UavLandingConfig literal = kConfig;
   literal.clear_heave = false;  // the paper's holding point, h_d above the still-water goal
   UavLanding paper(literal);
   CHECK(paper.hold_height(heaving) == kConfig.h_d);
+  CHECK(paper.goal_floor(heaving) == 0.0);
+}
+
+TEST(the_goal_floor_is_the_paper_s_until_the_landing_latches) {
+  const Goal heaving = usv_goal(true, kUsvGoal, 0.5);
+  UavLanding clearing(kConfig);
+  CHECK(clearing.goal_floor(heaving) == 0.0);  // waiting: (17) as in the paper
 }
 
 TEST(condition_21_uses_the_horizontal_distance_up_to_eps1) {

@@ -6,6 +6,8 @@ height constraints (17)-(18), and the tilt term (24) as a sampled cost whose
 times t_k = t_c + k dt and weight lambda_m are set by the controller when the
 landing conditions (21)-(23) hold. The holding height in (15) is a live
 parameter: h_d while the multirotor waits, the touchdown height once landing.
+So is the floor of (17): once landing over a heaving deck, the goal may go down
+to the deck's trough, so that the multirotor descends until it meets the deck.
 """
 from __future__ import annotations
 
@@ -19,6 +21,8 @@ from landing.ocp.definition import OcpDefinition, ParamBlock, symbols
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="USV artificial goal, world frame"),
     ParamBlock("h_hold", 1, live=True, unit="m", doc="holding height above the USV goal in (15)"),
+    ParamBlock("floor", 1, live=True, unit="m",
+               doc="depth below the USV goal that (17) admits: 0 in the paper, the deck's trough once landing"),
     ParamBlock("dt", 1, unit="s", doc="prediction step"),
     ParamBlock("Q", 3, unit="1/m^2", doc="diagonal of Q_m (x, y, z)"),
     ParamBlock("R", 4, unit="1/input^2", doc="diagonal of R_m (thrust, wx, wy, wz)"),
@@ -66,7 +70,7 @@ def definition() -> OcpDefinition:
         stage_params=STAGE_PARAMS,
         stage=ca.Function("uav_stage", [x, u, goal, p, s], [stage_l, x_next, s[0] * (x[2] - goal[2])]),
         terminal=ca.Function("uav_terminal", [x, goal, p], [tracking(x), x[2] - goal[2]]),
-        goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz]),
+        goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
