@@ -104,6 +104,10 @@ SCHEMA: dict[str, Any] = {
     },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
+        "jitter": F("s", "each goal's delay is max(0, delay + u), u uniform on [-jitter, jitter] (seeded by sim.seed)",
+                    0, 10),
+        "drop_probability": F("-", "probability that a goal sent outside the loss windows is dropped, each "
+                                   "independently (seeded by sim.seed)", 0, 1),
         "loss_windows": WINDOWS("s", "[start, duration] intervals in which every goal sent is lost", 3600),
     },
     "ocp": {

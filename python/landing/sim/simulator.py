@@ -68,7 +68,9 @@ class Simulator:
         self.realtime = realtime
         self.lc = lcm.LCM(lcm_url)
         self.plants = Plants(cfg)
-        self.relay = GoalRelay(cfg["link"]["delay"], cfg["link"]["loss_windows"])
+        link = cfg["link"]
+        self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
+                               cfg["sim"]["seed"])
         self.tick = self.plants.tick
         self.wet = False  # the multirotor has touched the water
         usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
@@ -221,9 +223,7 @@ class Simulator:
             "usv_commands": self.usv.commands,
             "uav_rejected_commands": self.uav.rejected,
             "usv_rejected_commands": self.usv.rejected,
-            "goals_sent": self.relay.sent,
-            "goals_relayed": self.relay.delivered,
-            "goals_lost": self.relay.lost,
+            **self.relay.figures(),
             "realtime": float(self.realtime),
         }
         self._publish_event(sim_event_t.RUN_END, "run complete", values=figures)
