@@ -47,13 +47,25 @@ def controller_figures(status: logs.Series, deadline_misses: int | None) -> dict
     solving = status["mode"] != controller_status_t.MODE_READY if len(status) else np.array([], bool)
     solve_ms = status["solve_time_us"][solving] / 1000.0 if len(status) else np.array([])
     iterations = status["iterations"][solving] if len(status) else np.array([])
+    ages = status["peer_goal_age"][status["peer_goal_age"] >= 0] if len(status) else np.array([])  # -1: none yet
     return {
         "solves": int(solving.sum()),
         "solve_ms": _percentiles(solve_ms),
         "iterations_median": float(np.median(iterations)) if iterations.size else None,
         "deadline_misses": deadline_misses,
         "failures": int(status["failures"][-1]) if len(status) else 0,
+        "peer_goal_age_max": float(ages.max()) if ages.size else None,
     }
+
+
+def link_figures(end_values: dict) -> dict | None:
+    """The goal relay's statistics, from the simulator's RUN_END figures (None without them):
+    goal counts, with sent = delivered + dropped + lost + in_flight, and the delay (s) applied
+    to the delivered goals."""
+    if "goals_sent" not in end_values:
+        return None
+    counts = {k: int(end_values[f"goals_{k}"]) for k in ("sent", "delivered", "dropped", "lost", "in_flight")}
+    return {**counts, "delay": {k: end_values.get(f"link_delay_{k}") for k in ("min", "mean", "max")}}
 
 
 def path_length(xy: np.ndarray) -> float:
@@ -109,6 +121,7 @@ def summarize(run: logs.RunLog) -> dict:
         "controllers": {
             v: controller_figures(run[f"{v.upper()}_STATUS"], misses(v)) for v in ("uav", "usv")
         },
+        "link": link_figures(end_values),
         "undecodable_messages": run.undecodable,
     }
 
@@ -139,5 +152,11 @@ def format_text(summary: dict) -> str:
         lines.append(f"{v}_mpc: {c['solves']} solves, median {ms['median']:.2f} ms, p99 {ms['p99']:.2f} ms, "
                      f"max {ms['max']:.2f} ms, iterations {c['iterations_median']:.0f}, "
                      f"failures {c['failures']}, deadline misses {c['deadline_misses']}")
+    link = summary["link"]
+    if link is not None:
+        delay = link["delay"]
+        delays = f"; delay mean {delay['mean']:.3f} s, max {delay['max']:.3f} s" if delay["mean"] is not None else ""
+        lines.append(f"link: {link['sent']} goals sent, {link['delivered']} delivered, {link['dropped']} dropped, "
+                     f"{link['lost']} lost in windows{delays}")
     lines.append("complete" if summary["complete"] else "INCOMPLETE run")
     return "\n".join(lines)
