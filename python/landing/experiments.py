@@ -174,11 +174,16 @@ def _scatter(results, x_key, y_key, xlabel, ylabel, path: Path, title: str, log_
 
 def _altitudes(results, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
+    longest = None  # the deck of the longest run spans every touchdown
     for (run, run_dir, _), colour in zip(results, plt.cm.viridis(np.linspace(0, 0.9, len(results)))):
         log = logs.read(run_dir)
         ax.plot(log["UAV_STATE"].t, log["UAV_STATE"]["position"][:, 2], color=colour, label=run.label)
-    log = logs.read(results[0][1])
-    ax.plot(log["USV_STATE"].t, log["USV_STATE"]["deck_height"], color="tab:gray", lw=0.8, label=f"deck ({results[0][0].label})")
+        if longest is None or len(log["USV_STATE"]) > len(longest["USV_STATE"]):
+            longest = log
+    ax.plot(longest["USV_STATE"].t, longest["USV_STATE"]["deck_height"], color="tab:gray", lw=0.8, label="deck")
+    latches = [s["tilt_active_time"] for _, _, s in results if s["tilt_active_time"] is not None]
+    if latches:  # the landing is what lambda_m changes
+        ax.set_xlim(left=min(latches) - 5.0)
     ax.set(xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude for several lambda_m (Calm)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
