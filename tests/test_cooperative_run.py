@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 
+from conftest import finished, landing_run, no_process_left, wait_for_child
 from landing import logs, summary
 from landing.messages import sim_event_t
 from landing.paths import REPO_ROOT
@@ -17,16 +18,6 @@ from landing.paths import REPO_ROOT
 
 # a run that goes on past touchdown, so that it is still running when a test interrupts it
 LONG_RUN = ("--set", "sim.stop_at_touchdown=false")
-
-
-def landing_run(out, *args, **popen):
-    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", "cooperative", "--out", str(out), *args]
-    return subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
-
-
-def finished(proc, timeout=600):
-    out, err = proc.communicate(timeout=timeout)
-    return proc.returncode, out, err
 
 
 @pytest.fixture(scope="module")
@@ -85,24 +76,9 @@ def test_two_lockstep_runs_are_identical_to_the_last_bit(two_runs, channel):
         assert np.array_equal(a[name], b[name]), f"{channel}.{name} differs between the runs"
 
 
-def _wait_for_child(out, name, timeout=60):
-    """pid of the run's child `name` once it is up (its log file exists)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        found = subprocess.run(["pgrep", "-f", f"{name}.*{out}"], capture_output=True, text=True).stdout.split()
-        if found and (out / "log.lcm").exists():
-            return int(found[0])
-        time.sleep(0.1)
-    raise AssertionError(f"{name} did not start")
-
-
-def _no_process_left(out):
-    assert subprocess.run(["pgrep", "-f", str(out)], capture_output=True).returncode == 1, "a child outlived the run"
-
-
 def test_a_controller_that_dies_ends_the_run_naming_it(tmp_path):
     proc = landing_run(tmp_path, *LONG_RUN)
-    pid = _wait_for_child(tmp_path, "usv_mpc")
+    pid = wait_for_child(tmp_path, "usv_mpc")
     time.sleep(1.0)
     subprocess.run(["kill", "-KILL", str(pid)], check=True)
     code, _, err = finished(proc)
@@ -111,20 +87,21 @@ def test_a_controller_that_dies_ends_the_run_naming_it(tmp_path):
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["complete"] is False and "usv_mpc" in s["failure"]
     assert (tmp_path / "log.lcm").stat().st_size > 0
-    _no_process_left(tmp_path)
+    no_process_left(tmp_path)
 
 
-def test_ctrl_c_stops_every_child_and_keeps_a_readable_log(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_stop_signal_stops_every_child_and_keeps_a_readable_log(tmp_path, sig):
     proc = landing_run(tmp_path, *LONG_RUN)
-    _wait_for_child(tmp_path, "landing.sim")
+    wait_for_child(tmp_path, "landing.sim")
     time.sleep(1.5)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     code, _, err = finished(proc)
-    assert code == 1 and "interrupted by SIGINT" in err
+    assert code == 1 and f"interrupted by {sig.name}" in err
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["complete"] is False
     assert len(logs.read(tmp_path)["UAV_STATE"]) > 0
-    _no_process_left(tmp_path)
+    no_process_left(tmp_path)
     plot = subprocess.run([sys.executable, "-m", "landing.cli", "plot", str(tmp_path), "--out", str(tmp_path / "re")],
                           cwd=REPO_ROOT, capture_output=True, text=True)
     assert plot.returncode == 0 and (tmp_path / "re" / "x_t.png").exists()

@@ -93,7 +93,11 @@ SCHEMA: dict[str, Any] = {
         "step": F("s", "plant integration step (RK4)", 1e-5, 0.02),
         "touchdown_height": F("m", "multirotor height above the deck that counts as touchdown", 0, 1),
         "stop_at_touchdown": B("end the run at touchdown"),
-        "command_timeout": F("s", "lockstep: longest wall-time wait for a command before the run fails", 0.1, 600),
+        "command_timeout": F("s", "lockstep: wall-time wait for a command before its controller counts as lost "
+                             "(its vehicle then flies its failsafe)", 0.1, 600),
+        "lost_periods": I("-", "real time: control periods without a command before a controller counts as lost",
+                          1, 1000),
+        "failsafe_height": F("m", "a lost multirotor climbs to this height above the deck's crest", 0, 50),
         "seed": I("-", "seed of every random generator of the run", 0, 2**31 - 1),
     },
     "wave": {

@@ -64,14 +64,19 @@ class Children:
     def __init__(self, out_dir: Path):
         self.out_dir = out_dir
         self.procs: dict[str, subprocess.Popen] = {}
+        self.argv: dict[str, tuple[list[str], dict | None]] = {}
         self._files = []
 
     def start(self, name: str, argv: list[str], env: dict | None = None) -> None:
-        log = open(self.out_dir / f"{name}.log", "wb")  # noqa: SIM115 - closed in stop_all
+        log = open(self.out_dir / f"{name}.log", "ab" if name in self.procs else "wb")  # noqa: SIM115 - closed in stop_all
         self._files.append(log)
+        self.argv[name] = (argv, env)
         self.procs[name] = subprocess.Popen(
             argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, env={**os.environ, **(env or {})}
         )
+
+    def restart(self, name: str) -> None:
+        self.start(name, *self.argv[name])
 
     def first_exit(self) -> tuple[str, int] | None:
         for name, proc in self.procs.items():
@@ -145,8 +150,15 @@ def _raise_interrupt(signum, frame):  # noqa: ARG001 - signal handler signature
     raise _Interrupted(signal.Signals(signum).name)
 
 
-def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -> tuple[dict, Path]:
-    """Run a scenario end to end; returns (summary, run folder). Raises LaunchError."""
+CONTROLLERS = ("uav_mpc", "usv_mpc")
+
+
+def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
+        restarts: int = 0) -> tuple[dict, Path]:
+    """Run a scenario end to end; returns (summary, run folder). Raises LaunchError.
+
+    A controller that exits is restarted up to `restarts` times (its vehicle flies
+    the simulator's failsafe meanwhile); any other exit ends the run."""
     cfg = config.load(scenario, overrides)
     source = f"{scenario} {' '.join(overrides)}"
     try:
@@ -162,6 +174,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -
     (out_dir / "lcm_url").write_text(url + "\n")
     children = Children(out_dir)
     failure = None
+    restarted: dict[str, int] = {}
     previous = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     single_thread = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # deterministic and no oversubscription
     try:
@@ -173,9 +186,17 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -
                                               str(out_dir / f"{vehicle}.params"), "--lcm-url", url], single_thread)
         sim = [sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
         children.start("simulator", sim + (["--realtime"] if realtime else []), {"PYTHONPATH": str(paths.REPO_ROOT / "python")})
-        while (ended := children.first_exit()) is None:
-            time.sleep(POLL)
-        name, code = ended
+        while True:
+            while (ended := children.first_exit()) is None:
+                time.sleep(POLL)
+            name, code = ended
+            if name in CONTROLLERS and restarted.get(name, 0) < restarts:
+                restarted[name] = restarted.get(name, 0) + 1
+                print(f"landing run: {name} exited with status {code}; restart {restarted[name]} of {restarts}",
+                      file=sys.stderr)
+                children.restart(name)
+                continue
+            break
         if name != "simulator" or code != 0:
             failure = f"{name} exited with status {code}:\n{children.tail(name)}"
     except _Interrupted as exc:
@@ -187,7 +208,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool) -
             signal.signal(s, handler)
     run_log = logs.read(out_dir / "log.lcm")
     result = {**summary.summarize(run_log), "scenario": scenario, "strategy": cfg["usv"]["strategy"],
-              "overrides": overrides, "lcm_url": url, "failure": failure}
+              "overrides": overrides, "lcm_url": url, "failure": failure, "restarts": restarted}
     if failure:
         result["complete"] = False
     summary.write(result, out_dir)
@@ -205,12 +226,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scenario key, e.g. --set uav.W=[1000,0,100] (repeatable)")
     parser.add_argument("--seed", type=int, help="seed of the run's random generators (sets sim.seed)")
+    parser.add_argument("--restarts", type=int, default=0, metavar="N",
+                        help="restart a controller that exits up to N times (default 0: its exit ends the run)")
 
 
 def main(args: argparse.Namespace) -> int:
     overrides = list(args.set) + ([f"sim.seed={args.seed}"] if args.seed is not None else [])
     try:
-        result, out_dir = run(args.scenario, overrides, args.out, args.realtime)
+        if args.restarts < 0:
+            raise LaunchError("--restarts must be 0 or more")
+        result, out_dir = run(args.scenario, overrides, args.out, args.realtime, args.restarts)
     except config.ConfigError as exc:
         print(f"landing run: invalid scenario: {exc}", file=sys.stderr)
         return 2

@@ -68,6 +68,23 @@ def link_figures(end_values: dict) -> dict | None:
     return {**counts, "delay": {k: end_values.get(f"link_delay_{k}") for k in ("min", "mean", "max")}}
 
 
+def controller_losses(run: logs.RunLog) -> list[dict]:
+    """Each time the simulator lost a controller: which vehicle, when (s), and when it rejoined (s, or None)."""
+    out: list[dict] = []
+    for e in run.events:
+        if e.kind not in (sim_event_t.CONTROLLER_LOST, sim_event_t.CONTROLLER_REJOINED):
+            continue
+        vehicle = e.value_names[0].split("_")[0]
+        t = e.utime * logs.SECONDS_PER_US
+        if e.kind == sim_event_t.CONTROLLER_LOST:
+            out.append({"vehicle": vehicle, "lost": t, "rejoined": None})
+        else:
+            open_loss = next((x for x in reversed(out) if x["vehicle"] == vehicle and x["rejoined"] is None), None)
+            if open_loss is not None:
+                open_loss["rejoined"] = t
+    return out
+
+
 def path_length(xy: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else 0.0
 
@@ -122,6 +139,7 @@ def summarize(run: logs.RunLog) -> dict:
             v: controller_figures(run[f"{v.upper()}_STATUS"], misses(v)) for v in ("uav", "usv")
         },
         "link": link_figures(end_values),
+        "controller_losses": controller_losses(run),
         "undecodable_messages": run.undecodable,
     }
 

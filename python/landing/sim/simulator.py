@@ -11,6 +11,13 @@ Each tick (the multirotor's control period) the simulator
   3. integrates both plants over the tick with the commands held.
 Touchdown (or water contact) is published as a SIM_EVENT and ends the run if
 `sim.stop_at_touchdown`; the run ends with a RUN_END event carrying its figures.
+
+A controller that does not answer (lockstep: within `sim.command_timeout` of
+wall time; real time: for `sim.lost_periods` control periods) is lost: its
+vehicle flies the failsafe of `landing.sim.failsafe`, the simulator stops
+waiting for it but keeps publishing its state, and the first valid command
+that answers one of those states gives the vehicle back (CONTROLLER_LOST and
+CONTROLLER_REJOINED events). The run itself goes on.
 """
 from __future__ import annotations
 
@@ -21,6 +28,7 @@ import lcm
 import numpy as np
 
 from landing import channels, wave
+from landing.sim import failsafe
 from landing.messages import (
     artificial_goal_t,
     controller_status_t,
@@ -60,6 +68,11 @@ class Vehicle:
     deadline_misses: int = 0
     rejected: int = 0
     commands: int = 0
+    lost: bool = False
+    losses: int = 0
+    unanswered: int = 0  # real time: states in a row whose command did not come in time
+    hold: np.ndarray | None = None  # multirotor failsafe: the point it holds
+    published_utime: int = -1  # the newest state sent to the controller
 
 
 class Simulator:
@@ -102,8 +115,15 @@ class Simulator:
         if not np.all(np.isfinite(values)) or msg.state_utime <= v.answered_utime:
             v.rejected += 1
             return
+        if v.lost and msg.state_utime != v.published_utime:
+            v.rejected += 1  # a lost controller rejoins with an answer to the newest state, not a stale one
+            return
         v.answered_utime = msg.state_utime
         v.commands += 1
+        v.unanswered = 0
+        if v.lost:
+            self._rejoin(v, values)
+            return
         if self.realtime:
             v.pending = values
         elif msg.state_utime == v.awaiting:
@@ -135,6 +155,7 @@ class Simulator:
             msg.eta, msg.nu, msg.propeller_speed = list(p.usv[0:6]), list(p.usv[6:12]), list(p.usv[12:14])
             msg.deck_height = p.deck_height(p.usv, p.t)
         msg.utime = utime
+        v.published_utime = utime
         self.lc.publish(v.state_channel, msg.encode())
 
     def _publish_event(self, kind: int, description: str, contact: Contact | None = None, values=None) -> None:
@@ -150,6 +171,31 @@ class Simulator:
         msg.values = [float(x) for x in values.values()]
         self.lc.publish(channels.channel("SIM_EVENT"), msg.encode())
 
+    # --- lost controllers ---------------------------------------------------------
+    def _lose(self, v: Vehicle, why: str) -> None:
+        v.lost, v.awaiting = True, None
+        v.losses += 1
+        if v is self.uav:
+            p = self.plants.uav[0:3]
+            crest = self.plants.deck_offset + float(wave.heave_amplitude(p[0], p[1], self.plants.wave))
+            v.hold = np.array([p[0], p[1], max(p[2], crest + self.cfg["sim"]["failsafe_height"])])
+        self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
+                            values={f"{v.name}_lost": 1.0})
+        self._apply_failsafe(v)
+
+    def _rejoin(self, v: Vehicle, command: np.ndarray) -> None:
+        v.lost, v.hold = False, None
+        v.command = command
+        self._publish_event(sim_event_t.CONTROLLER_REJOINED, f"{v.name}_mpc rejoined at t = {self.plants.t:.3f} s",
+                            values={f"{v.name}_rejoined": 1.0})
+
+    def _apply_failsafe(self, v: Vehicle) -> None:
+        if v is self.usv:
+            v.command = failsafe.USV_STOP
+            return
+        u = self.cfg["uav"]
+        v.command = failsafe.multirotor_hold(self.plants.uav, v.hold, u["thrust_bounds"], max(u["body_rate_bounds"]))
+
     # --- the run ----------------------------------------------------------------
     def _wait_ready(self) -> None:
         """Wait for both controllers' READY heartbeat; statuses are not read after that."""
@@ -164,11 +210,12 @@ class Simulator:
             self.lc.unsubscribe(sub)
 
     def _await_command(self, v: Vehicle) -> None:
-        deadline = time.monotonic() + self.cfg["sim"]["command_timeout"]
+        timeout = self.cfg["sim"]["command_timeout"]
+        deadline = time.monotonic() + timeout
         while v.awaiting is not None:
             if time.monotonic() > deadline:
-                raise ControllerLost(f"{v.name}_mpc sent no command for t = {v.awaiting / US_PER_SECOND:.3f} s "
-                                     f"within {self.cfg['sim']['command_timeout']} s")
+                self._lose(v, f"no command for the state of t = {v.awaiting / US_PER_SECOND:.3f} s within {timeout} s")
+                return
             self.lc.handle_timeout(100)
 
     def _service(self, v: Vehicle, utime: int) -> None:
@@ -176,9 +223,12 @@ class Simulator:
             self.lc.publish(v.relayed_goal_channel, data)
         if self.realtime and v.awaiting is not None:
             v.deadline_misses += 1
-        v.awaiting = utime
+            v.unanswered += 1
+            if not v.lost and v.unanswered >= self.cfg["sim"]["lost_periods"]:
+                self._lose(v, f"no command for {v.unanswered} control periods")
+        v.awaiting = None if v.lost else utime
         self._publish_state(v, utime)
-        if not self.realtime:
+        if not self.realtime and not v.lost:
             self._await_command(v)
 
     def _drain_until(self, wall_deadline: float) -> None:
@@ -202,6 +252,13 @@ class Simulator:
                     if v.pending is not None:
                         v.command, v.pending = v.pending, None
                         v.awaiting = None
+            if not self.realtime and any(v.lost for v in self.vehicles):
+                # lockstep cannot wait for a lost controller: go at the wall clock's pace, so that
+                # the time it takes to come back (a restart, a resumed process) passes here too
+                self._drain_until(time.monotonic() + self.tick)
+            for v in self.vehicles:
+                if v.lost:
+                    self._apply_failsafe(v)
             contact = self.plants.advance(self.uav.command, self.usv.command, stop_at_water=not self.wet)
             if contact is not None and contact.kind == "water":
                 # The paper's A_W is a tilt model steeper than any real sea: the
@@ -218,6 +275,8 @@ class Simulator:
             "sim_time": self.plants.t,
             "wall_time": time.monotonic() - wall_start,
             "uav_deadline_misses": self.uav.deadline_misses,
+            "uav_losses": self.uav.losses,
+            "usv_losses": self.usv.losses,
             "usv_deadline_misses": self.usv.deadline_misses,
             "uav_commands": self.uav.commands,
             "usv_commands": self.usv.commands,

@@ -1,0 +1,52 @@
+"""Helpers shared by the tests that drive `landing run` as a user would."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import lcm
+
+from landing import channels
+from landing.messages import multirotor_state_t
+from landing.paths import REPO_ROOT
+
+
+def landing_run(out, *args, **popen):
+    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", "cooperative", "--out", str(out), *args]
+    return subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
+
+
+def finished(proc, timeout=600):
+    out, err = proc.communicate(timeout=timeout)
+    return proc.returncode, out, err
+
+
+def wait_for_child(out, name, timeout=60):
+    """pid of the run's child `name` once it is up (its log file exists)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        found = subprocess.run(["pgrep", "-f", f"{name}.*{out}"], capture_output=True, text=True).stdout.split()
+        if found and (out / "log.lcm").exists():
+            return int(found[0])
+        time.sleep(0.1)
+    raise AssertionError(f"{name} did not start")
+
+
+def no_process_left(out):
+    assert subprocess.run(["pgrep", "-f", str(out)], capture_output=True).returncode == 1, "a child outlived the run"
+
+
+def wait_for_sim_time(out, t, timeout=120):
+    """Listen on the run's bus until the simulator publishes a multirotor state of time >= t (s)."""
+    deadline = time.monotonic() + timeout
+    while not (out / "lcm_url").exists():
+        assert time.monotonic() < deadline, "the run has no bus"
+        time.sleep(0.05)
+    bus = lcm.LCM((out / "lcm_url").read_text().strip())
+    seen = []
+    sub = bus.subscribe(channels.channel("UAV_STATE"), lambda _, data: seen.append(multirotor_state_t.decode(data).utime))
+    while not seen or seen[-1] < t * 1e6:
+        assert time.monotonic() < deadline, f"the simulation did not reach t = {t} s"
+        bus.handle_timeout(100)
+    bus.unsubscribe(sub)

@@ -1,0 +1,96 @@
+"""Faults of the processes and the solver, through real `landing run` runs."""
+from __future__ import annotations
+
+import json
+import subprocess
+
+import numpy as np
+
+from conftest import finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
+from landing import config, logs
+from landing.messages import controller_status_t, sim_event_t
+
+# the Cooperative multirotor is descending onto the deck from t = 5.4 s
+DESCENDING = 5.8  # s
+
+
+def _summary(out):
+    return json.loads((out / "summary.json").read_text())
+
+
+def _between(series, t0, t1):
+    return (series.t >= t0) & (series.t <= t1)
+
+
+def test_a_silent_controller_is_lost_its_multirotor_climbs_clear_and_it_rejoins(tmp_path):
+    proc = landing_run(tmp_path)
+    pid = wait_for_child(tmp_path, "uav_mpc")
+    wait_for_sim_time(tmp_path, DESCENDING)
+    subprocess.run(["kill", "-STOP", str(pid)], check=True)
+    wait_for_sim_time(tmp_path, DESCENDING + 4.0)  # lost after sim.command_timeout, then flown by the failsafe
+    subprocess.run(["kill", "-CONT", str(pid)], check=True)
+    code, stdout, stderr = finished(proc)
+    assert code == 0, stdout + stderr
+    s = _summary(tmp_path)
+    [loss] = s["controller_losses"]
+    assert loss["vehicle"] == "uav" and DESCENDING - 0.1 < loss["lost"] < DESCENDING + 0.2
+    assert loss["rejoined"] is not None and loss["rejoined"] >= DESCENDING + 4.0
+    log = logs.read(tmp_path)
+    uav, usv = log["UAV_STATE"], log["USV_STATE"]
+    lost = _between(uav, loss["lost"], loss["rejoined"])
+    touchdown = log.event(sim_event_t.TOUCHDOWN)
+    assert touchdown.utime * 1e-6 > loss["rejoined"], "the failsafe never lands blind"
+    # it holds x, y and climbs to failsafe_height above the deck's crest, without descending further
+    cfg = config.load("cooperative")
+    x0 = uav["position"][lost][0]
+    crest = cfg["usv"]["deck_height"] + cfg["wave"]["amplitude_slope"] * abs(x0[0] - cfg["wave"]["calm_x"])
+    z = uav["position"][lost][:, 2]
+    assert z.min() > z[0] - 0.3
+    assert z[-1] > crest + cfg["sim"]["failsafe_height"] - 0.2
+    assert np.abs(uav["position"][lost][-1, 0:2] - x0[0:2]).max() < 1.0
+    # meanwhile the USV's controller kept the USV, and after the rejoin the vehicles land together
+    assert not (s["controllers"]["usv"]["failures"])
+    assert s["landed"] and s["complete"]
+    final = s["final_goals"]
+    assert abs(final["uav"][0] - final["usv"][0]) < 0.1
+    assert len(usv) > 0
+    no_process_left(tmp_path)
+
+
+def test_a_killed_controller_is_restarted_and_its_vehicle_still_lands(tmp_path):
+    proc = landing_run(tmp_path, "--restarts", "1")
+    pid = wait_for_child(tmp_path, "usv_mpc")
+    wait_for_sim_time(tmp_path, 3.0)
+    subprocess.run(["kill", "-KILL", str(pid)], check=True)
+    code, stdout, stderr = finished(proc)
+    assert code == 0, stdout + stderr
+    assert "usv_mpc exited with status -9; restart 1 of 1" in stderr
+    s = _summary(tmp_path)
+    assert s["restarts"] == {"usv_mpc": 1}
+    [loss] = s["controller_losses"]
+    assert loss["vehicle"] == "usv" and loss["rejoined"] is not None
+    usv = logs.read(tmp_path)["USV_COMMAND"]
+    # the restarted controller starts from the state of its first answer, not from t = 0
+    assert usv.t[usv.t > loss["lost"]].min() >= loss["lost"]
+    assert s["landed"] and s["complete"]
+    no_process_left(tmp_path)
+
+
+def test_failed_solves_never_reach_the_actuators(tmp_path):
+    # two Ipopt iterations cannot solve the multirotor OCP: most solves fail
+    proc = landing_run(tmp_path, "--set", "uav.ipopt.max_iter=2", "--set", "sim.duration=3.0")
+    code, stdout, stderr = finished(proc)
+    assert code == 0, stdout + stderr
+    s = _summary(tmp_path)
+    assert s["controllers"]["uav"]["failures"] > 10
+    log = logs.read(tmp_path)
+    cmd, status = log["UAV_COMMAND"], log["UAV_STATUS"]
+    cfg = config.load("cooperative")["uav"]
+    thrust, rates = cmd["thrust"], cmd["body_rate"]
+    assert np.isfinite(thrust).all() and np.isfinite(rates).all()
+    lo, hi = cfg["thrust_bounds"]
+    assert ((thrust >= lo) & (thrust <= hi)).all()
+    assert (np.abs(rates) <= np.array(cfg["body_rate_bounds"]) + 1e-9).all()
+    # each failure is flagged in the status that goes with its command
+    flagged = np.isin(status["mode"], [controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE])
+    assert flagged.sum() == s["controllers"]["uav"]["failures"]
