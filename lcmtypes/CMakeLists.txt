@@ -52,10 +52,14 @@ add_custom_command(
 add_custom_target(landing_msgs_generate ALL
   DEPENDS ${cpp_headers} ${python_sources} ${java_sources} "${channels_stamp}")
 
+# The channel table and the bus's rejection reasons and bounds (landing/channels.hpp),
+# for code that knows nothing else of LCM.
+add_library(landing_channels INTERFACE)
+target_include_directories(landing_channels INTERFACE "${LCMGEN_DIR}/cpp")
+add_dependencies(landing_channels landing_msgs_generate)
+
 add_library(landing_msgs_cpp INTERFACE)
-target_include_directories(landing_msgs_cpp INTERFACE "${LCMGEN_DIR}/cpp")
-target_link_libraries(landing_msgs_cpp INTERFACE lcm)
-add_dependencies(landing_msgs_cpp landing_msgs_generate)
+target_link_libraries(landing_msgs_cpp INTERFACE landing_channels lcm)
 
 # Only lcm-spy needs the jar, so a missing JDK is not an error.
 find_package(Java COMPONENTS Development)

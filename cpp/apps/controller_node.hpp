@@ -1,7 +1,9 @@
 // The LCM edge of a controller process, shared by both vehicles: it decodes
-// and validates what arrives, steps the controller on each new state, and
-// publishes goal, status and command (in that order: the simulator's lockstep
-// waits for the command, by which time the goal is already on the bus).
+// and validates what arrives (lcm_translate, then the controller's own rules:
+// MpcController::accept_state and on_peer_goal), steps the controller on each
+// new state, and publishes goal, status and command (in that order: the
+// simulator's lockstep waits for the command, by which time the goal is
+// already on the bus).
 // Before the first state it publishes a READY status every kHeartbeat.
 //
 // `Vehicle` supplies: Controller, StateMsg, kName, the channel names,
@@ -16,6 +18,7 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -58,42 +61,37 @@ class ControllerNode {
   static constexpr int kPollMs = 50;
   static constexpr std::chrono::milliseconds kHeartbeat{200};
 
+  static int64_t wall_us() {
+    using namespace std::chrono;
+    return duration_cast<microseconds>(steady_clock::now().time_since_epoch()).count();
+  }
+
   template <class Msg>
   void publish(const char* channel, const Msg& msg) {
     lcm_.publish(channel, &msg);
   }
 
+  // The message in `rbuf`, decoded and validated by from_lcm; a rejection is counted.
   template <class Msg>
-  std::optional<Msg> decode(const lcm::ReceiveBuffer* rbuf) {
-    Msg msg;
-    if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) {
-      controller_.count_rejected();
-      return std::nullopt;
+  auto translate(const lcm::ReceiveBuffer* rbuf) -> decltype(from_lcm(std::declval<Msg>())) {
+    const Checked<Msg> msg = decode<Msg>(rbuf->data, static_cast<int>(rbuf->data_size));
+    if (!msg) {
+      controller_.count_rejected(msg.reason());
+      return msg.reason();
     }
-    return msg;
+    auto value = from_lcm(*msg);
+    if (!value) controller_.count_rejected(value.reason());
+    return value;
   }
 
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    auto msg = decode<typename Vehicle::StateMsg>(rbuf);
-    if (!msg) return;
-    auto state = from_lcm(*msg);
-    if (!state || state->utime <= last_state_utime_) {
-      controller_.count_rejected();
-      return;
-    }
-    last_state_utime_ = state->utime;
-    pending_ = *state;
+    const auto state = translate<typename Vehicle::StateMsg>(rbuf);
+    if (state && controller_.accept_state(state->utime, wall_us())) pending_ = *state;
   }
 
   void on_peer_goal(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    auto msg = decode<landing_msgs::artificial_goal_t>(rbuf);
-    if (!msg) return;
-    auto goal = from_lcm(*msg);
-    if (!goal) {
-      controller_.count_rejected();
-      return;
-    }
-    controller_.on_peer_goal(*goal);
+    const auto goal = translate<landing_msgs::artificial_goal_t>(rbuf);
+    if (goal) controller_.on_peer_goal(*goal);
   }
 
   void step(const typename Vehicle::State& state) {
@@ -107,7 +105,6 @@ class ControllerNode {
   lcm::LCM& lcm_;
   typename Vehicle::Controller& controller_;
   std::optional<typename Vehicle::State> pending_;
-  int64_t last_state_utime_ = -1;
   bool started_ = false;
 };
 

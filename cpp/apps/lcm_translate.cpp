@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <numeric>
 
 namespace landing {
 namespace {
@@ -26,20 +27,20 @@ void copy_to(const std::array<double, N>& from, double (&to)[N]) {
 
 }  // namespace
 
-std::optional<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg) {
+Checked<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg) {
   MultirotorState s;
   s.utime = msg.utime;
   s.position = to_array(msg.position);
   s.velocity = to_array(msg.velocity);
   s.quaternion = to_array(msg.quaternion);
-  if (!finite(s.position) || !finite(s.velocity) || !finite(s.quaternion)) return std::nullopt;
+  if (!finite(s.position) || !finite(s.velocity) || !finite(s.quaternion)) return Rejection::non_finite;
   double norm2 = 0.0;
   for (double q : s.quaternion) norm2 += q * q;
-  if (std::fabs(std::sqrt(norm2) - 1.0) > kQuaternionNormTolerance) return std::nullopt;
+  if (std::fabs(std::sqrt(norm2) - 1.0) > bus::kQuaternionNormTolerance) return Rejection::quaternion;
   return s;
 }
 
-std::optional<UsvState> from_lcm(const landing_msgs::usv_state_t& msg) {
+Checked<UsvState> from_lcm(const landing_msgs::usv_state_t& msg) {
   UsvState s;
   s.utime = msg.utime;
   s.eta = to_array(msg.eta);
@@ -47,24 +48,25 @@ std::optional<UsvState> from_lcm(const landing_msgs::usv_state_t& msg) {
   s.propeller_speed = to_array(msg.propeller_speed);
   s.deck_height = msg.deck_height;
   if (!finite(s.eta) || !finite(s.nu) || !finite(s.propeller_speed) || !std::isfinite(s.deck_height)) {
-    return std::nullopt;
+    return Rejection::non_finite;
   }
   return s;
 }
 
-std::optional<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
-  if (msg.sender != landing_msgs::artificial_goal_t::SENDER_UAV &&
-      msg.sender != landing_msgs::artificial_goal_t::SENDER_USV) {
-    return std::nullopt;
-  }
+Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   Goal g;
   g.utime = msg.utime;
-  g.sender = static_cast<Sender>(msg.sender);
   g.sequence = msg.sequence;
   g.position = to_array(msg.position);
   g.heave_amplitude = msg.heave_amplitude;
   g.landing_possible = msg.landing_possible;
-  if (!finite(g.position) || !std::isfinite(g.heave_amplitude) || g.heave_amplitude < 0) return std::nullopt;
+  if (!finite(g.position) || !std::isfinite(g.heave_amplitude)) return Rejection::non_finite;
+  if (msg.sender != landing_msgs::artificial_goal_t::SENDER_UAV &&
+      msg.sender != landing_msgs::artificial_goal_t::SENDER_USV) {
+    return Rejection::sender;
+  }
+  g.sender = static_cast<Sender>(msg.sender);
+  if (g.heave_amplitude < 0) return Rejection::field;
   return g;
 }
 
@@ -108,7 +110,10 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.iterations = s.iterations;
   msg.return_status = s.return_status;
   msg.failures = s.failures;
-  msg.rejected_messages = s.rejected_messages;
+  msg.rejected_messages = std::accumulate(s.rejections.begin(), s.rejections.end(), int32_t{0});
+  msg.n_rejection_reasons = bus::kRejectionCount;
+  msg.rejection_reasons.assign(std::begin(bus::kRejectionNames), std::end(bus::kRejectionNames));
+  msg.rejections.assign(s.rejections.begin(), s.rejections.end());
   msg.tilt_active = s.tilt_active;
   msg.peer_goal_age = s.peer_goal_age;
   msg.n_costs = static_cast<int32_t>(s.cost_names.size());

@@ -1,9 +1,16 @@
-// LCM messages <-> plain structs. Decoding validates: a message with a NaN or
-// infinite field, or a multirotor quaternion that is not of unit length, is
-// rejected (std::nullopt) so that nothing downstream ever sees it.
+// LCM messages <-> plain structs. Decoding validates, and says why it rejects
+// (python/landing/bus.py describes each reason): bytes of another type
+// (fingerprint) or that do not decode (malformed), a NaN or infinite field, a
+// multirotor quaternion off unit length by more than kQuaternionNormTolerance,
+// a goal from an unknown sender or with a negative heave amplitude. Nothing
+// downstream ever sees a rejected message. The receiver's own rules (clock,
+// operating area, the peer's identity) are MpcController's.
 #pragma once
 
 #include <optional>
+#include <utility>
+
+#include <lcm/lcm_coretypes.h>
 
 #include "landing_msgs/artificial_goal_t.hpp"
 #include "landing_msgs/controller_status_t.hpp"
@@ -15,11 +22,40 @@
 
 namespace landing {
 
-constexpr double kQuaternionNormTolerance = 1e-3;
+// A value, or the reason it was rejected.
+template <class T>
+class Checked {
+ public:
+  // Implicit both ways, as std::optional is: `return value;` or `return Rejection::...;`.
+  Checked(T value) : value_(std::move(value)) {}
+  Checked(Rejection reason) : reason_(reason) {}
+  explicit operator bool() const { return value_.has_value(); }
+  bool has_value() const { return value_.has_value(); }
+  const T& operator*() const { return *value_; }
+  const T* operator->() const { return &*value_; }
+  Rejection reason() const { return reason_; }  // meaningful without a value
 
-std::optional<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg);
-std::optional<UsvState> from_lcm(const landing_msgs::usv_state_t& msg);
-std::optional<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg);
+ private:
+  std::optional<T> value_;
+  Rejection reason_ = Rejection::malformed;
+};
+
+// The message of type Msg in `size` bytes: fingerprint if they are not of that
+// type, malformed if the rest does not decode.
+template <class Msg>
+Checked<Msg> decode(const void* data, int size) {
+  int64_t fingerprint = 0;
+  if (__int64_t_decode_array(data, 0, size, &fingerprint, 1) < 0 || fingerprint != Msg::getHash()) {
+    return Rejection::fingerprint;
+  }
+  Msg msg;
+  if (msg.decode(data, 0, size) < 0) return Rejection::malformed;
+  return msg;
+}
+
+Checked<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg);
+Checked<UsvState> from_lcm(const landing_msgs::usv_state_t& msg);
+Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg);
 
 landing_msgs::multirotor_state_t to_lcm(const MultirotorState& s);
 landing_msgs::usv_state_t to_lcm(const UsvState& s);

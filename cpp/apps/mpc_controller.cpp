@@ -12,6 +12,9 @@ std::vector<std::vector<double>> rows(const std::vector<double>& flat, int width
   return out;
 }
 
+// utime lies more than bus::kMaxLeadUs after clock (>= 0), without overflow.
+bool beyond_lead(int64_t utime, int64_t clock) { return utime > clock && utime - clock > bus::kMaxLeadUs; }
+
 // Ipopt may end a little outside a bound (bound_relax_factor, 1e-8 relative).
 double bound_slack(double bound) { return 1e-6 * (1.0 + std::fabs(bound)); }
 
@@ -39,11 +42,27 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   solver_.set_cold_start(config.input_guess, config.initial_goal);
 }
 
+bool MpcController::accept_state(int64_t utime, int64_t wall_us) {
+  if (utime <= last_state_utime_) return reject(Rejection::stale);
+  const int64_t ran = std::max<int64_t>(0, wall_us - clock_wall_us_);
+  const int64_t clock = clock_ < 0 ? clock_ : clock_ + std::min(ran, INT64_MAX - clock_);
+  if (clock >= 0 && beyond_lead(utime, clock)) return reject(Rejection::future);
+  last_state_utime_ = utime;
+  clock_ = std::max(clock, utime);
+  clock_wall_us_ = wall_us;
+  return true;
+}
+
 bool MpcController::on_peer_goal(const Goal& goal) {
-  if (goal.sender != peer_.sender || (peer_received_ && goal.sequence <= peer_.sequence)) {
-    ++rejected_;
-    return false;
+  if (goal.sender != peer_.sender) return reject(Rejection::sender);
+  const BlockBounds& area = config_.goal_bounds;
+  for (std::size_t i = 0; i < std::min(area.lower.size(), goal.position.size()); ++i) {
+    if (!(area.lower[i] <= goal.position[i] && goal.position[i] <= area.upper[i])) return reject(Rejection::area);
   }
+  if (peer_received_ && (goal.utime < peer_.utime || (goal.utime == peer_.utime && goal.sequence <= peer_.sequence))) {
+    return reject(Rejection::stale);
+  }
+  if (beyond_lead(goal.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
   peer_ = goal;
   peer_received_ = true;
   return true;
@@ -107,7 +126,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   }
   fill_prediction(s);
   s.failures = failures_;
-  s.rejected_messages = rejected_;
+  s.rejections = rejections_;
   out.command.utime = utime;
   out.command.state_utime = utime;
   out.goal = goal_;
@@ -119,7 +138,7 @@ Status MpcController::ready_status(int64_t utime) const {
   s.utime = utime;
   s.vehicle = self_;
   s.mode = Mode::Ready;
-  s.rejected_messages = rejected_;
+  s.rejections = rejections_;
   return s;
 }
 

@@ -32,14 +32,32 @@ class MpcController {
   OcpInstance& instance() { return solver_.instance(); }
   const ControllerConfig& config() const { return config_; }
 
-  // Accepts the peer's goal if it comes from the peer and is newer than the last.
+  // The receiver's rules for what crosses the bus (python/landing/bus.py
+  // describes each reason). Each rejection is counted in the status.
+  //
+  // The clock bounds the simulation time from above. Each accepted state sets
+  // it to at least its time, and in between it runs on with the wall clock:
+  // the simulation never outruns the wall clock while this controller is not
+  // answering it (lockstep waits for it, or flies its lost vehicle at the wall
+  // clock's pace; real time is the wall clock).
+  //
+  // A state (received at wall_us, us on a steady clock) must be newer than the
+  // last accepted and at most bus::kMaxLeadUs after the clock. The first may
+  // carry any time >= 0, so that a controller started mid-run joins there.
+  bool accept_state(int64_t utime, int64_t wall_us);
+  // The peer's goal: it comes from the peer, lies within the goal bounds (the
+  // operating area, in the components this OCP's goal has: x, y, z for the
+  // multirotor, x, y for the USV), is newer than the last accepted (by time,
+  // then by sequence), and at most bus::kMaxLeadUs after the clock as of the
+  // last accepted state (0 before the first; the relay sends a vehicle's goals
+  // with its states).
   bool on_peer_goal(const Goal& goal);
+  void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
   // The peer's last accepted goal (its initial goal from the config before any).
   const Goal& peer() const { return peer_; }
   double peer_goal_age(int64_t utime) const;  // s, -1 if none received
   // An auxiliary function of the OCP at `goal` (see OcpSolver::eval_aux).
   double eval_aux(const std::string& name, const std::vector<double>& goal) { return solver_.eval_aux(name, goal); }
-  void count_rejected() { ++rejected_; }
 
   // The goal of the last successful solve (the initial goal before any).
   const std::vector<double>& goal() const { return goal_; }
@@ -54,6 +72,10 @@ class MpcController {
   Status ready_status(int64_t utime) const;
 
  private:
+  bool reject(Rejection why) {
+    count_rejected(why);
+    return false;
+  }
   std::vector<double> held_input(int64_t utime) const;
   void fill_prediction(Status& status) const;
 
@@ -69,7 +91,10 @@ class MpcController {
   int64_t last_utime_ = -1;
   int failures_ = 0;
   int consecutive_failures_ = 0;
-  int rejected_ = 0;
+  Rejections rejections_{};
+  int64_t last_state_utime_ = -1;  // us
+  int64_t clock_ = -1;             // us, as of clock_wall_us_ (-1 before the first state)
+  int64_t clock_wall_us_ = 0;
   int64_t sequence_ = 0;
 };
 

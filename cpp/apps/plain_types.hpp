@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "landing/channels.hpp"  // bus::Rejection and the bus's bounds, generated from landing.channels
+
 namespace landing {
 
 // Every utime is simulation time in microseconds.
@@ -50,6 +52,10 @@ struct Command {
 
 enum class Mode : int8_t { Ready = 0, Running = 1, HoldPrevious = 2, Failsafe = 3 };
 
+using bus::Rejection;
+// Messages rejected since the start, per reason (indexed by Rejection).
+using Rejections = std::array<int32_t, bus::kRejectionCount>;
+
 struct Status {
   int64_t utime = 0;
   int64_t state_utime = -1;
@@ -59,7 +65,7 @@ struct Status {
   int32_t iterations = 0;
   int32_t return_status = 0;
   int32_t failures = 0;
-  int32_t rejected_messages = 0;
+  Rejections rejections{};
   bool tilt_active = false;
   double peer_goal_age = -1.0;  // s
   std::vector<std::string> cost_names;

@@ -1,7 +1,8 @@
-"""LCM channel names: the one place they are defined.
+"""LCM channel names, and what a subscriber rejects: the one place they are defined.
 
 The build turns this table into `landing/channels.hpp` for the C++ controllers
 (`python -m landing.channels --cpp-header FILE`), so both sides always agree.
+`landing.bus` describes each rejection and applies the rules on the Python side.
 """
 import argparse
 from pathlib import Path
@@ -22,6 +23,15 @@ CHANNELS = {
 }
 
 
+# Why a subscriber rejects a message (landing.bus describes each, and the order of the checks).
+REJECTIONS = ("fingerprint", "malformed", "non_finite", "quaternion", "sender", "field", "area", "stale", "future",
+              "unsent")
+# us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock
+MAX_LEAD_US = 1_000_000
+# a multirotor quaternion's norm may differ from 1 by this much
+QUATERNION_TOLERANCE = 1e-3
+
+
 def channel(name: str) -> str:
     return CHANNELS[name][0]
 
@@ -30,11 +40,24 @@ def cpp_header() -> str:
     lines = [
         "// Generated from python/landing/channels.py at build time; do not edit.",
         "#pragma once",
+        "#include <cstdint>",
         "namespace landing::channels {",
     ]
     for key, (chan, msg, pub, sub) in CHANNELS.items():
         lines.append(f'inline constexpr const char* {key} = "{chan}";  // {msg}: {pub} -> {sub}')
-    lines.append("}  // namespace landing::channels")
+    lines += [
+        "}  // namespace landing::channels",
+        "namespace landing::bus {",
+        "// Why a subscriber rejects a message (python/landing/bus.py describes each).",
+        f"enum class Rejection : int {{ {', '.join(REJECTIONS)} }};",
+        f"inline constexpr int kRejectionCount = {len(REJECTIONS)};",
+        "inline constexpr const char* kRejectionNames[kRejectionCount] = {"
+        + ", ".join(f'"{r}"' for r in REJECTIONS) + "};",
+        "// us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock",
+        f"inline constexpr int64_t kMaxLeadUs = {MAX_LEAD_US};",
+        f"inline constexpr double kQuaternionNormTolerance = {QUATERNION_TOLERANCE!r};",
+        "}  // namespace landing::bus",
+    ]
     return "\n".join(lines) + "\n"
 
 

@@ -56,6 +56,9 @@ def goal_cost_stages(cfg: dict, vehicle: str) -> int:
 def _uav(cfg: dict) -> dict:
     u, land, area = cfg["uav"], cfg["landing"], cfg["area"]
     rates, speeds = u["body_rate_bounds"], u["speed_bounds"]
+    if not area["z"][0] <= cfg["usv"]["deck_height"] <= area["z"][1]:  # the USV goal's z is its deck height
+        raise config.ConfigError(f"usv.deck_height: {cfg['usv']['deck_height']} lies outside area.z {area['z']}: "
+                                 f"uav_mpc rejects a USV goal outside the operating area")
     usv_goal = [*cfg["usv"]["initial_goal"], cfg["usv"]["deck_height"]]
     return {
         "vehicle": "uav",

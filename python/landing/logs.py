@@ -1,13 +1,19 @@
-"""Read an lcm-logger log of a run into plain numpy arrays, channel by channel."""
+"""Read an lcm-logger log of a run into plain numpy arrays, channel by channel.
+
+The logger records whatever was on the bus, hostile traffic included: each
+message is kept only if it passes its channel's rule (landing.bus), and what
+is left out is counted by channel and reason.
+"""
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import lcm
 import numpy as np
 
-from landing import channels, messages
+from landing import bus, channels
 
 SECONDS_PER_US = 1e-6  # utime is in microseconds
 
@@ -49,10 +55,16 @@ class RunLog:
     path: Path
     series: dict[str, Series]
     events: list  # sim_event_t messages in log order
-    undecodable: int  # events on known channels that did not decode
+    rejected: dict[str, dict[str, int]]  # messages left out, {channel: {reason: count}}
 
     def __getitem__(self, key: str) -> Series:
         return self.series[key]
+
+    @property
+    def undecodable(self) -> int:
+        """Messages on known channels that did not decode."""
+        undecodable = ("fingerprint", "malformed")
+        return sum(n for reasons in self.rejected.values() for r, n in reasons.items() if r in undecodable)
 
     def event(self, kind: int):
         """The first event of `kind`, or None."""
@@ -64,23 +76,23 @@ def _series(msgs: list, names: tuple[str, ...]) -> Series:
     return Series(t, {n: np.array([getattr(m, n) for m in msgs]) for n in names}, msgs)
 
 
+def _area(log: Path) -> dict | None:
+    """The operating area of the run the log belongs to (its scenario.json), None if unknown."""
+    scenario = log.parent / "scenario.json"
+    return json.loads(scenario.read_text())["area"] if scenario.is_file() else None
+
+
 def read(path: Path | str) -> RunLog:
-    """All messages of a run's log, decoded by the channel table."""
+    """The messages of a run's log that pass their channel's rule, decoded by the channel table."""
     path = Path(path)
     if path.is_dir():
         path = path / "log.lcm"
     if not path.is_file():
         raise FileNotFoundError(f"no log at {path}")
-    types = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}
-    by_channel: dict[str, list] = {chan: [] for chan in types}
-    bad = 0
+    gate = bus.Gate(_area(path), relayed=True)
+    by_channel: dict[str, list] = {chan: [] for chan in bus.TYPES}
     for event in lcm.EventLog(str(path), "r"):
-        msg_type = types.get(event.channel)
-        if msg_type is None:
-            continue
-        try:
-            by_channel[event.channel].append(msg_type.decode(event.data))
-        except ValueError:
-            bad += 1
+        if event.channel in by_channel and (msg := gate.accept(event.channel, event.data, event.timestamp)) is not None:
+            by_channel[event.channel].append(msg)
     series = {key: _series(by_channel[channels.channel(key)], names) for key, names in FIELDS.items()}
-    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bad)
+    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected))

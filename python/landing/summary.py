@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import logs
+from landing import bus, logs
 from landing.messages import controller_status_t, sim_event_t
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
@@ -85,6 +85,18 @@ def controller_losses(run: logs.RunLog) -> list[dict]:
     return out
 
 
+def rejections(run: logs.RunLog, end_values: dict) -> dict:
+    """The messages each process rejected (landing.bus), by reason, as it last reported:
+    the controllers in their last status, the simulator (also by channel) in RUN_END; and
+    what the log reader left out of the figures (by channel)."""
+    def controller(status: logs.Series) -> dict:
+        last = status.messages[-1] if len(status) else None
+        return {r: int(n) for r, n in zip(last.rejection_reasons, last.rejections) if n} if last else {}
+
+    return {"uav_mpc": controller(run["UAV_STATUS"]), "usv_mpc": controller(run["USV_STATUS"]),
+            "simulator": bus.from_figures(end_values), "log": run.rejected}
+
+
 def path_length(xy: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else 0.0
 
@@ -140,7 +152,7 @@ def summarize(run: logs.RunLog) -> dict:
         },
         "link": link_figures(end_values),
         "controller_losses": controller_losses(run),
-        "undecodable_messages": run.undecodable,
+        "rejected": rejections(run, end_values),
     }
 
 

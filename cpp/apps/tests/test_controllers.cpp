@@ -189,12 +189,83 @@ TEST(peer_goals_from_itself_or_not_newer_are_rejected_and_counted) {
   CHECK(!uav.controller.on_peer_goal(peer_goal(Sender::Usv, 5, {21, 0, 0})));
   CHECK(!uav.controller.on_peer_goal(peer_goal(Sender::Usv, 4, {21, 0, 0})));
   CHECK(uav.controller.on_peer_goal(peer_goal(Sender::Usv, 6, {21, 0, 0})));
-  uav.controller.count_rejected();  // as the node does for a message it could not decode
+  uav.controller.count_rejected(Rejection::malformed);  // as the node does for a message it could not decode
   MultirotorState state = uav_start();
   state.utime = 40000;
   const VehicleStep out = uav.controller.step(state);
-  CHECK(out.status.rejected_messages == 4);
+  Rejections expected{};
+  expected[static_cast<int>(Rejection::sender)] = 1;
+  expected[static_cast<int>(Rejection::stale)] = 2;
+  expected[static_cast<int>(Rejection::malformed)] = 1;
+  CHECK(out.status.rejections == expected);
   CHECK_NEAR(out.status.peer_goal_age, 0.04, 1e-12);
+}
+
+int rejected(const Status& s, Rejection why) { return s.rejections[static_cast<int>(why)]; }
+
+TEST(a_state_must_be_newer_than_the_last_and_at_most_the_lead_after_the_clock) {
+  Uav uav;
+  UavController& c = uav.controller;
+  const int64_t w = 1000000000;                 // us, wall time on a steady clock
+  CHECK(!c.accept_state(-1, w));                // before the run
+  CHECK(c.accept_state(5000000, w));            // the first state: a controller joining mid-run
+  CHECK(!c.accept_state(5000000, w));           // the same again
+  CHECK(!c.accept_state(4980000, w));           // older
+  CHECK(!c.accept_state(5000000 + bus::kMaxLeadUs + 1, w));  // beyond the lead
+  CHECK(!c.accept_state(INT64_MAX, w));
+  CHECK(c.accept_state(5000000 + bus::kMaxLeadUs, w));       // the rejected ones moved nothing
+  // The clock runs on with the wall clock: after a 10 s stall (a paused process, states lost
+  // meanwhile) the run's present is not the future. The old states still queued come first.
+  const int64_t clock = 5000000 + bus::kMaxLeadUs;
+  CHECK(c.accept_state(clock + 20000, w + 10000000));
+  CHECK(c.accept_state(clock + 10000000 + bus::kMaxLeadUs, w + 10000000));
+  CHECK(!c.accept_state(clock + 10000000 + 2 * bus::kMaxLeadUs + 1, w + 10000000));
+  const Status s = c.ready_status(0);
+  CHECK(rejected(s, Rejection::stale) == 3 && rejected(s, Rejection::future) == 3);
+}
+
+TEST(a_peer_goal_outside_the_area_is_rejected_in_the_components_of_the_receivers_goal) {
+  Uav uav;  // its goal is x, y, z: the USV goal's z (the deck height) is checked too
+  const BlockBounds& area = uav.config.goal_bounds;
+  int64_t sequence = 1;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double outside : {area.lower[axis] - 1e-9, area.upper[axis] + 1e-9, 1e300}) {
+      Vec3 p{20, 0, 0};
+      p[axis] = outside;
+      CHECK(!uav.controller.on_peer_goal(peer_goal(Sender::Usv, ++sequence, p)));
+    }
+  }
+  CHECK(rejected(uav.controller.ready_status(0), Rejection::area) == 9);
+  Vec3 corner{area.upper[0], area.lower[1], area.upper[2]};
+  CHECK(uav.controller.on_peer_goal(peer_goal(Sender::Usv, ++sequence, corner)));  // the bounds are inside
+
+  Usv usv;  // its goal is x, y: a multirotor goal's z is not its concern
+  CHECK(usv.controller.on_peer_goal(peer_goal(Sender::Uav, 1, {20, 0, area.upper[2] + 1})));
+  CHECK(!usv.controller.on_peer_goal(peer_goal(Sender::Uav, 2, {20, usv.config.goal_bounds.upper[1] + 1, 0})));
+  CHECK(rejected(usv.controller.ready_status(0), Rejection::area) == 1);
+}
+
+TEST(a_peer_goal_older_than_the_last_or_ahead_of_the_clock_is_rejected) {
+  Uav uav;
+  auto at = [](int64_t utime, int64_t sequence, double x) {
+    Goal g = peer_goal(Sender::Usv, sequence, {x, 0, 0});
+    g.utime = utime;
+    return g;
+  };
+  // before the first state the clock is 0
+  CHECK(!uav.controller.on_peer_goal(at(bus::kMaxLeadUs + 1, 1, 20)));
+  CHECK(uav.controller.on_peer_goal(at(bus::kMaxLeadUs, 1, 20)));
+  CHECK(uav.controller.accept_state(3000000, 0));
+  CHECK(uav.controller.on_peer_goal(at(3000000 + bus::kMaxLeadUs, 2, 21)));
+  CHECK(!uav.controller.on_peer_goal(at(3000000 + bus::kMaxLeadUs + 1, 3, 22)));
+  CHECK(!uav.controller.on_peer_goal(at(3000000, 9, 23)));  // a newer sequence does not make an older goal new
+  CHECK(!uav.controller.on_peer_goal(at(INT64_MAX, 10, 23)));
+  // A newer time does (a peer controller that restarted counts its goals from 1 again);
+  // and the goal at INT64_MAX was not taken as the last one.
+  CHECK(uav.controller.accept_state(3020000, 0));
+  CHECK(uav.controller.on_peer_goal(at(3000000 + bus::kMaxLeadUs + 1, 1, 24)));
+  const Status s = uav.controller.ready_status(0);
+  CHECK(rejected(s, Rejection::future) == 3 && rejected(s, Rejection::stale) == 1);
 }
 
 TEST(a_params_file_for_the_other_vehicle_is_rejected) {

@@ -106,7 +106,7 @@ std::vector<double*> doubles(landing_msgs::artificial_goal_t& m) {
   return {&m.position[0], &m.position[1], &m.position[2], &m.heave_amplitude};
 }
 
-// Returns how many of the corrupted messages from_lcm accepted (should be 0).
+// Returns how many of the corrupted messages from_lcm did not reject as non_finite (should be 0).
 template <class Msg>
 int accepted_with_a_non_finite_field(const Msg& valid) {
   int accepted = 0;
@@ -115,13 +115,28 @@ int accepted_with_a_non_finite_field(const Msg& valid) {
     for (double bad : {kNan, kInf, -kInf}) {
       Msg m = valid;
       *doubles(m)[i] = bad;
-      if (from_lcm(m)) {
-        std::printf("  field %zu = %g accepted\n", i, bad);
+      const auto checked = from_lcm(m);
+      if (checked || checked.reason() != Rejection::non_finite) {
+        std::printf("  field %zu = %g accepted, or rejected for another reason\n", i, bad);
         ++accepted;
       }
     }
   }
   return accepted;
+}
+
+template <class Msg>
+std::vector<uint8_t> bytes_of(const Msg& msg) {
+  std::vector<uint8_t> bytes(msg.getEncodedSize());
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+template <class Msg>
+Rejection decode_rejection(const std::vector<uint8_t>& bytes) {
+  const Checked<Msg> msg = decode<Msg>(bytes.data(), static_cast<int>(bytes.size()));
+  CHECK(!msg);
+  return msg.reason();
 }
 
 }  // namespace
@@ -169,13 +184,43 @@ TEST(a_quaternion_off_unit_length_by_more_than_1e_3_is_rejected) {
   CHECK(!scaled(1.0 + 1.1e-3) && !scaled(1.0 - 1.1e-3));
   CHECK(!scaled(0.0));
   CHECK(scaled(-1.0));  // -q is the same rotation
+  landing_msgs::multirotor_state_t m = unit;
+  m.quaternion[0] *= 2;
+  CHECK(from_lcm(m).reason() == Rejection::quaternion);
 }
 
 TEST(a_goal_from_an_unknown_sender_is_rejected) {
   landing_msgs::artificial_goal_t m = to_lcm(goal_sample(Sender::Uav));
   for (int8_t sender : {int8_t{0}, int8_t{3}, int8_t{-1}, int8_t{127}}) {
     m.sender = sender;
-    CHECK(!from_lcm(m));
+    const auto goal = from_lcm(m);
+    CHECK(!goal && goal.reason() == Rejection::sender);
+  }
+}
+
+TEST(a_goal_with_a_negative_heave_amplitude_is_rejected) {
+  landing_msgs::artificial_goal_t m = to_lcm(goal_sample(Sender::Usv));
+  m.heave_amplitude = -1e-300;
+  const auto goal = from_lcm(m);
+  CHECK(!goal && goal.reason() == Rejection::field);
+  m.heave_amplitude = 0.0;
+  CHECK(from_lcm(m));
+}
+
+TEST(decode_tells_bytes_of_another_type_from_bytes_that_do_not_decode) {
+  using State = landing_msgs::multirotor_state_t;
+  const std::vector<uint8_t> valid = bytes_of(to_lcm(multirotor_sample()));
+  const Checked<State> decoded = decode<State>(valid.data(), static_cast<int>(valid.size()));
+  CHECK(decoded && same(*from_lcm(*decoded), multirotor_sample()));
+
+  CHECK(decode_rejection<State>({}) == Rejection::fingerprint);
+  CHECK(decode_rejection<State>({valid.begin(), valid.begin() + 7}) == Rejection::fingerprint);
+  CHECK(decode_rejection<State>(bytes_of(to_lcm(usv_sample()))) == Rejection::fingerprint);
+  std::vector<uint8_t> flipped = valid;
+  flipped[3] ^= 0x10;
+  CHECK(decode_rejection<State>(flipped) == Rejection::fingerprint);
+  for (std::size_t size : {std::size_t{8}, std::size_t{9}, valid.size() - 1}) {
+    CHECK(decode_rejection<State>({valid.begin(), valid.begin() + size}) == Rejection::malformed);
   }
 }
 
@@ -199,6 +244,18 @@ TEST(status_and_commands_carry_their_dimensions) {
 
   const landing_msgs::controller_status_t ready = through_bytes(to_lcm(Status{}));
   CHECK(ready.n_predicted == 0 && ready.state_dim == 0 && ready.n_inputs == 0 && ready.input_dim == 0);
+  CHECK(ready.rejected_messages == 0 && ready.rejections == std::vector<int32_t>(bus::kRejectionCount, 0));
+
+  Status counted;
+  counted.rejections[static_cast<int>(Rejection::stale)] = 7;
+  counted.rejections[static_cast<int>(Rejection::area)] = 2;
+  const landing_msgs::controller_status_t rejections = through_bytes(to_lcm(counted));
+  CHECK(rejections.rejected_messages == 9 && rejections.n_rejection_reasons == bus::kRejectionCount);
+  for (int i = 0; i < bus::kRejectionCount; ++i) {
+    CHECK(rejections.rejection_reasons[i] == bus::kRejectionNames[i]);
+    CHECK(rejections.rejections[i] == counted.rejections[i]);
+  }
+  CHECK(rejections.rejection_reasons[static_cast<int>(Rejection::stale)] == "stale");
 
   const Command c{kUtime, kUtime - 2, {9.7, 0.01, -0.12, 0.0}};
   const landing_msgs::multirotor_command_t uav = through_bytes(to_multirotor_command(c));

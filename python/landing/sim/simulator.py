@@ -27,11 +27,9 @@ from dataclasses import dataclass
 import lcm
 import numpy as np
 
-from landing import channels, wave
+from landing import bus, channels, wave
 from landing.sim import failsafe
 from landing.messages import (
-    artificial_goal_t,
-    controller_status_t,
     multirotor_command_t,
     multirotor_state_t,
     sim_event_t,
@@ -63,10 +61,8 @@ class Vehicle:
     command_type: type
     ready: bool = False
     awaiting: int | None = None  # utime of the state whose command is awaited
-    answered_utime: int = -1
     pending: np.ndarray | None = None  # real-time mode: arrived, applied next tick
     deadline_misses: int = 0
-    rejected: int = 0
     commands: int = 0
     lost: bool = False
     losses: int = 0
@@ -82,6 +78,7 @@ class Simulator:
         self.lc = lcm.LCM(lcm_url)
         self.plants = Plants(cfg)
         link = cfg["link"]
+        self.gate = bus.Gate(cfg["area"])  # what the simulator accepts from the bus
         self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
                                cfg["sim"]["seed"])
         self.tick = self.plants.tick
@@ -106,19 +103,14 @@ class Simulator:
 
     def _on_command(self, channel: str, data: bytes) -> None:
         v = self._vehicle_by_command(channel)
-        try:
-            msg = v.command_type.decode(data)
-        except ValueError:
-            v.rejected += 1
-            return
-        values = np.array([msg.thrust, *msg.body_rate]) if v is self.uav else np.array(msg.propeller_speed)
-        if not np.all(np.isfinite(values)) or msg.state_utime <= v.answered_utime:
-            v.rejected += 1
+        msg = self.gate.accept(channel, data)
+        if msg is None:
             return
         if v.lost and msg.state_utime != v.published_utime:
-            v.rejected += 1  # a lost controller rejoins with an answer to the newest state, not a stale one
+            # a lost controller rejoins with an answer to the newest state, not a stale one
+            self.gate.rejected[channel, "stale"] += 1
             return
-        v.answered_utime = msg.state_utime
+        values = np.array([msg.thrust, *msg.body_rate]) if v is self.uav else np.array(msg.propeller_speed)
         v.commands += 1
         v.unanswered = 0
         if v.lost:
@@ -131,18 +123,14 @@ class Simulator:
             v.awaiting = None
 
     def _on_goal(self, channel: str, data: bytes) -> None:
-        try:
-            msg = artificial_goal_t.decode(data)
-        except ValueError:
-            return
-        self.relay.push(msg.utime / US_PER_SECOND, self._peer_relay[channel], data)
+        """A goal the gate rejects is never relayed: the relay carries only goals a controller could have sent."""
+        msg = self.gate.accept(channel, data)
+        if msg is not None:
+            self.relay.push(msg.utime / US_PER_SECOND, self._peer_relay[channel], data)
 
     def _on_status(self, channel: str, data: bytes) -> None:
-        try:
-            controller_status_t.decode(data)
-        except ValueError:
-            return
-        (self.uav if channel == channels.channel("UAV_STATUS") else self.usv).ready = True
+        if self.gate.accept(channel, data) is not None:
+            (self.uav if channel == channels.channel("UAV_STATUS") else self.usv).ready = True
 
     # --- messages out -----------------------------------------------------------
     def _publish_state(self, v: Vehicle, utime: int) -> None:
@@ -156,6 +144,7 @@ class Simulator:
             msg.deck_height = p.deck_height(p.usv, p.t)
         msg.utime = utime
         v.published_utime = utime
+        self.gate.sent(v.state_channel, utime)
         self.lc.publish(v.state_channel, msg.encode())
 
     def _publish_event(self, kind: int, description: str, contact: Contact | None = None, values=None) -> None:
@@ -280,8 +269,7 @@ class Simulator:
             "usv_deadline_misses": self.usv.deadline_misses,
             "uav_commands": self.uav.commands,
             "usv_commands": self.usv.commands,
-            "uav_rejected_commands": self.uav.rejected,
-            "usv_rejected_commands": self.usv.rejected,
+            **bus.figures(self.gate.rejected),
             **self.relay.figures(),
             "realtime": float(self.realtime),
         }

@@ -1,0 +1,234 @@
+"""What a subscriber accepts from the bus: the rule of each channel.
+
+LCM has no authentication: anyone who reaches the run's multicast group can
+publish anything on any channel. So every process checks what it reads: the
+controllers in C++ (cpp/apps/lcm_translate.cpp, mpc_controller.cpp), the
+simulator and the log reader here. A rejected message changes nothing and is
+counted, by channel and reason. The checks run in this order; the first that
+fails names the reason (landing.channels.REJECTIONS; a relayed goal is only
+decoded and compared with the goals sent):
+
+  fingerprint  not of the channel's type: fewer than 8 bytes, or another fingerprint
+  malformed    the right fingerprint, but the rest does not decode (truncated, or
+               array lengths the message cannot hold)
+  non_finite   a NaN or infinite field (statuses: peer_goal_age and prediction_dt,
+               which a failed solve's costs and predictions are not held to)
+  quaternion   a multirotor quaternion whose norm is off 1 by more than QUATERNION_TOLERANCE
+  sender       a goal or status naming another vehicle than its channel's
+  field        another field outside its domain: a negative heave amplitude, an
+               unknown status mode or event kind
+  area         a goal outside the scenario's [area] (x, y and z)
+  stale        not newer than the last message accepted on the channel (statuses
+               and events: older than it, since heartbeats repeat a time)
+  future       later than the receiver's clock allows, see below
+  unsent       a relayed goal that is not a copy of a goal sent (the log reader only)
+
+A vehicle's clock is the time of the last state accepted on its state channel
+(by the simulator: published). The clock rules:
+  states    newer than the last, and at most MAX_LEAD_US after a clock that each
+            accepted state sets to at least its time and that runs on with the
+            receive time in between (the simulation never outruns the wall clock
+            while a controller does not answer: lockstep waits for it or flies
+            its lost vehicle at the wall clock's pace; real time is the wall
+            clock). The first may carry any time >= 0, so that a controller
+            started mid-run joins there;
+  commands  answer a state already published: utime and state_utime at most the clock;
+  goals     sent in answer to a state: utime at most the sender's clock;
+  statuses  utime at most the vehicle's clock (0 before its first state: heartbeats);
+  events    at most MAX_LEAD_US after the multirotor's clock (they follow a tick);
+  peer goals (the controllers) newer than the last accepted, by time then sequence,
+            and at most MAX_LEAD_US after the receiver's clock (0 before its first state).
+A well-formed message that passes them all (a plausible state, command or goal
+at the right time) is taken for the real one: that is what "no authentication" means.
+"""
+from __future__ import annotations
+
+import io
+import math
+import struct
+from collections import Counter
+
+from landing import channels, messages
+from landing.channels import MAX_LEAD_US, QUATERNION_TOLERANCE
+
+_goal, _status, _event = messages.artificial_goal_t, messages.controller_status_t, messages.sim_event_t
+SENDERS = {"UAV": _goal.SENDER_UAV, "USV": _goal.SENDER_USV}  # by channel prefix
+MODES = {v for k, v in vars(_status).items() if k.startswith("MODE_")}
+EVENT_KINDS = {v for k, v in vars(_event).items() if k.isupper() and isinstance(v, int)}
+TYPES = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}
+# lcm-gen's Python decoder reads once per array element, even an empty one: a message whose
+# counts would take more reads than it has bytes (plus its own few empty arrays) cannot be
+# real, and without this bound a status claiming 2^31 empty rows would be decoded for minutes.
+_SPARE_READS = 64
+
+
+class Rejected(Exception):
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+class _BoundedReads(io.BytesIO):
+    def __init__(self, data: bytes):
+        super().__init__(data)
+        self._reads_left = len(data) + _SPARE_READS
+
+    def read(self, size: int = -1) -> bytes:
+        self._reads_left -= 1
+        if self._reads_left < 0:
+            raise Rejected("malformed")
+        return super().read(size)
+
+
+def decode(msg_type, data: bytes):
+    """The message `data` encodes, or Rejected(fingerprint | malformed)."""
+    if data[:8] != msg_type._get_packed_fingerprint():
+        raise Rejected("fingerprint")
+    try:
+        return msg_type.decode(_BoundedReads(data))
+    except (ValueError, struct.error):
+        raise Rejected("malformed") from None
+
+
+def _finite(*values) -> None:
+    for v in values:
+        if not all(math.isfinite(x) for x in (v if isinstance(v, (list, tuple)) else [v])):
+            raise Rejected("non_finite")
+
+
+def _not_after(utime: int, limit: int) -> None:
+    if utime > limit:
+        raise Rejected("future")
+
+
+class Gate:
+    """Applies the rule of each channel to messages in the order they arrive.
+
+    `area` is the scenario's [area] ({"x": [min, max], ...}), None to skip that
+    check. With `relayed`, every accepted goal is kept until its relayed copy
+    comes, so that relayed goals can be checked (the log reader: the simulator
+    relays only what it accepted, byte for byte)."""
+
+    def __init__(self, area: dict | None = None, relayed: bool = False):
+        self.area = area
+        self.rejected: Counter = Counter()  # (channel, reason) -> messages
+        self._last: dict[str, int] = {}  # channel -> time of its last accepted message
+        self._state_clock: dict[str, tuple[int, int]] = {}  # state channel -> (clock, receive time) us
+        self._in_flight: Counter | None = Counter() if relayed else None  # (relayed channel, bytes)
+
+    def sent(self, channel: str, utime: int) -> None:
+        """A state this process published itself: it sets that vehicle's clock."""
+        self._last[channel] = utime
+
+    def accept(self, channel: str, data: bytes, received_us: int = 0):
+        """The decoded message if it passes its channel's rule, else None (and counted).
+        `received_us`: when it arrived (us, any steady clock); only the state rule uses it."""
+        try:
+            msg = decode(TYPES[channel], data)
+            self._check(channel, msg, data, received_us)
+        except Rejected as rejected:
+            self.rejected[channel, rejected.reason] += 1
+            return None
+        return msg
+
+    def _clock(self, vehicle: str) -> int:
+        return self._last.get(f"{vehicle}_STATE", -1)
+
+    def _newer(self, channel: str, utime: int, strictly: bool = True) -> None:
+        last = self._last.get(channel)
+        if last is not None and (utime <= last if strictly else utime < last):
+            raise Rejected("stale")
+
+    def _check(self, channel: str, msg, data: bytes, received_us: int) -> None:
+        vehicle, _, kind = channel.partition("_")
+        if channel == channels.channel("SIM_EVENT"):
+            _finite(msg.position, msg.f_w, msg.v_rel)
+            if msg.kind not in EVENT_KINDS:
+                raise Rejected("field")
+            self._newer(channel, msg.utime, strictly=False)
+            _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)
+            self._last[channel] = msg.utime
+        elif kind == "STATE":
+            self._check_state(vehicle, msg)
+            if msg.utime <= self._last.get(channel, -1):
+                raise Rejected("stale")
+            clock = None
+            if channel in self._state_clock:
+                clock, at = self._state_clock[channel]
+                clock += max(0, received_us - at)
+                _not_after(msg.utime, clock + MAX_LEAD_US)
+            self._last[channel] = msg.utime
+            self._state_clock[channel] = (max(clock or 0, msg.utime), received_us)
+        elif kind == "COMMAND":
+            _finite(*([msg.thrust, msg.body_rate] if vehicle == "UAV" else [msg.propeller_speed]))
+            self._newer(channel, msg.state_utime)
+            _not_after(max(msg.utime, msg.state_utime), self._clock(vehicle))
+            self._last[channel] = msg.state_utime
+        elif kind == "GOAL":
+            self._check_goal(vehicle, msg)
+            self._newer(channel, msg.utime)
+            _not_after(msg.utime, self._clock(vehicle))
+            self._last[channel] = msg.utime
+            if self._in_flight is not None:
+                self._in_flight[f"{channel}_RELAYED", data] += 1
+        elif kind == "GOAL_RELAYED":
+            if not self._in_flight or not self._in_flight[channel, data]:
+                raise Rejected("unsent")
+            self._in_flight[channel, data] -= 1
+        elif kind == "STATUS":
+            _finite(msg.peer_goal_age, msg.prediction_dt)
+            if msg.vehicle != SENDERS[vehicle]:
+                raise Rejected("sender")
+            if msg.mode not in MODES:
+                raise Rejected("field")
+            self._newer(channel, msg.utime, strictly=False)
+            _not_after(msg.utime, max(self._clock(vehicle), 0))
+            self._last[channel] = msg.utime
+        else:
+            raise AssertionError(f"no rule for channel {channel}")
+
+    @staticmethod
+    def _check_state(vehicle: str, msg) -> None:
+        if vehicle == "UAV":
+            _finite(msg.position, msg.velocity, msg.quaternion)
+            if abs(math.sqrt(sum(q * q for q in msg.quaternion)) - 1.0) > QUATERNION_TOLERANCE:
+                raise Rejected("quaternion")
+        else:
+            _finite(msg.eta, msg.nu, msg.propeller_speed, msg.deck_height)
+
+    def _check_goal(self, vehicle: str, msg) -> None:
+        _finite(msg.position, msg.heave_amplitude)
+        if msg.sender != SENDERS[vehicle]:
+            raise Rejected("sender")
+        if msg.heave_amplitude < 0:
+            raise Rejected("field")
+        if self.area is not None and not all(
+            lo <= p <= hi for p, (lo, hi) in zip(msg.position, (self.area[a] for a in "xyz"))
+        ):
+            raise Rejected("area")
+
+
+def counts(rejected: Counter) -> dict[str, dict[str, int]]:
+    """{channel: {reason: messages}} of a Gate's rejections."""
+    out: dict[str, dict[str, int]] = {}
+    for (channel, reason), n in sorted(rejected.items()):
+        out.setdefault(channel, {})[reason] = n
+    return out
+
+
+FIGURE_PREFIX = "rejected."
+
+
+def figures(rejected: Counter) -> dict[str, int]:
+    """A Gate's rejections as flat figures (the simulator's RUN_END values): rejected.<channel>.<reason>."""
+    return {f"{FIGURE_PREFIX}{channel}.{reason}": n for (channel, reason), n in sorted(rejected.items())}
+
+
+def from_figures(values: dict) -> dict[str, dict[str, int]]:
+    """The {channel: {reason: messages}} that figures() flattened."""
+    rejected = Counter()
+    for name, n in values.items():
+        if name.startswith(FIGURE_PREFIX):
+            channel, reason = name[len(FIGURE_PREFIX):].rsplit(".", 1)
+            rejected[channel, reason] = int(n)
+    return counts(rejected)

@@ -1,0 +1,339 @@
+"""Hostile traffic on every channel during a real lockstep run (landing.bus).
+
+While `landing run --scenario cooperative` runs, a thread on the run's bus
+publishes thousands of random and mutated messages on every channel of
+landing.channels: random bytes, truncated messages, other types' fingerprints,
+valid encodings with a NaN or an infinity, stale and far-future times, goals
+outside the operating area, non-unit quaternions, goals and statuses naming the
+wrong vehicle, negative heave amplitudes, unknown status modes and event kinds.
+Each is made from the newest real message of its channel and breaks exactly one
+rule. The run must still land with consensus; every process must count what it
+rejected; the log reader must leave out exactly the fuzz, each message for the
+reason it was made for; and what it keeps must equal an unfuzzed run's to the bit.
+"""
+from __future__ import annotations
+
+import json
+import math
+import random
+import struct
+import threading
+import time
+from collections import Counter
+
+import lcm
+import numpy as np
+import pytest
+
+from conftest import finished, landing_run
+from landing import bus, channels, config, logs, messages, summary
+from landing.channels import MAX_LEAD_US
+
+SEED = 20240604
+RATE = 1000  # fuzz messages per second (wall)
+FUTURE_MARGIN_US = 1_000_000  # beyond the bounds, for the simulated time that passes while a message is on its way
+FAR = 10**12  # us, how far stale and future times may go
+INT8 = range(-128, 128)
+
+CHANNEL_NAMES = list(channels.CHANNELS)
+TYPES = {name: getattr(messages, msg_type) for name, (_, msg_type, _, _) in channels.CHANNELS.items()}
+DOUBLES = {  # the fields each channel's rule holds finite
+    "multirotor_state_t": ("position", "velocity", "quaternion"),
+    "usv_state_t": ("eta", "nu", "propeller_speed", "deck_height"),
+    "multirotor_command_t": ("thrust", "body_rate"),
+    "usv_command_t": ("propeller_speed",),
+    "artificial_goal_t": ("position", "heave_amplitude"),
+    "controller_status_t": ("peer_goal_age", "prediction_dt"),
+    "sim_event_t": ("position", "f_w", "v_rel"),
+}
+# the reason each mutation is made for; relayed goals are copies of goals sent or "unsent" for the log reader
+REASON = {"random_bytes": "fingerprint", "other_type": "fingerprint", "truncated": "malformed"}
+# who subscribes to each channel during the run, and must count what it rejects there
+RECEIVER = {"UAV_STATE": "uav_mpc", "USV_GOAL_RELAYED": "uav_mpc", "USV_STATE": "usv_mpc",
+            "UAV_GOAL_RELAYED": "usv_mpc", "UAV_COMMAND": "simulator", "USV_COMMAND": "simulator",
+            "UAV_GOAL": "simulator", "USV_GOAL": "simulator"}
+COMPARED = ["UAV_STATE", "USV_STATE", "UAV_COMMAND", "USV_COMMAND", "UAV_GOAL", "USV_GOAL", "UAV_GOAL_RELAYED",
+            "USV_GOAL_RELAYED"]
+
+
+def _copy(msg):
+    out = type(msg)()
+    for name in msg.__slots__:
+        value = getattr(msg, name)
+        setattr(out, name, list(value) if isinstance(value, (list, tuple)) else value)
+    return out
+
+
+def _kind(name: str) -> str:
+    return "EVENT" if name == "SIM_EVENT" else name.split("_", 1)[1]
+
+
+class Fuzzer(threading.Thread):
+    """Publishes fuzz on the run's bus from the newest real message of each channel."""
+
+    def __init__(self, url: str, area: dict, seed: int):
+        super().__init__(daemon=True)
+        self.lc = lcm.LCM(url)
+        self.area = area
+        self.rng = random.Random(seed)
+        self.stop = threading.Event()
+        self.latest: dict[str, object] = {}  # channel -> newest real message heard
+        self.sent: Counter = Counter()  # (channel, mutation) -> messages published
+        self._own: Counter = Counter()  # bytes published and not heard back yet
+        self.error: BaseException | None = None
+        for name in CHANNEL_NAMES:
+            self.lc.subscribe(channels.channel(name), self._heard)
+
+    def _heard(self, channel: str, data: bytes) -> None:
+        if self._own[data]:
+            self._own[data] -= 1
+            return
+        msg = self.latest[channel] = TYPES[channel].decode(data)
+        if channel == channels.channel("SIM_EVENT") and msg.kind == messages.sim_event_t.RUN_END:
+            self.stop.set()  # the simulation is over: what follows would not reach the log
+
+    def _clock(self, vehicle: str) -> int:
+        state = self.latest.get(f"{vehicle}_STATE")
+        return state.utime if state is not None else 0
+
+    def run(self) -> None:
+        try:
+            # until both controllers have answered a state and every channel but SIM_EVENT has a template
+            while set(CHANNEL_NAMES) - self.latest.keys() - {"SIM_EVENT"} and not self.stop.is_set():
+                self.lc.handle_timeout(10)
+            next_at = time.monotonic()
+            while not self.stop.is_set():
+                self.lc.handle_timeout(1)
+                if time.monotonic() >= next_at:
+                    self._publish_one()
+                    next_at += 1.0 / RATE
+        except BaseException as exc:  # noqa: BLE001 - reported by the test
+            self.error = exc
+
+    def _publish_one(self) -> None:
+        name = self.rng.choice(CHANNEL_NAMES)
+        template = self.latest.get(name) if name != "SIM_EVENT" else self._event_template()
+        mutations = ["random_bytes", "other_type", "truncated", "non_finite", "future", *self._content(name)]
+        if name != "SIM_EVENT" or template.utime:  # a stale event needs a real one before it
+            mutations.append("stale")
+        mutation = self.rng.choice(mutations)
+        data = self._make(name, template, mutation)
+        self._own[data] += 1
+        self.lc.publish(channels.channel(name), data)
+        self.sent[name, mutation] += 1
+
+    def _event_template(self):
+        real = self.latest.get("SIM_EVENT")
+        if real is not None:
+            return _copy(real)
+        event = messages.sim_event_t()
+        event.utime, event.kind, event.description = 0, messages.sim_event_t.TOUCHDOWN, "fuzz"
+        return event
+
+    @staticmethod
+    def _content(name: str) -> list[str]:
+        kind = _kind(name)
+        if kind == "STATE":
+            return ["quaternion"] if name == "UAV_STATE" else []
+        if kind in ("GOAL", "GOAL_RELAYED"):
+            return ["area", "sender", "field"]
+        if kind in ("STATUS", "EVENT"):
+            return ["sender", "field"] if kind == "STATUS" else ["field"]
+        return []
+
+    def _make(self, name: str, template, mutation: str) -> bytes:
+        rng = self.rng
+        msg_type = TYPES[name]
+        if mutation == "random_bytes":
+            return rng.randbytes(rng.randrange(0, 256))
+        if mutation == "other_type":
+            return rng.choice([t for t in set(TYPES.values()) if t is not msg_type])().encode()
+        if mutation == "truncated":
+            data = template.encode()
+            return data[:rng.randrange(8, len(data))]
+        m = _copy(template)
+        vehicle, kind = name[:3], _kind(name)
+        if mutation == "non_finite":
+            field = rng.choice(DOUBLES[msg_type.__name__])
+            bad = rng.choice([math.nan, math.inf, -math.inf])
+            value = getattr(m, field)
+            if isinstance(value, list):
+                value[rng.randrange(len(value))] = bad
+            else:
+                setattr(m, field, bad)
+        elif mutation == "quaternion":
+            factor = rng.choice([rng.uniform(0.0, 0.99), rng.uniform(1.01, 10.0)])
+            m.quaternion = [factor * q for q in m.quaternion]
+        elif mutation == "area":
+            axes = "xy" if name == "UAV_GOAL_RELAYED" else "xyz"  # usv_mpc's goal is planar: it checks x, y
+            axis = rng.randrange(len(axes))
+            lo, hi = self.area[axes[axis]]
+            m.position[axis] = rng.choice([lo - rng.uniform(1e-6, 1e6), hi + rng.uniform(1e-6, 1e6)])
+            m.sequence += rng.randrange(1, 1000)
+        elif mutation == "sender":
+            own = m.sender if kind != "STATUS" else m.vehicle
+            wrong = rng.choice([v for v in INT8 if v != own])
+            if kind == "STATUS":
+                m.vehicle = wrong
+            else:
+                m.sender = wrong
+        elif mutation == "field":
+            if kind == "STATUS":
+                m.mode = rng.choice([v for v in INT8 if v not in bus.MODES])
+            elif kind == "EVENT":
+                m.kind = rng.choice([v for v in INT8 if v not in bus.EVENT_KINDS])
+            else:
+                m.heave_amplitude = -rng.uniform(1e-9, 1e3)
+        elif mutation == "stale":
+            self._stale(m, kind)
+        elif mutation == "future":
+            self._future(m, vehicle, kind)
+        return m.encode()
+
+    def _stale(self, m, kind: str) -> None:
+        rng = self.rng
+        if kind == "COMMAND":
+            m.state_utime = m.utime = rng.randint(-FAR, m.state_utime)
+        elif kind in ("STATE", "GOAL"):
+            m.utime = rng.randint(-FAR, m.utime)  # not newer than the newest: stale
+        else:  # relayed goals (same sequence), statuses and events: strictly older
+            m.utime = rng.randint(-FAR, m.utime - 1)
+
+    def _future(self, m, vehicle: str, kind: str) -> None:
+        ahead = FUTURE_MARGIN_US + self.rng.randint(0, FAR)
+        if kind == "COMMAND":
+            m.state_utime = m.utime = self._clock(vehicle) + ahead
+        elif kind in ("GOAL", "STATUS"):
+            m.utime = self._clock(vehicle) + ahead
+        elif kind == "GOAL_RELAYED":  # newer than the last, and beyond the receiver's lead
+            receiver = "USV" if vehicle == "UAV" else "UAV"
+            m.utime = self._clock(receiver) + MAX_LEAD_US + ahead
+            m.sequence += self.rng.randrange(1, 1000)
+        elif kind == "STATE":
+            m.utime = m.utime + MAX_LEAD_US + ahead
+        else:
+            m.utime = self._clock("UAV") + MAX_LEAD_US + ahead
+
+
+def test_a_status_claiming_2_31_empty_rows_is_rejected_at_once():
+    """lcm-gen's decoder would loop 2^31 times (about 12 minutes, 17 GB) over rows of no bytes."""
+    status = messages.controller_status_t()
+    status.n_predicted, status.predicted_states = 1, [[]]
+    data = bytearray(status.encode())
+    offset = data.index(struct.pack(">ii", 1, 0))  # n_predicted, state_dim
+
+    def claiming(rows: int) -> bytes:
+        data[offset:offset + 4] = struct.pack(">i", rows)
+        return bytes(data)
+
+    assert messages.controller_status_t.decode(claiming(10**5)).n_predicted == 10**5  # what lcm-gen does
+    for rows in (10**5, 2**31 - 1):
+        start = time.monotonic()
+        with pytest.raises(bus.Rejected) as rejected:
+            bus.decode(messages.controller_status_t, claiming(rows))
+        assert rejected.value.reason == "malformed" and time.monotonic() - start < 1.0
+    status.n_predicted, status.predicted_states = 3, [[], [], []]
+    assert bus.decode(messages.controller_status_t, status.encode()).n_predicted == 3  # real empty rows pass
+
+
+def _fuzzed_run(out) -> Fuzzer:
+    proc = landing_run(out)
+    deadline = time.monotonic() + 60
+    while not (out / "lcm_url").exists():
+        assert time.monotonic() < deadline and proc.poll() is None, "the run has no bus"
+        time.sleep(0.02)
+    fuzzer = Fuzzer((out / "lcm_url").read_text().strip(), config.load("cooperative")["area"], SEED)
+    fuzzer.start()
+    try:
+        code, stdout, stderr = finished(proc)
+    finally:
+        fuzzer.stop.set()
+        fuzzer.join()
+    assert code == 0, f"landing run failed under fuzz:\n{stdout}\n{stderr}"
+    assert fuzzer.error is None, f"the fuzzer failed: {fuzzer.error!r}"
+    return fuzzer
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """An unfuzzed and a fuzzed lockstep run of the cooperative scenario."""
+    clean = tmp_path_factory.mktemp("clean")
+    code, stdout, stderr = finished(landing_run(clean))
+    assert code == 0, f"landing run failed:\n{stdout}\n{stderr}"
+    fuzzed = tmp_path_factory.mktemp("fuzzed")
+    fuzzer = _fuzzed_run(fuzzed)
+    return clean, fuzzed, fuzzer.sent
+
+
+def _summary(out) -> dict:
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_thousands_of_fuzz_messages_reached_every_channel(runs):
+    _, _, sent = runs
+    per_channel = Counter()
+    for (name, _), n in sent.items():
+        per_channel[name] += n
+    assert sum(per_channel.values()) >= 2000
+    assert set(per_channel) == set(CHANNEL_NAMES)
+
+
+def test_the_fuzzed_run_still_lands_with_consensus(runs):
+    _, fuzzed, _ = runs
+    s = _summary(fuzzed)
+    assert s["complete"] and s["failure"] is None and s["landed"]
+    assert s["consensus_time"] is not None
+    final = s["final_goals"]
+    assert abs(final["uav"][0] - final["usv"][0]) < summary.CONSENSUS_TOLERANCE
+    for vehicle in ("uav", "usv"):
+        assert s["controllers"][vehicle]["failures"] == 0
+    assert s["controller_losses"] == []
+
+
+def test_every_process_counts_what_it_rejected_for_each_reason_it_was_sent(runs):
+    _, fuzzed, sent = runs
+    rejected = _summary(fuzzed)["rejected"]
+    for process in ("uav_mpc", "usv_mpc", "simulator"):
+        targeted = {name for name, receiver in RECEIVER.items() if receiver == process}
+        # what the process rejects on a channel, for each mutation sent there
+        expected = {(name, REASON.get(m, m)) for (name, m) in sent if name in targeted}
+        if process == "simulator":
+            counted = {(c, r): n for c, reasons in rejected["simulator"].items() for r, n in reasons.items()}
+            assert set(counted) == expected, process
+            for (name, reason), n in counted.items():
+                assert 0 < n <= sum(v for (c, m), v in sent.items() if c == name and REASON.get(m, m) == reason)
+        else:  # the controllers count by reason only
+            counted = rejected[process]
+            assert set(counted) == {reason for _, reason in expected}, process
+            assert 0 < sum(counted.values()) <= sum(v for (c, _), v in sent.items() if c in targeted)
+
+
+def test_the_log_reader_leaves_out_exactly_the_fuzz_each_for_its_reason(runs):
+    _, fuzzed, sent = runs
+    log = logs.read(fuzzed)
+    expected: dict[str, Counter] = {}
+    for (name, mutation), n in sent.items():
+        reason = REASON.get(mutation, mutation)
+        if _kind(name) == "GOAL_RELAYED" and reason not in ("fingerprint", "malformed"):
+            reason = "unsent"  # a copy of no goal sent
+        expected.setdefault(name, Counter())[reason] += n
+    assert log.rejected == {name: dict(reasons) for name, reasons in expected.items()}
+    assert _summary(fuzzed)["rejected"]["log"] == log.rejected
+
+
+@pytest.mark.parametrize("channel", COMPARED)
+def test_what_the_log_keeps_equals_the_unfuzzed_run_to_the_last_bit(runs, channel):
+    clean, fuzzed, _ = runs
+    a, b = logs.read(clean)[channel], logs.read(fuzzed)[channel]
+    assert len(a) == len(b)
+    assert np.array_equal(a.t, b.t)
+    for name in a.fields:
+        assert np.array_equal(a[name], b[name]), f"{channel}.{name} differs from the unfuzzed run"
+
+
+def test_the_touchdown_equals_the_unfuzzed_run(runs):
+    clean, fuzzed, _ = runs
+    a, b = _summary(clean), _summary(fuzzed)
+    assert a["rejected"] == {"uav_mpc": {}, "usv_mpc": {}, "simulator": {}, "log": {}}
+    for key in ("t_touchdown", "touchdown", "consensus_time", "consensus_x", "final_goals", "usv_distance"):
+        assert a[key] == b[key], key
