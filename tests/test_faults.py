@@ -46,7 +46,7 @@ def test_a_silent_controller_is_lost_its_multirotor_climbs_clear_and_it_rejoins(
     crest = cfg["usv"]["deck_height"] + cfg["wave"]["amplitude_slope"] * abs(x0[0] - cfg["wave"]["calm_x"])
     z = uav["position"][lost][:, 2]
     assert z.min() > z[0] - 0.3
-    assert z[-1] > crest + cfg["sim"]["failsafe_height"] - 0.2
+    assert z[-1] > crest + cfg["failsafe"]["height"] - 0.2
     assert np.abs(uav["position"][lost][-1, 0:2] - x0[0:2]).max() < 1.0
     # meanwhile the USV's controller kept the USV, and after the rejoin the vehicles land together
     assert not (s["controllers"]["usv"]["failures"])
@@ -69,9 +69,12 @@ def test_a_killed_controller_is_restarted_and_its_vehicle_still_lands(tmp_path):
     assert s["restarts"] == {"usv_mpc": 1}
     [loss] = s["controller_losses"]
     assert loss["vehicle"] == "usv" and loss["rejoined"] is not None
-    usv = logs.read(tmp_path)["USV_COMMAND"]
-    # the restarted controller starts from the state of its first answer, not from t = 0
-    assert usv.t[usv.t > loss["lost"]].min() >= loss["lost"]
+    goal = logs.read(tmp_path)["USV_GOAL"]
+    # the restarted controller starts from the current state, not from the scenario's
+    # initial goal: its goal stays where the vehicles had agreed before the kill
+    before = goal["position"][goal.t < loss["lost"]][-1]
+    after = goal["position"][goal.t > loss["lost"]]
+    assert np.abs(after[:10, 0:2] - before[0:2]).max() < 1.0
     assert s["landed"] and s["complete"]
     no_process_left(tmp_path)
 

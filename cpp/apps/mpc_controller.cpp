@@ -31,8 +31,9 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
 
 }  // namespace
 
-MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self)
-    : config_(config), self_(self), solver_(ocp, config.horizon_steps, config.ipopt, config.ipopt), goal_(config.initial_goal) {
+MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self,
+                             VehicleHooks hooks)
+    : config_(config), self_(self), hooks_(std::move(hooks)), solver_(ocp, config.horizon_steps, config.ipopt, config.ipopt), goal_(config.initial_goal) {
   apply_config(config_, solver_.instance());
   peer_.sender = self == Sender::Uav ? Sender::Usv : Sender::Uav;
   std::copy(config.peer_initial_goal.begin(), config.peer_initial_goal.end(), peer_.position.begin());
@@ -72,9 +73,14 @@ double MpcController::peer_goal_age(int64_t utime) const {
   return peer_received_ ? (utime - peer_.utime) * kSecondsPerMicro : -1.0;
 }
 
-std::vector<double> MpcController::held_input(int64_t utime) const {
+std::vector<double> MpcController::held_input(int64_t utime, const std::vector<double>& x_init) {
   const int nu = static_cast<int>(config_.input_guess.size());
-  if (plan_inputs_.empty() || consecutive_failures_ > kMaxHeldSolves) return config_.input_guess;
+  if (plan_inputs_.empty() || consecutive_failures_ > kMaxHeldSolves) {
+    if (!failsafe_reference_) failsafe_reference_ = hooks_.failsafe_reference(x_init);
+    std::vector<double> u = solver_.problem().failsafe(x_init, *failsafe_reference_);
+    const bool finite = std::all_of(u.begin(), u.end(), [](double v) { return std::isfinite(v); });
+    return finite ? u : config_.input_guess;
+  }
   const int steps = static_cast<int>(plan_inputs_.size()) / nu;
   const int k = std::clamp(static_cast<int>((utime - plan_utime_) * kSecondsPerMicro / config_.dt), 0, steps - 1);
   return {plan_inputs_.begin() + k * nu, plan_inputs_.begin() + (k + 1) * nu};
@@ -89,6 +95,15 @@ void MpcController::fill_prediction(Status& status) const {
   status.predicted_states = rows(r.states, solver_.problem().nx());
   status.predicted_inputs = rows(r.inputs, solver_.problem().nu());
   status.prediction_dt = config_.dt;
+}
+
+void MpcController::begin_step(int64_t utime, const std::vector<double>& x_init) {
+  if (last_utime_ >= 0 || utime == 0 || joined_) return;
+  joined_ = true;
+  auto [goal, peer] = hooks_.join(x_init);
+  goal_ = goal;
+  if (!peer_received_) peer_.position = peer;
+  solver_.set_cold_start(config_.input_guess, goal_);
 }
 
 StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init) {
@@ -109,6 +124,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   std::vector<double> u0 = r.u0;
   if (r.success() && clamp_usable(u0, config_.input_bounds)) {
     consecutive_failures_ = 0;
+    failsafe_reference_.reset();
     goal_ = r.goal;
     plan_inputs_ = r.inputs;
     plan_utime_ = utime;
@@ -117,7 +133,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   } else {
     ++failures_;
     ++consecutive_failures_;
-    out.command.input = held_input(utime);
+    out.command.input = held_input(utime, x_init);
     // A converged plan sits within Ipopt's bound relaxation; the actuators get it inside the bounds.
     for (std::size_t i = 0; i < out.command.input.size(); ++i) {
       out.command.input[i] = std::clamp(out.command.input[i], config_.input_bounds.lower[i], config_.input_bounds.upper[i]);

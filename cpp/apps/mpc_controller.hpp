@@ -4,6 +4,8 @@
 // It knows nothing of LCM: inputs and outputs are the plain structs.
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,15 @@ namespace landing {
 // Consecutive failed solves answered from the previous plan before the failsafe input.
 constexpr int kMaxHeldSolves = 5;
 
+// What only the vehicle knows, for the states x of its OCP.
+struct VehicleHooks {
+  // The reference of the OCP's failsafe law for the state where the failsafe begins.
+  std::function<std::vector<double>(const std::vector<double>& x)> failsafe_reference;
+  // A controller that starts mid-run (a restart) guesses its own goal and the
+  // peer's from its first state, not from the scenario's start: {goal, peer position}.
+  std::function<std::pair<std::vector<double>, Vec3>(const std::vector<double>& x)> join;
+};
+
 struct StepOutcome {
   Command command;
   Status status;
@@ -26,7 +37,7 @@ struct StepOutcome {
 // override the solver core's warm-start defaults): one source for each option.
 class MpcController {
  public:
-  MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self);
+  MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self, VehicleHooks hooks);
 
   // Vehicle code sets live parameters, stage parameters and samples here.
   OcpInstance& instance() { return solver_.instance(); }
@@ -62,6 +73,10 @@ class MpcController {
   // The goal of the last successful solve (the initial goal before any).
   const std::vector<double>& goal() const { return goal_; }
 
+  // Call first in each control step, before reading peer() or goal(): a
+  // controller whose first state comes mid-run (a restart) takes its goal and
+  // the peer's from that state instead of the scenario's start.
+  void begin_step(int64_t utime, const std::vector<double>& x_init);
   // One control step for the state x_init (OCP state) measured at utime.
   StepOutcome step(int64_t utime, const std::vector<double>& x_init);
 
@@ -76,11 +91,14 @@ class MpcController {
     count_rejected(why);
     return false;
   }
-  std::vector<double> held_input(int64_t utime) const;
+  std::vector<double> held_input(int64_t utime, const std::vector<double>& x_init);
   void fill_prediction(Status& status) const;
 
   ControllerConfig config_;
   Sender self_;
+  VehicleHooks hooks_;
+  std::optional<std::vector<double>> failsafe_reference_;  // set while the failsafe flies
+  bool joined_ = false;  // begin_step took the goals from a mid-run first state
   OcpSolver solver_;
   Goal peer_;
   bool peer_received_ = false;

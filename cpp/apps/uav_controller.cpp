@@ -23,8 +23,24 @@ UavLandingConfig UavController::read_landing(ParamsFile& file) {
   return c;
 }
 
+VehicleHooks UavController::hooks() {
+  VehicleHooks h;
+  // Hold x, y and climb to failsafe.height above the deck's crest there (never lower than now).
+  h.failsafe_reference = [this](const std::vector<double>& x) {
+    const double crest = mpc_.peer().position[2] + mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]});
+    return std::vector<double>{x[0], x[1], std::max(x[2], crest + failsafe_height_)};
+  };
+  // Joining mid-run: the goal where the multirotor is, the USV's under it until its goal arrives.
+  h.join = [this](const std::vector<double>& x) {
+    return std::pair<std::vector<double>, Vec3>{{x[0], x[1], x[2]}, {x[0], x[1], mpc_.config().peer_initial_goal[2]}};
+  };
+  return h;
+}
+
 UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file)
-    : mpc_(ocp, read_controller_config(file, ocp), Sender::Uav), landing_(read_landing(file)) {
+    : mpc_(ocp, read_controller_config(file, ocp), Sender::Uav, hooks()), landing_(read_landing(file)),
+      failsafe_height_(file.number("failsafe.height")) {
+  if (!(failsafe_height_ >= 0)) file.fail("failsafe.height", "must be 0 or more");
   file.finish();
   mpc_.instance().set_param("h_d", {landing_.config().h_d});  // one key, landing.h_d, for (15) and (25)
   mpc_.instance().set_samples({}, {});
@@ -46,6 +62,10 @@ void UavController::bound_goal_height(OcpInstance& ocp) const {
 }
 
 VehicleStep UavController::step(const MultirotorState& state) {
+  std::vector<double> x(state.position.begin(), state.position.end());
+  x.insert(x.end(), state.velocity.begin(), state.velocity.end());
+  x.insert(x.end(), state.quaternion.begin(), state.quaternion.end());
+  mpc_.begin_step(state.utime, x);
   const double t = state.utime * kSecondsPerMicro;
   const Goal& usv = mpc_.peer();
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
@@ -63,9 +83,6 @@ VehicleStep UavController::step(const MultirotorState& state) {
   }
   bound_goal_height(ocp);
 
-  std::vector<double> x(state.position.begin(), state.position.end());
-  x.insert(x.end(), state.velocity.begin(), state.velocity.end());
-  x.insert(x.end(), state.quaternion.begin(), state.quaternion.end());
   StepOutcome out = mpc_.step(state.utime, x);
 
   VehicleStep step;

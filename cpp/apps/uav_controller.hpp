@@ -24,10 +24,12 @@ class UavController {
 
  private:
   static UavLandingConfig read_landing(ParamsFile& file);
+  VehicleHooks hooks();
   void bound_goal_height(OcpInstance& ocp) const;
 
   MpcController mpc_;
   UavLanding landing_;
+  double failsafe_height_;  // m above the deck's crest
 };
 
 }  // namespace landing

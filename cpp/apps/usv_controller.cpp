@@ -9,8 +9,20 @@ UsvStrategy parse_usv_strategy(ParamsFile& file) {
   file.fail("strategy", "unknown strategy '" + name + "' (cooperative, calm, ride_the_wave)");
 }
 
+// The failsafe law (stop) takes no reference. Joining mid-run, the goal is
+// where the USV is (world: NED y flipped), and so is the multirotor's until
+// its goal arrives (the USV's co-op cost ignores the goal's height).
+VehicleHooks UsvController::hooks() {
+  VehicleHooks h;
+  h.failsafe_reference = [](const std::vector<double>&) { return std::vector<double>{}; };
+  h.join = [](const std::vector<double>& x) {
+    return std::pair<std::vector<double>, Vec3>{{x[0], -x[1]}, {x[0], -x[1], 0.0}};
+  };
+  return h;
+}
+
 UsvController::UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file)
-    : mpc_(ocp, read_controller_config(file, ocp), Sender::Usv),
+    : mpc_(ocp, read_controller_config(file, ocp), Sender::Usv, hooks()),
       deck_height_(file.number("deck_height")),
       eps1_(file.number("landing.eps1")),
       strategy_(parse_usv_strategy(file)),
@@ -42,10 +54,12 @@ std::vector<double> UsvController::reduced_state(const UsvState& s) {
 }
 
 VehicleStep UsvController::step(const UsvState& state) {
+  const std::vector<double> x = reduced_state(state);
+  mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
   if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kSecondsPerMicro);
-  StepOutcome out = mpc_.step(state.utime, reduced_state(state));
+  StepOutcome out = mpc_.step(state.utime, x);
 
   VehicleStep step;
   step.command = out.command;

@@ -38,6 +38,7 @@ class UsvController {
   static std::vector<double> reduced_state(const UsvState& state);
 
  private:
+  static VehicleHooks hooks();
   void set_tilt_samples(double t);
 
   MpcController mpc_;

@@ -73,6 +73,11 @@ typedef struct {
   int n_aux;
   const char* const* aux_names;
   const landing_ocp_function* aux;
+  /* The failsafe law (x, reference) -> u the controller applies after too many
+   * failed solves (python/landing/models/failsafe.py); its reference has
+   * n_failsafe_ref entries. */
+  landing_ocp_function failsafe;
+  int n_failsafe_ref;
 } landing_ocp_descriptor;
 
 #ifdef __cplusplus

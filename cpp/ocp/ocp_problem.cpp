@@ -43,7 +43,7 @@ int expected_nq(const landing_ocp_descriptor& d, int which) {
 OcpGroup::OcpGroup(const landing_ocp_group& group)
     : info(group), value(group.value), derivatives(group.derivatives), hessian(group.hessian) {}
 
-OcpProblem::OcpProblem(const landing_ocp_descriptor& descriptor) : d_(descriptor) {
+OcpProblem::OcpProblem(const landing_ocp_descriptor& descriptor) : d_(descriptor), failsafe_(descriptor.failsafe) {
   groups_.reserve(LANDING_OCP_N_GROUPS);
   for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
     groups_.emplace_back(d_.groups[which]);
@@ -64,6 +64,15 @@ GeneratedFunction& OcpProblem::aux(const std::string& name) {
   fail(std::string(d_.vehicle) + " OCP has no auxiliary function '" + name + "'");
 }
 
+std::vector<double> OcpProblem::failsafe(const std::vector<double>& x, const std::vector<double>& reference) {
+  if (static_cast<int>(x.size()) != d_.nx || static_cast<int>(reference.size()) != d_.n_failsafe_ref) {
+    throw std::invalid_argument(std::string(d_.vehicle) + " failsafe: x or reference has the wrong size");
+  }
+  std::vector<double> u(d_.nu);
+  if (!failsafe_({x.data(), reference.data()}, {u.data()})) throw std::runtime_error("the failsafe law failed");
+  return u;
+}
+
 void OcpProblem::check() const {
   int offset = 0;
   for (int i = 0; i < d_.n_params; ++i) {
@@ -71,6 +80,10 @@ void OcpProblem::check() const {
     offset += d_.params[i].size;
   }
   if (offset != d_.np) fail("parameter blocks do not add up to np");
+  expect_counts(failsafe_, 2, 1);
+  expect_column(failsafe_, true, 0, d_.nx);
+  expect_column(failsafe_, true, 1, d_.n_failsafe_ref);
+  expect_column(failsafe_, false, 0, d_.nu);
   for (const GeneratedFunction& f : aux_) {
     expect_counts(f, 2, 1);
     expect_column(f, true, 0, d_.ngoal);

@@ -45,6 +45,10 @@ class OcpProblem {
   // Distinct cost names in group order ("track", "coop", "tilt") and each group's index into it.
   // An auxiliary (goal, p) -> scalar function by name; throws std::invalid_argument if unknown.
   GeneratedFunction& aux(const std::string& name);
+  // The failsafe law (x, reference) -> u; throws std::invalid_argument on wrong
+  // sizes, std::runtime_error if the generated code fails.
+  std::vector<double> failsafe(const std::vector<double>& x, const std::vector<double>& reference);
+  int n_failsafe_ref() const { return d_.n_failsafe_ref; }
   const std::vector<std::string>& cost_names() const { return cost_names_; }
   int cost_index(int which) const { return cost_index_.at(which); }
 
@@ -54,6 +58,7 @@ class OcpProblem {
   const landing_ocp_descriptor& d_;
   std::vector<OcpGroup> groups_;
   std::vector<GeneratedFunction> aux_;
+  GeneratedFunction failsafe_;
   std::vector<std::string> cost_names_;
   std::vector<int> cost_index_;
 };

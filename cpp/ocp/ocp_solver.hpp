@@ -80,6 +80,7 @@ class OcpSolver {
   // Parameters, stage parameters, samples and bounds are set on the instance.
   OcpInstance& instance() { return instance_; }
   const OcpProblem& problem() const { return problem_; }
+  OcpProblem& problem() { return problem_; }
   const NlpLayout& layout() const { return nlp_->layout(); }
 
   // The cold start: x_k = x_init, u_k = input, goal = goal (default zeros).

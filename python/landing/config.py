@@ -97,8 +97,13 @@ SCHEMA: dict[str, Any] = {
                              "(its vehicle then flies its failsafe)", 0.1, 600),
         "lost_periods": I("-", "real time: control periods without a command before a controller counts as lost",
                           1, 1000),
-        "failsafe_height": F("m", "a lost multirotor climbs to this height above the deck's crest", 0, 50),
+        "realtime_solve_fraction": F("-", "real time: each solve's wall-time cap (Ipopt max_wall_time) as a "
+                                     "fraction of its controller's period", 0.05, 1),
         "seed": I("-", "seed of every random generator of the run", 0, 2**31 - 1),
+    },
+    "failsafe": {
+        "height": F("m", "a multirotor without its optimiser (lost controller, too many failed solves) holds its "
+                    "x, y and climbs to this height above the deck's crest", 0, 50),
     },
     "wave": {
         "calm_x": F("m", "x of the calm line of A_W (40 in the paper)", -AREA, AREA),

@@ -85,6 +85,7 @@ def _uav(cfg: dict) -> dict:
         "landing.lambda_m": land["lambda_m"],
         "landing.clear_heave": land["clear_heave"],
         "landing.goal_z_rate": land["goal_z_rate"],
+        "failsafe.height": cfg["failsafe"]["height"],
         **_ipopt(cfg, "uav"),
     }
 

@@ -153,6 +153,14 @@ def _raise_interrupt(signum, frame):  # noqa: ARG001 - signal handler signature
 CONTROLLERS = ("uav_mpc", "usv_mpc")
 
 
+def cap_solves_in_real_time(cfg: dict) -> None:
+    """In real time a solve may not outlast its control period: cap Ipopt's wall time below it."""
+    for vehicle in ("uav", "usv"):
+        budget = cfg["sim"]["realtime_solve_fraction"] / cfg[vehicle]["control_rate"]  # s
+        options = cfg[vehicle]["ipopt"]
+        options["max_wall_time"] = min(options["max_wall_time"], budget)
+
+
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         restarts: int = 0) -> tuple[dict, Path]:
     """Run a scenario end to end; returns (summary, run folder). Raises LaunchError.
@@ -160,6 +168,8 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     A controller that exits is restarted up to `restarts` times (its vehicle flies
     the simulator's failsafe meanwhile); any other exit ends the run."""
     cfg = config.load(scenario, overrides)
+    if realtime:
+        cap_solves_in_real_time(cfg)
     source = f"{scenario} {' '.join(overrides)}"
     try:
         params = {v: controller_params.render(cfg, v, source) for v in ("uav", "usv")}

@@ -268,6 +268,26 @@ TEST(a_peer_goal_older_than_the_last_or_ahead_of_the_clock_is_rejected) {
   CHECK(rejected(s, Rejection::future) == 3 && rejected(s, Rejection::stale) == 1);
 }
 
+TEST(a_controller_starting_mid_run_takes_its_goals_from_its_first_state) {
+  // A restart at t = 5 s, 23 m short of the scenario's initial goal (x = 35 m)
+  // and 13 m from the USV's (x = 20 m), before any peer goal has arrived.
+  Uav uav;
+  MultirotorState state = uav_start();
+  state.utime = 5000000;
+  state.position = {7.0, 0.0, 2.0};
+  const VehicleStep out = uav.controller.step(state);
+  CHECK(solved(out.status));
+  CHECK(std::fabs(out.goal.position[0] - 7.0) < 0.5);
+
+  Usv usv;
+  UsvState boat = usv_start();
+  boat.utime = 5000000;
+  boat.eta[0] = 7.0;
+  const VehicleStep usv_out = usv.controller.step(boat);
+  CHECK(solved(usv_out.status));
+  CHECK(std::fabs(usv_out.goal.position[0] - 7.0) < 0.5);
+}
+
 TEST(a_params_file_for_the_other_vehicle_is_rejected) {
   ParamsFile usv_file = params("usv");
   CHECK(contains(params_error([&] { read_controller_config(usv_file, uav_ocp()); }), "vehicle"));

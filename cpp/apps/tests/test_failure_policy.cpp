@@ -1,6 +1,7 @@
 // MpcController's failure policy, through the real controllers: a failed solve
 // replays the last successful plan for up to kMaxHeldSolves solves, then the
-// failsafe input (input_guess); nothing else reaches the actuators.
+// OCP's failsafe law (python/landing/models/failsafe.py); nothing else reaches
+// the actuators.
 #include <string>
 #include <vector>
 
@@ -113,8 +114,10 @@ TEST(failures_after_a_success_replay_the_plan_then_fail_safe) {
       CHECK(out.status.mode == Mode::HoldPrevious);
       for (std::size_t i = 0; i < out.command.input.size(); ++i) CHECK_NEAR(out.command.input[i], run.plan[j][i], 1e-6);
     } else {
+      // the failsafe law: hold where the failsafe began, so brake the 30 m/s towards +x
       CHECK(out.status.mode == Mode::Failsafe);
-      CHECK(out.command.input == run.config.input_guess);
+      CHECK(finite(out.command.input) && within(out.command.input, run.config.input_bounds));
+      CHECK(out.command.input[2] < 0.0);  // pitch rate: tilt the thrust towards -x
     }
   }
   // A success ends the failsafe and restarts the count of held solves.

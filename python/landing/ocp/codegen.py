@@ -14,7 +14,8 @@ own per-instance parameter q (stage: s_k, sample: t_j, otherwise empty):
 
 l, c and dl/dz are dense; the Jacobian and the Hessian are sparse. The
 definition's auxiliary functions (goal, p) -> scalar go with the values as
-`<vehicle>_aux_<name>`. The C
+`<vehicle>_aux_<name>`, and so does its failsafe law (x, reference) -> u as
+`<vehicle>_failsafe`. The C
 descriptor `<vehicle>_ocp_descriptor()` (type in cpp/ocp/ocp_descriptor.h)
 lists the dimensions, the parameter blocks and these functions, so the C++
 core assembles any horizon N and any number of samples without knowing the
@@ -106,6 +107,16 @@ def aux_functions(d: OcpDefinition) -> list[ca.Function]:
     ]
 
 
+def failsafe_symbol(vehicle: str) -> str:
+    return f"{vehicle}_failsafe"
+
+
+def failsafe_function(d: OcpDefinition) -> ca.Function:
+    """The failsafe law (x, reference) -> u under its C symbol name."""
+    x, ref = ca.SX.sym("x", d.nx), ca.SX.sym("ref", d.failsafe.size1_in(1))
+    return ca.Function(failsafe_symbol(d.name), [x, ref], [d.failsafe(x, ref)], ["x", "ref"], ["u"], FUNCTION_OPTIONS)
+
+
 def _c_string(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -160,7 +171,8 @@ def descriptor_source(d: OcpDefinition, groups: list[GroupExpressions]) -> str:
         f"  {_c_string(v)}, {d.nx}, {d.nu}, {d.ngoal}, {d.np}, {d.ns},\n"
         f"  {len(d.params)}, {v}_params, {stage_names}, {state_names}, {input_names},\n"
         "  {\n" + "\n".join(group_entries) + "\n  },\n"
-        f"  {len(d.aux)}, {aux_ref}, {f'{v}_aux' if d.aux else 'NULL'}\n}};\n\n"
+        f"  {len(d.aux)}, {aux_ref}, {f'{v}_aux' if d.aux else 'NULL'},\n"
+        f"  LANDING_OCP_FUNCTION({failsafe_symbol(v)}), {d.failsafe.size1_in(1)}\n}};\n\n"
         f"const landing_ocp_descriptor* {v}_ocp_descriptor(void) {{ return &{v}_descriptor; }}\n"
     )
 
@@ -188,6 +200,7 @@ def generated_files(vehicle: str) -> dict[str, str]:
             if kind == "value":
                 for fn in aux_functions(d):
                     cg.add(fn)
+                cg.add(failsafe_function(d))
             cg.generate(tmp + "/")
         files = {p.name: p.read_text() for p in Path(tmp).iterdir()}
     files[f"{vehicle}_ocp.h"] = descriptor_header(vehicle)

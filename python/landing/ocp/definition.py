@@ -39,6 +39,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from landing import wave
+
 
 @dataclass(frozen=True)
 class ParamBlock:
@@ -70,6 +72,8 @@ class OcpDefinition:
     # Auxiliary (goal, p) -> scalar functions the controller evaluates at the
     # solution (not part of the NLP), by name.
     aux: tuple[tuple[str, ca.Function], ...] = ()
+    # (x, reference) -> u: the input after too many failed solves (landing.models.failsafe)
+    failsafe: ca.Function | None = None
 
     @property
     def np(self) -> int:
@@ -126,6 +130,11 @@ class OcpDefinition:
             sizes = [fn.size_in(i) for i in range(fn.n_in())]
             if sizes != [(self.ngoal, 1), (self.np, 1)] or fn.n_out() != 1 or fn.size_out(0) != (1, 1):
                 raise ValueError(f"{self.name} aux '{name}' must map (goal, p) to a scalar")
+        if self.failsafe is None:
+            raise ValueError(f"{self.name} has no failsafe law")
+        fs = self.failsafe
+        if fs.n_in() != 2 or fs.size_in(0) != (self.nx, 1) or fs.n_out() != 1 or fs.size_out(0) != (self.nu, 1):
+            raise ValueError(f"{self.name} failsafe must map (x, reference) to u")
         names = [b.name for b in self.params]
         if len(set(names)) != len(names):
             raise ValueError(f"{self.name} parameter block names repeat: {names}")
@@ -159,3 +168,8 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
         t=ca.SX.sym("t"),
         blocks=blocks,
     )
+
+
+def heave_aux(goal: ca.SX, p: ca.SX, wave_params: ca.SX) -> tuple[str, ca.Function]:
+    """The aux `heave_amplitude`: how far the wave lifts the water at the point (goal[0], goal[1])."""
+    return "heave_amplitude", ca.Function("heave", [goal, p], [wave.heave_amplitude(goal[0], goal[1], wave_params)])

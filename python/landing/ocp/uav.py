@@ -14,9 +14,9 @@ from __future__ import annotations
 import casadi as ca
 
 from landing import wave
-from landing.models import multirotor
+from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
-from landing.ocp.definition import OcpDefinition, ParamBlock, symbols
+from landing.ocp.definition import OcpDefinition, ParamBlock, heave_aux, symbols
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="USV artificial goal, world frame"),
@@ -74,4 +74,7 @@ def definition() -> OcpDefinition:
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
+        # the heave at a point given as the goal: how high the failsafe must climb there
+        aux=(heave_aux(goal, p, blocks["wave"]),),
+        failsafe=failsafe.multirotor_hold(),
     )

@@ -14,9 +14,9 @@ from __future__ import annotations
 import casadi as ca
 
 from landing import wave
-from landing.models import otter
+from landing.models import failsafe, otter
 from landing.models.integrators import rk4
-from landing.ocp.definition import OcpDefinition, ParamBlock, symbols
+from landing.ocp.definition import OcpDefinition, ParamBlock, heave_aux, symbols
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="multirotor artificial goal, world frame"),
@@ -58,5 +58,6 @@ def definition() -> OcpDefinition:
         sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
-        aux=(("heave_amplitude", ca.Function("heave", [goal, p], [wave.heave_amplitude(goal[0], goal[1], blocks["wave"])])),),
+        aux=(heave_aux(goal, p, blocks["wave"]),),
+        failsafe=failsafe.usv_stop(),
     )

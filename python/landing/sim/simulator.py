@@ -28,7 +28,7 @@ import lcm
 import numpy as np
 
 from landing import bus, channels, wave
-from landing.sim import failsafe
+from landing.models import failsafe
 from landing.messages import (
     multirotor_command_t,
     multirotor_state_t,
@@ -40,6 +40,7 @@ from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
 
 US_PER_SECOND = 1_000_000  # utime is in microseconds
+HOLD = failsafe.multirotor_hold()
 READY_TIMEOUT = 30.0  # s (wall) for both controllers to report ready
 
 
@@ -167,7 +168,7 @@ class Simulator:
         if v is self.uav:
             p = self.plants.uav[0:3]
             crest = self.plants.deck_offset + float(wave.heave_amplitude(p[0], p[1], self.plants.wave))
-            v.hold = np.array([p[0], p[1], max(p[2], crest + self.cfg["sim"]["failsafe_height"])])
+            v.hold = np.array([p[0], p[1], max(p[2], crest + self.cfg["failsafe"]["height"])])
         self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
                             values={f"{v.name}_lost": 1.0})
         self._apply_failsafe(v)
@@ -180,10 +181,13 @@ class Simulator:
 
     def _apply_failsafe(self, v: Vehicle) -> None:
         if v is self.usv:
-            v.command = failsafe.USV_STOP
+            v.command = np.array(failsafe.USV_STOP)
             return
         u = self.cfg["uav"]
-        v.command = failsafe.multirotor_hold(self.plants.uav, v.hold, u["thrust_bounds"], max(u["body_rate_bounds"]))
+        # the autopilot's own rate limit: it may roll and yaw although the planar MPC does not
+        rate = max(u["body_rate_bounds"])
+        command = np.ravel(HOLD(self.plants.uav, v.hold))
+        v.command = np.clip(command, [u["thrust_bounds"][0], -rate, -rate, -rate], [u["thrust_bounds"][1], rate, rate, rate])
 
     # --- the run ----------------------------------------------------------------
     def _wait_ready(self) -> None:

@@ -1,0 +1,69 @@
+"""What a vehicle does without its optimiser: one definition of each failsafe law.
+
+The same CasADi functions serve the controllers (generated to C: the input
+after too many failed solves) and the simulator (the vehicle's own autopilot
+when its controller is lost), so both fall back to the very same behaviour.
+
+- Multirotor `hold`: go to and hold a point, here the horizontal position where
+  the failsafe began at a safe height above the deck's crest (never descending
+  onto it blind). A PD law on position gives the wanted acceleration; the
+  thrust is its component along the body z axis, and the body rates turn that
+  axis towards it. The result still has to be clamped to the input bounds.
+- USV `stop`: both propellers at rest.
+
+Each law is (x, reference) -> u.
+"""
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from landing.models import multirotor, otter
+
+# PD gains of the multirotor hold: critically damped, ~2 s to settle
+POSITION_GAIN = 1.0  # 1/s^2
+VELOCITY_GAIN = 2.0  # 1/s
+ATTITUDE_GAIN = 4.0  # 1/s, body rate per radian of tilt error
+MAX_TILT = math.radians(30.0)  # rad, of the wanted thrust axis from the vertical
+CLIMB_SPEED = 1.0  # m/s, the MPC's own descent bound: the climb is as gentle
+MIN_LIFT = 0.5 * multirotor.GRAVITY  # m/s^2: the wanted thrust axis always points up
+
+HOLD_REFERENCE = 3  # m, world: the point to hold
+
+
+def _rotation(q):
+    """R(q): body to world."""
+    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
+    return ca.vertcat(
+        ca.horzcat(1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)),
+        ca.horzcat(2 * (qx * qy + qw * qz), 1 - 2 * (qx**2 + qz**2), 2 * (qy * qz - qw * qx)),
+        ca.horzcat(2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx**2 + qy**2)),
+    )
+
+
+def multirotor_hold() -> ca.Function:
+    """(x, hold) -> [thrust, wx, wy, wz] taking the multirotor state x = [p, v, q] to the point hold."""
+    x, hold = ca.SX.sym("x", multirotor.NX), ca.SX.sym("hold", HOLD_REFERENCE)
+    p, v, q = x[0:3], x[3:6], x[6:10] / ca.norm_2(x[6:10])
+    error = hold - p
+    climb = ca.fmin(CLIMB_SPEED, ca.fmax(-CLIMB_SPEED, POSITION_GAIN / VELOCITY_GAIN * error[2]))  # m/s
+    ax, ay = POSITION_GAIN * error[0] - VELOCITY_GAIN * v[0], POSITION_GAIN * error[1] - VELOCITY_GAIN * v[1]
+    az = ca.fmax(MIN_LIFT, multirotor.GRAVITY + VELOCITY_GAIN * (climb - v[2]))
+    horizontal = ca.sqrt(ax**2 + ay**2 + 1e-12)
+    scale = ca.fmin(1.0, az * math.tan(MAX_TILT) / horizontal)
+    wanted = ca.vertcat(scale * ax, scale * ay, az)
+    rotation = _rotation(q)
+    b3 = rotation[:, 2]
+    rates = ATTITUDE_GAIN * ca.mtimes(rotation.T, ca.cross(b3, wanted / ca.norm_2(wanted)))
+    u = ca.vertcat(ca.dot(wanted, b3), rates[0], rates[1], 0.0)
+    return ca.Function("multirotor_hold", [x, hold], [u], ["x", "hold"], ["u"])
+
+
+USV_STOP = (0.0, 0.0)  # rad/s, both propellers
+
+
+def usv_stop() -> ca.Function:
+    """(x, no reference) -> USV_STOP, whatever the state."""
+    x, ref = ca.SX.sym("x", otter.NX_REDUCED), ca.SX.sym("ref", 0)
+    return ca.Function("usv_stop", [x, ref], [ca.DM(USV_STOP)], ["x", "ref"], ["u"])
