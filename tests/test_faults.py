@@ -4,10 +4,11 @@ from __future__ import annotations
 import json
 import subprocess
 
+import lcm
 import numpy as np
 
 from conftest import finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
-from landing import config, logs
+from landing import config, logs, plots, summary
 from landing.messages import controller_status_t, sim_event_t
 
 # the Cooperative multirotor is descending onto the deck from t = 5.4 s
@@ -97,3 +98,13 @@ def test_failed_solves_never_reach_the_actuators(tmp_path):
     # each failure is flagged in the status that goes with its command
     flagged = np.isin(status["mode"], [controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE])
     assert flagged.sum() == s["controllers"]["uav"]["failures"]
+
+
+def test_a_log_without_messages_still_reads_summarises_and_plots(tmp_path):
+    # what a run leaves when it fails at once: the figures must not hide the real error
+    lcm.EventLog(str(tmp_path / "log.lcm"), "w").close()
+    run = logs.read(tmp_path)
+    assert run["UAV_STATE"]["position"].shape == (0, 3)
+    s = summary.summarize(run)
+    assert not s["landed"] and not s["complete"] and s["controller_losses"] == []
+    assert all(p.exists() for p in plots.plot_run(run, tmp_path))

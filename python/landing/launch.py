@@ -4,8 +4,9 @@
 the simulator on an LCM port of their own, waits for the simulator to finish,
 then writes summary.json and the figures into --out (default: a new folder
 under runs/). A process that dies ends the run with a message naming it and
-its exit status; the log is kept either way, and Ctrl-C (or SIGTERM) stops
-every child and leaves an incomplete summary.
+its exit status, unless it is a controller and `--restarts` allows another
+start; the log is kept either way, and Ctrl-C (or SIGTERM) stops every child
+and leaves an incomplete summary.
 """
 from __future__ import annotations
 

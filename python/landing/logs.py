@@ -71,8 +71,11 @@ class RunLog:
         return next((e for e in self.events if e.kind == kind), None)
 
 
-def _series(msgs: list, names: tuple[str, ...]) -> Series:
+def _series(msgs: list, names: tuple[str, ...], msg_type: type) -> Series:
     t = np.array([m.utime * SECONDS_PER_US for m in msgs])
+    if not msgs:  # keep each field's shape, so that a log without a channel's messages still plots
+        blank = msg_type()
+        return Series(t, {n: np.zeros((0, *np.shape(getattr(blank, n)))) for n in names}, msgs)
     return Series(t, {n: np.array([getattr(m, n) for m in msgs]) for n in names}, msgs)
 
 
@@ -94,5 +97,6 @@ def read(path: Path | str) -> RunLog:
     for event in lcm.EventLog(str(path), "r"):
         if event.channel in by_channel and (msg := gate.accept(event.channel, event.data, event.timestamp)) is not None:
             by_channel[event.channel].append(msg)
-    series = {key: _series(by_channel[channels.channel(key)], names) for key, names in FIELDS.items()}
+    series = {key: _series(by_channel[channels.channel(key)], names, bus.TYPES[channels.channel(key)])
+              for key, names in FIELDS.items()}
     return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected))

@@ -35,7 +35,8 @@ def save(fig, path: Path) -> None:
 def _finish(fig, ax, path: Path, **labels) -> None:
     ax.set(**labels)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(loc="best", fontsize=8)
+    if ax.get_legend_handles_labels()[0]:  # an empty log has nothing to label
+        ax.legend(loc="best", fontsize=8)
     save(fig, path)
 
 

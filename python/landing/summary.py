@@ -72,8 +72,8 @@ def controller_losses(run: logs.RunLog) -> list[dict]:
     """Each time the simulator lost a controller: which vehicle, when (s), and when it rejoined (s, or None)."""
     out: list[dict] = []
     for e in run.events:
-        if e.kind not in (sim_event_t.CONTROLLER_LOST, sim_event_t.CONTROLLER_REJOINED):
-            continue
+        if e.kind not in (sim_event_t.CONTROLLER_LOST, sim_event_t.CONTROLLER_REJOINED) or not e.n_values:
+            continue  # the simulator names the vehicle in the event's one value
         vehicle = e.value_names[0].split("_")[0]
         t = e.utime * logs.SECONDS_PER_US
         if e.kind == sim_event_t.CONTROLLER_LOST:
