@@ -108,3 +108,19 @@ def test_a_log_without_messages_still_reads_summarises_and_plots(tmp_path):
     s = summary.summarize(run)
     assert not s["landed"] and not s["complete"] and s["controller_losses"] == []
     assert all(p.exists() for p in plots.plot_run(run, tmp_path))
+
+
+def test_real_time_caps_every_solve_below_its_period_and_reports_deadline_misses(tmp_path):
+    proc = landing_run(tmp_path, "--realtime")
+    code, stdout, stderr = finished(proc)
+    assert code == 0, stdout + stderr
+    cfg = config.load("cooperative")
+    for vehicle in ("uav", "usv"):
+        cap = cfg["sim"]["realtime_solve_fraction"] / cfg[vehicle]["control_rate"]
+        assert f"ipopt.max_wall_time = {cap!r}" in (tmp_path / f"{vehicle}.params").read_text()
+        misses = _summary(tmp_path)["controllers"][vehicle]["deadline_misses"]
+        assert isinstance(misses, int) and misses >= 0
+    commands = logs.read(tmp_path)["UAV_COMMAND"]
+    lo, hi = cfg["uav"]["thrust_bounds"]
+    assert len(commands) > 0 and ((commands["thrust"] >= lo) & (commands["thrust"] <= hi)).all()
+    assert np.isfinite(commands["body_rate"]).all()
