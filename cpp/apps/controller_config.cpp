@@ -41,6 +41,7 @@ ControllerConfig read_controller_config(ParamsFile& file, const landing_ocp_desc
   c.input_bounds = read_bounds(file, "u", ocp.nu);
   c.goal_bounds = read_bounds(file, "goal", ocp.ngoal);
   for (const auto& [name, text] : file.take_prefix("ipopt.")) c.ipopt[name] = parse_ipopt_option(text);
+  c.record_problems = file.integer("record_problems") != 0;
   return c;
 }
 

@@ -24,10 +24,11 @@ struct ControllerConfig {
   double dt = 0.0;              // s, prediction step (the OCP's "dt" block)
   std::vector<double> initial_goal;       // OCP goal (ngoal)
   std::vector<double> peer_initial_goal;  // m, world (3): the peer goal until one is received
-  std::vector<double> input_guess;        // nu: cold-start input, and the failsafe input
+  std::vector<double> input_guess;        // nu: cold-start input
   std::vector<std::pair<std::string, std::vector<double>>> static_params;  // param.<block>
   BlockBounds state_bounds, input_bounds, goal_bounds;
   IpoptOptions ipopt;
+  bool record_problems = false;  // publish each problem solved (ocp_problem_t), for landing bench
 };
 
 // Reads the common keys; `vehicle` must match the file's and the descriptor's.

@@ -100,6 +100,7 @@ class ControllerNode {
     publish(Vehicle::goal_channel(), to_lcm(out.goal));
     publish(Vehicle::status_channel(), to_lcm(out.status));
     publish(Vehicle::command_channel(), Vehicle::command_message(out.command));
+    if (out.problem) publish(Vehicle::problem_channel(), to_lcm(*out.problem));
   }
 
   lcm::LCM& lcm_;

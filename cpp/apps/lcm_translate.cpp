@@ -126,6 +126,34 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.input_dim = s.predicted_inputs.empty() ? 0 : static_cast<int32_t>(s.predicted_inputs[0].size());
   msg.predicted_inputs = s.predicted_inputs;
   msg.prediction_dt = s.prediction_dt;
+  msg.eval_time_us = s.eval_time_us;
+  msg.peak_rss_kb = s.peak_rss_kb;
+  return msg;
+}
+
+landing_msgs::ocp_problem_t to_lcm(const Problem& p) {
+  landing_msgs::ocp_problem_t msg;
+  msg.utime = p.utime;
+  msg.vehicle = static_cast<int8_t>(p.vehicle);
+  msg.horizon = p.horizon;
+  msg.nx = static_cast<int32_t>(p.x_init.size());
+  msg.x_init = p.x_init;
+  msg.np = static_cast<int32_t>(p.p.size());
+  msg.p = p.p;
+  msg.n_stage_values = static_cast<int32_t>(p.stage_params.size());
+  msg.stage_params = p.stage_params;
+  msg.n_samples = static_cast<int32_t>(p.sample_times.size());
+  msg.sample_times = p.sample_times;
+  msg.sample_weights = p.sample_weights;
+  msg.n_w = static_cast<int32_t>(p.w_lower.size());
+  msg.w_lower = p.w_lower;
+  msg.w_upper = p.w_upper;
+  msg.warm = p.warm;
+  msg.w_start = p.w_start;
+  msg.z_lower_start = p.z_lower_start;
+  msg.z_upper_start = p.z_upper_start;
+  msg.n_g = static_cast<int32_t>(p.lambda_start.size());
+  msg.lambda_start = p.lambda_start;
   return msg;
 }
 

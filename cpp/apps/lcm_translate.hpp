@@ -16,6 +16,7 @@
 #include "landing_msgs/controller_status_t.hpp"
 #include "landing_msgs/multirotor_command_t.hpp"
 #include "landing_msgs/multirotor_state_t.hpp"
+#include "landing_msgs/ocp_problem_t.hpp"
 #include "landing_msgs/usv_command_t.hpp"
 #include "landing_msgs/usv_state_t.hpp"
 #include "plain_types.hpp"
@@ -61,6 +62,7 @@ landing_msgs::multirotor_state_t to_lcm(const MultirotorState& s);
 landing_msgs::usv_state_t to_lcm(const UsvState& s);
 landing_msgs::artificial_goal_t to_lcm(const Goal& g);
 landing_msgs::controller_status_t to_lcm(const Status& s);
+landing_msgs::ocp_problem_t to_lcm(const Problem& p);
 landing_msgs::multirotor_command_t to_multirotor_command(const Command& c);
 landing_msgs::usv_command_t to_usv_command(const Command& c);
 

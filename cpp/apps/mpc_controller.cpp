@@ -1,5 +1,7 @@
 #include "mpc_controller.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -27,6 +29,12 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
     u[i] = std::min(hi, std::max(lo, u[i]));
   }
   return true;
+}
+
+long peak_rss_kb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;  // KiB on Linux
 }
 
 }  // namespace
@@ -86,6 +94,28 @@ std::vector<double> MpcController::held_input(int64_t utime, const std::vector<d
   return {plan_inputs_.begin() + k * nu, plan_inputs_.begin() + (k + 1) * nu};
 }
 
+Problem MpcController::record_problem(int64_t utime, const std::vector<double>& x_init) {
+  const OcpInstance& instance = solver_.instance();
+  const PrimalDual& start = solver_.start();
+  Problem p;
+  p.utime = utime;
+  p.vehicle = self_;
+  p.horizon = instance.horizon();
+  p.x_init = x_init;
+  p.p = instance.p();
+  const int ns = solver_.problem().ns();
+  p.stage_params.assign(instance.stage_params(0), instance.stage_params(0) + ns * instance.horizon());
+  p.sample_times = instance.sample_times();
+  p.sample_weights = instance.sample_weights();
+  solver_.w_bounds(p.w_lower, p.w_upper);
+  p.warm = solver_.started_warm();
+  p.w_start = start.w;
+  p.z_lower_start = start.z_lower;
+  p.z_upper_start = start.z_upper;
+  p.lambda_start = start.lambda;
+  return p;
+}
+
 void MpcController::fill_prediction(Status& status) const {
   const SolveResult& r = solver_.result();
   for (const CostValue& c : r.costs) {
@@ -117,6 +147,9 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   s.state_utime = utime;
   s.vehicle = self_;
   s.solve_time_us = static_cast<int32_t>(r.solve_time_us);
+  s.eval_time_us = static_cast<int32_t>(r.eval_time_us);
+  s.peak_rss_kb = peak_rss_kb();
+  if (config_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
   s.return_status = static_cast<int32_t>(r.status);
   s.peer_goal_age = peer_goal_age(utime);

@@ -30,6 +30,7 @@ struct VehicleHooks {
 struct StepOutcome {
   Command command;
   Status status;
+  std::optional<Problem> problem;  // config.record_problems: the problem just solved
   std::vector<double> goal;  // OCP goal (ngoal) now in force
 };
 
@@ -93,6 +94,7 @@ class MpcController {
   }
   std::vector<double> held_input(int64_t utime, const std::vector<double>& x_init);
   void fill_prediction(Status& status) const;
+  Problem record_problem(int64_t utime, const std::vector<double>& x_init);
 
   ControllerConfig config_;
   Sender self_;

@@ -73,6 +73,18 @@ struct Status {
   std::vector<std::vector<double>> predicted_states;  // N + 1 rows of nx
   std::vector<std::vector<double>> predicted_inputs;  // N rows of nu
   double prediction_dt = 0.0;  // s
+  int32_t eval_time_us = 0;    // of solve_time_us, in the generated functions
+  int64_t peak_rss_kb = 0;     // the process's peak resident memory so far
+};
+
+// One solved problem with its start point (see ocp_problem_t.lcm).
+struct Problem {
+  int64_t utime = 0;
+  Sender vehicle = Sender::Uav;
+  int horizon = 0;
+  std::vector<double> x_init, p, stage_params, sample_times, sample_weights, w_lower, w_upper;
+  bool warm = false;
+  std::vector<double> w_start, z_lower_start, z_upper_start, lambda_start;
 };
 
 }  // namespace landing

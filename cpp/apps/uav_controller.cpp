@@ -1,5 +1,7 @@
 #include "uav_controller.hpp"
 
+#include <utility>
+
 #include <algorithm>
 
 namespace landing {
@@ -93,6 +95,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
   step.goal.position = to_vec3(out.goal);
   step.goal.landing_possible = false;
   step.status = out.status;
+  step.problem = std::move(out.problem);
   step.status.tilt_active = landing_.active();
   return step;
 }

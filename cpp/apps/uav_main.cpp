@@ -15,6 +15,7 @@ struct Uav {
   static const char* peer_goal_channel() { return landing::channels::USV_GOAL_RELAYED; }
   static const char* goal_channel() { return landing::channels::UAV_GOAL; }
   static const char* status_channel() { return landing::channels::UAV_STATUS; }
+  static const char* problem_channel() { return landing::channels::UAV_PROBLEM; }
   static const char* command_channel() { return landing::channels::UAV_COMMAND; }
   static const landing_ocp_descriptor& ocp() { return *uav_ocp_descriptor(); }
   static landing_msgs::multirotor_command_t command_message(const landing::Command& c) {

@@ -1,5 +1,7 @@
 #include "usv_controller.hpp"
 
+#include <utility>
+
 namespace landing {
 UsvStrategy parse_usv_strategy(ParamsFile& file) {
   const std::string name = file.text("strategy");
@@ -72,6 +74,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   // (21) with the USV's world position (NED y points the other way).
   step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], out.goal[0], out.goal[1], eps1_);
   step.status = out.status;
+  step.problem = std::move(out.problem);
   step.status.tilt_active = strategy_ != UsvStrategy::Cooperative;
   return step;
 }

@@ -15,6 +15,7 @@ struct Usv {
   static const char* peer_goal_channel() { return landing::channels::UAV_GOAL_RELAYED; }
   static const char* goal_channel() { return landing::channels::USV_GOAL; }
   static const char* status_channel() { return landing::channels::USV_STATUS; }
+  static const char* problem_channel() { return landing::channels::USV_PROBLEM; }
   static const char* command_channel() { return landing::channels::USV_COMMAND; }
   static const landing_ocp_descriptor& ocp() { return *usv_ocp_descriptor(); }
   static landing_msgs::usv_command_t command_message(const landing::Command& c) { return landing::to_usv_command(c); }

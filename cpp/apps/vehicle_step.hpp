@@ -2,6 +2,8 @@
 // to send to the peer, and the status to publish.
 #pragma once
 
+#include <optional>
+
 #include "plain_types.hpp"
 
 namespace landing {
@@ -10,6 +12,7 @@ struct VehicleStep {
   Command command;
   Goal goal;
   Status status;
+  std::optional<Problem> problem;  // when the controller records its problems
 };
 
 }  // namespace landing

@@ -118,6 +118,7 @@ void OcpSolver::fill_result(Ipopt::ApplicationReturnStatus status, bool warm,
   result_.status = status;
   result_.warm = warm;
   result_.iterations = nlp_->iterations();
+  result_.eval_time_us = static_cast<long long>(nlp_->eval_seconds() * 1e6);
   result_.solve_time_us = std::chrono::duration_cast<std::chrono::microseconds>(elapsed).count();
   result_.objective = nlp_->objective();
   result_.w = w;

@@ -54,6 +54,7 @@ struct SolveResult {
   bool warm = false;  // started from the shifted previous solution
   int iterations = 0;
   long long solve_time_us = 0;  // wall time of the Ipopt call
+  long long eval_time_us = 0;   // of which in the generated functions (the rest is Ipopt's own work)
   double objective = 0.0;
   std::vector<double> w;       // the primal solution, NlpLayout order
   std::vector<double> goal;    // ngoal
@@ -82,6 +83,11 @@ class OcpSolver {
   const OcpProblem& problem() const { return problem_; }
   OcpProblem& problem() { return problem_; }
   const NlpLayout& layout() const { return nlp_->layout(); }
+  // The point the last solve started from, and whether it carried multipliers (a warm start).
+  const PrimalDual& start() const { return nlp_->start(); }
+  bool started_warm() const { return result_.warm; }
+  // The bounds on w of the last solve.
+  void w_bounds(std::vector<double>& lower, std::vector<double>& upper) { nlp_->w_bounds(lower, upper); }
 
   // The cold start: x_k = x_init, u_k = input, goal = goal (default zeros).
   void set_cold_start(const std::vector<double>& input, const std::vector<double>& goal);

@@ -3,6 +3,7 @@
 #include <IpIpoptData.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <numeric>
 #include <utility>
 
@@ -41,6 +42,7 @@ bool ShootingNlp::prepare() {
   if (rebuild) build_terms();
   refresh_term_parameters();
   values_valid_ = derivatives_valid_ = false;
+  eval_seconds_ = 0.0;
   return rebuild;
 }
 
@@ -110,6 +112,26 @@ void ShootingNlp::refresh_term_parameters() {
   }
 }
 
+// Adds the wall time of its scope to `total` (s).
+class EvalTimer {
+ public:
+  explicit EvalTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~EvalTimer() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  EvalTimer(const EvalTimer&) = delete;
+  EvalTimer& operator=(const EvalTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+void ShootingNlp::w_bounds(std::vector<double>& lower, std::vector<double>& upper) {
+  lower.resize(layout_.n_w());
+  upper.resize(layout_.n_w());
+  std::vector<double> g_lower(layout_.n_g()), g_upper(layout_.n_g());
+  get_bounds_info(layout_.n_w(), lower.data(), upper.data(), layout_.n_g(), g_lower.data(), g_upper.data());
+}
+
 const double* ShootingNlp::gather(const Term& t, const double* w) {
   std::vector<double>& z = z_[t.group];
   for (std::size_t i = 0; i < z.size(); ++i) z[i] = w[t.z_index[i]];
@@ -117,6 +139,7 @@ const double* ShootingNlp::gather(const Term& t, const double* w) {
 }
 
 bool ShootingNlp::evaluate_values(const double* w) {
+  EvalTimer timer(eval_seconds_);
   const double* p = instance_.p().data();
   f_ = 0.0;
   std::fill(costs_.begin(), costs_.end(), 0.0);
@@ -134,6 +157,7 @@ bool ShootingNlp::evaluate_values(const double* w) {
 }
 
 bool ShootingNlp::evaluate_derivatives(const double* w) {
+  EvalTimer timer(eval_seconds_);
   const double* p = instance_.p().data();
   std::fill(grad_f_.begin(), grad_f_.end(), 0.0);
   for (const Term& t : terms_) {
@@ -241,6 +265,7 @@ bool ShootingNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt
     return true;
   }
   invalidate_if(new_x);
+  EvalTimer timer(eval_seconds_);
   const double* p = instance_.p().data();
   for (const Term& t : terms_) {
     const double sigma = obj_factor * weight(t);

@@ -32,6 +32,10 @@ class ShootingNlp : public Ipopt::TNLP {
   int iterations() const { return iterations_; }
   double objective() const { return objective_; }
   const std::vector<double>& costs() const { return costs_; }
+  // Wall time spent in the generated functions since the last prepare(), s.
+  double eval_seconds() const { return eval_seconds_; }
+  // The bounds on w that get_bounds_info hands to Ipopt.
+  void w_bounds(std::vector<double>& lower, std::vector<double>& upper);
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override;
@@ -91,6 +95,7 @@ class ShootingNlp : public Ipopt::TNLP {
 
   PrimalDual start_, solution_;
   bool start_has_duals_ = false;
+  double eval_seconds_ = 0.0;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   int iterations_ = 0;
   double objective_ = 0.0;

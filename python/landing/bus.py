@@ -175,6 +175,14 @@ class Gate:
             if not self._in_flight or not self._in_flight[channel, data]:
                 raise Rejected("unsent")
             self._in_flight[channel, data] -= 1
+        elif kind == "PROBLEM":
+            _finite(msg.x_init, msg.p, msg.stage_params, msg.sample_times, msg.sample_weights, msg.w_start,
+                    msg.z_lower_start, msg.z_upper_start, msg.lambda_start)
+            if msg.vehicle != SENDERS[vehicle]:
+                raise Rejected("sender")
+            self._newer(channel, msg.utime)
+            _not_after(msg.utime, max(self._clock(vehicle), 0))
+            self._last[channel] = msg.utime
         elif kind == "STATUS":
             _finite(msg.peer_goal_age, msg.prediction_dt)
             if msg.vehicle != SENDERS[vehicle]:

@@ -20,6 +20,8 @@ CHANNELS = {
     "UAV_STATUS": ("UAV_STATUS", "controller_status_t", "uav_mpc", "simulator, logger"),
     "USV_STATUS": ("USV_STATUS", "controller_status_t", "usv_mpc", "simulator, logger"),
     "SIM_EVENT": ("SIM_EVENT", "sim_event_t", "simulator", "logger"),
+    "UAV_PROBLEM": ("UAV_PROBLEM", "ocp_problem_t", "uav_mpc (with ocp.record_problems)", "logger (landing bench)"),
+    "USV_PROBLEM": ("USV_PROBLEM", "ocp_problem_t", "usv_mpc (with ocp.record_problems)", "logger (landing bench)"),
 }
 
 

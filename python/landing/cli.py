@@ -11,6 +11,7 @@ SUBCOMMANDS = {
     "run": ("landing.launch", "run one scenario: logger, both controllers and the simulator"),
     "plot": ("landing.plots", "redraw a run's figures from its log"),
     "experiments": ("landing.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
+    "bench": ("landing.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),
     "spy": ("landing.spy", "watch the live LCM traffic in lcm-spy with the project's types"),
 }
 

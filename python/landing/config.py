@@ -122,6 +122,8 @@ SCHEMA: dict[str, Any] = {
     "ocp": {
         "goal_costs_per_stage": B("apply the co-operation costs (15), (19) and the Calm tilt cost (20) at each of "
                                   "the N prediction stages, like the tracking sums, instead of once (see README)"),
+        "record_problems": B("the controllers publish every problem they solve, with its start point, on "
+                             "UAV_PROBLEM / USV_PROBLEM (for landing bench; ~10 kB per solve)"),
     },
     "landing": {
         "h_d": F("m", "holding height above the USV goal (15) and centre of the landing function (25)", 0, 20),

@@ -41,6 +41,7 @@ def _horizon(cfg: dict, vehicle: str) -> dict:
         "horizon_steps": v["horizon_steps"],
         "control_period": 1.0 / v["control_rate"],
         "param.dt": v["horizon"] / v["horizon_steps"],
+        "record_problems": cfg["ocp"]["record_problems"],
     }
 
 
