@@ -11,6 +11,7 @@ from landing.messages import (
     controller_status_t,
     multirotor_command_t,
     multirotor_state_t,
+    ocp_problem_t,
     sim_event_t,
     usv_command_t,
     usv_state_t,
@@ -39,7 +40,19 @@ def uav_status():
         predicted_states=[[30.0 - 0.1 * k, 0.0, 5.0 - 0.05 * k, -1.0, 0.0, -0.5, 1.0, 0.0, 0.0, 0.0] for k in range(HORIZON + 1)],
         input_dim=4, n_inputs=HORIZON,
         predicted_inputs=[[9.81 + 0.01 * k, 0.0, 0.05, 0.0] for k in range(HORIZON)],
-        prediction_dt=0.1,
+        prediction_dt=0.1, eval_time_us=412, peak_rss_kb=137_000,
+    )
+
+
+def usv_problem():
+    n_w, n_g = 2 + 10 * 2 + 8, 8 + 10 * 8 + 1
+    return make(
+        ocp_problem_t,
+        utime=1_500_000, vehicle=artificial_goal_t.SENDER_USV, horizon=10, nx=8, x_init=[12.3, 0.05, 0.0, 1.5, 0.0, 0.0, 60.0, 60.0],
+        np=3, p=[20.0, 0.0, 0.1], n_stage_values=10, stage_params=[0.0] + [1.0] * 9,
+        n_samples=2, sample_times=[0.0, 5.0], sample_weights=[500.0, 500.0],
+        n_w=n_w, w_lower=[-1e19] * n_w, w_upper=[1e19] * n_w, warm=True,
+        w_start=[0.5] * n_w, z_lower_start=[0.0] * n_w, z_upper_start=[0.0] * n_w, n_g=n_g, lambda_start=[-1.0] * n_g,
     )
 
 
@@ -73,6 +86,7 @@ SAMPLES = {
         landing_possible=True,
     ),
     "controller_status_t": uav_status(),
+    "ocp_problem_t": usv_problem(),
     "sim_event_t": make(
         sim_event_t,
         utime=21_340_000, kind=sim_event_t.TOUCHDOWN, description="touchdown at x = 36.1 m",
