@@ -4,12 +4,27 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import lcm
 
-from landing import channels
+from landing import channels, logs
+from landing.experiments import Run, execute
 from landing.messages import multirotor_state_t
 from landing.paths import REPO_ROOT
+
+
+def execute_runs(runs: dict[str, Run], root) -> dict:
+    """name -> (summary, log) of each run, two at a time, each in its own folder under root."""
+
+    def one(item):
+        name, run = item
+        out = root / name
+        out.mkdir()
+        return name, (execute(run, out, fresh=True), logs.read(out))
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(pool.map(one, runs.items()))
 
 
 def landing_run(out, *args, **popen):

@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 import math
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
 
+from conftest import execute_runs
 from landing import logs
-from landing.experiments import Run, execute
+from landing.experiments import Run
 from landing.sim.relay import GoalRelay
 
 GOAL_PERIOD = 0.02  # s, the multirotor's control period: how often it sends a goal
@@ -137,16 +137,7 @@ RUNS = {
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     """name -> (summary, log) of every run above, two at a time."""
-    root = tmp_path_factory.mktemp("link")
-
-    def one(item):
-        name, run = item
-        out = root / name
-        out.mkdir()
-        return name, (execute(run, out, fresh=True), logs.read(out))
-
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        return dict(pool.map(one, RUNS.items()))
+    return execute_runs(RUNS, tmp_path_factory.mktemp("link"))
 
 
 def landed_with_consensus(runs, name) -> dict:

@@ -1,13 +1,12 @@
 """The paper's wave-aware behaviour (Sections IV-B and V), through real lockstep runs."""
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
-
 import numpy as np
 import pytest
 
-from landing import config, logs
-from landing.experiments import Run, execute
+from conftest import execute_runs
+from landing import config
+from landing.experiments import Run
 
 RUNS = {
     "cooperative": Run("cooperative", "cooperative"),
@@ -27,16 +26,7 @@ RUNS = {
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     """name -> (summary, log) of every run above, two at a time."""
-    root = tmp_path_factory.mktemp("strategies")
-
-    def one(item):
-        name, run = item
-        out = root / name
-        out.mkdir()
-        return name, (execute(run, out, fresh=True), logs.read(out))
-
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        return dict(pool.map(one, RUNS.items()))
+    return execute_runs(RUNS, tmp_path_factory.mktemp("strategies"))
 
 
 def summary(runs, name):
