@@ -45,7 +45,10 @@ DOUBLES = {  # the fields each channel's rule holds finite
     "artificial_goal_t": ("position", "heave_amplitude"),
     "controller_status_t": ("peer_goal_age", "prediction_dt"),
     "sim_event_t": ("position", "f_w", "v_rel"),
+    "ocp_problem_t": ("x_init", "p", "w_start", "lambda_start"),
 }
+# both runs record the controllers' problems, so that their channels carry traffic to fuzz too
+RECORDING = ("--set", "ocp.record_problems=true")
 # the reason each mutation is made for; relayed goals are copies of goals sent or "unsent" for the log reader
 REASON = {"random_bytes": "fingerprint", "other_type": "fingerprint", "truncated": "malformed"}
 # who subscribes to each channel during the run, and must count what it rejects there
@@ -139,7 +142,7 @@ class Fuzzer(threading.Thread):
             return ["area", "sender", "field"]
         if kind in ("STATUS", "EVENT"):
             return ["sender", "field"] if kind == "STATUS" else ["field"]
-        return []
+        return ["sender"] if kind == "PROBLEM" else []
 
     def _make(self, name: str, template, mutation: str) -> bytes:
         rng = self.rng
@@ -171,9 +174,9 @@ class Fuzzer(threading.Thread):
             m.position[axis] = rng.choice([lo - rng.uniform(1e-6, 1e6), hi + rng.uniform(1e-6, 1e6)])
             m.sequence += rng.randrange(1, 1000)
         elif mutation == "sender":
-            own = m.sender if kind != "STATUS" else m.vehicle
+            own = m.sender if kind not in ("STATUS", "PROBLEM") else m.vehicle
             wrong = rng.choice([v for v in INT8 if v != own])
-            if kind == "STATUS":
+            if kind in ("STATUS", "PROBLEM"):
                 m.vehicle = wrong
             else:
                 m.sender = wrong
@@ -194,7 +197,7 @@ class Fuzzer(threading.Thread):
         rng = self.rng
         if kind == "COMMAND":
             m.state_utime = m.utime = rng.randint(-FAR, m.state_utime)
-        elif kind in ("STATE", "GOAL"):
+        elif kind in ("STATE", "GOAL", "PROBLEM"):
             m.utime = rng.randint(-FAR, m.utime)  # not newer than the newest: stale
         else:  # relayed goals (same sequence), statuses and events: strictly older
             m.utime = rng.randint(-FAR, m.utime - 1)
@@ -203,7 +206,7 @@ class Fuzzer(threading.Thread):
         ahead = FUTURE_MARGIN_US + self.rng.randint(0, FAR)
         if kind == "COMMAND":
             m.state_utime = m.utime = self._clock(vehicle) + ahead
-        elif kind in ("GOAL", "STATUS"):
+        elif kind in ("GOAL", "STATUS", "PROBLEM"):
             m.utime = self._clock(vehicle) + ahead
         elif kind == "GOAL_RELAYED":  # newer than the last, and beyond the receiver's lead
             receiver = "USV" if vehicle == "UAV" else "UAV"
@@ -237,7 +240,7 @@ def test_a_status_claiming_2_31_empty_rows_is_rejected_at_once():
 
 
 def _fuzzed_run(out) -> Fuzzer:
-    proc = landing_run(out)
+    proc = landing_run(out, *RECORDING)
     deadline = time.monotonic() + 60
     while not (out / "lcm_url").exists():
         assert time.monotonic() < deadline and proc.poll() is None, "the run has no bus"
@@ -258,7 +261,7 @@ def _fuzzed_run(out) -> Fuzzer:
 def runs(tmp_path_factory):
     """An unfuzzed and a fuzzed lockstep run of the cooperative scenario."""
     clean = tmp_path_factory.mktemp("clean")
-    code, stdout, stderr = finished(landing_run(clean))
+    code, stdout, stderr = finished(landing_run(clean, *RECORDING))
     assert code == 0, f"landing run failed:\n{stdout}\n{stderr}"
     fuzzed = tmp_path_factory.mktemp("fuzzed")
     fuzzer = _fuzzed_run(fuzzed)
