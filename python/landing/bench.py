@@ -15,8 +15,8 @@ the first horizon's run the controllers record every problem they solve with
 the point Ipopt started from (`ocp.record_problems`), and the bench solves
 each again from that very point with the scenario's Ipopt options, timed
 around the call. The ratio baseline / controller is printed for the median
-and the p99, and the largest difference of the first input shows both solve
-the same problem. Figures only: nothing here asserts a time.
+and the p99, and the difference of the first inputs (median and max) shows
+both solve the same problem. Figures only: nothing here asserts a time.
 """
 from __future__ import annotations
 
