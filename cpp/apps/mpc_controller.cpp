@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace landing {
 namespace {
@@ -128,8 +129,7 @@ void MpcController::fill_prediction(Status& status) const {
 }
 
 void MpcController::begin_step(int64_t utime, const std::vector<double>& x_init) {
-  if (last_utime_ >= 0 || utime == 0 || joined_) return;
-  joined_ = true;
+  if (last_utime_ >= 0 || utime == 0) return;  // step() sets last_utime_: this runs once
   auto [goal, peer] = hooks_.join(x_init);
   goal_ = goal;
   if (!peer_received_) peer_.position = peer;
@@ -180,6 +180,17 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   out.command.state_utime = utime;
   out.goal = goal_;
   return out;
+}
+
+VehicleStep MpcController::vehicle_step(int64_t utime, StepOutcome&& out) {
+  VehicleStep step;
+  step.command = std::move(out.command);
+  step.status = std::move(out.status);
+  step.problem = std::move(out.problem);
+  step.goal.utime = utime;
+  step.goal.sender = self_;
+  step.goal.sequence = ++sequence_;
+  return step;
 }
 
 Status MpcController::ready_status(int64_t utime) const {

@@ -12,6 +12,7 @@
 #include "controller_config.hpp"
 #include "ocp_solver.hpp"
 #include "plain_types.hpp"
+#include "vehicle_step.hpp"
 
 namespace landing {
 
@@ -81,8 +82,10 @@ class MpcController {
   // One control step for the state x_init (OCP state) measured at utime.
   StepOutcome step(int64_t utime, const std::vector<double>& x_init);
 
-  // Sequence number of the next goal this vehicle sends.
-  int64_t next_goal_sequence() { return ++sequence_; }
+  // What every vehicle sends alike after step(): the outcome's command, status
+  // and problem, and a goal message stamped with utime, this vehicle and the
+  // next sequence number. The vehicle fills in the goal's position and flags.
+  VehicleStep vehicle_step(int64_t utime, StepOutcome&& out);
 
   // A ready heartbeat before the first state arrives.
   Status ready_status(int64_t utime) const;
@@ -100,7 +103,6 @@ class MpcController {
   Sender self_;
   VehicleHooks hooks_;
   std::optional<std::vector<double>> failsafe_reference_;  // set while the failsafe flies
-  bool joined_ = false;  // begin_step took the goals from a mid-run first state
   OcpSolver solver_;
   Goal peer_;
   bool peer_received_ = false;

@@ -86,16 +86,10 @@ VehicleStep UavController::step(const MultirotorState& state) {
   bound_goal_height(ocp);
 
   StepOutcome out = mpc_.step(state.utime, x);
-
-  VehicleStep step;
-  step.command = out.command;
-  step.goal.utime = state.utime;
-  step.goal.sender = Sender::Uav;
-  step.goal.sequence = mpc_.next_goal_sequence();
-  step.goal.position = to_vec3(out.goal);
+  const Vec3 goal = to_vec3(out.goal);
+  VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
+  step.goal.position = goal;
   step.goal.landing_possible = false;
-  step.status = out.status;
-  step.problem = std::move(out.problem);
   step.status.tilt_active = landing_.active();
   return step;
 }

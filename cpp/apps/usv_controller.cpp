@@ -62,19 +62,13 @@ VehicleStep UsvController::step(const UsvState& state) {
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
   if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, x);
-
-  VehicleStep step;
-  step.command = out.command;
-  step.goal.utime = state.utime;
-  step.goal.sender = Sender::Usv;
-  step.goal.sequence = mpc_.next_goal_sequence();
+  const std::vector<double> goal = out.goal;
+  VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
   // The USV cannot choose its height: its goal's z is its deck's still-water height.
-  step.goal.position = {out.goal.at(0), out.goal.at(1), deck_height_};
-  step.goal.heave_amplitude = mpc_.eval_aux("heave_amplitude", out.goal);
+  step.goal.position = {goal.at(0), goal.at(1), deck_height_};
+  step.goal.heave_amplitude = mpc_.eval_aux("heave_amplitude", goal);
   // (21) with the USV's world position (NED y points the other way).
-  step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], out.goal[0], out.goal[1], eps1_);
-  step.status = out.status;
-  step.problem = std::move(out.problem);
+  step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], eps1_);
   step.status.tilt_active = strategy_ != UsvStrategy::Cooperative;
   return step;
 }
