@@ -29,11 +29,11 @@ import time
 from pathlib import Path
 
 import casadi as ca
-import lcm
 import numpy as np
 
-from landing import channels, config, launch, logs, paths, plots  # plots selects the Agg backend
-from landing.messages import controller_status_t, ocp_problem_t
+from landing import config, launch, logs, paths, plots  # plots selects the Agg backend
+from landing.summary import percentiles
+from landing.messages import controller_status_t
 from landing.ocp import get_definition
 from landing.ocp.nlp import build_nlp
 import matplotlib.pyplot as plt  # noqa: E402,I001
@@ -41,11 +41,7 @@ import matplotlib.pyplot as plt  # noqa: E402,I001
 VEHICLES = ("uav", "usv")
 
 
-def _figures(ms: np.ndarray) -> dict:
-    if not ms.size:
-        return {k: None for k in ("median", "p95", "p99", "max")}
-    return {"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95)),
-            "p99": float(np.percentile(ms, 99)), "max": float(ms.max())}
+SPEED_PERCENTILES = {"median": 50, "p95": 95, "p99": 99, "max": 100}
 
 
 def controller_figures(status: logs.Series, period_s: float) -> dict:
@@ -59,7 +55,7 @@ def controller_figures(status: logs.Series, period_s: float) -> dict:
         "solves": int(solving.sum()),
         "cold_ms": float(ms[0]) if ms.size else None,
         "cold_iterations": int(iterations[0]) if ms.size else None,
-        "warm_ms": _figures(ms[1:]),
+        "warm_ms": percentiles(ms[1:], SPEED_PERCENTILES),
         "iterations": {"median": float(np.median(iterations[1:])) if ms.size > 1 else None,
                        "max": int(iterations[1:].max()) if ms.size > 1 else None},
         "eval_share": float(eval_ms.sum() / ms.sum()) if ms.sum() > 0 else None,
@@ -67,11 +63,6 @@ def controller_figures(status: logs.Series, period_s: float) -> dict:
         "period_ms": period_s * 1000.0,
         "peak_rss_mb": peak / 1024.0,
     }
-
-
-def _problems(log_path: Path, vehicle: str) -> list:
-    channel = channels.channel(f"{vehicle.upper()}_PROBLEM")
-    return [ocp_problem_t.decode(e.data) for e in lcm.EventLog(str(log_path), "r") if e.channel == channel]
 
 
 class _Baseline:
@@ -111,13 +102,13 @@ class _Baseline:
         return wall_ms, int(solver.stats()["iter_count"]), u0
 
 
-def baseline_figures(run_dir: Path, vehicle: str, cfg: dict) -> dict:
+def baseline_figures(log: logs.RunLog, vehicle: str, cfg: dict) -> dict:
     """Solve every recorded problem of `vehicle` again with nlpsol; compare with the controller's."""
-    problems = _problems(run_dir / "log.lcm", vehicle)
+    problems = log.messages(f"{vehicle.upper()}_PROBLEM")
     if not problems:
         return {"solves": 0}
     baseline = _Baseline(vehicle, cfg[vehicle]["horizon_steps"], cfg[vehicle]["ipopt"])
-    status = logs.read(run_dir)[f"{vehicle.upper()}_STATUS"]
+    status = log[f"{vehicle.upper()}_STATUS"]
     applied = {m.state_utime: m.predicted_inputs[0] for m in status.messages if m.n_inputs}
     ms, iterations, du = [], [], []
     for m in problems:
@@ -127,7 +118,7 @@ def baseline_figures(run_dir: Path, vehicle: str, cfg: dict) -> dict:
         if m.utime in applied:
             du.append(float(np.max(np.abs(u0 - np.array(applied[m.utime])))))
     ms = np.array(ms)
-    return {"solves": len(problems), "cold_ms": float(ms[0]), "warm_ms": _figures(ms[1:]),
+    return {"solves": len(problems), "cold_ms": float(ms[0]), "warm_ms": percentiles(ms[1:], SPEED_PERCENTILES),
             "iterations": {"median": float(np.median(iterations[1:])), "max": int(max(iterations[1:]))},
             "u0_difference": {"median": float(np.median(du)), "max": float(np.max(du))} if du else None}
 
@@ -150,7 +141,7 @@ def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> 
         for v in VEHICLES:
             entry["controllers"][v] = controller_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
             if record:
-                entry["controllers"][v]["baseline"] = baseline_figures(run_dir, v, cfg)
+                entry["controllers"][v]["baseline"] = baseline_figures(log, v, cfg)
         results["horizons"][str(n)] = entry
     return results
 

@@ -56,9 +56,14 @@ class RunLog:
     series: dict[str, Series]
     events: list  # sim_event_t messages in log order
     rejected: dict[str, dict[str, int]]  # messages left out, {channel: {reason: count}}
+    accepted: dict[str, list]  # channel -> every message that passed its rule, in log order
 
     def __getitem__(self, key: str) -> Series:
         return self.series[key]
+
+    def messages(self, key: str) -> list:
+        """The accepted messages of channel `key` of the channel table, e.g. UAV_PROBLEM."""
+        return self.accepted[channels.channel(key)]
 
     @property
     def undecodable(self) -> int:
@@ -99,4 +104,4 @@ def read(path: Path | str) -> RunLog:
             by_channel[event.channel].append(msg)
     series = {key: _series(by_channel[channels.channel(key)], names, bus.TYPES[channels.channel(key)])
               for key, names in FIELDS.items()}
-    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected))
+    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected), by_channel)

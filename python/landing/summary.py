@@ -33,14 +33,12 @@ def consensus(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> tuple[float
     return float(t[hits[0]]), float((x_uav[hits[0]] + x_usv[hits[0]]) / 2)
 
 
-def _percentiles(values: np.ndarray) -> dict:
-    if not values.size:
-        return {"median": None, "p99": None, "max": None}
-    return {
-        "median": float(np.median(values)),
-        "p99": float(np.percentile(values, 99)),
-        "max": float(np.max(values)),
-    }
+PERCENTILES = {"median": 50, "p99": 99, "max": 100}
+
+
+def percentiles(values: np.ndarray, which: dict[str, float] = PERCENTILES) -> dict:
+    """name -> percentile of `values` for each of `which` (name -> percent); None for no values."""
+    return {name: float(np.percentile(values, q)) if values.size else None for name, q in which.items()}
 
 
 def controller_figures(status: logs.Series, deadline_misses: int | None) -> dict:
@@ -50,7 +48,7 @@ def controller_figures(status: logs.Series, deadline_misses: int | None) -> dict
     ages = status["peer_goal_age"][status["peer_goal_age"] >= 0] if len(status) else np.array([])  # -1: none yet
     return {
         "solves": int(solving.sum()),
-        "solve_ms": _percentiles(solve_ms),
+        "solve_ms": percentiles(solve_ms),
         "iterations_median": float(np.median(iterations)) if iterations.size else None,
         "deadline_misses": deadline_misses,
         "failures": int(status["failures"][-1]) if len(status) else 0,
