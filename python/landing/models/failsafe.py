@@ -26,10 +26,11 @@ POSITION_GAIN = 1.0  # 1/s^2
 VELOCITY_GAIN = 2.0  # 1/s
 ATTITUDE_GAIN = 4.0  # 1/s, body rate per radian of tilt error
 MAX_TILT = math.radians(30.0)  # rad, of the wanted thrust axis from the vertical
-CLIMB_SPEED = 1.0  # m/s, the MPC's own descent bound: the climb is as gentle
 MIN_LIFT = 0.5 * multirotor.GRAVITY  # m/s^2: the wanted thrust axis always points up
 
-HOLD_REFERENCE = 3  # m, world: the point to hold
+# reference of the hold: the point (m, world) and the vertical speed bound (m/s, the
+# MPC's own |vz| bound, uav.speed_bounds[2]: the climb is as gentle as its descent)
+HOLD_REFERENCE = 4
 
 
 def _rotation(q):
@@ -43,11 +44,11 @@ def _rotation(q):
 
 
 def multirotor_hold() -> ca.Function:
-    """(x, hold) -> [thrust, wx, wy, wz] taking the multirotor state x = [p, v, q] to the point hold."""
-    x, hold = ca.SX.sym("x", multirotor.NX), ca.SX.sym("hold", HOLD_REFERENCE)
+    """(x, [point, vz bound]) -> [thrust, wx, wy, wz] taking the multirotor state x = [p, v, q] to the point."""
+    x, ref = ca.SX.sym("x", multirotor.NX), ca.SX.sym("hold", HOLD_REFERENCE)
     p, v, q = x[0:3], x[3:6], x[6:10] / ca.norm_2(x[6:10])
-    error = hold - p
-    climb = ca.fmin(CLIMB_SPEED, ca.fmax(-CLIMB_SPEED, POSITION_GAIN / VELOCITY_GAIN * error[2]))  # m/s
+    error, speed = ref[0:3] - p, ref[3]
+    climb = ca.fmin(speed, ca.fmax(-speed, POSITION_GAIN / VELOCITY_GAIN * error[2]))  # m/s
     ax, ay = POSITION_GAIN * error[0] - VELOCITY_GAIN * v[0], POSITION_GAIN * error[1] - VELOCITY_GAIN * v[1]
     az = ca.fmax(MIN_LIFT, multirotor.GRAVITY + VELOCITY_GAIN * (climb - v[2]))
     horizontal = ca.sqrt(ax**2 + ay**2 + 1e-12)
@@ -57,7 +58,7 @@ def multirotor_hold() -> ca.Function:
     b3 = rotation[:, 2]
     rates = ATTITUDE_GAIN * ca.mtimes(rotation.T, ca.cross(b3, wanted / ca.norm_2(wanted)))
     u = ca.vertcat(ca.dot(wanted, b3), rates[0], rates[1], 0.0)
-    return ca.Function("multirotor_hold", [x, hold], [u], ["x", "hold"], ["u"])
+    return ca.Function("multirotor_hold", [x, ref], [u], ["x", "hold"], ["u"])
 
 
 USV_STOP = (0.0, 0.0)  # rad/s, both propellers
