@@ -41,6 +41,7 @@ foreach(vehicle IN LISTS LANDING_VEHICLES)
 endforeach()
 
 add_library(landing_ocp STATIC
+  ocp/block_ldl.cpp
   ocp/generated_function.cpp
   ocp/ipopt_options.cpp
   ocp/ocp_instance.cpp

@@ -1,4 +1,4 @@
-foreach(name descriptor assembly warm_shift solver)
+foreach(name block_ldl descriptor assembly warm_shift solver)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE ocp_vehicles)
   target_compile_options(test_${name} PRIVATE -Wall -Wextra)
