@@ -42,6 +42,7 @@ endforeach()
 
 add_library(landing_ocp STATIC
   ocp/block_ldl.cpp
+  ocp/block_ldl_solver.cpp
   ocp/generated_function.cpp
   ocp/ipopt_options.cpp
   ocp/ocp_instance.cpp

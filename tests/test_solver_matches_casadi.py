@@ -88,11 +88,14 @@ def solve_with_casadi(instance: Instance) -> tuple[np.ndarray, dict, dict]:
     return w, solver.stats(), {name: float(v) for name, v in zip(nlp.costs, costs)}
 
 
+@pytest.mark.parametrize("linear_solver", ["mumps", "block_ldl"])
 @pytest.mark.parametrize("case", CASES)
-def test_cpp_primal_equals_casadi(case, tmp_path):
+def test_cpp_primal_equals_casadi(case, linear_solver, tmp_path):
+    """CasADi solves with MUMPS; the C++ solver with MUMPS and with its own block_ldl."""
     instance = CASES[case]
+    cpp_instance = dataclasses.replace(instance, options={**instance.options, "linear_solver": linear_solver})
     problem = tmp_path / "problem.txt"
-    problem.write_text(instance.to_text())
+    problem.write_text(cpp_instance.to_text())
     cpp = run_ocp_tool("solve", problem)
     reference, stats, reference_costs = solve_with_casadi(instance)
 

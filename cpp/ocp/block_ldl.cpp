@@ -17,10 +17,6 @@ inline void subtract_product(const double* a, const double* b, double* c) {
   c[3] -= a[2] * b[1] + a[3] * b[3];
 }
 
-inline double largest(const double* a) {
-  return std::max(std::max(std::abs(a[0]), std::abs(a[1])), std::max(std::abs(a[2]), std::abs(a[3])));
-}
-
 }  // namespace
 
 void BlockLdl::order_nodes(const std::vector<std::vector<int>>& neighbours) {
@@ -193,7 +189,9 @@ bool BlockLdl::factor(const double* values, double tolerance) {
     }
     double d[4] = {y_[4 * k], y_[4 * k + 1], y_[4 * k + 2], y_[4 * k + 3]};
     std::fill_n(y_.begin() + 4 * k, 4, 0.0);
-    double scale = largest(d);
+    // How large the terms that formed each entry were: a pivot much smaller
+    // than them is lost to cancellation.
+    double size[4] = {std::abs(d[0]), std::abs(d[1]), std::abs(d[2]), std::abs(d[3])};
     for (; top < m; ++top) {
       const int i = pattern_[top];
       double* yi = &y_[4 * i];
@@ -210,16 +208,17 @@ bool BlockLdl::factor(const double* values, double tolerance) {
       lki[3] = z[1] * di[1] + z[3] * di[3];
       double update[4] = {0, 0, 0, 0};
       subtract_product(lki, z, update);
-      for (int c = 0; c < 4; ++c) d[c] += update[c];
-      scale = std::max(scale, largest(update));
+      for (int c = 0; c < 4; ++c) {
+        d[c] += update[c];
+        size[c] = std::max(size[c], std::abs(update[c]));
+      }
       l_rows_[l_start_[i] + l_count_[i]++] = k;
     }
-    // The pivot block's eigenvalues give its inertia and its conditioning.
+    // The pivot block's eigenvalues give its inertia.
     const bool pair = var_[2 * k + 1] >= 0;
-    const double threshold = tolerance * std::max(scale, 1e-300);
     double* inverse = &d_inverse_[4 * k];
     if (!pair) {
-      if (!(std::abs(d[0]) > threshold)) return false;
+      if (!(std::abs(d[0]) > tolerance * size[0])) return false;
       negative_ += d[0] < 0;
       inverse[0] = 1.0 / d[0];
       inverse[1] = inverse[2] = 0.0;
@@ -230,8 +229,11 @@ bool BlockLdl::factor(const double* values, double tolerance) {
     const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
     const double big = mean >= 0 ? mean + radius : mean - radius;
     const double det = a * c - b * b;
-    const double small = big != 0.0 ? det / big : 0.0;
-    if (!(std::abs(small) > threshold)) return false;
+    // [h b; b 0] with h >> |b| is fine (its small eigenvalue -b^2/h is exact);
+    // singular is a determinant lost against the products that form it.
+    const double size_b = std::max(size[1], size[2]);
+    if (!(std::abs(det) > tolerance * (size[0] * size[3] + size_b * size_b))) return false;
+    const double small = det / big;
     negative_ += (big < 0) + (small < 0);
     inverse[0] = c / det;
     inverse[1] = inverse[2] = -b / det;

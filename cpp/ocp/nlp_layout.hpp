@@ -27,6 +27,15 @@ struct NlpLayout {
   int terminal_rows() const { return stage_rows(horizon); }
   int goal_rows() const { return terminal_rows() + nh_terminal; }
   int n_g() const { return goal_rows() + nh_goal; }
+
+  // The w index of the variable an equality row defines: x_0 for x_0 - x_init,
+  // x_{k+1} for f_k - x_{k+1}. -1 for the inequality rows h >= 0.
+  int defined_variable(int row) const {
+    if (row < nx) return x(0) + row;
+    if (row >= terminal_rows()) return -1;
+    const int k = (row - nx) / (nx + nh_stage), e = (row - nx) % (nx + nh_stage);
+    return e < nx ? x(k + 1) + e : -1;
+  }
 };
 
 }  // namespace landing

@@ -22,6 +22,16 @@ const IpoptOptions kDefaultWarmOptions = {
     {"warm_start_mult_bound_push", 1e-6},
 };
 
+// linear_solver = "block_ldl" names ours, not Ipopt's: Ipopt keeps its
+// default and the solve swaps BlockLdlSolver in.
+IpoptOptions without_block_ldl(IpoptOptions options, bool& block_ldl) {
+  const auto it = options.find("linear_solver");
+  const std::string* name = it == options.end() ? nullptr : std::get_if<std::string>(&it->second);
+  block_ldl = name && *name == "block_ldl";
+  if (block_ldl) options.erase(it);
+  return options;
+}
+
 void copy_block(const std::vector<double>& from, int offset, int size, double* to) {
   std::copy_n(from.begin() + offset, size, to);
 }
@@ -49,12 +59,16 @@ OcpSolver::OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, cons
       app_(new Ipopt::IpoptApplication()),
       cold_input_(problem_.nu(), 0.0),
       cold_goal_(problem_.ngoal(), 0.0) {
+  bool block_ldl = false, warm_block_ldl = false;
+  const IpoptOptions ipopt_options = without_block_ldl(options, block_ldl);
+  const IpoptOptions ipopt_warm_options = without_block_ldl(warm_options, warm_block_ldl);
+  if (warm_block_ldl && !block_ldl) throw std::invalid_argument("linear_solver block_ldl must apply to every solve");
   apply_ipopt_options(*app_, kDefaultOptions);
-  apply_ipopt_options(*app_, options);
+  apply_ipopt_options(*app_, ipopt_options);
   if (app_->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt did not initialise");
   cold_options_ = *app_->Options();
   apply_ipopt_options(*app_, kDefaultWarmOptions);
-  apply_ipopt_options(*app_, warm_options);
+  apply_ipopt_options(*app_, ipopt_warm_options);
   warm_options_ = *app_->Options();
   *app_->Options() = cold_options_;
 
@@ -62,6 +76,7 @@ OcpSolver::OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, cons
   app_->Options()->GetNumericValue("nlp_upper_bound_inf", infinity, "");
   nlp_ = new ShootingNlp(problem_, instance_, infinity);
   const NlpLayout& l = nlp_->layout();
+  if (block_ldl) block_ldl_ = new BlockLdlSolver(l);
   result_.w.resize(l.n_w());
   result_.goal.resize(l.ngoal);
   result_.u0.resize(l.nu);
@@ -105,10 +120,21 @@ const SolveResult& OcpSolver::solve(const std::vector<double>& x_init, double sh
   nlp_->set_start_has_duals(warm);
   use_options(warm);
   const auto start = std::chrono::steady_clock::now();
-  const Ipopt::ApplicationReturnStatus status = app_->OptimizeTNLP(nlp_);
+  const Ipopt::ApplicationReturnStatus status = optimize();
   fill_result(status, warm, std::chrono::steady_clock::now() - start);
   has_warm_start_ = warm_startable(status);
   return result_;
+}
+
+Ipopt::ApplicationReturnStatus OcpSolver::optimize() {
+  if (Ipopt::IsNull(block_ldl_)) return app_->OptimizeTNLP(nlp_);
+  // What OptimizeTNLP does, with our algorithm builder.
+  Ipopt::SmartPtr<Ipopt::TNLPAdapter> adapter = new Ipopt::TNLPAdapter(Ipopt::GetRawPtr(nlp_), Ipopt::ConstPtr(app_->Jnlst()));
+  Ipopt::SmartPtr<Ipopt::AlgorithmBuilder> builder = new BlockLdlBuilder(block_ldl_);
+  block_ldl_->use_adapter(Ipopt::GetRawPtr(adapter));
+  const Ipopt::ApplicationReturnStatus status = app_->OptimizeNLP(Ipopt::GetRawPtr(adapter), builder);
+  block_ldl_->use_adapter(nullptr);
+  return status;
 }
 
 void OcpSolver::fill_result(Ipopt::ApplicationReturnStatus status, bool warm,

@@ -38,6 +38,7 @@
 
 #include <IpIpoptApplication.hpp>
 
+#include "block_ldl_solver.hpp"
 #include "ipopt_options.hpp"
 #include "ocp_instance.hpp"
 #include "shooting_nlp.hpp"
@@ -69,7 +70,7 @@ struct SolveResult {
 class OcpSolver {
  public:
   // `options` apply to every solve (defaults: linear_solver mumps, print_level 0,
-  // sb yes); `warm_options` in addition to warm solves only (defaults:
+  // sb yes; linear_solver block_ldl is BlockLdlSolver); `warm_options` in addition to warm solves only (defaults:
   // warm_start_init_point yes, mu_init 1e-4, warm_start_bound_push 1e-6,
   // warm_start_mult_bound_push 1e-6). Throws std::invalid_argument on an option
   // Ipopt rejects and std::runtime_error if Ipopt does not initialise.
@@ -107,12 +108,14 @@ class OcpSolver {
  private:
   void set_cold_start_point();
   void use_options(bool warm);
+  Ipopt::ApplicationReturnStatus optimize();
   void fill_result(Ipopt::ApplicationReturnStatus status, bool warm, std::chrono::steady_clock::duration elapsed);
 
   OcpProblem problem_;
   OcpInstance instance_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   Ipopt::SmartPtr<ShootingNlp> nlp_;
+  Ipopt::SmartPtr<BlockLdlSolver> block_ldl_;  // null: Ipopt's own linear solver
   Ipopt::OptionsList cold_options_, warm_options_;
   bool options_warm_ = false;
   bool has_warm_start_ = false;

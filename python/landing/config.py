@@ -73,6 +73,8 @@ def _ipopt_schema() -> dict:
         "warm_start_bound_push": F("-", "Ipopt warm_start_bound_push", 0, 1, lo_open=True),
         "warm_start_mult_bound_push": F("-", "Ipopt warm_start_mult_bound_push", 0, 1, lo_open=True),
         "print_level": I("-", "Ipopt print_level (0 silent .. 12)", 0, 12),
+        "linear_solver": S("solver of Ipopt's KKT systems: block_ldl (this project's LDL^T with the OCP's pivot "
+                           "pairs, cpp/ocp/block_ldl.hpp) or mumps (Ipopt's own)", ("block_ldl", "mumps")),
     }
 
 
