@@ -53,6 +53,17 @@ if ! ip route get 239.255.76.67 >/dev/null 2>&1; then
   fi
 fi
 
+# --- UDP receive buffers -----------------------------------------------------
+# Runs ask for 2 MiB per process (landing.launch.LCM_RECEIVE_BUFFER); the kernel
+# grants at most rmem_max. Below that, a fast lockstep run may lose messages.
+want=4194304
+if [[ $(cat /proc/sys/net/core/rmem_max) -lt $want ]]; then
+  if ! as_root sh -c "echo $want > /proc/sys/net/core/rmem_max" 2>/dev/null; then
+    echo "setup-system: warning: net.core.rmem_max is $(cat /proc/sys/net/core/rmem_max) B; as root, run:" >&2
+    echo "    sysctl -w net.core.rmem_max=$want" >&2
+  fi
+fi
+
 # --- LCM end to end ----------------------------------------------------------
 if ! "$PYTHON" -c 'import lcm' 2>/dev/null; then
   echo "setup-system: LCM check skipped: $PYTHON cannot import lcm yet (make venv, then rerun)"

@@ -30,7 +30,9 @@ from landing import bus, channels, config, logs, messages, summary
 from landing.channels import MAX_LEAD_US
 
 SEED = 20240604
-RATE = 1000  # fuzz messages per second (wall)
+RATE = 750  # fuzz messages per second of simulated time (paced by the run, however fast it goes)
+# fuzz ends here, before the touchdown (7.15 s), so that none is in flight when the run ends and its logger stops
+FUZZ_UNTIL_US = 5_000_000
 FUTURE_MARGIN_US = 1_000_000  # beyond the bounds, for the simulated time that passes while a message is on its way
 FAR = 10**12  # us, how far stale and future times may go
 INT8 = range(-128, 128)
@@ -104,12 +106,13 @@ class Fuzzer(threading.Thread):
             # until both controllers have answered a state and every channel but SIM_EVENT has a template
             while set(CHANNEL_NAMES) - self.latest.keys() - {"SIM_EVENT"} and not self.stop.is_set():
                 self.lc.handle_timeout(10)
-            next_at = time.monotonic()
+            start_us, published = self._clock("UAV"), 0
             while not self.stop.is_set():
                 self.lc.handle_timeout(1)
-                if time.monotonic() >= next_at:
+                due = RATE * (min(self._clock("UAV"), FUZZ_UNTIL_US) - start_us) / 1e6
+                while published < due and not self.stop.is_set():
                     self._publish_one()
-                    next_at += 1.0 / RATE
+                    published += 1
         except BaseException as exc:  # noqa: BLE001 - reported by the test
             self.error = exc
 

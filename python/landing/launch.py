@@ -27,6 +27,10 @@ import lcm
 from landing import config, controller_params, logs, paths, plots, summary
 
 LCM_GROUP = "239.255.76.67"
+# Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a
+# lockstep run goes faster than real time, and at the default 208 kB lcm-logger
+# dropped a few messages in bursts (setup-system.sh raises rmem_max when it may).
+LCM_RECEIVE_BUFFER = 2**21
 STOP_GRACE = 5.0  # s a child gets to exit after a signal before it is killed
 POLL = 0.05  # s between looks at the children
 
@@ -56,7 +60,7 @@ def free_port() -> int:
 
 
 def lcm_url(port: int) -> str:
-    return f"udpm://{LCM_GROUP}:{port}?ttl=0"
+    return f"udpm://{LCM_GROUP}:{port}?ttl=0&recv_buf_size={LCM_RECEIVE_BUFFER}"
 
 
 class Children:
