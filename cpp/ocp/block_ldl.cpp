@@ -136,26 +136,48 @@ void BlockLdl::analyse(int n, const std::vector<int>& rows, const std::vector<in
 }
 
 void BlockLdl::symbolic() {
+  // The elimination tree and the rows of each block row of L: the nodes met
+  // walking up the tree from each entry of A's block column (Liu's algorithm).
   const int m = nodes_;
   parent_.assign(m, -1);
-  flag_.assign(m, -1);
-  l_count_.assign(m, 0);
-  for (int k = 0; k < m; ++k) {
-    flag_[k] = k;
+  std::vector<int> flag(m, -1), count(m, 0), reach;
+  const auto walk = [&](int k) {
+    reach.clear();
+    flag[k] = k;
     for (int p = a_start_[k]; p < a_start_[k + 1]; ++p) {
-      for (int i = a_rows_[p]; flag_[i] != k; i = parent_[i]) {
+      for (int i = a_rows_[p]; flag[i] != k; i = parent_[i]) {
         if (parent_[i] == -1) parent_[i] = k;
-        ++l_count_[i];
-        flag_[i] = k;
+        reach.push_back(i);
+        flag[i] = k;
       }
     }
+    // Ascending is a topological order: a node's descendants come before it.
+    std::sort(reach.begin(), reach.end());
+  };
+  for (int k = 0; k < m; ++k) {
+    walk(k);
+    for (int i : reach) ++count[i];
   }
   l_start_.assign(m + 1, 0);
-  for (int k = 0; k < m; ++k) l_start_[k + 1] = l_start_[k] + l_count_[k];
+  for (int k = 0; k < m; ++k) l_start_[k + 1] = l_start_[k] + count[k];
   l_rows_.assign(l_start_[m], 0);
+  row_start_.assign(m + 1, 0);
+  row_nodes_.clear();
+  row_slots_.clear();
+  std::fill(flag.begin(), flag.end(), -1);
+  std::fill(count.begin(), count.end(), 0);
+  for (int k = 0; k < m; ++k) {
+    walk(k);
+    for (int i : reach) {
+      const int p = l_start_[i] + count[i]++;
+      l_rows_[p] = k;
+      row_nodes_.push_back(i);
+      row_slots_.push_back(p);
+    }
+    row_start_[k + 1] = static_cast<int>(row_nodes_.size());
+  }
   l_values_.assign(4 * static_cast<std::size_t>(l_start_[m]), 0.0);
   d_inverse_.assign(4 * static_cast<std::size_t>(m), 0.0);
-  pattern_.assign(m, 0);
   y_.assign(4 * static_cast<std::size_t>(m), 0.0);
   x_.assign(2 * static_cast<std::size_t>(m), 0.0);
 }
@@ -167,41 +189,28 @@ bool BlockLdl::factor(const double* values, double tolerance) {
     if (mirror_[e] >= 0) a_values_[mirror_[e]] += values[e];
   }
   const int m = nodes_;
-  // A failed factorisation may have left the workspace dirty.
-  std::fill(flag_.begin(), flag_.end(), -1);
-  std::fill(y_.begin(), y_.end(), 0.0);
+  std::fill(y_.begin(), y_.end(), 0.0);  // a failed factorisation may leave it dirty
   negative_ = 0;
   for (int k = 0; k < m; ++k) {
-    // Scatter block column k of A into y and find the rows of L's block row k
-    // (the reach of its pattern in the elimination tree, in topological order).
-    int top = m;
-    flag_[k] = k;
-    l_count_[k] = 0;
+    // Block row k of L by a sparse triangular solve with block column k of A.
     for (int p = a_start_[k]; p < a_start_[k + 1]; ++p) {
-      int i = a_rows_[p];
-      for (int c = 0; c < 4; ++c) y_[4 * i + c] += a_values_[4 * p + c];
-      int length = 0;
-      for (; flag_[i] != k; i = parent_[i]) {
-        pattern_[length++] = i;
-        flag_[i] = k;
-      }
-      while (length > 0) pattern_[--top] = pattern_[--length];
+      double* y = &y_[4 * a_rows_[p]];
+      const double* a = &a_values_[4 * p];
+      for (int c = 0; c < 4; ++c) y[c] += a[c];
     }
     double d[4] = {y_[4 * k], y_[4 * k + 1], y_[4 * k + 2], y_[4 * k + 3]};
     std::fill_n(y_.begin() + 4 * k, 4, 0.0);
     // How large the terms that formed each entry were: a pivot much smaller
     // than them is lost to cancellation.
     double size[4] = {std::abs(d[0]), std::abs(d[1]), std::abs(d[2]), std::abs(d[3])};
-    for (; top < m; ++top) {
-      const int i = pattern_[top];
+    for (int r = row_start_[k]; r < row_start_[k + 1]; ++r) {
+      const int i = row_nodes_[r], slot = row_slots_[r];
       double* yi = &y_[4 * i];
       const double z[4] = {yi[0], yi[1], yi[2], yi[3]};  // D_i L_ki'
       std::fill_n(yi, 4, 0.0);
-      for (int p = l_start_[i]; p < l_start_[i] + l_count_[i]; ++p) {
-        subtract_product(&l_values_[4 * p], z, &y_[4 * l_rows_[p]]);
-      }
+      for (int p = l_start_[i]; p < slot; ++p) subtract_product(&l_values_[4 * p], z, &y_[4 * l_rows_[p]]);
       const double* di = &d_inverse_[4 * i];
-      double* lki = &l_values_[4 * (l_start_[i] + l_count_[i])];
+      double* lki = &l_values_[4 * slot];
       lki[0] = z[0] * di[0] + z[2] * di[2];  // L_ki = z' D_i^-1
       lki[1] = z[0] * di[1] + z[2] * di[3];
       lki[2] = z[1] * di[0] + z[3] * di[2];
@@ -212,7 +221,6 @@ bool BlockLdl::factor(const double* values, double tolerance) {
         d[c] += update[c];
         size[c] = std::max(size[c], std::abs(update[c]));
       }
-      l_rows_[l_start_[i] + l_count_[i]++] = k;
     }
     // The pivot block's eigenvalues give its inertia.
     const bool pair = var_[2 * k + 1] >= 0;
@@ -226,7 +234,7 @@ bool BlockLdl::factor(const double* values, double tolerance) {
       continue;
     }
     const double a = d[0], b = 0.5 * (d[1] + d[2]), c = d[3];
-    const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+    const double mean = 0.5 * (a + c), radius = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
     const double big = mean >= 0 ? mean + radius : mean - radius;
     const double det = a * c - b * b;
     // [h b; b 0] with h >> |b| is fine (its small eigenvalue -b^2/h is exact);

@@ -56,12 +56,13 @@ class BlockLdl {
   // Entry e of analyse adds its value to a_values_[slot_[e]] and, for the two
   // lanes of one pivot, to its mirror (-1: none).
   std::vector<int> slot_, mirror_;
-  // The elimination tree and L by block columns (rows sorted ascending).
-  std::vector<int> parent_, l_start_, l_count_, l_rows_;
+  // The elimination tree and L by block columns (rows ascending).
+  std::vector<int> parent_, l_start_, l_rows_;
   std::vector<double> l_values_, d_inverse_;
-  // Workspace of factor().
-  std::vector<int> flag_, pattern_;
-  std::vector<double> y_;
+  // L by block rows: row k has the columns row_nodes_[row_start_[k]..], ascending,
+  // with their blocks at l_values_[4 * row_slots_[..]].
+  std::vector<int> row_start_, row_nodes_, row_slots_;
+  std::vector<double> y_;  // workspace of factor()
   mutable std::vector<double> x_;  // workspace of solve()
   int negative_ = 0;
 };
