@@ -30,6 +30,23 @@ def _substep_function(f: ca.Function, name: str, step: float, substeps: int) -> 
     return one.mapaccum(name + "_tick", substeps)
 
 
+def _tick_function(step: float, substeps: int) -> ca.Function:
+    """One tick of both plants in one call (a call from Python costs more than the
+    arithmetic): every substep's multirotor and USV states, and A_W under the
+    hull and under the multirotor at each substep's time."""
+    uav_tick = _substep_function(multirotor.dynamics(), "uav", step, substeps)
+    usv_tick = _substep_function(otter.full_dynamics(), "usv", step, substeps)
+    surface = wave.ELEVATION.map(substeps)
+    uav, uav_u = ca.MX.sym("uav", uav_tick.size1_in(0)), ca.MX.sym("uav_u", uav_tick.size1_in(1))
+    usv, usv_u = ca.MX.sym("usv", usv_tick.size1_in(0)), ca.MX.sym("usv_u", usv_tick.size1_in(1))
+    t0, w = ca.MX.sym("t0"), ca.MX.sym("wave", len(wave.WAVE_PARAM_NAMES))
+    uav_traj, usv_traj = uav_tick(uav, uav_u), usv_tick(usv, usv_u)
+    times = t0 + step * ca.DM(range(1, substeps + 1)).T
+    under_hull = surface(usv_traj[0, :], -usv_traj[1, :], times, w)
+    under_uav = surface(uav_traj[0, :], uav_traj[1, :], times, w)
+    return ca.Function("plants_tick", [uav, uav_u, usv, usv_u, t0, w], [uav_traj, usv_traj, under_hull, under_uav])
+
+
 @dataclass
 class Contact:
     """What the multirotor touched during a tick, and where."""
@@ -49,14 +66,13 @@ class Plants:
         self.wave = wave_params(cfg)
         self.deck_offset = cfg["usv"]["deck_height"]
         self.touchdown_height = cfg["sim"]["touchdown_height"]
-        self._uav_tick = _substep_function(multirotor.dynamics(), "uav", self.step, self.substeps)
-        self._usv_tick = _substep_function(otter.full_dynamics(), "usv", self.step, self.substeps)
-        self._surface = wave.ELEVATION.map(self.substeps)  # A_W at each substep of a tick
+        self._tick = _tick_function(self.step, self.substeps)
         u = cfg["uav"]
         self.uav = np.array([*u["initial_position"], *u["initial_velocity"], *u["initial_attitude"]])
         self.usv = np.zeros(otter.NX)
         self.usv[0:6] = cfg["usv"]["initial_eta"]
         self.t = 0.0
+        self.deck = self.deck_height(self.usv, self.t)  # m, world z of the deck now
 
     def deck_height(self, usv: np.ndarray, t: float) -> float:
         """World z of the deck (m): offset above the hull, hull heave, wave elevation."""
@@ -82,31 +98,30 @@ class Plants:
     def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True) -> Contact | None:
         """Integrate one tick; stop at (and report) the first deck contact, and
         at the first water contact if `stop_at_water`."""
-        uav_traj = np.array(self._uav_tick(self.uav, uav_input))
-        usv_traj = np.array(self._usv_tick(self.usv, usv_input))
+        uav_traj, usv_traj, under_hull, under_uav = (
+            np.array(out) for out in self._tick(self.uav, uav_input, self.usv, usv_input, self.t, self.wave))
         times = self.t + self.step * np.arange(1, self.substeps + 1)
-        # one call each for the whole tick: the wave under the hull and under the multirotor
-        deck = self.deck_offset - usv_traj[2] + np.ravel(self._surface(usv_traj[0], -usv_traj[1], times, self.wave))
-        water = np.ravel(self._surface(uav_traj[0], uav_traj[1], times, self.wave))
+        deck = self.deck_offset - usv_traj[2] + np.ravel(under_hull)
+        water = np.ravel(under_uav)
         on_deck = self._on_deck(uav_traj, usv_traj)  # the deck shields the water beneath it
         hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height)
         hits_water = ~on_deck & (uav_traj[2] <= water) & stop_at_water
         contacts = np.flatnonzero(hits_deck | hits_water)
         if not contacts.size:
-            self._set(uav_traj[:, -1], usv_traj[:, -1], self.t + self.tick)
+            self._set(uav_traj[:, -1], usv_traj[:, -1], self.t + self.tick, deck[-1])
             return None
         k = contacts[0]
         uav, usv, t = uav_traj[:, k], usv_traj[:, k], times[k]
-        prev_deck = deck[k - 1] if k else self.deck_height(self.usv, self.t)
-        self._set(uav, usv, t)
+        prev_deck = deck[k - 1] if k else self.deck
+        self._set(uav, usv, t, deck[k])
         v_deck = np.array([*self._usv_world_velocity(usv), (deck[k] - prev_deck) / self.step])
         kind = "deck" if hits_deck[k] else "water"
         return Contact(kind, t, uav[0:3].copy(), uav[3:6] - v_deck, self.f_w(usv, t))
 
-    def _set(self, uav: np.ndarray, usv: np.ndarray, t: float) -> None:
+    def _set(self, uav: np.ndarray, usv: np.ndarray, t: float, deck: float) -> None:
         uav = uav.copy()
         uav[6:10] /= np.linalg.norm(uav[6:10])  # keep the quaternion on the unit sphere
-        self.uav, self.usv, self.t = uav, usv.copy(), t
+        self.uav, self.usv, self.t, self.deck = uav, usv.copy(), t, float(deck)
 
     @staticmethod
     def _usv_world_velocity(usv: np.ndarray) -> np.ndarray:

@@ -142,7 +142,7 @@ class Simulator:
         else:
             msg = usv_state_t()
             msg.eta, msg.nu, msg.propeller_speed = list(p.usv[0:6]), list(p.usv[6:12]), list(p.usv[12:14])
-            msg.deck_height = p.deck_height(p.usv, p.t)
+            msg.deck_height = p.deck
         msg.utime = utime
         v.published_utime = utime
         self.gate.sent(v.state_channel, utime)
