@@ -51,6 +51,11 @@ void UsvController::set_tilt_samples(double t) {
   mpc_.instance().set_samples(times, weights);
 }
 
+bool UsvController::heading_held() const {
+  const BlockBounds& b = mpc_.config().state_bounds;
+  return b.lower.at(kYawRate) == 0.0 && b.upper.at(kYawRate) == 0.0;
+}
+
 std::vector<double> UsvController::reduced_state(const UsvState& s) {
   return {s.eta[0], s.eta[1], s.eta[5], s.nu[0], s.nu[1], s.nu[5], s.propeller_speed[0], s.propeller_speed[1]};
 }
@@ -64,6 +69,14 @@ VehicleStep UsvController::step(const UsvState& state) {
   StepOutcome out = mpc_.step(state.utime, x);
   const std::vector<double> goal = out.goal;
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
+  if (heading_held()) {
+    // With r held at 0 the exact optimum turns both propellers alike; the
+    // solver's tolerance leaves them ~1e-4 apart, enough to yaw the real hull
+    // until no input keeps r at 0 (at N = 100 the OCP turned infeasible after
+    // 5 s). The command is their mean.
+    std::vector<double>& n = step.command.input;
+    n[0] = n[1] = 0.5 * (n[0] + n[1]);
+  }
   // The USV cannot choose its height: its goal's z is its deck's still-water height.
   step.goal.position = {goal.at(0), goal.at(1), deck_height_};
   step.goal.heave_amplitude = mpc_.eval_aux("heave_amplitude", goal);

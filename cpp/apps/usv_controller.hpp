@@ -38,8 +38,11 @@ class UsvController {
   static std::vector<double> reduced_state(const UsvState& state);
 
  private:
+  static constexpr int kYawRate = 5;  // r in the reduced state
   static VehicleHooks hooks();
   void set_tilt_samples(double t);
+  // The planar case: the state bounds hold the yaw rate at 0.
+  bool heading_held() const;
 
   MpcController mpc_;
   double deck_height_;  // m, world z of the deck in still water

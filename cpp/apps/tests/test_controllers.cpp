@@ -174,6 +174,19 @@ TEST(usv_at_its_goal_off_the_axis_reports_landing_possible) {
   CHECK(out.goal.landing_possible);
 }
 
+TEST(usv_with_its_heading_held_turns_both_propellers_alike) {
+  // Propellers spinning unequally make a yaw moment; the OCP, holding r at 0,
+  // answers with unequal commands to cancel it. The planar controller commands
+  // one speed for both (their mean), which evens out the propellers instead.
+  Usv usv;
+  UsvState state = usv_start();
+  state.propeller_speed = {60.0, 40.0};
+  const VehicleStep out = usv.controller.step(state);
+  CHECK(solved(out.status));
+  CHECK(out.command.input.at(0) == out.command.input.at(1));
+  CHECK(finite(out.command.input) && within(out.command.input, usv.config.input_bounds));
+}
+
 TEST(reduced_usv_state_is_x_y_psi_u_v_r_and_the_propellers) {
   UsvState s;
   s.eta = {1, 2, 3, 4, 5, 6};
