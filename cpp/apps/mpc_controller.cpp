@@ -1,9 +1,10 @@
 #include "mpc_controller.hpp"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 #include <utility>
 
 namespace landing {
@@ -32,10 +33,16 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
   return true;
 }
 
+// VmHWM of this address space, KiB. Not getrusage's ru_maxrss: that survives
+// exec and so counted the memory of whatever process forked this one (the
+// bench's Python, 580 MB after its baselines).
 long peak_rss_kb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss;  // KiB on Linux
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+  }
+  return 0;
 }
 
 }  // namespace
