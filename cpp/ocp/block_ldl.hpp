@@ -12,7 +12,6 @@
 // `analyse` and `factor` does arithmetic only: no allocation, no search.
 #pragma once
 
-#include <cstdint>
 #include <vector>
 
 namespace landing {
@@ -37,8 +36,6 @@ class BlockLdl {
   void solve(double* b) const;
 
   int size() const { return n_; }
-  // 2x2 blocks stored in L.
-  std::int64_t factor_blocks() const { return static_cast<std::int64_t>(l_rows_.size()); }
 
  private:
   void order_nodes(const std::vector<std::vector<int>>& neighbours);
