@@ -71,6 +71,11 @@ CASES = {
     ),
     # Calm (22): one wave period in N_W + 1 = 11 samples, lambda_s = 1e5.
     "usv_calm": dataclasses.replace(USV, samples=[(0.5 * j, 1e5 / 11) for j in range(11)]),
+    # The planar scenarios: Ipopt drops the fixed variables, which leaves the yaw-rate rows of the
+    # USV's dynamics without the variable they define (block_ldl pairs them with another).
+    "uav_planar": dataclasses.replace(UAV, bounds={"input": ([2.0, 0.0, -6.0, 0.0], [20.0, 0.0, 6.0, 0.0])}),
+    "usv_heading_held": dataclasses.replace(USV, bounds={
+        **USV.bounds, "state": ([-math.inf] * 5 + [0.0] + [-math.inf] * 2, [math.inf] * 5 + [0.0] + [math.inf] * 2)}),
 }
 
 
