@@ -35,7 +35,8 @@ def test_a_silent_controller_is_lost_its_multirotor_climbs_clear_and_it_rejoins(
     s = _summary(tmp_path)
     [loss] = s["controller_losses"]
     assert loss["vehicle"] == "uav" and DESCENDING - 0.1 < loss["lost"] < DESCENDING + 0.2
-    assert loss["rejoined"] is not None and loss["rejoined"] >= DESCENDING + 4.0
+    # not before the resume (the simulator's clock sums 20 ms steps: 9.8 s reads 9.799999999999999)
+    assert loss["rejoined"] is not None and loss["rejoined"] >= DESCENDING + 4.0 - 1e-9
     log = logs.read(tmp_path)
     uav, usv = log["UAV_STATE"], log["USV_STATE"]
     lost = _between(uav, loss["lost"], loss["rejoined"])

@@ -31,6 +31,14 @@ LCM_GROUP = "239.255.76.67"
 # lockstep run goes faster than real time, and at the default 208 kB lcm-logger
 # dropped a few messages in bursts (setup-system.sh raises rmem_max when it may).
 LCM_RECEIVE_BUFFER = 2**21
+# lcm-logger runs above everything else. LCM queues at most 30 messages for a
+# subscriber and drops the newest beyond that (lcm-proj/lcm#345); a lockstep bus
+# carries some 4000 messages a second, so a logger kept off the CPU for 8 ms lost
+# messages (1 run in 15 of the link tests). Where permitted (root, CAP_SYS_NICE)
+# the logger gets a real-time priority, which ended the losses; in lockstep the
+# simulator and controllers run niced, which alone made them rarer.
+LOCKSTEP_NICENESS = 19
+LOGGER_RT_PRIORITY = 10
 STOP_GRACE = 5.0  # s a child gets to exit after a signal before it is killed
 POLL = 0.05  # s between looks at the children
 
@@ -61,6 +69,16 @@ def free_port() -> int:
 
 def lcm_url(port: int) -> str:
     return f"udpm://{LCM_GROUP}:{port}?ttl=0&recv_buf_size={LCM_RECEIVE_BUFFER}"
+
+
+def _logger_priority() -> list[str]:
+    """The prefix that runs lcm-logger at a real-time priority, if this process may grant one."""
+    prefix = ["chrt", "-f", str(LOGGER_RT_PRIORITY)]
+    try:
+        permitted = subprocess.run([*prefix, "true"], capture_output=True).returncode == 0
+    except OSError:  # no chrt
+        permitted = False
+    return prefix if permitted else []
 
 
 class Children:
@@ -193,13 +211,14 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     previous = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     single_thread = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # deterministic and no oversubscription
     try:
-        children.start("lcm-logger", [str(binaries["lcm-logger"]), f"--lcm-url={url}", "-f", "-q",
-                                      str(out_dir / "log.lcm")])
+        children.start("lcm-logger", [*_logger_priority(), str(binaries["lcm-logger"]),
+                                      f"--lcm-url={url}", "-f", "-q", str(out_dir / "log.lcm")])
         _wait_for_file(out_dir / "log.lcm", children)
+        niced = [] if realtime else ["nice", "-n", str(LOCKSTEP_NICENESS)]
         for vehicle in ("uav", "usv"):
-            children.start(f"{vehicle}_mpc", [str(binaries[f"{vehicle}_mpc"]), "--params",
+            children.start(f"{vehicle}_mpc", [*niced, str(binaries[f"{vehicle}_mpc"]), "--params",
                                               str(out_dir / f"{vehicle}.params"), "--lcm-url", url], single_thread)
-        sim = [sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
+        sim = [*niced, sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
         children.start("simulator", sim + (["--realtime"] if realtime else []), {"PYTHONPATH": str(paths.REPO_ROOT / "python")})
         while True:
             while (ended := children.first_exit()) is None:
