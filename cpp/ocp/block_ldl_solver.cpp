@@ -81,11 +81,12 @@ void BlockLdlSolver::prepare(const Ipopt::SymMatrix& a) {
   const bool same_pattern = same_size && rows == rows_ && cols == cols_;
   rows_ = std::move(rows);
   cols_ = std::move(cols);
-  std::vector<int> partner = pair_pivots(a);
-  if (!same_pattern || partner != partner_) {
-    partner_ = std::move(partner);
+  // The pairing is kept while the pattern (which the fixed variables shape)
+  // stands: a fallback pair chosen by value would otherwise flip from solve to
+  // solve and redo the analysis each time (the USV's did, 270 of 293 solves).
+  if (!same_pattern) {
+    partner_ = pair_pivots(a);
     ldl_.analyse(a.Dim(), rows_, cols_, partner_);
-
     work_.resize(a.Dim());
   }
   pattern_checked_ = true;

@@ -7,7 +7,7 @@
 // TNLPAdapter because Ipopt drops fixed variables) and each inequality row
 // with its slack. An equality row whose variable was dropped pairs with the
 // free variable it weighs most. The pattern, pairing and ordering are kept
-// across solves and redone only if they change.
+// across solves and redone only if the pattern changes.
 #pragma once
 
 #include <string>
