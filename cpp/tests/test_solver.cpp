@@ -101,7 +101,11 @@ TEST(options_ipopt_rejects_are_errors) {
   CHECK_THROWS(OcpSolver(usv, 5, {{"tol", -1.0}}));
   CHECK_THROWS(OcpSolver(usv, 5, {{"max_iter", 1.5}}));
   CHECK_THROWS(OcpSolver(usv, 5, {}, {{"mu_init", std::string("small")}}));
+  CHECK_THROWS(OcpSolver(usv, 5, {{"linear_solver", std::string("no_such_solver")}}));
+  // block_ldl is one solver object for all solves: warm solves alone cannot take it.
+  CHECK_THROWS(OcpSolver(usv, 5, {}, {{"linear_solver", std::string("block_ldl")}}));
   OcpSolver accepts_an_integer_tolerance(usv, 5, {{"tol", 1}});
+  OcpSolver accepts_block_ldl(usv, 5, {{"linear_solver", std::string("block_ldl")}});
 }
 
 RUN_TESTS()
