@@ -31,9 +31,10 @@ def _substep_function(f: ca.Function, name: str, step: float, substeps: int) -> 
 
 
 def _tick_function(step: float, substeps: int) -> ca.Function:
-    """One tick of both plants in one call (a call from Python costs more than the
-    arithmetic): every substep's multirotor and USV states, and A_W under the
-    hull and under the multirotor at each substep's time."""
+    """One tick of both plants in one call and one output matrix (a call from
+    Python, and each output's conversion to NumPy, cost more than the
+    arithmetic): per substep (column), the multirotor's state, the USV's state,
+    and A_W under the hull and under the multirotor at that substep's time."""
     uav_tick = _substep_function(multirotor.dynamics(), "uav", step, substeps)
     usv_tick = _substep_function(otter.full_dynamics(), "usv", step, substeps)
     surface = wave.ELEVATION.map(substeps)
@@ -44,7 +45,8 @@ def _tick_function(step: float, substeps: int) -> ca.Function:
     times = t0 + step * ca.DM(range(1, substeps + 1)).T
     under_hull = surface(usv_traj[0, :], -usv_traj[1, :], times, w)
     under_uav = surface(uav_traj[0, :], uav_traj[1, :], times, w)
-    tick = ca.Function("plants_tick", [uav, uav_u, usv, usv_u, t0, w], [uav_traj, usv_traj, under_hull, under_uav])
+    out = ca.vertcat(uav_traj, usv_traj, under_hull, under_uav)
+    tick = ca.Function("plants_tick", [uav, uav_u, usv, usv_u, t0, w], [out])
     return tick.expand()  # SX evaluates in 120 us, MX in 160 us, with the same result
 
 
@@ -99,11 +101,11 @@ class Plants:
     def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True) -> Contact | None:
         """Integrate one tick; stop at (and report) the first deck contact, and
         at the first water contact if `stop_at_water`."""
-        uav_traj, usv_traj, under_hull, under_uav = (
-            np.array(out) for out in self._tick(self.uav, uav_input, self.usv, usv_input, self.t, self.wave))
+        out = self._tick(self.uav, uav_input, self.usv, usv_input, self.t, self.wave).full()
+        nu, ns = self.uav.size, self.usv.size
+        uav_traj, usv_traj, under_hull, water = out[:nu], out[nu:nu + ns], out[nu + ns], out[nu + ns + 1]
         times = self.t + self.step * np.arange(1, self.substeps + 1)
-        deck = self.deck_offset - usv_traj[2] + np.ravel(under_hull)
-        water = np.ravel(under_uav)
+        deck = self.deck_offset - usv_traj[2] + under_hull
         on_deck = self._on_deck(uav_traj, usv_traj)  # the deck shields the water beneath it
         hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height)
         hits_water = ~on_deck & (uav_traj[2] <= water) & stop_at_water
