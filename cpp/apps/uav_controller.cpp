@@ -1,8 +1,7 @@
 #include "uav_controller.hpp"
 
-#include <utility>
-
 #include <algorithm>
+#include <utility>
 
 namespace landing {
 namespace {
@@ -27,11 +26,12 @@ UavLandingConfig UavController::read_landing(ParamsFile& file) {
 
 VehicleHooks UavController::hooks() {
   VehicleHooks h;
-  // Hold x, y and climb to failsafe.height above the deck's crest there (never lower than now).
+  // The failsafe law's facts (python/landing/models/failsafe.py derives the hold point):
+  // where it begins, the deck's crest there, the clearance and the climb speed.
   h.failsafe_reference = [this](const std::vector<double>& x) {
     const double crest = mpc_.peer().position[2] + mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]});
     const double vz_bound = mpc_.config().state_bounds.upper[5];  // uav.speed_bounds[2]: climb as gently
-    return std::vector<double>{x[0], x[1], std::max(x[2], crest + failsafe_height_), vz_bound};
+    return std::vector<double>{x[0], x[1], x[2], crest, failsafe_height_, vz_bound};
   };
   // Joining mid-run: the goal where the multirotor is, the USV's under it until its goal arrives.
   h.join = [this](const std::vector<double>& x) {

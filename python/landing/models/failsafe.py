@@ -4,9 +4,11 @@ The same CasADi functions serve the controllers (generated to C: the input
 after too many failed solves) and the simulator (the vehicle's own autopilot
 when its controller is lost), so both fall back to the very same behaviour.
 
-- Multirotor `hold`: go to and hold a point, here the horizontal position where
-  the failsafe began at a safe height above the deck's crest (never descending
-  onto it blind). A PD law on position gives the wanted acceleration; the
+- Multirotor `hold`: go to and hold the horizontal position where the failsafe
+  began, at `clearance` above the deck's crest there and never lower than it
+  began (never descending onto the deck blind). The reference holds the facts
+  (start, crest, clearance, climb speed) and the law derives the point, so the
+  rule lives here only. A PD law on position gives the wanted acceleration; the
   thrust is its component along the body z axis, and the body rates turn that
   axis towards it. The result still has to be clamped to the input bounds.
 - USV `stop`: both propellers at rest.
@@ -28,9 +30,11 @@ ATTITUDE_GAIN = 4.0  # 1/s, body rate per radian of tilt error
 MAX_TILT = math.radians(30.0)  # rad, of the wanted thrust axis from the vertical
 MIN_LIFT = 0.5 * multirotor.GRAVITY  # m/s^2: the wanted thrust axis always points up
 
-# reference of the hold: the point (m, world) and the vertical speed bound (m/s, the
-# MPC's own |vz| bound, uav.speed_bounds[2]: the climb is as gentle as its descent)
-HOLD_REFERENCE = 4
+# reference of the hold: where the failsafe began (m, world), the deck's crest
+# below it (m, world z), the clearance above the crest (m, failsafe.height) and
+# the vertical speed bound (m/s, the MPC's own |vz| bound, uav.speed_bounds[2]:
+# the climb is as gentle as its descent)
+HOLD_REFERENCE = 6
 
 
 def _rotation(q):
@@ -44,10 +48,13 @@ def _rotation(q):
 
 
 def multirotor_hold() -> ca.Function:
-    """(x, [point, vz bound]) -> [thrust, wx, wy, wz] taking the multirotor state x = [p, v, q] to the point."""
+    """(x, [start (3), crest, clearance, vz bound]) -> [thrust, wx, wy, wz] taking the
+    multirotor state x = [p, v, q] to the hold point above the start."""
     x, ref = ca.SX.sym("x", multirotor.NX), ca.SX.sym("hold", HOLD_REFERENCE)
     p, v, q = x[0:3], x[3:6], x[6:10] / ca.norm_2(x[6:10])
-    error, speed = ref[0:3] - p, ref[3]
+    start, crest, clearance, speed = ref[0:3], ref[3], ref[4], ref[5]
+    point = ca.vertcat(start[0], start[1], ca.fmax(start[2], crest + clearance))
+    error = point - p
     climb = ca.fmin(speed, ca.fmax(-speed, POSITION_GAIN / VELOCITY_GAIN * error[2]))  # m/s
     ax, ay = POSITION_GAIN * error[0] - VELOCITY_GAIN * v[0], POSITION_GAIN * error[1] - VELOCITY_GAIN * v[1]
     az = ca.fmax(MIN_LIFT, multirotor.GRAVITY + VELOCITY_GAIN * (climb - v[2]))

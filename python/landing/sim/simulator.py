@@ -68,7 +68,7 @@ class Vehicle:
     lost: bool = False
     losses: int = 0
     unanswered: int = 0  # real time: states in a row whose command did not come in time
-    hold: np.ndarray | None = None  # multirotor failsafe reference: the point it holds, its vz bound
+    hold: np.ndarray | None = None  # multirotor failsafe reference (landing.models.failsafe.HOLD_REFERENCE)
     published_utime: int = -1  # the newest state sent to the controller
 
 
@@ -168,8 +168,7 @@ class Simulator:
         if v is self.uav:
             p = self.plants.uav[0:3]
             crest = self.plants.deck_offset + float(wave.heave_amplitude(p[0], p[1], self.plants.wave))
-            hold_z = max(p[2], crest + self.cfg["failsafe"]["height"])
-            v.hold = np.array([p[0], p[1], hold_z, self.cfg["uav"]["speed_bounds"][2]])
+            v.hold = np.array([*p, crest, self.cfg["failsafe"]["height"], self.cfg["uav"]["speed_bounds"][2]])
         self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
                             values={f"{v.name}_lost": 1.0})
         self._apply_failsafe(v)
