@@ -133,9 +133,8 @@ def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> 
         record = baseline and i == 0
         print(f"landing bench: {scenario}, N = {n}{' (recording problems for the baseline)' if record else ''}",
               file=sys.stderr)
-        summary, run_dir = launch.run(scenario, _overrides(n, record), out / f"N{n}", realtime=False)
+        summary, run_dir, log = launch.run(scenario, _overrides(n, record), out / f"N{n}", realtime=False)
         cfg = config.load(str(run_dir / "scenario.json"))
-        log = logs.read(run_dir)
         entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
                  "landed": summary["landed"], "controllers": {}}
         for v in VEHICLES:

@@ -185,8 +185,8 @@ def cap_solves_in_real_time(cfg: dict) -> None:
 
 
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
-        restarts: int = 0) -> tuple[dict, Path]:
-    """Run a scenario end to end; returns (summary, run folder). Raises LaunchError.
+        restarts: int = 0) -> tuple[dict, Path, logs.RunLog]:
+    """Run a scenario end to end; returns (summary, run folder, its log as read). Raises LaunchError.
 
     A controller that exits is restarted up to `restarts` times (its vehicle flies
     the simulator's failsafe meanwhile); any other exit ends the run."""
@@ -249,7 +249,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     plots.plot_run(run_log, out_dir)
     if failure:
         raise LaunchError(f"run failed: {failure}\n(log and summary kept in {out_dir})")
-    return result, out_dir
+    return result, out_dir, run_log
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -269,7 +269,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         if args.restarts < 0:
             raise LaunchError("--restarts must be 0 or more")
-        result, out_dir = run(args.scenario, overrides, args.out, args.realtime, args.restarts)
+        result, out_dir, _ = run(args.scenario, overrides, args.out, args.realtime, args.restarts)
     except config.ConfigError as exc:
         print(f"landing run: invalid scenario: {exc}", file=sys.stderr)
         return 2
