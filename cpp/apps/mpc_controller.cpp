@@ -36,6 +36,8 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
 // VmHWM of this address space, KiB. Not getrusage's ru_maxrss: that survives
 // exec and so counted the memory of whatever process forked this one (the
 // bench's Python, 580 MB after its baselines).
+constexpr int kPeakRssEvery = 50;  // steps between readings of the peak RSS (1 s at 50 Hz)
+
 long peak_rss_kb() {
   std::ifstream status("/proc/self/status");
   std::string line;
@@ -155,7 +157,9 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   s.vehicle = self_;
   s.solve_time_us = static_cast<int32_t>(r.solve_time_us);
   s.eval_time_us = static_cast<int32_t>(r.eval_time_us);
-  s.peak_rss_kb = peak_rss_kb();
+  // Reading /proc costs 15 us; the peak settles after the first solves.
+  if (steps_++ % kPeakRssEvery == 0) peak_rss_kb_ = peak_rss_kb();
+  s.peak_rss_kb = peak_rss_kb_;
   if (config_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
   s.return_status = static_cast<int32_t>(r.status);

@@ -118,6 +118,8 @@ class MpcController {
   int64_t clock_ = -1;             // us, as of clock_wall_us_ (-1 before the first state)
   int64_t clock_wall_us_ = 0;
   int64_t sequence_ = 0;
+  int64_t steps_ = 0;
+  int64_t peak_rss_kb_ = 0;  // as last read
 };
 
 }  // namespace landing
