@@ -5,7 +5,8 @@ publishes thousands of random and mutated messages on every channel of
 landing.channels: random bytes, truncated messages, other types' fingerprints,
 valid encodings with a NaN or an infinity, stale and far-future times, goals
 outside the operating area, non-unit quaternions, goals and statuses naming the
-wrong vehicle, negative heave amplitudes, unknown status modes and event kinds.
+wrong vehicle, negative heave amplitudes, unknown status modes and event kinds,
+wave maps of the wrong size or with a hyperparameter that is not positive.
 Each is made from the newest real message of its channel and breaks exactly one
 rule. The run must still land with consensus; every process must count what it
 rejected; the log reader must leave out exactly the fuzz, each message for the
@@ -48,17 +49,19 @@ DOUBLES = {  # the fields each channel's rule holds finite
     "controller_status_t": ("peer_goal_age", "prediction_dt"),
     "sim_event_t": ("position", "f_w", "v_rel"),
     "ocp_problem_t": ("x_init", "p", "w_start", "lambda_start"),
+    "wave_map_t": ("weight", "prior_mean", "hyper", "period"),
 }
-# both runs record the controllers' problems, so that their channels carry traffic to fuzz too
-RECORDING = ("--set", "ocp.record_problems=true")
+# both runs record the controllers' problems and learn the wave map (which the Cooperative strategy
+# does not use), so that their channels carry traffic to fuzz too
+RUN_ARGS = ("--set", "ocp.record_problems=true", "--set", "wave_map=learned")
 # the reason each mutation is made for; relayed goals are copies of goals sent or "unsent" for the log reader
 REASON = {"random_bytes": "fingerprint", "other_type": "fingerprint", "truncated": "malformed"}
 # who subscribes to each channel during the run, and must count what it rejects there
-RECEIVER = {"UAV_STATE": "uav_mpc", "USV_GOAL_RELAYED": "uav_mpc", "USV_STATE": "usv_mpc",
-            "UAV_GOAL_RELAYED": "usv_mpc", "UAV_COMMAND": "simulator", "USV_COMMAND": "simulator",
-            "UAV_GOAL": "simulator", "USV_GOAL": "simulator"}
+RECEIVER = {"UAV_STATE": ("uav_mpc",), "USV_GOAL_RELAYED": ("uav_mpc",), "USV_STATE": ("usv_mpc",),
+            "UAV_GOAL_RELAYED": ("usv_mpc",), "UAV_COMMAND": ("simulator",), "USV_COMMAND": ("simulator",),
+            "UAV_GOAL": ("simulator",), "USV_GOAL": ("simulator",), "WAVE_MAP": ("uav_mpc", "usv_mpc")}
 COMPARED = ["UAV_STATE", "USV_STATE", "UAV_COMMAND", "USV_COMMAND", "UAV_GOAL", "USV_GOAL", "UAV_GOAL_RELAYED",
-            "USV_GOAL_RELAYED"]
+            "USV_GOAL_RELAYED", "WAVE_MAP"]
 
 
 def _copy(msg):
@@ -70,7 +73,7 @@ def _copy(msg):
 
 
 def _kind(name: str) -> str:
-    return "EVENT" if name == "SIM_EVENT" else name.split("_", 1)[1]
+    return {"SIM_EVENT": "EVENT", "WAVE_MAP": "MAP"}.get(name) or name.split("_", 1)[1]
 
 
 class Fuzzer(threading.Thread):
@@ -145,6 +148,8 @@ class Fuzzer(threading.Thread):
             return ["area", "sender", "field"]
         if kind in ("STATUS", "EVENT"):
             return ["sender", "field"] if kind == "STATUS" else ["field"]
+        if kind == "MAP":
+            return ["field"]
         return ["sender"] if kind == "PROBLEM" else []
 
     def _make(self, name: str, template, mutation: str) -> bytes:
@@ -188,6 +193,12 @@ class Fuzzer(threading.Thread):
                 m.mode = rng.choice([v for v in INT8 if v not in bus.MODES])
             elif kind == "EVENT":
                 m.kind = rng.choice([v for v in INT8 if v not in bus.EVENT_KINDS])
+            elif kind == "MAP" and rng.random() < 0.5:  # one support point too few or too many
+                m.n_support += rng.choice([-1, 1])
+                m.support = m.support[:m.n_support] + [[0.0, 0.0, 0.0]] * (m.n_support - len(m.support))
+                m.weight = m.weight[:m.n_support] + [0.0] * (m.n_support - len(m.weight))
+            elif kind == "MAP":
+                m.hyper[rng.randrange(m.n_hyper)] = -rng.uniform(0.0, 1e3)
             else:
                 m.heave_amplitude = -rng.uniform(1e-9, 1e3)
         elif mutation == "stale":
@@ -243,7 +254,7 @@ def test_a_status_claiming_2_31_empty_rows_is_rejected_at_once():
 
 
 def _fuzzed_run(out) -> Fuzzer:
-    proc = landing_run(out, *RECORDING)
+    proc = landing_run(out, *RUN_ARGS)
     deadline = time.monotonic() + 60
     while not (out / "lcm_url").exists():
         assert time.monotonic() < deadline and proc.poll() is None, "the run has no bus"
@@ -264,7 +275,7 @@ def _fuzzed_run(out) -> Fuzzer:
 def runs(tmp_path_factory):
     """An unfuzzed and a fuzzed lockstep run of the cooperative scenario."""
     clean = tmp_path_factory.mktemp("clean")
-    code, stdout, stderr = finished(landing_run(clean, *RECORDING))
+    code, stdout, stderr = finished(landing_run(clean, *RUN_ARGS))
     assert code == 0, f"landing run failed:\n{stdout}\n{stderr}"
     fuzzed = tmp_path_factory.mktemp("fuzzed")
     fuzzer = _fuzzed_run(fuzzed)
@@ -300,7 +311,7 @@ def test_every_process_counts_what_it_rejected_for_each_reason_it_was_sent(runs)
     _, fuzzed, sent = runs
     rejected = _summary(fuzzed)["rejected"]
     for process in ("uav_mpc", "usv_mpc", "simulator"):
-        targeted = {name for name, receiver in RECEIVER.items() if receiver == process}
+        targeted = {name for name, receivers in RECEIVER.items() if process in receivers}
         # what the process rejects on a channel, for each mutation sent there
         expected = {(name, REASON.get(m, m)) for (name, m) in sent if name in targeted}
         if process == "simulator":

@@ -60,9 +60,10 @@ def test_summary_figures_come_from_the_log(two_runs):
 
 
 def test_the_log_holds_every_channel(two_runs):
+    """Every channel but WAVE_MAP, which carries a learned map only (wave_map = learned)."""
     run = logs.read(two_runs[0])
     for key in logs.FIELDS:
-        assert len(run[key]) > 0, f"no {key} messages in the log"
+        assert (len(run[key]) > 0) == (key != "WAVE_MAP"), f"{key}: {len(run[key])} messages in the log"
     assert run.undecodable == 0
     assert run.event(sim_event_t.RUN_END) is not None
 

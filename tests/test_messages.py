@@ -15,6 +15,7 @@ from landing.messages import (
     sim_event_t,
     usv_command_t,
     usv_state_t,
+    wave_map_t,
 )
 from landing.paths import REPO_ROOT, lcm_types_jar
 
@@ -50,7 +51,7 @@ def usv_problem():
         ocp_problem_t,
         utime=1_500_000, vehicle=artificial_goal_t.SENDER_USV, horizon=10, nx=8, x_init=[12.3, 0.05, 0.0, 1.5, 0.0, 0.0, 60.0, 60.0],
         np=3, p=[20.0, 0.0, 0.1], n_stage_values=10, stage_params=[0.0] + [1.0] * 9,
-        n_samples=2, sample_times=[0.0, 5.0], sample_weights=[500.0, 500.0],
+        n_samples=2, sample_times=[0.0, 5.0], sample_weights=[500.0, 500.0], learned_map=True,
         n_w=n_w, w_lower=[-1e19] * n_w, w_upper=[1e19] * n_w, warm=True,
         w_start=[0.5] * n_w, z_lower_start=[0.0] * n_w, z_upper_start=[0.0] * n_w, n_g=n_g, lambda_start=[-1.0] * n_g,
     )
@@ -74,7 +75,7 @@ SAMPLES = {
     "usv_state_t": make(
         usv_state_t,
         utime=1_500_000, eta=[12.3, -0.05, 0.02, 0.01, -0.03, 0.002], nu=[1.5, 0.01, 0.0, 0.0, 0.001, 0.0005],
-        propeller_speed=[62.4, 61.9], deck_height=0.31,
+        propeller_speed=[62.4, 61.9], deck_height=0.31, measured_attitude=[0.012, -0.21],
     ),
     "multirotor_command_t": make(
         multirotor_command_t, utime=1_540_000, state_utime=1_520_000, thrust=9.7, body_rate=[0.0, 0.12, 0.0],
@@ -87,6 +88,12 @@ SAMPLES = {
     ),
     "controller_status_t": uav_status(),
     "ocp_problem_t": usv_problem(),
+    "wave_map_t": make(
+        wave_map_t,
+        utime=12_500_000, n_support=3, support=[[10.0, 0.1, 11.7], [10.4, 0.1, 12.1], [10.8, 0.0, 12.5]],
+        weight=[0.4, -0.2, 0.1], prior_mean=0.31, n_hyper=6, hyper=[0.5, 20.0, 0.5, 2.0, 5.0, 1.0], period=5.0,
+        n_observations=3, fitted_utime=10_000_000,
+    ),
     "sim_event_t": make(
         sim_event_t,
         utime=21_340_000, kind=sim_event_t.TOUCHDOWN, description="touchdown at x = 36.1 m",

@@ -11,10 +11,11 @@ import pytest
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 
-CASES = [(v, n, s) for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)]
+# (vehicle, horizon, samples, learned map)
+CASES = [(v, n, s, False) for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)] + [(v, 2, 3, True) for v in VEHICLES]
 
 
-def random_instance(d, horizon, n_samples, rng) -> Instance:
+def random_instance(d, horizon, n_samples, learned_map, rng) -> Instance:
     params = {b.name: rng.uniform(0.5, 1.5, b.size).tolist() for b in d.params}
     # A step near the prediction step: one much longer than the Otter's propeller
     # lag (0.1 s) makes RK4 blow second derivatives up to 1e15.
@@ -28,6 +29,7 @@ def random_instance(d, horizon, n_samples, rng) -> Instance:
         cold_input=[0.0] * d.nu,
         cold_goal=[0.0] * d.ngoal,
         samples=[(rng.uniform(0.0, 5.0), rng.uniform(0.5, 2.0)) for _ in range(n_samples)],
+        learned_map=learned_map,
     )
 
 
@@ -44,12 +46,12 @@ def assert_close(actual, expected, what):
     assert error.max(initial=0.0) <= 1e-9, f"{what}: relative error {error.max():.3e} at {np.argmax(error)}"
 
 
-@pytest.mark.parametrize("vehicle,horizon,n_samples", CASES)
-def test_assembled_derivatives_match_casadi(vehicle, horizon, n_samples, tmp_path):
-    rng = np.random.default_rng([VEHICLES.index(vehicle), horizon, n_samples])
+@pytest.mark.parametrize("vehicle,horizon,n_samples,learned_map", CASES)
+def test_assembled_derivatives_match_casadi(vehicle, horizon, n_samples, learned_map, tmp_path):
+    rng = np.random.default_rng([VEHICLES.index(vehicle), horizon, n_samples, learned_map])
     d = get_definition(vehicle)
-    instance = random_instance(d, horizon, n_samples, rng)
-    nlp = build_nlp(d, horizon, n_samples)
+    instance = random_instance(d, horizon, n_samples, learned_map, rng)
+    nlp = build_nlp(d, horizon, n_samples, learned_map)
     n, m = nlp.w.numel(), nlp.g.numel()
     w, lam, sigma = rng.normal(size=n), rng.normal(size=m), rng.uniform(0.5, 2.0)
     problem = tmp_path / "problem.txt"

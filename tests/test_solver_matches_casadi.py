@@ -11,14 +11,36 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from landing import wave
 from landing.ocp import get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
+from landing.wavemap import gp, kernel
 
 N = 20
 WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]
 AFTER_START = [0.0] + [1.0] * (N - 1)
 OPTIONS = {"tol": 1e-10, "max_iter": 3000, "linear_solver": "mumps"}
 SUCCEEDED, ACCEPTABLE = 0, 1  # Ipopt's ApplicationReturnStatus
+
+
+def _map_params(estimate: gp.WaveMapEstimate) -> dict[str, list[float]]:
+    return {"map_support": estimate.support.reshape(-1).tolist(), "map_weights": estimate.weights.tolist(),
+            "map_prior": [estimate.prior_mean], "map_hyper": estimate.hyper.tolist()}
+
+
+def _learned_map() -> gp.WaveMapEstimate:
+    """A map of the paper's wave: f_W along a track x = 5..36 m over 31 s, fixed hyperparameters."""
+    t = np.linspace(0.0, 31.0, kernel.SUPPORT_POINTS)
+    points = np.column_stack([5.0 + t, 0.2 * np.sin(t), t])
+    values = np.array([float(wave.WAVE_MAP(x, y, s, WAVE)) for x, y, s in points])
+    hyper, noise = np.array([0.3, 10.0, 0.3, 1.5, 5.0, 1.0]), 0.05
+    prior = float(values.mean())
+    weights = gp.posterior_weights(points, values, prior, hyper, noise)
+    return gp.WaveMapEstimate(points, weights, prior, hyper, noise, len(points), 0.0)
+
+
+NO_MAP = _map_params(gp.WaveMapEstimate.empty())
+LEARNED_MAP = _map_params(_learned_map())
 
 UAV = Instance(
     vehicle="uav",
@@ -34,6 +56,7 @@ UAV = Instance(
         "W": [1000.0, 1000.0, 100.0],
         "h_d": [1.0],
         "wave": WAVE,
+        **NO_MAP,
     },
     stage_params={"after_start": AFTER_START},
     x_init=[30.0, 0.0, 5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
@@ -52,6 +75,7 @@ USV = Instance(
         "R": [0.1, 0.1],
         "W": [1000.0, 0.0],
         "wave": WAVE,
+        **NO_MAP,
     },
     stage_params={"after_start": AFTER_START},
     x_init=[0.0] * 8,
@@ -71,6 +95,12 @@ CASES = {
     ),
     # Calm (22): one wave period in N_W + 1 = 11 samples, lambda_s = 1e5.
     "usv_calm": dataclasses.replace(USV, samples=[(0.5 * j, 1e5 / 11) for j in range(11)]),
+    # The same two tilt terms with f_W from a learned map (the sample_learned group).
+    "uav_tilt_learned": dataclasses.replace(
+        UAV, params={**UAV.params, **LEARNED_MAP, "peer_goal": [30.0, 0.0, 0.0]}, cold_goal=[30.0, 0.0, 1.0],
+        samples=[(31.0 + 0.1 * k, 1e4) for k in range(1, N + 1)], learned_map=True),
+    "usv_calm_learned": dataclasses.replace(
+        USV, params={**USV.params, **LEARNED_MAP}, samples=[(0.5 * j, 1e5 / 11) for j in range(11)], learned_map=True),
     # The planar scenarios: Ipopt drops the fixed variables, which leaves the yaw-rate rows of the
     # USV's dynamics without the variable they define (block_ldl pairs them with another).
     "uav_planar": dataclasses.replace(UAV, bounds={"input": ([2.0, 0.0, -6.0, 0.0], [20.0, 0.0, 6.0, 0.0])}),
@@ -81,7 +111,7 @@ CASES = {
 
 def solve_with_casadi(instance: Instance) -> tuple[np.ndarray, dict, dict]:
     """The primal solution, the solver statistics and each cost at the solution."""
-    nlp = build_nlp(get_definition(instance.vehicle), instance.horizon, len(instance.samples))
+    nlp = build_nlp(get_definition(instance.vehicle), instance.horizon, len(instance.samples), instance.learned_map)
     ipopt = {f"ipopt.{k}": v for k, v in instance.options.items()}
     options = {**ipopt, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
     solver = ca.nlpsol("reference", "ipopt", nlp.nlp(), options)

@@ -10,6 +10,7 @@
 #include "ocp_descriptor.h"
 #include "ocp_instance.hpp"
 #include "params_file.hpp"
+#include "plain_types.hpp"
 
 namespace landing {
 
@@ -29,6 +30,7 @@ struct ControllerConfig {
   BlockBounds state_bounds, input_bounds, goal_bounds;
   IpoptOptions ipopt;
   bool record_problems = false;  // publish each problem solved (ocp_problem_t), for landing bench
+  WaveMapKind wave_map = WaveMapKind::known;  // f_W of the tilt terms
 };
 
 // Reads the common keys; `vehicle` must match the file's and the descriptor's.

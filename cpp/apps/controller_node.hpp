@@ -38,6 +38,7 @@ class ControllerNode {
   ControllerNode(lcm::LCM& lcm, typename Vehicle::Controller& controller) : lcm_(lcm), controller_(controller) {
     lcm_.subscribe(Vehicle::state_channel(), &ControllerNode::on_state, this);
     lcm_.subscribe(Vehicle::peer_goal_channel(), &ControllerNode::on_peer_goal, this);
+    lcm_.subscribe(channels::WAVE_MAP, &ControllerNode::on_wave_map, this);
   }
 
   void run() {
@@ -92,6 +93,11 @@ class ControllerNode {
   void on_peer_goal(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     const auto goal = translate<landing_msgs::artificial_goal_t>(rbuf);
     if (goal) controller_.on_peer_goal(*goal);
+  }
+
+  void on_wave_map(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    const auto map = translate<landing_msgs::wave_map_t>(rbuf);
+    if (map) controller_.on_wave_map(*map);
   }
 
   void step(const typename Vehicle::State& state) {

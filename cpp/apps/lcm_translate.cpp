@@ -47,7 +47,9 @@ Checked<UsvState> from_lcm(const landing_msgs::usv_state_t& msg) {
   s.nu = to_array(msg.nu);
   s.propeller_speed = to_array(msg.propeller_speed);
   s.deck_height = msg.deck_height;
-  if (!finite(s.eta) || !finite(s.nu) || !finite(s.propeller_speed) || !std::isfinite(s.deck_height)) {
+  s.measured_attitude = to_array(msg.measured_attitude);
+  if (!finite(s.eta) || !finite(s.nu) || !finite(s.propeller_speed) || !std::isfinite(s.deck_height) ||
+      !finite(s.measured_attitude)) {
     return Rejection::non_finite;
   }
   return s;
@@ -70,6 +72,42 @@ Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   return g;
 }
 
+Checked<WaveMap> from_lcm(const landing_msgs::wave_map_t& msg) {
+  WaveMap m;
+  m.utime = msg.utime;
+  for (const auto& point : msg.support) m.support.insert(m.support.end(), point.begin(), point.end());
+  m.weight = msg.weight;
+  m.prior_mean = msg.prior_mean;
+  m.hyper = msg.hyper;
+  m.period = msg.period;
+  m.n_observations = msg.n_observations;
+  m.fitted_utime = msg.fitted_utime;
+  if (!finite(m.support) || !finite(m.weight) || !std::isfinite(m.prior_mean) || !finite(m.hyper) ||
+      !std::isfinite(m.period)) {
+    return Rejection::non_finite;
+  }
+  const bool positive = std::all_of(m.hyper.begin(), m.hyper.end(), [](double v) { return v > 0; });
+  if (!positive || !(m.period > 0) || m.n_observations < 0) return Rejection::field;
+  return m;
+}
+
+landing_msgs::wave_map_t to_lcm(const WaveMap& m) {
+  landing_msgs::wave_map_t msg;
+  msg.utime = m.utime;
+  msg.n_support = static_cast<int32_t>(m.weight.size());
+  for (std::size_t i = 0; i + 3 <= m.support.size(); i += 3) {
+    msg.support.push_back({m.support[i], m.support[i + 1], m.support[i + 2]});
+  }
+  msg.weight = m.weight;
+  msg.prior_mean = m.prior_mean;
+  msg.n_hyper = static_cast<int32_t>(m.hyper.size());
+  msg.hyper = m.hyper;
+  msg.period = m.period;
+  msg.n_observations = m.n_observations;
+  msg.fitted_utime = m.fitted_utime;
+  return msg;
+}
+
 landing_msgs::multirotor_state_t to_lcm(const MultirotorState& s) {
   landing_msgs::multirotor_state_t msg;
   msg.utime = s.utime;
@@ -86,6 +124,7 @@ landing_msgs::usv_state_t to_lcm(const UsvState& s) {
   copy_to(s.nu, msg.nu);
   copy_to(s.propeller_speed, msg.propeller_speed);
   msg.deck_height = s.deck_height;
+  copy_to(s.measured_attitude, msg.measured_attitude);
   return msg;
 }
 
@@ -145,6 +184,7 @@ landing_msgs::ocp_problem_t to_lcm(const Problem& p) {
   msg.n_samples = static_cast<int32_t>(p.sample_times.size());
   msg.sample_times = p.sample_times;
   msg.sample_weights = p.sample_weights;
+  msg.learned_map = p.learned_map;
   msg.n_w = static_cast<int32_t>(p.w_lower.size());
   msg.w_lower = p.w_lower;
   msg.w_upper = p.w_upper;

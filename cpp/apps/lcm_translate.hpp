@@ -2,7 +2,8 @@
 // (python/landing/bus.py describes each reason): bytes of another type
 // (fingerprint) or that do not decode (malformed), a NaN or infinite field, a
 // multirotor quaternion off unit length by more than kQuaternionNormTolerance,
-// a goal from an unknown sender or with a negative heave amplitude. Nothing
+// a goal from an unknown sender or with a negative heave amplitude, a wave map
+// with a hyperparameter or period that is not positive. Nothing
 // downstream ever sees a rejected message. The receiver's own rules (clock,
 // operating area, the peer's identity) are MpcController's.
 #pragma once
@@ -19,6 +20,7 @@
 #include "landing_msgs/ocp_problem_t.hpp"
 #include "landing_msgs/usv_command_t.hpp"
 #include "landing_msgs/usv_state_t.hpp"
+#include "landing_msgs/wave_map_t.hpp"
 #include "plain_types.hpp"
 
 namespace landing {
@@ -57,9 +59,13 @@ Checked<Msg> decode(const void* data, int size) {
 Checked<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg);
 Checked<UsvState> from_lcm(const landing_msgs::usv_state_t& msg);
 Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg);
+// non_finite, or field: a hyperparameter or the period not positive, a negative observation count.
+// Its size is the receiver's rule (MpcController::on_wave_map).
+Checked<WaveMap> from_lcm(const landing_msgs::wave_map_t& msg);
 
 landing_msgs::multirotor_state_t to_lcm(const MultirotorState& s);
 landing_msgs::usv_state_t to_lcm(const UsvState& s);
+landing_msgs::wave_map_t to_lcm(const WaveMap& m);
 landing_msgs::artificial_goal_t to_lcm(const Goal& g);
 landing_msgs::controller_status_t to_lcm(const Status& s);
 landing_msgs::ocp_problem_t to_lcm(const Problem& p);

@@ -59,6 +59,7 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   after_start[0] = 0.0;  // the tracking sums (13)-(14) (and (18)) start at k = 1
   solver_.instance().set_stage_param("after_start", after_start);
   solver_.set_cold_start(config.input_guess, config.initial_goal);
+  init_wave_map();
 }
 
 bool MpcController::accept_state(int64_t utime, int64_t wall_us) {
@@ -85,6 +86,58 @@ bool MpcController::on_peer_goal(const Goal& goal) {
   peer_ = goal;
   peer_received_ = true;
   return true;
+}
+
+namespace {
+
+int block_size(const OcpProblem& problem, const char* name) { return problem.param_block(name).size; }
+
+}  // namespace
+
+// Before any map: weight 0 everywhere, so f_W = 0; hyperparameters 1 keep the
+// kernel finite.
+void MpcController::init_wave_map() {
+  const OcpProblem& problem = solver_.problem();
+  WaveMap empty;
+  empty.support.assign(block_size(problem, "map_support"), 0.0);
+  empty.weight.assign(block_size(problem, "map_weights"), 0.0);
+  empty.hyper.assign(block_size(problem, "map_hyper"), 1.0);
+  empty.period = 1.0;
+  write_wave_map(empty);
+  if (config_.wave_map == WaveMapKind::learned) wave_map_ = empty;
+}
+
+void MpcController::write_wave_map(const WaveMap& map) {
+  OcpInstance& instance = solver_.instance();
+  instance.set_param("map_support", map.support);
+  instance.set_param("map_weights", map.weight);
+  instance.set_param("map_prior", {map.prior_mean});
+  instance.set_param("map_hyper", map.hyper);
+}
+
+bool MpcController::on_wave_map(const WaveMap& map) {
+  const OcpProblem& problem = solver_.problem();
+  const int points = block_size(problem, "map_weights");
+  if (static_cast<int>(map.weight.size()) != points || static_cast<int>(map.support.size()) != 3 * points ||
+      static_cast<int>(map.hyper.size()) != block_size(problem, "map_hyper")) {
+    return reject(Rejection::field);
+  }
+  if (wave_maps_ > 0 && map.utime <= wave_map_utime_) return reject(Rejection::stale);
+  if (beyond_lead(map.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
+  wave_map_utime_ = map.utime;
+  ++wave_maps_;
+  if (config_.wave_map != WaveMapKind::learned) return true;
+  write_wave_map(map);
+  wave_map_ = map;
+  return true;
+}
+
+void MpcController::set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights) {
+  if (config_.wave_map == WaveMapKind::none) {
+    solver_.instance().set_samples({}, {});
+  } else {
+    solver_.instance().set_samples(times, weights, config_.wave_map == WaveMapKind::learned);
+  }
 }
 
 double MpcController::peer_goal_age(int64_t utime) const {
@@ -117,6 +170,7 @@ Problem MpcController::record_problem(int64_t utime, const std::vector<double>& 
   p.stage_params.assign(instance.stage_params(0), instance.stage_params(0) + ns * instance.horizon());
   p.sample_times = instance.sample_times();
   p.sample_weights = instance.sample_weights();
+  p.learned_map = instance.sample_group() == LANDING_OCP_SAMPLE_LEARNED;
   solver_.w_bounds(p.w_lower, p.w_upper);
   p.warm = solver_.started_warm();
   p.w_start = start.w;

@@ -65,6 +65,17 @@ class MpcController {
   // last accepted state (0 before the first; the relay sends a vehicle's goals
   // with its states).
   bool on_peer_goal(const Goal& goal);
+  // A learned wave map: it has the OCP's number of support points and
+  // hyperparameters (else `field`), is newer than the last (else `stale`) and
+  // at most bus::kMaxLeadUs after the clock (else `future`).
+  // With wave_map = learned it goes into the OCP's map blocks at once; with
+  // known or none it is counted and ignored.
+  bool on_wave_map(const WaveMap& map);
+  // The learned map in force (weights 0 before the first arrives), if any.
+  const std::optional<WaveMap>& wave_map() const { return wave_map_; }
+  // The tilt terms' samples as the wave map kind has them: none has no tilt
+  // terms, learned takes f_W from the map blocks, known from the wave.
+  void set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights);
   void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
   // The peer's last accepted goal (its initial goal from the config before any).
   const Goal& peer() const { return peer_; }
@@ -98,6 +109,8 @@ class MpcController {
   std::vector<double> held_input(int64_t utime, const std::vector<double>& x_init);
   void fill_prediction(Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);
+  void init_wave_map();
+  void write_wave_map(const WaveMap& map);
 
   ControllerConfig config_;
   Sender self_;
@@ -120,6 +133,9 @@ class MpcController {
   int64_t sequence_ = 0;
   int64_t steps_ = 0;
   int64_t peak_rss_kb_ = 0;  // as last read
+  std::optional<WaveMap> wave_map_;
+  int64_t wave_maps_ = 0;  // accepted
+  int64_t wave_map_utime_ = 0;  // of the last accepted
 };
 
 }  // namespace landing

@@ -29,7 +29,24 @@ struct UsvState {
   std::array<double, 6> nu{};   // body u, v, w (m/s); p, q, r (rad/s)
   std::array<double, 2> propeller_speed{};  // rad/s, actual
   double deck_height = 0.0;     // m, world z of the deck
+  std::array<double, 2> measured_attitude{};  // rad, roll and pitch as the IMU measures them
 };
+
+// The learned wave map (wave_map_t.lcm): f_W(x, y, t) = prior_mean +
+// sum_i weight[i] k((x, y, t), support point i; hyper).
+struct WaveMap {
+  int64_t utime = 0;             // us, newest observation
+  std::vector<double> support;   // 3 per point: x, y (m, world), t (s)
+  std::vector<double> weight;    // one per point
+  double prior_mean = 0.0;       // m^2/s^2
+  std::vector<double> hyper;     // landing.wavemap.kernel.HYPER_NAMES, each > 0
+  double period = 0.0;           // s, > 0
+  int32_t n_observations = 0;
+  int64_t fitted_utime = 0;      // us
+};
+
+// What a controller does for the tilt terms' f_W (scenario key wave_map).
+enum class WaveMapKind { known, learned, none };
 
 enum class Sender : int8_t { Uav = 1, Usv = 2 };
 
@@ -83,6 +100,7 @@ struct Problem {
   Sender vehicle = Sender::Uav;
   int horizon = 0;
   std::vector<double> x_init, p, stage_params, sample_times, sample_weights, w_lower, w_upper;
+  bool learned_map = false;
   bool warm = false;
   std::vector<double> w_start, z_lower_start, z_upper_start, lambda_start;
 };

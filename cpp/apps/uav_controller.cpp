@@ -82,7 +82,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
     const int n = mpc_.config().horizon_steps;
     std::vector<double> times(n), weights(n, weight);
     for (int k = 1; k <= n; ++k) times[k - 1] = t + k * mpc_.config().dt;  // t_k of (24)
-    ocp.set_samples(times, weights);
+    mpc_.set_tilt_samples(times, weights);
   }
   bound_goal_height(ocp);
 

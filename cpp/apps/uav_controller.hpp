@@ -18,6 +18,7 @@ class UavController {
 
   bool accept_state(int64_t utime, int64_t wall_us) { return mpc_.accept_state(utime, wall_us); }
   bool on_peer_goal(const Goal& goal) { return mpc_.on_peer_goal(goal); }
+  bool on_wave_map(const WaveMap& map) { return mpc_.on_wave_map(map); }
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const MultirotorState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }

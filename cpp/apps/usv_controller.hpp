@@ -5,7 +5,8 @@
 // The strategy decides the tilt term J_S^tilt, a sampled cost of f_W at the goal:
 //   cooperative    none;
 //   calm           eq. (20): the mean over one period of f_W, samples
-//                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1);
+//                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1)
+//                  (the period of the wave, or of the learned map);
 //   ride_the_wave  the sum over the prediction, t_k = t_c + k dt, k = 1..N,
 //                  weight lambda_s each.
 #pragma once
@@ -30,6 +31,7 @@ class UsvController {
 
   bool accept_state(int64_t utime, int64_t wall_us) { return mpc_.accept_state(utime, wall_us); }
   bool on_peer_goal(const Goal& goal) { return mpc_.on_peer_goal(goal); }
+  bool on_wave_map(const WaveMap& map) { return mpc_.on_wave_map(map); }
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const UsvState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }

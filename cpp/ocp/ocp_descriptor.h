@@ -46,18 +46,27 @@ typedef struct {
 
 /* One function group: decision variables z, own parameter q, constraints c. */
 typedef struct {
-  const char* name;      /* "stage", "terminal", "goal", "sample" */
+  const char* name;      /* "stage", "terminal", "goal", "sample", "sample_learned" */
   const char* cost_name; /* the cost its objective counts towards: "track", "coop", "tilt" */
-  int nz;                /* stage: nx + nu + ngoal, terminal: nx + ngoal, goal and sample: ngoal */
-  int nq;                /* stage: ns (s_k), sample: 1 (t_j), otherwise 0 */
-  int nc;                /* rows of c: stage nx + nh, others nh (sample 0) */
+  int nz;                /* stage: nx + nu + ngoal, terminal: nx + ngoal, goal and samples: ngoal */
+  int nq;                /* stage: ns (s_k), samples: 1 (t_j), otherwise 0 */
+  int nc;                /* rows of c: stage nx + nh, others nh (samples 0) */
   int n_dynamics;        /* leading rows of c that equal x_{k+1} at a solution (stage: nx) */
   landing_ocp_function value;       /* (z, p, q) -> (l, c), both dense */
   landing_ocp_function derivatives; /* (z, p, q) -> (dl/dz dense, dc/dz sparse) */
   landing_ocp_function hessian;     /* (z, p, q, sigma, lam) -> tril of d2(sigma l + lam'c)/dz2 */
 } landing_ocp_group;
 
-enum { LANDING_OCP_STAGE = 0, LANDING_OCP_TERMINAL, LANDING_OCP_GOAL, LANDING_OCP_SAMPLE, LANDING_OCP_N_GROUPS };
+/* Two sample groups, the same cost with f_W from the analytic wave or from the
+ * learned map: an instance's samples all use one of them. */
+enum {
+  LANDING_OCP_STAGE = 0,
+  LANDING_OCP_TERMINAL,
+  LANDING_OCP_GOAL,
+  LANDING_OCP_SAMPLE,
+  LANDING_OCP_SAMPLE_LEARNED,
+  LANDING_OCP_N_GROUPS
+};
 
 typedef struct {
   const char* vehicle;

@@ -24,8 +24,10 @@ class OcpInstance {
   void set_param(const std::string& block, const std::vector<double>& values);
   // One stage parameter for every stage k = 0..N-1 (N values).
   void set_stage_param(const std::string& name, const std::vector<double>& per_stage);
-  // Sampled cost sum_j weight_j * sample.l(goal, p, t_j).
-  void set_samples(const std::vector<double>& times, const std::vector<double>& weights);
+  // Sampled cost sum_j weight_j * sample.l(goal, p, t_j), with the group
+  // LANDING_OCP_SAMPLE (f_W of the analytic wave) or, if `learned_map`,
+  // LANDING_OCP_SAMPLE_LEARNED (f_W of the learned map's parameter blocks).
+  void set_samples(const std::vector<double>& times, const std::vector<double>& weights, bool learned_map = false);
   void set_bounds(Block block, const std::vector<double>& lower, const std::vector<double>& upper);
   void set_initial_state(const std::vector<double>& x_init);
   // Throws std::invalid_argument naming what was never set.
@@ -38,6 +40,7 @@ class OcpInstance {
   int n_samples() const { return static_cast<int>(sample_times_.size()); }
   const std::vector<double>& sample_times() const { return sample_times_; }
   const std::vector<double>& sample_weights() const { return sample_weights_; }
+  int sample_group() const { return sample_group_; }
   const Bounds& bounds(Block block) const { return bounds_[static_cast<int>(block)]; }
   const std::vector<double>& x_init() const { return x_init_; }
 
@@ -49,6 +52,7 @@ class OcpInstance {
   std::vector<double> stage_params_;  // row k: s_k
   std::vector<bool> stage_param_set_;
   std::vector<double> sample_times_, sample_weights_;
+  int sample_group_ = LANDING_OCP_SAMPLE;
   Bounds bounds_[3];
   std::vector<double> x_init_;
 };

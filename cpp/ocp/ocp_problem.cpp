@@ -33,7 +33,8 @@ int expected_nz(const landing_ocp_descriptor& d, int which) {
 int expected_nq(const landing_ocp_descriptor& d, int which) {
   switch (which) {
     case LANDING_OCP_STAGE: return d.ns;
-    case LANDING_OCP_SAMPLE: return 1;
+    case LANDING_OCP_SAMPLE:
+    case LANDING_OCP_SAMPLE_LEARNED: return 1;
     default: return 0;
   }
 }
@@ -96,7 +97,8 @@ void OcpProblem::check() const {
     const std::string name = std::string(d_.vehicle) + " group " + info.name;
     if (info.nz != expected_nz(d_, which) || info.nq != expected_nq(d_, which)) fail(name + " has the wrong nz or nq");
     if (info.n_dynamics != (which == LANDING_OCP_STAGE ? d_.nx : 0)) fail(name + " has the wrong n_dynamics");
-    if (which == LANDING_OCP_SAMPLE && info.nc != 0) fail(name + " must not have constraints");
+    const bool sample = which == LANDING_OCP_SAMPLE || which == LANDING_OCP_SAMPLE_LEARNED;
+    if (sample && info.nc != 0) fail(name + " must not have constraints");
     expect_counts(g.value, 3, 2);
     expect_counts(g.derivatives, 3, 2);
     expect_counts(g.hessian, 5, 1);

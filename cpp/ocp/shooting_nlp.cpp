@@ -38,7 +38,7 @@ ShootingNlp::ShootingNlp(OcpProblem& problem, const OcpInstance& instance, doubl
 }
 
 bool ShootingNlp::prepare() {
-  const bool rebuild = instance_.n_samples() != built_samples_;
+  const bool rebuild = instance_.n_samples() != built_samples_ || instance_.sample_group() != built_sample_group_;
   if (rebuild) build_terms();
   refresh_term_parameters();
   values_valid_ = derivatives_valid_ = false;
@@ -59,7 +59,7 @@ void ShootingNlp::build_terms() {
   }
   add_term(LANDING_OCP_TERMINAL, 0, concat(range(l.x(l.horizon), l.nx), goal), l.terminal_rows(), -1);
   add_term(LANDING_OCP_GOAL, 0, goal, l.goal_rows(), -1);
-  for (int j = 0; j < instance_.n_samples(); ++j) add_term(LANDING_OCP_SAMPLE, j, goal, -1, -1);
+  for (int j = 0; j < instance_.n_samples(); ++j) add_term(instance_.sample_group(), j, goal, -1, -1);
 
   // The linear parts the core owns: +I on x_0, -I on x_{k+1}.
   jac_values_.assign(jac_rows_.size(), 0.0);
@@ -70,6 +70,7 @@ void ShootingNlp::build_terms() {
     std::fill_n(jac_values_.begin() + t.jac_offset + nnz, l.nx, -1.0);
   }
   built_samples_ = instance_.n_samples();
+  built_sample_group_ = instance_.sample_group();
 }
 
 void ShootingNlp::add_term(int group, int index, std::vector<int> z_index, int row, int next_state) {
@@ -105,7 +106,7 @@ void ShootingNlp::add_term(int group, int index, std::vector<int> z_index, int r
 void ShootingNlp::refresh_term_parameters() {
   for (Term& t : terms_) {
     if (t.group == LANDING_OCP_STAGE) t.q = instance_.stage_params(t.index);
-    if (t.group == LANDING_OCP_SAMPLE) {
+    if (t.group == LANDING_OCP_SAMPLE || t.group == LANDING_OCP_SAMPLE_LEARNED) {
       t.q = &instance_.sample_times()[t.index];
       t.weight = &instance_.sample_weights()[t.index];
     }

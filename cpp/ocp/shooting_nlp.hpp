@@ -18,7 +18,7 @@ class ShootingNlp : public Ipopt::TNLP {
   ShootingNlp(OcpProblem& problem, const OcpInstance& instance, double infinity);
 
   // Call after changing the instance and before solving or evaluating.
-  // Returns true if the sparsity structure changed (the number of samples).
+  // Returns true if the sparsity structure changed (the number of samples or their group).
   bool prepare();
   const NlpLayout& layout() const { return layout_; }
 
@@ -84,6 +84,7 @@ class ShootingNlp : public Ipopt::TNLP {
   const double infinity_;
   NlpLayout layout_;
   int built_samples_ = -1;
+  int built_sample_group_ = -1;
   std::vector<Term> terms_;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
 

@@ -20,6 +20,15 @@ inline std::vector<double> after_start_flags(int horizon) {
 
 inline const std::vector<double> kWave = {40.0, 0.05, M_PI / 5, 2 * M_PI / 5};
 
+// No learned map yet: weights 0 (f_W = 0), hyperparameters 1 (the controllers' start).
+inline void set_empty_wave_map(OcpInstance& instance) {
+  const OcpProblem& p = instance.problem();
+  instance.set_param("map_support", std::vector<double>(p.param_block("map_support").size, 0.0));
+  instance.set_param("map_weights", std::vector<double>(p.param_block("map_weights").size, 0.0));
+  instance.set_param("map_prior", {0.0});
+  instance.set_param("map_hyper", std::vector<double>(p.param_block("map_hyper").size, 1.0));
+}
+
 // Multirotor hovering at [30, 0, 5], goal guess [35, 0, 0], USV goal [20, 0, 0].
 inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("peer_goal", {20, 0, 0});
@@ -32,6 +41,7 @@ inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("W", {1000, 1000, 100});
   instance.set_param("h_d", {1});
   instance.set_param("wave", kWave);
+  set_empty_wave_map(instance);
   instance.set_stage_param("after_start", after_start_flags(instance.horizon()));
   instance.set_bounds(Block::input, {2, -6, -6, -6}, {20, 6, 6, 6});
   return {{30, 0, 5, 0, 0, 0, 1, 0, 0, 0}, {9.81, 0, 0, 0}, {35, 0, 0}};
@@ -45,6 +55,7 @@ inline Start configure_usv(OcpInstance& instance) {
   instance.set_param("R", {0.1, 0.1});
   instance.set_param("W", {1000, 0});
   instance.set_param("wave", kWave);
+  set_empty_wave_map(instance);
   instance.set_stage_param("after_start", after_start_flags(instance.horizon()));
   instance.set_bounds(Block::input, {-101.74, -101.74}, {103.93, 103.93});
   return {std::vector<double>(8, 0.0), {0, 0}, {20, 0}};

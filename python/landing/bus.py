@@ -16,7 +16,8 @@ decoded and compared with the goals sent):
   quaternion   a multirotor quaternion whose norm is off 1 by more than QUATERNION_TOLERANCE
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude, an
-               unknown status mode or event kind
+               unknown status mode or event kind, a wave map whose size is not the
+               OCPs' or whose hyperparameters or period are not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
                and events: older than it, since heartbeats repeat a time)
@@ -36,6 +37,8 @@ A vehicle's clock is the time of the last state accepted on its state channel
   goals     sent in answer to a state: utime at most the sender's clock;
   statuses  utime at most the vehicle's clock (0 before its first state: heartbeats);
   events    at most MAX_LEAD_US after the multirotor's clock (they follow a tick);
+  wave maps newer than the last, and at most MAX_LEAD_US after the USV's clock (one is sent just
+            before a USV state; the controllers hold it to their own clock);
   peer goals (the controllers) newer than the last accepted, by time then sequence,
             and at most MAX_LEAD_US after the receiver's clock (0 before its first state).
 A well-formed message that passes them all (a plausible state, command or goal
@@ -50,6 +53,7 @@ from collections import Counter
 
 from landing import channels, messages
 from landing.channels import MAX_LEAD_US, QUATERNION_TOLERANCE
+from landing.wavemap import kernel
 
 _goal, _status, _event = messages.artificial_goal_t, messages.controller_status_t, messages.sim_event_t
 SENDERS = {"UAV": _goal.SENDER_UAV, "USV": _goal.SENDER_USV}  # by channel prefix
@@ -148,6 +152,14 @@ class Gate:
             self._newer(channel, msg.utime, strictly=False)
             _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)
             self._last[channel] = msg.utime
+        elif channel == channels.channel("WAVE_MAP"):
+            _finite([v for point in msg.support for v in point], msg.weight, msg.prior_mean, msg.hyper, msg.period)
+            sizes = (msg.n_support, msg.n_hyper) == (kernel.SUPPORT_POINTS, len(kernel.HYPER_NAMES))
+            if not sizes or min(msg.hyper) <= 0 or msg.period <= 0 or msg.n_observations < 0:
+                raise Rejected("field")
+            self._newer(channel, msg.utime)
+            _not_after(msg.utime, self._clock("USV") + MAX_LEAD_US)
+            self._last[channel] = msg.utime
         elif kind == "STATE":
             self._check_state(vehicle, msg)
             if msg.utime <= self._last.get(channel, -1):
@@ -202,7 +214,7 @@ class Gate:
             if abs(math.sqrt(sum(q * q for q in msg.quaternion)) - 1.0) > QUATERNION_TOLERANCE:
                 raise Rejected("quaternion")
         else:
-            _finite(msg.eta, msg.nu, msg.propeller_speed, msg.deck_height)
+            _finite(msg.eta, msg.nu, msg.propeller_speed, msg.deck_height, msg.measured_attitude)
 
     def _check_goal(self, vehicle: str, msg) -> None:
         _finite(msg.position, msg.heave_amplitude)

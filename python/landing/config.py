@@ -90,6 +90,9 @@ AREA = 1e4  # m, bound of any coordinate anywhere
 
 SCHEMA: dict[str, Any] = {
     "description": S("one line saying what the scenario is for", ()),
+    "wave_map": S("f_W of the tilt terms: known (the analytic wave of [wave]), learned (a Gaussian process "
+                  "fitted online to the USV's tilt observations, see [learning]) or none (no tilt terms)",
+                  ("known", "learned", "none")),
     "sim": {
         "duration": F("s", "simulated time", 0, 3600, lo_open=True),
         "step": F("s", "plant integration step (RK4)", 1e-5, 0.02),
@@ -112,6 +115,14 @@ SCHEMA: dict[str, Any] = {
         "amplitude_slope": F("m/m", "amplitude growth per metre away from the calm line (1/20)", 0, 10),
         "omega": F("rad/s", "temporal frequency of A_W (pi/5)", 0, 100),
         "wavenumber": F("rad/m", "spatial frequency of A_W along x (2 pi/5)", -100, 100),
+    },
+    "learning": {
+        "sensor_noise": F("rad", "standard deviation of the USV's measured roll and pitch (seeded by sim.seed)", 0, 1),
+        "observation_interval": F("s", "simulated time between the tilt observations the map keeps", 0.01, 60),
+        "refit_interval": F("s", "simulated time between fits of the kernel's hyperparameters", 0.1, 3600),
+        "publish_interval": F("s", "simulated time between WAVE_MAP messages (a multiple of the USV's period)",
+                              0.01, 3600),
+        "period_bounds": V(2, "s", "[min, max] of the map's period in time when fitting it", 0.1, 3600),
     },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
@@ -276,6 +287,13 @@ def _cross_checks(cfg: dict) -> list[str]:
     rates = cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"]
     if abs(rates - round(rates)) > 1e-9 or round(rates) < 1:
         errors.append("uav.control_rate: must be an integer multiple of usv.control_rate (the simulator's tick)")
+    lo, hi = cfg["learning"]["period_bounds"]
+    if lo >= hi:
+        errors.append(f"learning.period_bounds: min {lo} must be below max {hi}")
+    usv_period = 1 / cfg["usv"]["control_rate"]
+    publish = cfg["learning"]["publish_interval"] / usv_period
+    if abs(publish - round(publish)) > 1e-6 or round(publish) < 1:
+        errors.append("learning.publish_interval: must be a multiple of the USV's control period 1/usv.control_rate")
     tick = 1 / cfg["uav"]["control_rate"]
     if abs(tick / cfg["sim"]["step"] - round(tick / cfg["sim"]["step"])) > 1e-6:
         errors.append("sim.step: must divide the multirotor control period 1/uav.control_rate")

@@ -42,6 +42,7 @@ def _horizon(cfg: dict, vehicle: str) -> dict:
         "control_period": 1.0 / v["control_rate"],
         "param.dt": v["horizon"] / v["horizon_steps"],
         "record_problems": cfg["ocp"]["record_problems"],
+        "wave_map": cfg["wave_map"],
     }
 
 

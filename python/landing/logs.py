@@ -36,7 +36,7 @@ class Series:
 # channel key -> fields extracted as arrays
 FIELDS = {
     "UAV_STATE": ("position", "velocity", "quaternion"),
-    "USV_STATE": ("eta", "nu", "propeller_speed", "deck_height"),
+    "USV_STATE": ("eta", "nu", "propeller_speed", "deck_height", "measured_attitude"),
     "UAV_COMMAND": ("state_utime", "thrust", "body_rate"),
     "USV_COMMAND": ("state_utime", "propeller_speed"),
     "UAV_GOAL": ("sequence", "position", "heave_amplitude", "landing_possible"),
@@ -47,6 +47,7 @@ FIELDS = {
                    "rejected_messages", "tilt_active", "peer_goal_age"),
     "USV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
                    "rejected_messages", "tilt_active", "peer_goal_age"),
+    "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "period", "n_observations", "fitted_utime"),
 }
 
 

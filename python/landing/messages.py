@@ -21,6 +21,7 @@ from landing_msgs import (  # noqa: E402  (importable only once the path is set)
     sim_event_t,
     usv_command_t,
     usv_state_t,
+    wave_map_t,
 )
 
 __all__ = [
@@ -32,4 +33,5 @@ __all__ = [
     "sim_event_t",
     "usv_command_t",
     "usv_state_t",
+    "wave_map_t",
 ]

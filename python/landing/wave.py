@@ -45,6 +45,17 @@ def wave_map(x, y, t, wave):
     return elevation_rate(x, y, t, wave) ** 2
 
 
+# rad of hull tilt per m/s of dA_W/dt: the tilt proxy of eq. (6) read as an
+# angle, so that a hull riding A_W measures phi^2 = f_W (eq. (5)).
+TILT_PER_RATE = 1.0
+
+
+def hull_tilt(x, y, t, wave):
+    """Angle (rad) by which the wave tilts a hull at (x, y) and t, about the
+    world y axis (the crests run along y)."""
+    return TILT_PER_RATE * elevation_rate(x, y, t, wave)
+
+
 def _numeric_functions():
     x, y, t = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("t")
     w = ca.SX.sym("wave", len(WAVE_PARAM_NAMES))
@@ -53,10 +64,11 @@ def _numeric_functions():
         ca.Function("wave_elevation", args, [elevation(x, y, t, w)]),
         ca.Function("wave_elevation_rate", args, [elevation_rate(x, y, t, w)]),
         ca.Function("wave_map", args, [wave_map(x, y, t, w)]),
+        ca.Function("hull_tilt", args, [hull_tilt(x, y, t, w)]),
     )
 
 
-ELEVATION, ELEVATION_RATE, WAVE_MAP = _numeric_functions()
+ELEVATION, ELEVATION_RATE, WAVE_MAP, HULL_TILT = _numeric_functions()
 
 
 def wave_map_period(wave) -> float:

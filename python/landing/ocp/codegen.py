@@ -2,10 +2,11 @@
 
     python -m landing.ocp.codegen --vehicle uav --out DIR
 
-Each function group of `definition` (stage, terminal, goal, sample) becomes
+Each function group of `definition` (stage, terminal, goal, sample,
+sample_learned) becomes
 three C functions of the group's own decision variables z (stage: [x; u; goal],
-terminal: [x; goal], goal and sample: [goal]), its parameter vector p and its
-own per-instance parameter q (stage: s_k, sample: t_j, otherwise empty):
+terminal: [x; goal], goal and the samples: [goal]), its parameter vector p and its
+own per-instance parameter q (stage: s_k, samples: t_j, otherwise empty):
 
     <vehicle>_<group>_value(z, p, q)               -> (l, c)       c = [f; h] or h
     <vehicle>_<group>_derivatives(z, p, q)         -> (dl/dz, dc/dz)
@@ -34,7 +35,7 @@ import casadi as ca
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.definition import OcpDefinition
 
-COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt"}
+COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt", "sample_learned": "tilt"}
 KINDS = ("value", "derivatives", "hessian")
 FUNCTION_OPTIONS = {"cse": True}
 
@@ -60,12 +61,13 @@ def group_expressions(d: OcpDefinition) -> list[GroupExpressions]:
     l_stage, f, h_stage = d.stage(x, u, goal, p, s)
     l_terminal, h_terminal = d.terminal(x, goal, p)
     l_goal, h_goal = d.goal(goal, p)
-    l_sample = d.sample(goal, p, t)
+    l_sample, l_learned = d.sample(goal, p, t), d.sample_learned(goal, p, t)
     return [
         GroupExpressions("stage", ca.vertcat(x, u, goal), p, s, l_stage, ca.vertcat(f, h_stage), d.nx),
         GroupExpressions("terminal", ca.vertcat(x, goal), p, none, l_terminal, h_terminal, 0),
         GroupExpressions("goal", goal, p, none, l_goal, h_goal, 0),
         GroupExpressions("sample", goal, p, t, l_sample, ca.SX(0, 1), 0),
+        GroupExpressions("sample_learned", goal, p, t, l_learned, ca.SX(0, 1), 0),
     ]
 
 

@@ -18,6 +18,10 @@ Objective:
       + goal.l(goal, p)
       + sum_j weight_j * sample.l(goal, p, t_j)
 
+`sample` takes f_W from the analytic wave (block `wave`), `sample_learned`
+from the learned map (blocks `map_*`, landing.wavemap); the controller picks
+one for all its samples (scenario key wave_map), so neither costs the other.
+
 Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
 
     g = [x_0 - x_init,
@@ -40,6 +44,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from landing import wave
+from landing.wavemap import kernel
 
 
 @dataclass(frozen=True)
@@ -66,7 +71,8 @@ class OcpDefinition:
     stage: ca.Function  # (x, u, goal, p, s) -> (l, f, h)
     terminal: ca.Function  # (x, goal, p) -> (l, h)
     goal: ca.Function  # (goal, p) -> (l, h)
-    sample: ca.Function  # (goal, p, t) -> (l)
+    sample: ca.Function  # (goal, p, t) -> (l), with the analytic wave map (wave_map = known)
+    sample_learned: ca.Function  # (goal, p, t) -> (l), with the learned map's blocks (wave_map = learned)
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
     # Auxiliary (goal, p) -> scalar functions the controller evaluates at the
@@ -117,6 +123,7 @@ class OcpDefinition:
             "terminal": (self.terminal, [self.nx, self.ngoal, self.np]),
             "goal": (self.goal, [self.ngoal, self.np]),
             "sample": (self.sample, [self.ngoal, self.np, 1]),
+            "sample_learned": (self.sample_learned, [self.ngoal, self.np, 1]),
         }
         for label, (fn, sizes) in expect_in.items():
             got = [fn.size1_in(i) for i in range(fn.n_in())]
@@ -173,3 +180,19 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
 def heave_aux(goal: ca.SX, p: ca.SX, wave_params: ca.SX) -> tuple[str, ca.Function]:
     """The aux `heave_amplitude`: how far the wave lifts the water at the point (goal[0], goal[1])."""
     return "heave_amplitude", ca.Function("heave", [goal, p], [wave.heave_amplitude(goal[0], goal[1], wave_params)])
+
+
+# The learned wave map's blocks (wave_map_t.lcm; sizes fixed at generation: landing.wavemap.kernel).
+WAVE_MAP_BLOCKS = (
+    ParamBlock("map_support", 3 * kernel.SUPPORT_POINTS, live=True, unit="m, m, s",
+               doc="learned wave map: (x, y, t) of each support point"),
+    ParamBlock("map_weights", kernel.SUPPORT_POINTS, live=True, unit="m^2/s^2", doc="learned wave map: weights"),
+    ParamBlock("map_prior", 1, live=True, unit="m^2/s^2", doc="learned wave map: prior mean"),
+    ParamBlock("map_hyper", len(kernel.HYPER_NAMES), live=True, unit="see landing.wavemap.kernel",
+               doc="learned wave map: kernel hyperparameters"),
+)
+
+
+def learned_wave_map(x, y, t, blocks: dict[str, ca.SX]):
+    """The learned map's mean at (x, y, t) from its parameter blocks."""
+    return kernel.mean(x, y, t, blocks["map_support"], blocks["map_weights"], blocks["map_prior"], blocks["map_hyper"])

@@ -1,6 +1,6 @@
 """The reference NLP: definition.py's four functions stacked in SX over N stages.
 
-`build_nlp(definition, N, n_samples)` gives the multiple-shooting NLP exactly as
+`build_nlp(definition, N, n_samples, learned_map)` gives the multiple-shooting NLP exactly as
 `landing.ocp.definition` states it, for CasADi's own `nlpsol`, with the full
 parameter vector
 
@@ -36,6 +36,7 @@ class Instance:
     cold_input: list[float]
     cold_goal: list[float]
     samples: list[tuple[float, float]] = field(default_factory=list)  # (t_j, weight_j)
+    learned_map: bool = False  # the samples take f_W from the learned map (definition.sample_learned)
     bounds: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
     options: dict[str, object] = field(default_factory=dict)
 
@@ -49,6 +50,7 @@ class Instance:
         lines += [line(f"param {name}", *v) for name, v in self.params.items()]
         lines += [line(f"stage_param {name}", *v) for name, v in self.stage_params.items()]
         lines += [line("sample", t, w) for t, w in self.samples]
+        lines += [f"learned_map {int(self.learned_map)}"]
         lines += [line("x_init", *self.x_init), line("cold_input", *self.cold_input), line("cold_goal", *self.cold_goal)]
         for block, (lower, upper) in self.bounds.items():
             lines += [line(f"lower {block}", *lower), line(f"upper {block}", *upper)]
@@ -64,6 +66,7 @@ class ShootingNlp:
     definition: OcpDefinition
     horizon: int
     n_samples: int
+    learned_map: bool
     w: ca.SX
     P: ca.SX
     f: ca.SX
@@ -106,8 +109,9 @@ class ShootingNlp:
         return np.concatenate([inst.cold_goal, *stages, inst.x_init])
 
 
-def build_nlp(d: OcpDefinition, horizon: int, n_samples: int) -> ShootingNlp:
-    """Stack the stage functions of `d` into the NLP of definition.py."""
+def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, learned_map: bool = False) -> ShootingNlp:
+    """Stack the stage functions of `d` into the NLP of definition.py; the
+    samples use `d.sample_learned` if `learned_map`, else `d.sample`."""
     goal = ca.SX.sym("goal", d.ngoal)
     xs = [ca.SX.sym(f"x_{k}", d.nx) for k in range(horizon + 1)]
     us = [ca.SX.sym(f"u_{k}", d.nu) for k in range(horizon)]
@@ -125,7 +129,8 @@ def build_nlp(d: OcpDefinition, horizon: int, n_samples: int) -> ShootingNlp:
     coop, h_goal = d.goal(goal, p)
     g += [h_terminal, h_goal]
     equality += [False] * (d.nh_terminal + d.nh_goal)
-    tilt = sum((weights[j] * d.sample(goal, p, times[j]) for j in range(n_samples)), ca.SX(0))
+    sample = d.sample_learned if learned_map else d.sample
+    tilt = sum((weights[j] * sample(goal, p, times[j]) for j in range(n_samples)), ca.SX(0))
     costs = {"track": track + l_terminal, "coop": coop, "tilt": tilt}
 
     w = ca.vertcat(goal, *[ca.vertcat(xs[k], us[k]) for k in range(horizon)], xs[horizon])
@@ -135,6 +140,7 @@ def build_nlp(d: OcpDefinition, horizon: int, n_samples: int) -> ShootingNlp:
         definition=d,
         horizon=horizon,
         n_samples=n_samples,
+        learned_map=learned_map,
         w=w,
         P=P,
         f=costs["track"] + costs["coop"] + costs["tilt"],

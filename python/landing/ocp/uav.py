@@ -16,7 +16,7 @@ import casadi as ca
 from landing import wave
 from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
-from landing.ocp.definition import OcpDefinition, ParamBlock, heave_aux, symbols
+from landing.ocp.definition import WAVE_MAP_BLOCKS, OcpDefinition, ParamBlock, heave_aux, learned_wave_map, symbols
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="USV artificial goal, world frame"),
@@ -30,6 +30,7 @@ PARAMS = (
     ParamBlock("W", 3, unit="1/m^2", doc="diagonal of W_m (x, y, z)"),
     ParamBlock("h_d", 1, live=True, unit="m", doc="holding height h_d in the landing function (25), from landing.h_d"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+    *WAVE_MAP_BLOCKS,
 )
 # 0 at k = 0, else 1: the sum (13) and the constraint (18) start at k = 1 (x_0 is
 # the measured state: bounding it would make a state a hair below the goal infeasible)
@@ -59,7 +60,9 @@ def definition() -> OcpDefinition:
 
     e_coop = goal - peer - ca.vertcat(0, 0, h_hold)
     e_gz = goal[2] - peer[2]
-    tilt = landing_function(e_gz, blocks["h_d"]) * wave.wave_map(peer[0], peer[1], t, blocks["wave"])
+    landing_weight = landing_function(e_gz, blocks["h_d"])
+    tilt = landing_weight * wave.wave_map(peer[0], peer[1], t, blocks["wave"])
+    tilt_learned = landing_weight * learned_wave_map(peer[0], peer[1], t, blocks)
 
     return OcpDefinition(
         name="uav",
@@ -72,6 +75,7 @@ def definition() -> OcpDefinition:
         terminal=ca.Function("uav_terminal", [x, goal, p], [tracking(x), x[2] - goal[2]]),
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
+        sample_learned=ca.Function("uav_sample_learned", [goal, p, t], [tilt_learned]),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
         # the heave at a point given as the goal: how high the failsafe must climb there

@@ -16,7 +16,7 @@ import casadi as ca
 from landing import wave
 from landing.models import failsafe, otter
 from landing.models.integrators import rk4
-from landing.ocp.definition import OcpDefinition, ParamBlock, heave_aux, symbols
+from landing.ocp.definition import WAVE_MAP_BLOCKS, OcpDefinition, ParamBlock, heave_aux, learned_wave_map, symbols
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="multirotor artificial goal, world frame"),
@@ -25,6 +25,7 @@ PARAMS = (
     ParamBlock("R", 2, unit="s^2/rad^2", doc="diagonal of R_s (propeller speeds)"),
     ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+    *WAVE_MAP_BLOCKS,
 )
 STAGE_PARAMS = ("after_start",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1
 
@@ -56,6 +57,7 @@ def definition() -> OcpDefinition:
         terminal=ca.Function("usv_terminal", [x, goal, p], [tracking(x), none]),
         goal=ca.Function("usv_goal", [goal, p], [ca.dot(W, (goal - peer[0:2]) ** 2), none]),
         sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
+        sample_learned=ca.Function("usv_sample_learned", [goal, p, t], [learned_wave_map(goal[0], goal[1], t, blocks)]),
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
         aux=(heave_aux(goal, p, blocks["wave"]),),

@@ -9,7 +9,9 @@ Each tick (the multirotor's control period) the simulator
      tick after they arrive, and a command that has not come within the
      vehicle's control period is a deadline miss (the last one stays applied);
   3. integrates both plants over the tick with the commands held.
-Touchdown (or water contact) is published as a SIM_EVENT and ends the run if
+With wave_map = learned, the USV's side also learns the wave map from its
+measured tilt and publishes it (landing.sim.wave_mapper) just before the USV's
+states. Touchdown (or water contact) is published as a SIM_EVENT and ends the run if
 `sim.stop_at_touchdown`; the run ends with a RUN_END event carrying its figures.
 
 A controller that does not answer (lockstep: within `sim.command_timeout` of
@@ -38,6 +40,8 @@ from landing.messages import (
 )
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
+from landing.sim.tilt_sensor import TiltSensor
+from landing.sim.wave_mapper import WaveMapper
 
 US_PER_SECOND = 1_000_000  # utime is in microseconds
 HOLD = failsafe.multirotor_hold()
@@ -83,6 +87,9 @@ class Simulator:
         self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
                                cfg["sim"]["seed"])
         self.tick = self.plants.tick
+        self.tilt_sensor = TiltSensor(cfg["learning"]["sensor_noise"], cfg["sim"]["seed"])
+        self.wave_mapper = (WaveMapper(cfg["learning"], 1.0 / cfg["usv"]["control_rate"])
+                            if cfg["wave_map"] == "learned" else None)
         self.wet = False  # the multirotor has touched the water
         usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
         c = channels.channel
@@ -143,6 +150,11 @@ class Simulator:
             msg = usv_state_t()
             msg.eta, msg.nu, msg.propeller_speed = list(p.usv[0:6]), list(p.usv[6:12]), list(p.usv[12:14])
             msg.deck_height = p.deck
+            msg.measured_attitude = list(self.tilt_sensor.measure(p.usv[0:6], p.t, p.wave))
+            if self.wave_mapper is not None:
+                self.wave_mapper.observe(p.usv[0:6], msg.measured_attitude, p.t)
+                if self.wave_mapper.due():
+                    self.wave_mapper.publish(self.lc, p.t)
         msg.utime = utime
         v.published_utime = utime
         self.gate.sent(v.state_channel, utime)
