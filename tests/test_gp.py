@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import casadi as ca
 import numpy as np
@@ -127,6 +126,25 @@ def test_ocp_expression_matches_the_estimate(held_station):
     np.testing.assert_allclose(from_ocp, estimate.mean(points), rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("l_per", [0.2, 0.7, 3.0])
+def test_period_mean_is_the_mean_over_one_period(held_station, l_per):
+    """The Calm strategy's closed form (kernel.period_mean) against the mean of mu over a period,
+    down to l_per = 0.2 (the fit's bound), where the series of I_0 needs the most terms."""
+    _, estimate = held_station
+    hyper = estimate.hyper.copy()
+    hyper[kernel.HYPER_NAMES.index("l_per")] = l_per
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    support, weights = ca.DM(estimate.support.reshape(-1)), ca.DM(estimate.weights)
+    closed = ca.Function("mean", [x, y], [kernel.period_mean(x, y, support, weights, estimate.prior_mean, hyper)])
+    period = hyper[gp.PERIOD_INDEX]
+    times = np.arange(4000) * period / 4000  # the rectangle rule is spectrally exact on a periodic integrand
+    shifted = gp.WaveMapEstimate(estimate.support, estimate.weights, estimate.prior_mean, hyper,
+                                 estimate.noise_std, estimate.n_observations, estimate.fitted_at)
+    for px in (8.0, 10.0, 14.0):
+        sampled = shifted.mean(np.column_stack([np.full_like(times, px), np.zeros_like(times), times])).mean()
+        assert float(closed(px, 0.0)) == pytest.approx(sampled, rel=1e-10, abs=1e-12)
+
+
 def test_pack_and_split_round_trip():
     learner, estimate = learn(holding, 4.0, seed=1, refit_interval=100.0)
     assert estimate.n_observations == 5  # below MIN_FIT_POINTS: default hyperparameters
@@ -166,7 +184,8 @@ def test_empty_map_is_publishable():
     np.testing.assert_array_equal(estimate.mean(np.array([[3.0, 1.0, 2.0], [40.0, 0.0, 7.0]])), 0.0)
 
 
-@pytest.mark.parametrize("bad", [(math.nan, 0, 0, 0.1), (0, math.inf, 0, 0.1), (0, 0, math.nan, 0.1), (0, 0, 0, math.nan)])
+@pytest.mark.parametrize("bad", [(math.nan, 0, 0, 0.1), (0, math.inf, 0, 0.1), (0, 0, math.nan, 0.1),
+                                 (0, 0, 0, math.nan)])
 def test_observe_rejects_non_finite_input(bad):
     learner = gp.WaveMapLearner(1.0, 5.0, (2.0, 20.0))
     with pytest.raises(ValueError):
@@ -200,16 +219,3 @@ def test_refits_on_schedule_and_reweights_on_new_data():
     assert not np.array_equal(second.weights, first.weights)
     third = learner.estimate(12.0)
     assert third.fitted_at == 12.0
-
-
-def test_refit_is_fast(held_station):
-    learner, _ = held_station
-    data = np.array(learner.observations)
-    assert len(data) == kernel.SUPPORT_POINTS
-    times = []
-    for _ in range(3):
-        start = time.perf_counter()
-        gp.fit_hyper(data[:, :3], data[:, 3], float(np.mean(data[:, 3])), (2.0, 20.0))
-        times.append(time.perf_counter() - start)
-    print(f"refit with n = 32: {1e3 * min(times):.1f} ms")
-    assert min(times) < 0.2

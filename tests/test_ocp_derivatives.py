@@ -11,11 +11,12 @@ import pytest
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 
-# (vehicle, horizon, samples, learned map)
-CASES = [(v, n, s, False) for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)] + [(v, 2, 3, True) for v in VEHICLES]
+# (vehicle, horizon, samples, sample group)
+CASES = [(v, n, s, "sample") for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)] + [
+    (v, 2, 3, group) for v in VEHICLES for group in ("sample_learned", "sample_learned_mean")]
 
 
-def random_instance(d, horizon, n_samples, learned_map, rng) -> Instance:
+def random_instance(d, horizon, n_samples, sample_group, rng) -> Instance:
     params = {b.name: rng.uniform(0.5, 1.5, b.size).tolist() for b in d.params}
     # A step near the prediction step: one much longer than the Otter's propeller
     # lag (0.1 s) makes RK4 blow second derivatives up to 1e15.
@@ -29,7 +30,7 @@ def random_instance(d, horizon, n_samples, learned_map, rng) -> Instance:
         cold_input=[0.0] * d.nu,
         cold_goal=[0.0] * d.ngoal,
         samples=[(rng.uniform(0.0, 5.0), rng.uniform(0.5, 2.0)) for _ in range(n_samples)],
-        learned_map=learned_map,
+        sample_group=sample_group,
     )
 
 
@@ -46,12 +47,12 @@ def assert_close(actual, expected, what):
     assert error.max(initial=0.0) <= 1e-9, f"{what}: relative error {error.max():.3e} at {np.argmax(error)}"
 
 
-@pytest.mark.parametrize("vehicle,horizon,n_samples,learned_map", CASES)
-def test_assembled_derivatives_match_casadi(vehicle, horizon, n_samples, learned_map, tmp_path):
-    rng = np.random.default_rng([VEHICLES.index(vehicle), horizon, n_samples, learned_map])
+@pytest.mark.parametrize("vehicle,horizon,n_samples,sample_group", CASES)
+def test_assembled_derivatives_match_casadi(vehicle, horizon, n_samples, sample_group, tmp_path):
+    rng = np.random.default_rng([VEHICLES.index(vehicle), horizon, n_samples, len(sample_group)])
     d = get_definition(vehicle)
-    instance = random_instance(d, horizon, n_samples, learned_map, rng)
-    nlp = build_nlp(d, horizon, n_samples, learned_map)
+    instance = random_instance(d, horizon, n_samples, sample_group, rng)
+    nlp = build_nlp(d, horizon, n_samples, sample_group)
     n, m = nlp.w.numel(), nlp.g.numel()
     w, lam, sigma = rng.normal(size=n), rng.normal(size=m), rng.uniform(0.5, 2.0)
     problem = tmp_path / "problem.txt"

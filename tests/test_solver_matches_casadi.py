@@ -29,9 +29,9 @@ def _map_params(estimate: gp.WaveMapEstimate) -> dict[str, list[float]]:
 
 
 def _learned_map() -> gp.WaveMapEstimate:
-    """A map of the paper's wave: f_W along a track x = 5..36 m over 31 s, fixed hyperparameters."""
+    """A map of the paper's wave: f_W along a track x = 5..36 m (y = 0) over 31 s, fixed hyperparameters."""
     t = np.linspace(0.0, 31.0, kernel.SUPPORT_POINTS)
-    points = np.column_stack([5.0 + t, 0.2 * np.sin(t), t])
+    points = np.column_stack([5.0 + t, np.zeros_like(t), t])
     values = np.array([float(wave.WAVE_MAP(x, y, s, WAVE)) for x, y, s in points])
     hyper, noise = np.array([0.3, 10.0, 0.3, 1.5, 5.0, 1.0]), 0.05
     prior = float(values.mean())
@@ -86,6 +86,10 @@ USV = Instance(
 )
 
 
+# The USV's yaw rate held at 0, as in the scenarios (usv.yaw_rate_bound = 0).
+HEADING_HELD = {**USV.bounds, "state": ([-math.inf] * 5 + [0.0] + [-math.inf] * 2, [math.inf] * 5 + [0.0] + [math.inf] * 2)}
+USV_HELD = dataclasses.replace(USV, bounds=HEADING_HELD)
+
 CASES = {
     "uav": UAV,
     "usv": USV,
@@ -95,23 +99,28 @@ CASES = {
     ),
     # Calm (22): one wave period in N_W + 1 = 11 samples, lambda_s = 1e5.
     "usv_calm": dataclasses.replace(USV, samples=[(0.5 * j, 1e5 / 11) for j in range(11)]),
-    # The same two tilt terms with f_W from a learned map (the sample_learned group).
-    "uav_tilt_learned": dataclasses.replace(
-        UAV, params={**UAV.params, **LEARNED_MAP, "peer_goal": [30.0, 0.0, 0.0]}, cold_goal=[30.0, 0.0, 1.0],
-        samples=[(31.0 + 0.1 * k, 1e4) for k in range(1, N + 1)], learned_map=True),
-    "usv_calm_learned": dataclasses.replace(
-        USV, params={**USV.params, **LEARNED_MAP}, samples=[(0.5 * j, 1e5 / 11) for j in range(11)], learned_map=True),
     # The planar scenarios: Ipopt drops the fixed variables, which leaves the yaw-rate rows of the
     # USV's dynamics without the variable they define (block_ldl pairs them with another).
     "uav_planar": dataclasses.replace(UAV, bounds={"input": ([2.0, 0.0, -6.0, 0.0], [20.0, 0.0, 6.0, 0.0])}),
-    "usv_heading_held": dataclasses.replace(USV, bounds={
-        **USV.bounds, "state": ([-math.inf] * 5 + [0.0] + [-math.inf] * 2, [math.inf] * 5 + [0.0] + [math.inf] * 2)}),
+    "usv_heading_held": USV_HELD,
+    # The tilt terms with f_W from a learned map (the sample_learned group), the USV with its
+    # heading held. (Free, its optimum here brakes the propellers through 0, where the Otter's
+    # thrust n|n| has a kink that stalls Ipopt short of tol 1e-10.)
+    "uav_tilt_learned": dataclasses.replace(
+        UAV, params={**UAV.params, **LEARNED_MAP, "peer_goal": [30.0, 0.0, 0.0]}, cold_goal=[30.0, 0.0, 1.0],
+        samples=[(31.0 + 0.1 * k, 1e4) for k in range(1, N + 1)], sample_group="sample_learned"),
+    "usv_calm_learned": dataclasses.replace(
+        USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.5 * j, 1e5 / 11) for j in range(11)],
+        sample_group="sample_learned"),
+    # Calm with the learned map as the controller has it: one term, its period mean.
+    "usv_calm_learned_mean": dataclasses.replace(
+        USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="sample_learned_mean"),
 }
 
 
 def solve_with_casadi(instance: Instance) -> tuple[np.ndarray, dict, dict]:
     """The primal solution, the solver statistics and each cost at the solution."""
-    nlp = build_nlp(get_definition(instance.vehicle), instance.horizon, len(instance.samples), instance.learned_map)
+    nlp = build_nlp(get_definition(instance.vehicle), instance.horizon, len(instance.samples), instance.sample_group)
     ipopt = {f"ipopt.{k}": v for k, v in instance.options.items()}
     options = {**ipopt, "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
     solver = ca.nlpsol("reference", "ipopt", nlp.nlp(), options)

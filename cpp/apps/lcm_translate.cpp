@@ -79,15 +79,13 @@ Checked<WaveMap> from_lcm(const landing_msgs::wave_map_t& msg) {
   m.weight = msg.weight;
   m.prior_mean = msg.prior_mean;
   m.hyper = msg.hyper;
-  m.period = msg.period;
   m.n_observations = msg.n_observations;
   m.fitted_utime = msg.fitted_utime;
-  if (!finite(m.support) || !finite(m.weight) || !std::isfinite(m.prior_mean) || !finite(m.hyper) ||
-      !std::isfinite(m.period)) {
+  if (!finite(m.support) || !finite(m.weight) || !std::isfinite(m.prior_mean) || !finite(m.hyper)) {
     return Rejection::non_finite;
   }
   const bool positive = std::all_of(m.hyper.begin(), m.hyper.end(), [](double v) { return v > 0; });
-  if (!positive || !(m.period > 0) || m.n_observations < 0) return Rejection::field;
+  if (!positive || m.n_observations < 0) return Rejection::field;
   return m;
 }
 
@@ -102,7 +100,6 @@ landing_msgs::wave_map_t to_lcm(const WaveMap& m) {
   msg.prior_mean = m.prior_mean;
   msg.n_hyper = static_cast<int32_t>(m.hyper.size());
   msg.hyper = m.hyper;
-  msg.period = m.period;
   msg.n_observations = m.n_observations;
   msg.fitted_utime = m.fitted_utime;
   return msg;
@@ -184,7 +181,7 @@ landing_msgs::ocp_problem_t to_lcm(const Problem& p) {
   msg.n_samples = static_cast<int32_t>(p.sample_times.size());
   msg.sample_times = p.sample_times;
   msg.sample_weights = p.sample_weights;
-  msg.learned_map = p.learned_map;
+  msg.sample_group = p.sample_group;
   msg.n_w = static_cast<int32_t>(p.w_lower.size());
   msg.w_lower = p.w_lower;
   msg.w_upper = p.w_upper;

@@ -3,7 +3,7 @@
 // (fingerprint) or that do not decode (malformed), a NaN or infinite field, a
 // multirotor quaternion off unit length by more than kQuaternionNormTolerance,
 // a goal from an unknown sender or with a negative heave amplitude, a wave map
-// with a hyperparameter or period that is not positive. Nothing
+// with a hyperparameter that is not positive. Nothing
 // downstream ever sees a rejected message. The receiver's own rules (clock,
 // operating area, the peer's identity) are MpcController's.
 #pragma once
@@ -59,7 +59,7 @@ Checked<Msg> decode(const void* data, int size) {
 Checked<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg);
 Checked<UsvState> from_lcm(const landing_msgs::usv_state_t& msg);
 Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg);
-// non_finite, or field: a hyperparameter or the period not positive, a negative observation count.
+// non_finite, or field: a hyperparameter that is not positive, a negative observation count.
 // Its size is the receiver's rule (MpcController::on_wave_map).
 Checked<WaveMap> from_lcm(const landing_msgs::wave_map_t& msg);
 

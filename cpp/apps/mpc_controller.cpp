@@ -102,9 +102,7 @@ void MpcController::init_wave_map() {
   empty.support.assign(block_size(problem, "map_support"), 0.0);
   empty.weight.assign(block_size(problem, "map_weights"), 0.0);
   empty.hyper.assign(block_size(problem, "map_hyper"), 1.0);
-  empty.period = 1.0;
   write_wave_map(empty);
-  if (config_.wave_map == WaveMapKind::learned) wave_map_ = empty;
 }
 
 void MpcController::write_wave_map(const WaveMap& map) {
@@ -126,9 +124,7 @@ bool MpcController::on_wave_map(const WaveMap& map) {
   if (beyond_lead(map.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
   wave_map_utime_ = map.utime;
   ++wave_maps_;
-  if (config_.wave_map != WaveMapKind::learned) return true;
-  write_wave_map(map);
-  wave_map_ = map;
+  if (config_.wave_map == WaveMapKind::learned) write_wave_map(map);
   return true;
 }
 
@@ -136,8 +132,19 @@ void MpcController::set_tilt_samples(const std::vector<double>& times, const std
   if (config_.wave_map == WaveMapKind::none) {
     solver_.instance().set_samples({}, {});
   } else {
-    solver_.instance().set_samples(times, weights, config_.wave_map == WaveMapKind::learned);
+    const bool learned = config_.wave_map == WaveMapKind::learned;
+    solver_.instance().set_samples(times, weights, learned ? LANDING_OCP_SAMPLE_LEARNED : LANDING_OCP_SAMPLE);
   }
+}
+
+void MpcController::set_tilt_period_mean(double weight, double period, int n_w) {
+  if (config_.wave_map == WaveMapKind::learned) {
+    solver_.instance().set_samples({0.0}, {weight}, LANDING_OCP_SAMPLE_LEARNED_MEAN);
+    return;
+  }
+  std::vector<double> times;
+  for (int j = 0; j <= n_w; ++j) times.push_back(j * period / n_w);
+  set_tilt_samples(times, std::vector<double>(times.size(), weight / (n_w + 1)));
 }
 
 double MpcController::peer_goal_age(int64_t utime) const {
@@ -170,7 +177,7 @@ Problem MpcController::record_problem(int64_t utime, const std::vector<double>& 
   p.stage_params.assign(instance.stage_params(0), instance.stage_params(0) + ns * instance.horizon());
   p.sample_times = instance.sample_times();
   p.sample_weights = instance.sample_weights();
-  p.learned_map = instance.sample_group() == LANDING_OCP_SAMPLE_LEARNED;
+  p.sample_group = solver_.problem().group(instance.sample_group()).info.name;
   solver_.w_bounds(p.w_lower, p.w_upper);
   p.warm = solver_.started_warm();
   p.w_start = start.w;

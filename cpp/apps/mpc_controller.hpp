@@ -71,11 +71,13 @@ class MpcController {
   // With wave_map = learned it goes into the OCP's map blocks at once; with
   // known or none it is counted and ignored.
   bool on_wave_map(const WaveMap& map);
-  // The learned map in force (weights 0 before the first arrives), if any.
-  const std::optional<WaveMap>& wave_map() const { return wave_map_; }
   // The tilt terms' samples as the wave map kind has them: none has no tilt
   // terms, learned takes f_W from the map blocks, known from the wave.
   void set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights);
+  // The tilt term `weight` times f_W's mean over one wave period: N_W + 1
+  // samples over `period` (s) of the known wave (eq. (20)); the learned map's
+  // mean over its own period in closed form (one term); none: no term.
+  void set_tilt_period_mean(double weight, double period, int n_w);
   void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
   // The peer's last accepted goal (its initial goal from the config before any).
   const Goal& peer() const { return peer_; }
@@ -133,7 +135,6 @@ class MpcController {
   int64_t sequence_ = 0;
   int64_t steps_ = 0;
   int64_t peak_rss_kb_ = 0;  // as last read
-  std::optional<WaveMap> wave_map_;
   int64_t wave_maps_ = 0;  // accepted
   int64_t wave_map_utime_ = 0;  // of the last accepted
 };

@@ -40,7 +40,6 @@ struct WaveMap {
   std::vector<double> weight;    // one per point
   double prior_mean = 0.0;       // m^2/s^2
   std::vector<double> hyper;     // landing.wavemap.kernel.HYPER_NAMES, each > 0
-  double period = 0.0;           // s, > 0
   int32_t n_observations = 0;
   int64_t fitted_utime = 0;      // us
 };
@@ -100,7 +99,7 @@ struct Problem {
   Sender vehicle = Sender::Uav;
   int horizon = 0;
   std::vector<double> x_init, p, stage_params, sample_times, sample_weights, w_lower, w_upper;
-  bool learned_map = false;
+  std::string sample_group;  // the OCP group of the samples (ocp_descriptor.h)
   bool warm = false;
   std::vector<double> w_start, z_lower_start, z_upper_start, lambda_start;
 };

@@ -39,12 +39,12 @@ UsvController::UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file
 }
 
 void UsvController::set_tilt_samples(double t) {
-  std::vector<double> times, weights;
   if (strategy_ == UsvStrategy::Calm) {
-    const double period = mpc_.wave_map() ? mpc_.wave_map()->period : tilt_period_;
-    for (int j = 0; j <= calm_samples_; ++j) times.push_back(j * period / calm_samples_);
-    weights.assign(times.size(), lambda_s_ / (calm_samples_ + 1));
-  } else if (strategy_ == UsvStrategy::RideTheWave) {
+    mpc_.set_tilt_period_mean(lambda_s_, tilt_period_, calm_samples_);
+    return;
+  }
+  std::vector<double> times, weights;
+  if (strategy_ == UsvStrategy::RideTheWave) {
     const ControllerConfig& c = mpc_.config();
     for (int k = 1; k <= c.horizon_steps; ++k) times.push_back(t + k * c.dt);
     weights.assign(times.size(), lambda_s_);
@@ -66,8 +66,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
-  // Ride the Wave follows the clock; Calm follows the learned map's period.
-  if (strategy_ == UsvStrategy::RideTheWave || mpc_.wave_map()) set_tilt_samples(state.utime * kSecondsPerMicro);
+  if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, x);
   const std::vector<double> goal = out.goal;
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));

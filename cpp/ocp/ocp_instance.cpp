@@ -43,12 +43,12 @@ void OcpInstance::set_stage_param(const std::string& name, const std::vector<dou
   stage_param_set_[i] = true;
 }
 
-void OcpInstance::set_samples(const std::vector<double>& times, const std::vector<double>& weights,
-                              bool learned_map) {
+void OcpInstance::set_samples(const std::vector<double>& times, const std::vector<double>& weights, int group) {
   expect_size("sample weights", weights, static_cast<int>(times.size()));
+  if (!is_sample_group(group)) throw std::invalid_argument("group " + std::to_string(group) + " is not a sample group");
   sample_times_ = times;
   sample_weights_ = weights;
-  sample_group_ = learned_map ? LANDING_OCP_SAMPLE_LEARNED : LANDING_OCP_SAMPLE;
+  sample_group_ = group;
 }
 
 void OcpInstance::set_bounds(Block block, const std::vector<double>& lower, const std::vector<double>& upper) {

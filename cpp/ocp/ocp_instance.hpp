@@ -24,10 +24,10 @@ class OcpInstance {
   void set_param(const std::string& block, const std::vector<double>& values);
   // One stage parameter for every stage k = 0..N-1 (N values).
   void set_stage_param(const std::string& name, const std::vector<double>& per_stage);
-  // Sampled cost sum_j weight_j * sample.l(goal, p, t_j), with the group
-  // LANDING_OCP_SAMPLE (f_W of the analytic wave) or, if `learned_map`,
-  // LANDING_OCP_SAMPLE_LEARNED (f_W of the learned map's parameter blocks).
-  void set_samples(const std::vector<double>& times, const std::vector<double>& weights, bool learned_map = false);
+  // Sampled cost sum_j weight_j * sample.l(goal, p, t_j), with one of the
+  // sample groups of ocp_descriptor.h (LANDING_OCP_SAMPLE: f_W of the wave).
+  void set_samples(const std::vector<double>& times, const std::vector<double>& weights,
+                   int group = LANDING_OCP_SAMPLE);
   void set_bounds(Block block, const std::vector<double>& lower, const std::vector<double>& upper);
   void set_initial_state(const std::vector<double>& x_init);
   // Throws std::invalid_argument naming what was never set.

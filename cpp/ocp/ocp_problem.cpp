@@ -33,9 +33,7 @@ int expected_nz(const landing_ocp_descriptor& d, int which) {
 int expected_nq(const landing_ocp_descriptor& d, int which) {
   switch (which) {
     case LANDING_OCP_STAGE: return d.ns;
-    case LANDING_OCP_SAMPLE:
-    case LANDING_OCP_SAMPLE_LEARNED: return 1;
-    default: return 0;
+    default: return is_sample_group(which) ? 1 : 0;
   }
 }
 
@@ -97,8 +95,7 @@ void OcpProblem::check() const {
     const std::string name = std::string(d_.vehicle) + " group " + info.name;
     if (info.nz != expected_nz(d_, which) || info.nq != expected_nq(d_, which)) fail(name + " has the wrong nz or nq");
     if (info.n_dynamics != (which == LANDING_OCP_STAGE ? d_.nx : 0)) fail(name + " has the wrong n_dynamics");
-    const bool sample = which == LANDING_OCP_SAMPLE || which == LANDING_OCP_SAMPLE_LEARNED;
-    if (sample && info.nc != 0) fail(name + " must not have constraints");
+    if (is_sample_group(which) && info.nc != 0) fail(name + " must not have constraints");
     expect_counts(g.value, 3, 2);
     expect_counts(g.derivatives, 3, 2);
     expect_counts(g.hessian, 5, 1);
@@ -126,6 +123,13 @@ const landing_ocp_param_block& OcpProblem::param_block(const std::string& name) 
     known += std::string(i ? ", " : "") + d_.params[i].name;
   }
   fail(std::string(d_.vehicle) + " OCP has no parameter block '" + name + "' (known: " + known + ")");
+}
+
+int OcpProblem::group_index(const std::string& name) const {
+  for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
+    if (name == d_.groups[which].name) return which;
+  }
+  fail(std::string(d_.vehicle) + " OCP has no function group '" + name + "'");
 }
 
 int OcpProblem::stage_param_index(const std::string& name) const {

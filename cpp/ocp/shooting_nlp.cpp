@@ -106,7 +106,7 @@ void ShootingNlp::add_term(int group, int index, std::vector<int> z_index, int r
 void ShootingNlp::refresh_term_parameters() {
   for (Term& t : terms_) {
     if (t.group == LANDING_OCP_STAGE) t.q = instance_.stage_params(t.index);
-    if (t.group == LANDING_OCP_SAMPLE || t.group == LANDING_OCP_SAMPLE_LEARNED) {
+    if (is_sample_group(t.group)) {
       t.q = &instance_.sample_times()[t.index];
       t.weight = &instance_.sample_weights()[t.index];
     }

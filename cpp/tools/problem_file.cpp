@@ -62,8 +62,8 @@ void read_entry(const std::string& key, std::istringstream& in, ProblemFile& f) 
     if (v.size() != 2) throw std::runtime_error("a sample is a time and a weight");
     f.sample_times.push_back(v[0]);
     f.sample_weights.push_back(v[1]);
-  } else if (key == "learned_map") {
-    f.learned_map = read_one(in) != 0.0;
+  } else if (key == "sample_group") {
+    f.sample_group = read_word(in);
   } else if (key == "x_init") {
     f.x_init = read_numbers(in);
   } else if (key == "lower" || key == "upper") {
@@ -114,7 +114,7 @@ ProblemFile read_problem_file(const std::string& path) {
 void configure_instance(const ProblemFile& f, OcpInstance& instance) {
   for (const auto& [name, values] : f.params) instance.set_param(name, values);
   for (const auto& [name, values] : f.stage_params) instance.set_stage_param(name, values);
-  instance.set_samples(f.sample_times, f.sample_weights, f.learned_map);
+  instance.set_samples(f.sample_times, f.sample_weights, instance.problem().group_index(f.sample_group));
   for (const auto& [block, b] : f.bounds) instance.set_bounds(block, b.lower, b.upper);
   if (!f.x_init.empty()) instance.set_initial_state(f.x_init);
 }

@@ -72,12 +72,12 @@ class _Baseline:
         self.definition = get_definition(vehicle)
         self.horizon = horizon
         self.options = {k: v for k, v in options.items() if k != "max_wall_time"}  # lockstep: no wall cap
-        self._solvers: dict[tuple[int, bool, bool], tuple] = {}
+        self._solvers: dict[tuple[int, str, bool], tuple] = {}
 
-    def _solver(self, n_samples: int, learned_map: bool, warm: bool):
-        key = (n_samples, learned_map, warm)
+    def _solver(self, n_samples: int, sample_group: str, warm: bool):
+        key = (n_samples, sample_group, warm)
         if key not in self._solvers:
-            nlp = build_nlp(self.definition, self.horizon, n_samples, learned_map)
+            nlp = build_nlp(self.definition, self.horizon, n_samples, sample_group)
             ipopt = {**self.options, "linear_solver": "mumps", "sb": "yes"}
             if warm:
                 ipopt["warm_start_init_point"] = "yes"
@@ -87,7 +87,7 @@ class _Baseline:
 
     def solve(self, m) -> tuple[float, int, np.ndarray]:
         """(wall ms, iterations, u_0) of one recorded problem."""
-        solver, nlp = self._solver(m.n_samples, bool(m.learned_map), bool(m.warm))
+        solver, nlp = self._solver(m.n_samples, m.sample_group, bool(m.warm))
         d = self.definition
         parameters = np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
         args = {"x0": m.w_start, "p": parameters, "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}

@@ -17,7 +17,7 @@ decoded and compared with the goals sent):
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude, an
                unknown status mode or event kind, a wave map whose size is not the
-               OCPs' or whose hyperparameters or period are not positive
+               OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
                and events: older than it, since heartbeats repeat a time)
@@ -153,9 +153,9 @@ class Gate:
             _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)
             self._last[channel] = msg.utime
         elif channel == channels.channel("WAVE_MAP"):
-            _finite([v for point in msg.support for v in point], msg.weight, msg.prior_mean, msg.hyper, msg.period)
+            _finite([v for point in msg.support for v in point], msg.weight, msg.prior_mean, msg.hyper)
             sizes = (msg.n_support, msg.n_hyper) == (kernel.SUPPORT_POINTS, len(kernel.HYPER_NAMES))
-            if not sizes or min(msg.hyper) <= 0 or msg.period <= 0 or msg.n_observations < 0:
+            if not sizes or min(msg.hyper) <= 0 or msg.n_observations < 0:
                 raise Rejected("field")
             self._newer(channel, msg.utime)
             _not_after(msg.utime, self._clock("USV") + MAX_LEAD_US)

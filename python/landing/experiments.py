@@ -5,6 +5,9 @@ fig3  a lambda_s sweep: f_W at touchdown against the USV's distance travelled
 fig4  the Calm strategy with a 10 s loss of the goal link from 0.02 s and from 5 s
 fig5  multirotor altitude over time for several lambda_m
 fig6  a lambda_m sweep over three latch phases: f_W at touchdown against the time to land
+wavemap  Calm with the wave map known, learned online (landing.wavemap) and none, on the
+         paper's wave and on a second one (another calm line and period), and the learned
+         map against the true f_W at a few times
 
 Every run is an ordinary `landing run` in its own folder, on its own LCM port,
 named by a hash of its resolved scenario and of the code; a folder whose
@@ -28,8 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import config, logs, paths, plots  # plots selects the Agg backend before pyplot loads
+from landing import config, logs, paths, plots, wave  # plots selects the Agg backend before pyplot loads
 import matplotlib.pyplot as plt  # noqa: E402,I001
+from landing.wavemap.message import from_message  # noqa: E402
 
 LOSS = 10.0  # s, the link outage of Fig. 4
 
@@ -72,6 +76,18 @@ LAMBDA_M_SWEEP = (0.0, 1e3, 3e3, 6e3, 1e4, 1.3e4, 2e4, 3e4)
 LATCH_HOLD_TIMES = (1.5, 3.0, 4.5)
 
 
+# The second wave of the wave-map study: the calm line at x = 15 m, between the USV's start
+# and the multirotor's (the paper's is beyond both), and f_W's period 3.9 s instead of 5 s.
+OTHER_WAVE = ("wave.calm_x=15.0", "wave.omega=0.8", "wave.wavenumber=1.0")
+WAVES = {"paper wave": (), "calm at 15 m, 3.9 s": OTHER_WAVE}
+WAVE_MAPS = ("known", "learned", "none")
+
+
+def _wave_map_runs() -> list[Run]:
+    return [Run(f"{name}, {kind}", "calm", (*overrides, f"wave_map={kind}"))
+            for name, overrides in WAVES.items() for kind in WAVE_MAPS]
+
+
 def _lambda_m_runs(values, hold_times) -> list[Run]:
     return [Run(f"lambda_m={v:g}, latch +{h:g} s", "calm", (f"landing.lambda_m={v!r}", f"landing.hold_time={h!r}"))
             for h in hold_times for v in values]
@@ -86,6 +102,7 @@ EXPERIMENTS: dict[str, list[Run]] = {
     ],
     "fig5": _lambda_m_runs(LAMBDA_M_ALTITUDE, LATCH_HOLD_TIMES[1:2]),
     "fig6": _lambda_m_runs(LAMBDA_M_SWEEP, LATCH_HOLD_TIMES),
+    "wavemap": _wave_map_runs(),
 }
 
 
@@ -218,6 +235,61 @@ def _lambda_m_tradeoff(results, path: Path) -> None:
     plots.save(fig, path)
 
 
+def _wave_map_comparison(results, path: Path) -> None:
+    """f_W at touchdown against the time to touchdown, per wave (panel) and wave map (marker),
+    the USV's distance travelled beside each point."""
+    fig, axes = plt.subplots(1, len(WAVES), figsize=(5 * len(WAVES), 4), squeeze=False)
+    markers = dict(zip(WAVE_MAPS, ("o", "s", "^")))
+    for ax, name in zip(axes[0], WAVES):
+        for run, _, s in results:
+            wave_name, kind = run.label.rsplit(", ", 1)
+            if wave_name != name or not s["landed"]:
+                continue
+            ax.plot(s["t_touchdown"], _f_w(s), markers[kind], ms=8, label=kind)
+            ax.annotate(f"{s['usv_distance']:.1f} m", (s["t_touchdown"], _f_w(s)), fontsize=7, xytext=(5, 4),
+                        textcoords="offset points")
+        ax.set(xlabel="time to touchdown (s)", ylabel="f_W at touchdown (m^2/s^2)", title=f"Calm, {name}")
+        ax.set_yscale("symlog", linthresh=1e-4)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    plots.save(fig, path)
+
+
+MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run at which the learned map is drawn
+
+
+def _learned_against_true(results, path: Path) -> None:
+    """The learned map (the paper wave's learned run) against the true f_W along y = 0 at a few
+    times: the period means (what Calm minimises) and the map at that instant."""
+    run, run_dir, _ = next(r for r in results if r[0].label == f"{next(iter(WAVES))}, learned")
+    cfg, log = run.resolved(), logs.read(run_dir)
+    maps = log.messages("WAVE_MAP")
+    params = [cfg["wave"][k] for k in ("calm_x", "amplitude_slope", "omega", "wavenumber")]
+    x = np.linspace(-5.0, 55.0, 241)
+    fig, axes = plt.subplots(len(MAP_SNAPSHOTS), 1, figsize=(7, 2.6 * len(MAP_SNAPSHOTS)), sharex=True)
+    for ax, fraction in zip(axes, MAP_SNAPSHOTS):
+        msg = maps[min(len(maps) - 1, round(fraction * (len(maps) - 1)))]
+        estimate, t = from_message(msg), msg.utime * logs.SECONDS_PER_US
+        now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
+        ax.plot(x, [wave.mean_wave_map(v, 0.0, params) for v in x], color="k", label="true, period mean")
+        ax.plot(x, estimate.period_mean(now[:, :2]), color="tab:blue", label="learned, period mean")
+        ax.plot(x, np.asarray(wave.WAVE_MAP(x[None], 0.0, t, params)).ravel(), color="k", lw=0.6, alpha=0.5,
+                label=f"true at t = {t:.1f} s")
+        ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label=f"learned at t = {t:.1f} s")
+        used = estimate.support[: estimate.n_observations]
+        ax.plot(used[:, 0], np.zeros(len(used)), "|", color="tab:orange", ms=10, label="observations kept")
+        ax.set(ylabel="f_W (m^2/s^2)", ylim=(-0.1, 1.0), title=f"t = {t:.1f} s, {estimate.n_observations} observations")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("x (m), y = 0")
+    plots.save(fig, path)
+
+
+def _wave_map_figures(results, out: Path) -> None:
+    _wave_map_comparison(results, out / "wavemap_comparison.png")
+    _learned_against_true(results, out / "wavemap_learned.png")
+
+
 FIGURES = {
     "fig2": lambda res, out: _panels(res, out / "fig2_strategies.png", "USV strategies (paper Fig. 2)"),
     "fig3": lambda res, out: _scatter(res, lambda s: s["usv_distance"], lambda s: s["mean_f_w_at_touchdown"],
@@ -226,6 +298,7 @@ FIGURES = {
     "fig4": lambda res, out: _panels(res, out / "fig4_link_loss.png", f"Calm with a {LOSS:g} s goal-link loss (paper Fig. 4)"),
     "fig5": lambda res, out: _altitudes(res, out / "fig5_altitude.png"),
     "fig6": lambda res, out: _lambda_m_tradeoff(res, out / "fig6_lambda_m.png"),
+    "wavemap": _wave_map_figures,
 }
 
 # summary figures reported per run in results.json / results.md

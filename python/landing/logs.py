@@ -47,7 +47,7 @@ FIELDS = {
                    "rejected_messages", "tilt_active", "peer_goal_age"),
     "USV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
                    "rejected_messages", "tilt_active", "peer_goal_age"),
-    "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "period", "n_observations", "fitted_utime"),
+    "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "n_observations", "fitted_utime"),
 }
 
 

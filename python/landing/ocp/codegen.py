@@ -2,8 +2,8 @@
 
     python -m landing.ocp.codegen --vehicle uav --out DIR
 
-Each function group of `definition` (stage, terminal, goal, sample,
-sample_learned) becomes
+Each function group of `definition` (stage, terminal, goal and the three
+sample groups) becomes
 three C functions of the group's own decision variables z (stage: [x; u; goal],
 terminal: [x; goal], goal and the samples: [goal]), its parameter vector p and its
 own per-instance parameter q (stage: s_k, samples: t_j, otherwise empty):
@@ -35,7 +35,9 @@ import casadi as ca
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.definition import OcpDefinition
 
-COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt", "sample_learned": "tilt"}
+COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt", "sample_learned": "tilt",
+              "sample_learned_mean": "tilt"}
+SAMPLE_GROUPS = ("sample", "sample_learned", "sample_learned_mean")  # the definition's functions of (goal, p, t)
 KINDS = ("value", "derivatives", "hessian")
 FUNCTION_OPTIONS = {"cse": True}
 
@@ -61,13 +63,11 @@ def group_expressions(d: OcpDefinition) -> list[GroupExpressions]:
     l_stage, f, h_stage = d.stage(x, u, goal, p, s)
     l_terminal, h_terminal = d.terminal(x, goal, p)
     l_goal, h_goal = d.goal(goal, p)
-    l_sample, l_learned = d.sample(goal, p, t), d.sample_learned(goal, p, t)
     return [
         GroupExpressions("stage", ca.vertcat(x, u, goal), p, s, l_stage, ca.vertcat(f, h_stage), d.nx),
         GroupExpressions("terminal", ca.vertcat(x, goal), p, none, l_terminal, h_terminal, 0),
         GroupExpressions("goal", goal, p, none, l_goal, h_goal, 0),
-        GroupExpressions("sample", goal, p, t, l_sample, ca.SX(0, 1), 0),
-        GroupExpressions("sample_learned", goal, p, t, l_learned, ca.SX(0, 1), 0),
+        *(GroupExpressions(name, goal, p, t, getattr(d, name)(goal, p, t), ca.SX(0, 1), 0) for name in SAMPLE_GROUPS),
     ]
 
 

@@ -19,8 +19,11 @@ Objective:
       + sum_j weight_j * sample.l(goal, p, t_j)
 
 `sample` takes f_W from the analytic wave (block `wave`), `sample_learned`
-from the learned map (blocks `map_*`, landing.wavemap); the controller picks
-one for all its samples (scenario key wave_map), so neither costs the other.
+from the learned map (blocks `map_*`, landing.wavemap) at t_j, and
+`sample_learned_mean` the learned map's mean over its period in closed form
+(t_j unused: one sample stands for the Calm strategy's N_W + 1). The
+controller picks one for all its samples (scenario key wave_map), so none
+costs the others.
 
 Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
 
@@ -73,6 +76,7 @@ class OcpDefinition:
     goal: ca.Function  # (goal, p) -> (l, h)
     sample: ca.Function  # (goal, p, t) -> (l), with the analytic wave map (wave_map = known)
     sample_learned: ca.Function  # (goal, p, t) -> (l), with the learned map's blocks (wave_map = learned)
+    sample_learned_mean: ca.Function  # (goal, p, t) -> (l), the learned map's mean over its period (t unused)
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
     # Auxiliary (goal, p) -> scalar functions the controller evaluates at the
@@ -124,6 +128,7 @@ class OcpDefinition:
             "goal": (self.goal, [self.ngoal, self.np]),
             "sample": (self.sample, [self.ngoal, self.np, 1]),
             "sample_learned": (self.sample_learned, [self.ngoal, self.np, 1]),
+            "sample_learned_mean": (self.sample_learned_mean, [self.ngoal, self.np, 1]),
         }
         for label, (fn, sizes) in expect_in.items():
             got = [fn.size1_in(i) for i in range(fn.n_in())]
@@ -193,6 +198,15 @@ WAVE_MAP_BLOCKS = (
 )
 
 
+def _map_blocks(blocks: dict[str, ca.SX]) -> tuple:
+    return blocks["map_support"], blocks["map_weights"], blocks["map_prior"], blocks["map_hyper"]
+
+
 def learned_wave_map(x, y, t, blocks: dict[str, ca.SX]):
     """The learned map's mean at (x, y, t) from its parameter blocks."""
-    return kernel.mean(x, y, t, blocks["map_support"], blocks["map_weights"], blocks["map_prior"], blocks["map_hyper"])
+    return kernel.mean(x, y, t, *_map_blocks(blocks))
+
+
+def learned_period_mean(x, y, blocks: dict[str, ca.SX]):
+    """The learned map's mean at (x, y) over one of its periods in time."""
+    return kernel.period_mean(x, y, *_map_blocks(blocks))

@@ -1,6 +1,6 @@
 """The reference NLP: definition.py's four functions stacked in SX over N stages.
 
-`build_nlp(definition, N, n_samples, learned_map)` gives the multiple-shooting NLP exactly as
+`build_nlp(definition, N, n_samples, sample_group)` gives the multiple-shooting NLP exactly as
 `landing.ocp.definition` states it, for CasADi's own `nlpsol`, with the full
 parameter vector
 
@@ -36,7 +36,8 @@ class Instance:
     cold_input: list[float]
     cold_goal: list[float]
     samples: list[tuple[float, float]] = field(default_factory=list)  # (t_j, weight_j)
-    learned_map: bool = False  # the samples take f_W from the learned map (definition.sample_learned)
+    # the definition's function the samples use: sample (the wave), sample_learned, sample_learned_mean
+    sample_group: str = "sample"
     bounds: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
     options: dict[str, object] = field(default_factory=dict)
 
@@ -50,7 +51,7 @@ class Instance:
         lines += [line(f"param {name}", *v) for name, v in self.params.items()]
         lines += [line(f"stage_param {name}", *v) for name, v in self.stage_params.items()]
         lines += [line("sample", t, w) for t, w in self.samples]
-        lines += [f"learned_map {int(self.learned_map)}"]
+        lines += [f"sample_group {self.sample_group}"]
         lines += [line("x_init", *self.x_init), line("cold_input", *self.cold_input), line("cold_goal", *self.cold_goal)]
         for block, (lower, upper) in self.bounds.items():
             lines += [line(f"lower {block}", *lower), line(f"upper {block}", *upper)]
@@ -66,7 +67,7 @@ class ShootingNlp:
     definition: OcpDefinition
     horizon: int
     n_samples: int
-    learned_map: bool
+    sample_group: str
     w: ca.SX
     P: ca.SX
     f: ca.SX
@@ -109,9 +110,9 @@ class ShootingNlp:
         return np.concatenate([inst.cold_goal, *stages, inst.x_init])
 
 
-def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, learned_map: bool = False) -> ShootingNlp:
+def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str = "sample") -> ShootingNlp:
     """Stack the stage functions of `d` into the NLP of definition.py; the
-    samples use `d.sample_learned` if `learned_map`, else `d.sample`."""
+    samples use the definition's function `sample_group`."""
     goal = ca.SX.sym("goal", d.ngoal)
     xs = [ca.SX.sym(f"x_{k}", d.nx) for k in range(horizon + 1)]
     us = [ca.SX.sym(f"u_{k}", d.nu) for k in range(horizon)]
@@ -129,7 +130,7 @@ def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, learned_map: bool 
     coop, h_goal = d.goal(goal, p)
     g += [h_terminal, h_goal]
     equality += [False] * (d.nh_terminal + d.nh_goal)
-    sample = d.sample_learned if learned_map else d.sample
+    sample = getattr(d, sample_group)
     tilt = sum((weights[j] * sample(goal, p, times[j]) for j in range(n_samples)), ca.SX(0))
     costs = {"track": track + l_terminal, "coop": coop, "tilt": tilt}
 
@@ -140,7 +141,7 @@ def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, learned_map: bool 
         definition=d,
         horizon=horizon,
         n_samples=n_samples,
-        learned_map=learned_map,
+        sample_group=sample_group,
         w=w,
         P=P,
         f=costs["track"] + costs["coop"] + costs["tilt"],

@@ -16,7 +16,15 @@ import casadi as ca
 from landing import wave
 from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
-from landing.ocp.definition import WAVE_MAP_BLOCKS, OcpDefinition, ParamBlock, heave_aux, learned_wave_map, symbols
+from landing.ocp.definition import (
+    WAVE_MAP_BLOCKS,
+    OcpDefinition,
+    ParamBlock,
+    heave_aux,
+    learned_period_mean,
+    learned_wave_map,
+    symbols,
+)
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="USV artificial goal, world frame"),
@@ -63,6 +71,7 @@ def definition() -> OcpDefinition:
     landing_weight = landing_function(e_gz, blocks["h_d"])
     tilt = landing_weight * wave.wave_map(peer[0], peer[1], t, blocks["wave"])
     tilt_learned = landing_weight * learned_wave_map(peer[0], peer[1], t, blocks)
+    tilt_learned_mean = landing_weight * learned_period_mean(peer[0], peer[1], blocks)
 
     return OcpDefinition(
         name="uav",
@@ -76,6 +85,7 @@ def definition() -> OcpDefinition:
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
         sample_learned=ca.Function("uav_sample_learned", [goal, p, t], [tilt_learned]),
+        sample_learned_mean=ca.Function("uav_sample_learned_mean", [goal, p, t], [tilt_learned_mean]),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
         # the heave at a point given as the goal: how high the failsafe must climb there

@@ -16,7 +16,15 @@ import casadi as ca
 from landing import wave
 from landing.models import failsafe, otter
 from landing.models.integrators import rk4
-from landing.ocp.definition import WAVE_MAP_BLOCKS, OcpDefinition, ParamBlock, heave_aux, learned_wave_map, symbols
+from landing.ocp.definition import (
+    WAVE_MAP_BLOCKS,
+    OcpDefinition,
+    ParamBlock,
+    heave_aux,
+    learned_period_mean,
+    learned_wave_map,
+    symbols,
+)
 
 PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="multirotor artificial goal, world frame"),
@@ -58,6 +66,8 @@ def definition() -> OcpDefinition:
         goal=ca.Function("usv_goal", [goal, p], [ca.dot(W, (goal - peer[0:2]) ** 2), none]),
         sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
         sample_learned=ca.Function("usv_sample_learned", [goal, p, t], [learned_wave_map(goal[0], goal[1], t, blocks)]),
+        sample_learned_mean=ca.Function("usv_sample_learned_mean", [goal, p, t],
+                                        [learned_period_mean(goal[0], goal[1], blocks)]),
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
         aux=(heave_aux(goal, p, blocks["wave"]),),

@@ -3,33 +3,16 @@
 At each USV state it turns the measured roll and pitch into a tilt
 observation phi^2 at the hull's (x, y, t) (eq. (5)), feeds the learner, and
 every `learning.publish_interval` publishes the learner's posterior mean as a
-WAVE_MAP message, before that tick's states, so that both controllers solve
-with it in the same tick.
+WAVE_MAP message, before that state, so that both controllers solve with it
+in the same tick.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from landing import channels
-from landing.messages import wave_map_t
 from landing.wavemap import gp
-
-US_PER_SECOND = 1_000_000
-
-
-def to_message(estimate: gp.WaveMapEstimate, utime: int) -> wave_map_t:
-    msg = wave_map_t()
-    msg.utime = utime
-    msg.n_support = len(estimate.weights)
-    msg.support = [list(map(float, row)) for row in estimate.support]
-    msg.weight = [float(w) for w in estimate.weights]
-    msg.prior_mean = float(estimate.prior_mean)
-    msg.n_hyper = len(estimate.hyper)
-    msg.hyper = [float(h) for h in estimate.hyper]
-    msg.period = float(estimate.hyper[gp.PERIOD_INDEX])
-    msg.n_observations = int(estimate.n_observations)
-    msg.fitted_utime = round(estimate.fitted_at * US_PER_SECOND)
-    return msg
+from landing.wavemap.message import US_PER_SECOND, to_message
 
 
 class WaveMapper:
@@ -39,14 +22,16 @@ class WaveMapper:
         self.publish_every = round(learning["publish_interval"] / usv_period)  # USV states
         self._states = 0
 
-    def observe(self, usv_eta: np.ndarray, measured_attitude: np.ndarray, t: float) -> None:
+    def observe(self, usv_eta: np.ndarray, measured_attitude, t: float) -> None:
+        """One USV state: its world (x, y) (NED y flipped) and measured [roll, pitch] (rad) at t (s)."""
         roll, pitch = measured_attitude
         self.learner.observe(float(usv_eta[0]), float(-usv_eta[1]), t, float(gp.tilt_squared(pitch, roll)))
 
     def due(self) -> bool:
-        """Counts a USV state; True on those after which a map is published."""
+        """Counts a USV state; True on those with which a map is published."""
         self._states += 1
         return self._states % self.publish_every == 0
 
     def publish(self, lc, t: float) -> None:
-        lc.publish(channels.channel("WAVE_MAP"), to_message(self.learner.estimate(t), round(t * US_PER_SECOND)).encode())
+        msg = to_message(self.learner.estimate(t), round(t * US_PER_SECOND))
+        lc.publish(channels.channel("WAVE_MAP"), msg.encode())

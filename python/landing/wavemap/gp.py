@@ -96,6 +96,11 @@ class WaveMapEstimate:
         """mu (m^2/s^2) at each row (x, y, t) of points (K, 3)."""
         return self.prior_mean + kernel.cross_covariance(np.atleast_2d(points), self.support, self.hyper) @ self.weights
 
+    def period_mean(self, xy) -> np.ndarray:
+        """The mean of mu over one period in time (m^2/s^2) at each row (x, y) of xy (K, 2)."""
+        xy = np.atleast_2d(xy)
+        return np.asarray(kernel.PERIOD_MEAN(xy[:, 0][None], xy[:, 1][None], kernel.pack_map_params(self))).reshape(-1)
+
 
 def posterior_weights(points, values, prior_mean: float, hyper, noise_std: float) -> np.ndarray:
     """w = (K + noise^2 I)^-1 (values - prior_mean) by Cholesky, with jitter if K is ill-conditioned."""
