@@ -3,7 +3,8 @@
     landing bench [--scenario calm] [--horizon-steps 20 50 100] [--out DIR] [--no-baseline]
 
 Each horizon N (over the scenario's fixed look-ahead, both vehicles) is one
-ordinary lockstep `landing run`. For each controller the bench reports its
+ordinary lockstep `landing run`, and the first N runs once more with the wave
+map learned online (wave_map = learned), reported as its own row. For each controller the bench reports its
 solves, the cold first solve, the median, p95, p99 and max of the warm solves,
 Ipopt's iterations, the share of the solve time spent in the generated
 functions (the rest is Ipopt's own work, the linear solver above all), the
@@ -127,21 +128,31 @@ def _overrides(n: int, record: bool) -> list[str]:
     return [f"uav.horizon_steps={n}", f"usv.horizon_steps={n}", f"ocp.record_problems={'true' if record else 'false'}"]
 
 
+def _bench_run(scenario: str, overrides: list[str], run_dir: Path, record: bool, what: str) -> dict:
+    """One lockstep run and the figures of both controllers (with the baseline if `record`)."""
+    print(f"landing bench: {scenario}, {what}{' (recording problems for the baseline)' if record else ''}",
+          file=sys.stderr)
+    summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False)
+    cfg = config.load(str(run_dir / "scenario.json"))
+    entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
+             "landed": summary["landed"], "wave_map": cfg["wave_map"], "controllers": {}}
+    for v in VEHICLES:
+        entry["controllers"][v] = controller_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
+        if record:
+            entry["controllers"][v]["baseline"] = baseline_figures(log, v, cfg)
+    return entry
+
+
 def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> dict:
+    """The horizon sweep, then the first horizon again with the wave map learned online."""
     results = {"scenario": scenario, "machine": _machine(), "horizons": {}}
     for i, n in enumerate(horizons):
-        record = baseline and i == 0
-        print(f"landing bench: {scenario}, N = {n}{' (recording problems for the baseline)' if record else ''}",
-              file=sys.stderr)
-        summary, run_dir, log = launch.run(scenario, _overrides(n, record), out / f"N{n}", realtime=False)
-        cfg = config.load(str(run_dir / "scenario.json"))
-        entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
-                 "landed": summary["landed"], "controllers": {}}
-        for v in VEHICLES:
-            entry["controllers"][v] = controller_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
-            if record:
-                entry["controllers"][v]["baseline"] = baseline_figures(log, v, cfg)
-        results["horizons"][str(n)] = entry
+        results["horizons"][str(n)] = _bench_run(scenario, _overrides(n, baseline and i == 0), out / f"N{n}",
+                                                 baseline and i == 0, f"N = {n}")
+    n = horizons[0]
+    results["learned_map"] = _bench_run(scenario, [*_overrides(n, baseline), "wave_map=learned"],
+                                        out / f"N{n}_learned", baseline, f"N = {n}, wave_map = learned")
+    results["learned_map"]["horizon_steps"] = n
     return results
 
 
@@ -161,8 +172,11 @@ def _cell(v, fmt="{:.2f}") -> str:
 
 def tables(results: dict) -> str:
     lines = [f"machine: {results['machine']['cpu']}, {results['machine']['cores']} cores", ""]
-    for n, entry in results["horizons"].items():
-        lines += [f"N = {n}: {entry['sim_time_s']:.1f} s simulated in {entry['wall_time_s']:.1f} s of wall time"
+    runs = [(f"N = {n}, wave_map = {entry['wave_map']}", entry) for n, entry in results["horizons"].items()]
+    learned = results["learned_map"]
+    runs.append((f"N = {learned['horizon_steps']}, wave_map = learned", learned))
+    for title, entry in runs:
+        lines += [f"{title}: {entry['sim_time_s']:.1f} s simulated in {entry['wall_time_s']:.1f} s of wall time"
                   f" ({'landed' if entry['landed'] else 'no touchdown'})", "",
                   "| controller | solves | cold ms | median ms | p95 ms | p99 ms | max ms | iterations median/max |"
                   " in generated code | over period | peak RSS MB |",

@@ -236,8 +236,9 @@ def _lambda_m_tradeoff(results, path: Path) -> None:
 
 
 def _wave_map_comparison(results, path: Path) -> None:
-    """f_W at touchdown against the time to touchdown, per wave (panel) and wave map (marker),
-    the USV's distance travelled beside each point."""
+    """The mean f_W over a period at the touchdown spot (how calm the water is where it
+    lands) against the time to touchdown, per wave (panel) and wave map (marker), with the
+    USV's distance travelled beside each point."""
     fig, axes = plt.subplots(1, len(WAVES), figsize=(5 * len(WAVES), 4), squeeze=False)
     markers = dict(zip(WAVE_MAPS, ("o", "s", "^")))
     for ax, name in zip(axes[0], WAVES):
@@ -245,12 +246,12 @@ def _wave_map_comparison(results, path: Path) -> None:
             wave_name, kind = run.label.rsplit(", ", 1)
             if wave_name != name or not s["landed"]:
                 continue
-            ax.plot(s["t_touchdown"], _f_w(s), markers[kind], ms=8, label=kind)
-            ax.annotate(f"{s['usv_distance']:.1f} m", (s["t_touchdown"], _f_w(s)), fontsize=7, xytext=(5, 4),
-                        textcoords="offset points")
-        ax.set(xlabel="time to touchdown (s)", ylabel="f_W at touchdown (m^2/s^2)", title=f"Calm, {name}")
-        ax.set_yscale("symlog", linthresh=1e-4)
-        ax.grid(alpha=0.3)
+            point = (s["t_touchdown"], s["mean_f_w_at_touchdown"])
+            ax.plot(*point, markers[kind], ms=8, label=kind)
+            ax.annotate(f"{s['usv_distance']:.1f} m", point, fontsize=7, xytext=(5, 4), textcoords="offset points")
+        ax.set(xlabel="time to touchdown (s)", ylabel="mean f_W at the touchdown spot (m^2/s^2)",
+               title=f"Calm, {name}", yscale="log")
+        ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     plots.save(fig, path)
 
