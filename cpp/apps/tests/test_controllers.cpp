@@ -3,6 +3,7 @@
 #include <string>
 
 #include "controller_fixtures.hpp"
+#include "ocp_problem.hpp"
 #include "landing_conditions.hpp"
 #include "params_error.hpp"
 #include "uav_controller.hpp"
@@ -48,7 +49,8 @@ struct Uav {
 };
 
 struct Usv {
-  Usv() : file(params("usv")), controller(usv_ocp(), file), config(test::config("usv", usv_ocp())) {}
+  explicit Usv(const std::string& name = "usv")
+      : file(params(name)), controller(usv_ocp(), file), config(test::config(name, usv_ocp())) {}
   ParamsFile file;
   UsvController controller;
   ControllerConfig config;
@@ -333,4 +335,57 @@ TEST(a_params_file_missing_a_key_is_rejected) {
   }
 }
 
-RUN_TESTS_WITH_PARAMS("uav", "usv")
+// A learned map of the OCP's size: one bump of f_W (height 1 m^2/s^2, 2 m wide) at (x, 0), the
+// other support points with weight 0.
+WaveMap bump_at(double x, int64_t utime) {
+  const OcpProblem problem(usv_ocp());
+  const int points = problem.param_block("map_weights").size;
+  WaveMap m;
+  m.utime = utime;
+  m.support.assign(3 * points, 0.0);
+  m.support[0] = x;
+  m.weight.assign(points, 0.0);
+  m.weight[0] = 1.0;
+  m.hyper = {1.0, 2.0, 1e-3, 1.0, 5.0, 1.0};  // landing.wavemap.kernel.HYPER_NAMES
+  return m;
+}
+
+TEST(a_wave_map_of_another_size_not_newer_or_ahead_of_the_clock_is_rejected) {
+  Usv usv{"usv_calm_learned"};
+  UsvController& c = usv.controller;
+  WaveMap fewer = bump_at(20.0, 0);
+  fewer.weight.pop_back();
+  fewer.support.resize(fewer.support.size() - 3);
+  WaveMap more_hyper = bump_at(20.0, 0);
+  more_hyper.hyper.push_back(1.0);
+  CHECK(!c.on_wave_map(fewer));
+  CHECK(!c.on_wave_map(more_hyper));
+  CHECK(!c.on_wave_map(bump_at(20.0, bus::kMaxLeadUs + 1)));  // the clock is 0 before the first state
+  CHECK(c.on_wave_map(bump_at(20.0, 500000)));
+  CHECK(!c.on_wave_map(bump_at(21.0, 500000)));
+  CHECK(!c.on_wave_map(bump_at(21.0, 400000)));
+  CHECK(c.on_wave_map(bump_at(21.0, 600000)));
+  const Status s = c.ready_status(0);
+  CHECK(rejected(s, Rejection::field) == 2 && rejected(s, Rejection::future) == 1 && rejected(s, Rejection::stale) == 2);
+}
+
+TEST(the_learned_map_moves_the_calm_goal_off_rough_water_and_the_known_map_ignores_it) {
+  const double x0 = [] {
+    Usv blank{"usv_calm_learned"};  // no map yet: f_W = 0 everywhere
+    return blank.controller.step(usv_start()).goal.position[0];
+  }();
+  // Rough water 1.5 m beyond that goal (on the bump's slope) pushes the goal back.
+  Usv learned{"usv_calm_learned"};
+  CHECK(learned.controller.on_wave_map(bump_at(x0 + 1.5, 0)));
+  const VehicleStep moved = learned.controller.step(usv_start());
+  CHECK(solved(moved.status));
+  std::printf("  goal x without a map %.3f m, with a bump of f_W at %.3f m: %.3f m\n", x0, x0 + 1.5,
+              moved.goal.position[0]);
+  CHECK(moved.goal.position[0] < x0 - 0.5);
+
+  Usv known{"usv_calm_known"}, known_with_map{"usv_calm_known"};
+  CHECK(known_with_map.controller.on_wave_map(bump_at(x0 + 1.5, 0)));  // accepted, and not used
+  CHECK(known.controller.step(usv_start()).goal.position == known_with_map.controller.step(usv_start()).goal.position);
+}
+
+RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned")

@@ -55,7 +55,21 @@ UsvState usv_sample() {
   s.nu = {1.5, 0.01, -0.0, 0.0, 0.001, 5e-324};
   s.propeller_speed = {103.93, -101.74};
   s.deck_height = 0.31415926535897931;
+  s.measured_attitude = {-0.0123, 0.2718281828459045};
   return s;
+}
+
+// Three support points and the kernel's six hyperparameters (the sizes are the controller's concern).
+WaveMap wave_map_sample() {
+  WaveMap m;
+  m.utime = kUtime;
+  m.support = {10.0, 0.1, 11.7, 10.4, -1e-9, 12.1, 10.8, 0.0, 12.5};
+  m.weight = {0.4, -0.2, 1.0 / 3.0};
+  m.prior_mean = 0.0;
+  m.hyper = {0.5, 20.0, 0.5, 2.0, 5.0000000000000009, 1.0};
+  m.n_observations = 3;
+  m.fitted_utime = kUtime - 5;
+  return m;
 }
 
 Goal goal_sample(Sender sender) {
@@ -76,7 +90,17 @@ bool same(const MultirotorState& a, const MultirotorState& b) {
 
 bool same(const UsvState& a, const UsvState& b) {
   return a.utime == b.utime && same_bits(a.eta, b.eta) && same_bits(a.nu, b.nu) &&
-         same_bits(a.propeller_speed, b.propeller_speed) && same_bits(a.deck_height, b.deck_height);
+         same_bits(a.propeller_speed, b.propeller_speed) && same_bits(a.deck_height, b.deck_height) &&
+         same_bits(a.measured_attitude, b.measured_attitude);
+}
+
+bool same(const WaveMap& a, const WaveMap& b) {
+  auto same_vector = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(double) * x.size()) == 0;
+  };
+  return a.utime == b.utime && same_vector(a.support, b.support) && same_vector(a.weight, b.weight) &&
+         same_bits(a.prior_mean, b.prior_mean) && same_vector(a.hyper, b.hyper) &&
+         a.n_observations == b.n_observations && a.fitted_utime == b.fitted_utime;
 }
 
 bool same(const Goal& a, const Goal& b) {
@@ -99,6 +123,18 @@ std::vector<double*> doubles(landing_msgs::usv_state_t& m) {
   for (double& v : m.nu) out.push_back(&v);
   for (double& v : m.propeller_speed) out.push_back(&v);
   out.push_back(&m.deck_height);
+  for (double& v : m.measured_attitude) out.push_back(&v);
+  return out;
+}
+
+std::vector<double*> doubles(landing_msgs::wave_map_t& m) {
+  std::vector<double*> out;
+  for (auto& point : m.support) {
+    for (double& v : point) out.push_back(&v);
+  }
+  for (double& v : m.weight) out.push_back(&v);
+  out.push_back(&m.prior_mean);
+  for (double& v : m.hyper) out.push_back(&v);
   return out;
 }
 
@@ -167,10 +203,40 @@ TEST(goal_round_trip_is_exact_for_both_senders) {
   }
 }
 
+TEST(wave_map_round_trip_is_exact) {
+  const WaveMap m = wave_map_sample();
+  const auto direct = from_lcm(to_lcm(m));
+  CHECK(direct && same(*direct, m));
+  const auto wire = from_lcm(through_bytes(to_lcm(m)));
+  CHECK(wire && same(*wire, m));
+}
+
 TEST(a_nan_or_infinite_field_is_rejected) {
   CHECK(accepted_with_a_non_finite_field(to_lcm(multirotor_sample())) == 0);
   CHECK(accepted_with_a_non_finite_field(to_lcm(usv_sample())) == 0);
   CHECK(accepted_with_a_non_finite_field(to_lcm(goal_sample(Sender::Usv))) == 0);
+  CHECK(accepted_with_a_non_finite_field(to_lcm(wave_map_sample())) == 0);
+}
+
+TEST(a_wave_map_with_a_hyperparameter_not_positive_or_a_negative_count_is_rejected) {
+  for (std::size_t i = 0; i < wave_map_sample().hyper.size(); ++i) {
+    for (double bad : {0.0, -1e-300, -5.0}) {
+      landing_msgs::wave_map_t msg = to_lcm(wave_map_sample());
+      msg.hyper[i] = bad;
+      const auto checked = from_lcm(msg);
+      CHECK(!checked && checked.reason() == Rejection::field);
+    }
+  }
+  landing_msgs::wave_map_t msg = to_lcm(wave_map_sample());
+  msg.n_observations = -1;
+  const auto checked = from_lcm(msg);
+  CHECK(!checked && checked.reason() == Rejection::field);
+}
+
+TEST(a_wave_map_whose_counts_disagree_with_its_arrays_does_not_decode) {
+  std::vector<uint8_t> bytes = bytes_of(to_lcm(wave_map_sample()));
+  bytes.resize(bytes.size() - 9);  // the last support points, weights or hyperparameters cut off
+  CHECK(decode_rejection<landing_msgs::wave_map_t>(bytes) == Rejection::malformed);
 }
 
 TEST(a_quaternion_off_unit_length_by_more_than_1e_3_is_rejected) {
