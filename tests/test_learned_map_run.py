@@ -1,0 +1,95 @@
+"""The wave map learned online (wave_map = learned) and no map at all (none), in real lockstep runs."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import execute_runs
+from landing import wave
+from landing.experiments import OTHER_WAVE, Run
+from landing.sim.plants import wave_params
+from landing.wavemap.message import from_message
+
+RUNS = {
+    "learned": Run("calm, learned map", "calm", ("wave_map=learned",)),
+    "none": Run("calm, no map", "calm", ("wave_map=none",)),
+    "cooperative": Run("cooperative", "cooperative"),
+    "other_learned": Run("calm, other wave, learned map", "calm", (*OTHER_WAVE, "wave_map=learned")),
+    "other_none": Run("calm, other wave, no map", "calm", (*OTHER_WAVE, "wave_map=none")),
+}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """name -> (summary, log) of every run above, two at a time."""
+    return execute_runs(RUNS, tmp_path_factory.mktemp("learned_map"))
+
+
+def summary(runs, name):
+    s = runs[name][0]
+    assert s["complete"] and s["failure"] is None, f"{name} did not complete: {s['failure']}"
+    return s
+
+
+@pytest.mark.parametrize("name", ["learned", "other_learned"])
+def test_no_solve_fails_with_the_learned_map(runs, name):
+    for vehicle in ("uav", "usv"):
+        assert summary(runs, name)["controllers"][vehicle]["failures"] == 0, vehicle
+
+
+@pytest.mark.parametrize("learned,none", [("learned", "none"), ("other_learned", "other_none")])
+def test_with_the_learned_map_calm_heads_for_calmer_water_and_lands(runs, learned, none):
+    """On the other wave the calm line (15 m) lies between the vehicles, so even the known map
+    gains less there: 0.36 of no map's mean f_W at the touchdown spot (landing experiments)."""
+    with_map, without = summary(runs, learned), summary(runs, none)
+    assert with_map["landed"] and without["landed"]
+    assert with_map["mean_f_w_at_touchdown"] < 0.8 * without["mean_f_w_at_touchdown"]
+    assert with_map["usv_distance"] > without["usv_distance"]
+
+
+def test_on_the_paper_wave_the_learned_map_takes_the_usv_toward_the_calm_line(runs):
+    s = summary(runs, "learned")
+    assert s["touchdown"]["x"] > 25.0  # the calm line is x = 40 m; without a map it lands near 7 m
+    assert s["mean_f_w_at_touchdown"] < 0.1 * summary(runs, "none")["mean_f_w_at_touchdown"]
+
+
+def test_both_controllers_take_every_map_the_simulator_publishes(runs):
+    s, log = runs["learned"]
+    maps = log.messages("WAVE_MAP")
+    assert len(maps) == pytest.approx(s["t_touchdown"] / 0.5, abs=1)  # learning.publish_interval = 0.5 s
+    assert s["rejected"]["uav_mpc"] == {} and s["rejected"]["usv_mpc"] == {} and "WAVE_MAP" not in s["rejected"]["log"]
+    assert maps[-1].n_observations == maps[-1].n_support  # the newest 32 observations
+    tilt = [m.cost_values[m.cost_names.index("tilt")] for m in log.messages("USV_STATUS") if m.n_costs]
+    assert max(tilt) > 0  # the USV's J_S^tilt ran on the learned map
+
+
+def test_while_the_usv_travels_the_map_follows_the_period_mean_of_f_w(runs):
+    """Along the stretch of water it has observed (once it spans 10 m), the learned map's mean
+    over its period against the true one: a better fit than the best constant (the true std)."""
+    _, log = runs["learned"]
+    params = wave_params(RUNS["learned"].resolved())
+    errors, spreads = [], []
+    for msg in log.messages("WAVE_MAP"):
+        estimate = from_message(msg)
+        seen = estimate.support[: estimate.n_observations, 0]
+        if seen.max() - seen.min() < 10.0:
+            continue
+        x = np.linspace(seen.min(), seen.max(), 25)
+        true = np.array([wave.mean_wave_map(v, 0.0, params) for v in x])
+        learned = estimate.period_mean(np.column_stack([x, np.zeros_like(x)]))
+        errors.append(np.sqrt(np.mean((learned - true) ** 2)))
+        spreads.append(true.std())
+    assert len(errors) >= 10
+    print(f"median RMSE {np.median(errors):.3f} against a spread of {np.median(spreads):.3f} m^2/s^2")
+    assert np.median(errors) < 0.5 * np.median(spreads)
+
+
+def test_without_a_map_calm_flies_the_cooperative_trajectory_to_the_bit(runs):
+    """wave_map = none: neither OCP has a tilt term, so the Calm strategy is the Cooperative one."""
+    _, none = runs["none"]
+    _, coop = runs["cooperative"]
+    for channel, field in (("UAV_STATE", "position"), ("USV_STATE", "eta"), ("UAV_GOAL", "position")):
+        assert np.array_equal(none[channel][field], coop[channel][field]), channel
+    for channel in ("UAV_STATUS", "USV_STATUS"):
+        assert all(m.cost_values[m.cost_names.index("tilt")] == 0.0 for m in none.messages(channel) if m.n_costs)
+    assert len(none.messages("WAVE_MAP")) == 0
