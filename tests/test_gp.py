@@ -1,6 +1,7 @@
 """The learned wave map (landing.wavemap) against the paper's analytic f_W."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import casadi as ca
@@ -126,29 +127,35 @@ def test_ocp_expression_matches_the_estimate(held_station):
     np.testing.assert_allclose(from_ocp, estimate.mean(points), rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("l_per", [0.2, 0.7, 3.0])
-def test_period_mean_is_the_mean_over_one_period(held_station, l_per):
-    """The Calm strategy's closed form (kernel.period_mean) against the mean of mu over a period,
-    down to l_per = 0.2 (the fit's bound), where the series of I_0 needs the most terms."""
+def test_the_envelope_is_the_posterior_mean_of_the_envelope_term(held_station):
+    """kernel.envelope (the Calm strategy's cost) is mu with the wave term's variance at 0,
+    at any time: the slow spatial part of the same posterior."""
     _, estimate = held_station
-    hyper = estimate.hyper.copy()
-    hyper[kernel.HYPER_NAMES.index("l_per")] = l_per
     x, y = ca.SX.sym("x"), ca.SX.sym("y")
     support, weights = ca.DM(estimate.support.reshape(-1)), ca.DM(estimate.weights)
-    closed = ca.Function("mean", [x, y], [kernel.period_mean(x, y, support, weights, estimate.prior_mean, hyper)])
-    period = hyper[gp.PERIOD_INDEX]
-    times = np.arange(4000) * period / 4000  # the rectangle rule is spectrally exact on a periodic integrand
-    shifted = gp.WaveMapEstimate(estimate.support, estimate.weights, estimate.prior_mean, hyper,
-                                 estimate.noise_std, estimate.n_observations, estimate.fitted_at)
-    for px in (8.0, 10.0, 14.0):
-        sampled = shifted.mean(np.column_stack([np.full_like(times, px), np.zeros_like(times), times])).mean()
-        assert float(closed(px, 0.0)) == pytest.approx(sampled, rel=1e-10, abs=1e-12)
+    ocp = ca.Function("envelope", [x, y], [kernel.envelope(x, y, support, weights, estimate.prior_mean, estimate.hyper)])
+    hyper = estimate.hyper.copy()
+    hyper[kernel.HYPER_NAMES.index("s_wave")] = 0.0
+    envelope_only = dataclasses.replace(estimate, hyper=hyper)
+    points = holding(np.linspace(0.0, 40.0, 9), x=12.0)
+    expected = envelope_only.mean(points)
+    np.testing.assert_allclose([float(ocp(px, py)) for px, py, _ in points], expected, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(estimate.envelope(points[:, :2]), expected, rtol=1e-12, atol=1e-14)
+
+
+def test_the_envelope_ranks_calm_water_after_a_transit():
+    _, estimate = learn(transit, 31.0, seed=3)
+    rough, calm = estimate.envelope(np.array([[5.0, 0.0], [30.0, 0.0]]))
+    print(f"envelope at x = 5 m: {rough:.3f}, at x = 30 m: {calm:.3f}")
+    assert calm < 0.5 * rough
 
 
 def test_pack_and_split_round_trip():
     learner, estimate = learn(holding, 4.0, seed=1, refit_interval=100.0)
-    assert estimate.n_observations == 5  # below MIN_FIT_POINTS: default hyperparameters
-    np.testing.assert_array_equal(estimate.hyper, gp.default_hyper((2.0, 20.0)))
+    assert estimate.n_observations == 5  # below MIN_FIT_POINTS: the default hyperparameters, envelope alone
+    expected = gp.default_hyper((2.0, 20.0))
+    expected[kernel.HYPER_NAMES.index("s_wave")] = gp.PREFIT_WAVE_SIGMA
+    np.testing.assert_array_equal(estimate.hyper, expected)
     params = kernel.pack_map_params(estimate)
     assert params.shape == (kernel.MAP_PARAM_SIZE,)
     support, weights, prior_mean, hyper = kernel.split_map_params(params)

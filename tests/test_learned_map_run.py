@@ -63,9 +63,10 @@ def test_both_controllers_take_every_map_the_simulator_publishes(runs):
     assert max(tilt) > 0  # the USV's J_S^tilt ran on the learned map
 
 
-def test_while_the_usv_travels_the_map_follows_the_period_mean_of_f_w(runs):
-    """Along the stretch of water it has observed (once it spans 10 m), the learned map's mean
-    over its period against the true one: a better fit than the best constant (the true std)."""
+def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(runs):
+    """Along the stretch of water it has observed (once it spans 10 m), the learned map's
+    envelope (what Calm minimises) against f_W's true mean over a period: a better fit than
+    the best constant (the true std)."""
     _, log = runs["learned"]
     params = wave_params(RUNS["learned"].resolved())
     errors, spreads = [], []
@@ -76,7 +77,7 @@ def test_while_the_usv_travels_the_map_follows_the_period_mean_of_f_w(runs):
             continue
         x = np.linspace(seen.min(), seen.max(), 25)
         true = np.array([wave.mean_wave_map(v, 0.0, params) for v in x])
-        learned = estimate.period_mean(np.column_stack([x, np.zeros_like(x)]))
+        learned = estimate.envelope(np.column_stack([x, np.zeros_like(x)]))
         errors.append(np.sqrt(np.mean((learned - true) ** 2)))
         spreads.append(true.std())
     assert len(errors) >= 10

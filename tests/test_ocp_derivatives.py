@@ -13,7 +13,7 @@ from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 
 # (vehicle, horizon, samples, sample group)
 CASES = [(v, n, s, "sample") for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)] + [
-    (v, 2, 3, group) for v in VEHICLES for group in ("sample_learned", "sample_learned_mean")]
+    (v, 2, 3, group) for v in VEHICLES for group in ("sample_learned", "sample_learned_envelope")]
 
 
 def random_instance(d, horizon, n_samples, sample_group, rng) -> Instance:

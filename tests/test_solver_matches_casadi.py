@@ -112,9 +112,9 @@ CASES = {
     "usv_calm_learned": dataclasses.replace(
         USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.5 * j, 1e5 / 11) for j in range(11)],
         sample_group="sample_learned"),
-    # Calm with the learned map as the controller has it: one term, its period mean.
+    # Calm with the learned map as the controller has it: one term, its envelope.
     "usv_calm_learned_mean": dataclasses.replace(
-        USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="sample_learned_mean"),
+        USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="sample_learned_envelope"),
 }
 
 

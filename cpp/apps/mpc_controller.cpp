@@ -139,7 +139,7 @@ void MpcController::set_tilt_samples(const std::vector<double>& times, const std
 
 void MpcController::set_tilt_period_mean(double weight, double period, int n_w) {
   if (config_.wave_map == WaveMapKind::learned) {
-    solver_.instance().set_samples({0.0}, {weight}, LANDING_OCP_SAMPLE_LEARNED_MEAN);
+    solver_.instance().set_samples({0.0}, {weight}, LANDING_OCP_SAMPLE_LEARNED_ENVELOPE);
     return;
   }
   std::vector<double> times;

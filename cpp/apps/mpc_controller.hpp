@@ -75,8 +75,8 @@ class MpcController {
   // terms, learned takes f_W from the map blocks, known from the wave.
   void set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights);
   // The tilt term `weight` times f_W's mean over one wave period: N_W + 1
-  // samples over `period` (s) of the known wave (eq. (20)); the learned map's
-  // mean over its own period in closed form (one term); none: no term.
+  // samples over `period` (s) of the known wave (eq. (20)); of the learned
+  // map, its envelope (one term, kernel.envelope); none: no term.
   void set_tilt_period_mean(double weight, double period, int n_w);
   void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
   // The peer's last accepted goal (its initial goal from the config before any).

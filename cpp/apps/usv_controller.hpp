@@ -6,7 +6,7 @@
 //   cooperative    none;
 //   calm           eq. (20): the mean over one period of f_W, samples
 //                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1)
-//                  (the learned map: its period mean in closed form);
+//                  (the learned map: its envelope, the slow spatial part);
 //   ride_the_wave  the sum over the prediction, t_k = t_c + k dt, k = 1..N,
 //                  weight lambda_s each.
 #pragma once

@@ -46,7 +46,7 @@ typedef struct {
 
 /* One function group: decision variables z, own parameter q, constraints c. */
 typedef struct {
-  const char* name;      /* "stage", "terminal", "goal", "sample", "sample_learned", "sample_learned_mean" */
+  const char* name;      /* "stage", "terminal", "goal", "sample", "sample_learned", "sample_learned_envelope" */
   const char* cost_name; /* the cost its objective counts towards: "track", "coop", "tilt" */
   int nz;                /* stage: nx + nu + ngoal, terminal: nx + ngoal, goal and samples: ngoal */
   int nq;                /* stage: ns (s_k), samples: 1 (t_j), otherwise 0 */
@@ -58,15 +58,15 @@ typedef struct {
 } landing_ocp_group;
 
 /* Three sample groups, one tilt cost with f_W from the analytic wave, from the
- * learned map at t_j, or the learned map's mean over its period (t_j unused):
- * an instance's samples all use one of them. */
+ * learned map at t_j, or the learned map's envelope, its slow spatial part
+ * (t_j unused): an instance's samples all use one of them. */
 enum {
   LANDING_OCP_STAGE = 0,
   LANDING_OCP_TERMINAL,
   LANDING_OCP_GOAL,
   LANDING_OCP_SAMPLE,
   LANDING_OCP_SAMPLE_LEARNED,
-  LANDING_OCP_SAMPLE_LEARNED_MEAN,
+  LANDING_OCP_SAMPLE_LEARNED_ENVELOPE,
   LANDING_OCP_N_GROUPS
 };
 

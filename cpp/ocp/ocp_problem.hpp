@@ -11,7 +11,7 @@ namespace landing {
 
 // The groups of (goal, p, t_j) -> l that samples may use.
 constexpr bool is_sample_group(int which) {
-  return which == LANDING_OCP_SAMPLE || which == LANDING_OCP_SAMPLE_LEARNED || which == LANDING_OCP_SAMPLE_LEARNED_MEAN;
+  return which == LANDING_OCP_SAMPLE || which == LANDING_OCP_SAMPLE_LEARNED || which == LANDING_OCP_SAMPLE_LEARNED_ENVELOPE;
 }
 
 // The functions of one group (see ocp_descriptor.h for their signatures).

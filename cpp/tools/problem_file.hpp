@@ -5,7 +5,7 @@
 //   vehicle NAME                      horizon N
 //   param BLOCK v...                  stage_param NAME v_0 ... v_{N-1}
 //   sample T WEIGHT                   (once per sample, in order)
-//   sample_group NAME                 (the samples' group: sample, sample_learned, sample_learned_mean)
+//   sample_group NAME                 (the samples' group: sample, sample_learned, sample_learned_envelope)
 //   x_init v...                       lower|upper state|input|goal v...
 //   option NAME VALUE                 warm_option NAME VALUE   (Ipopt)
 //   cold_input v...                   cold_goal v...

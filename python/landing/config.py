@@ -123,6 +123,12 @@ SCHEMA: dict[str, Any] = {
         "publish_interval": F("s", "simulated time between WAVE_MAP messages (a multiple of the USV's period)",
                               0.01, 3600),
         "period_bounds": V(2, "s", "[min, max] of the map's period in time when fitting it", 0.1, 3600),
+        "recent_observations": I("-", "of the map's 32 observations, how many are the newest; the rest remember the "
+                                 "water crossed (landing.wavemap.gp.WaveMapLearner)", 1, 32),
+        "memory_spacing": F("m", "an older observation is remembered if this far from every one remembered", 0, 1e3),
+        "fit_budget": I("evaluations", "likelihood evaluations (0.1-0.3 ms each) a hyperparameter fit may take per "
+                        "USV state; a fit needs 100-200, so it runs over several states instead of stalling the "
+                        "simulation", 1, 100000),
     },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),

@@ -261,7 +261,8 @@ MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run at which the learned ma
 
 def _learned_against_true(results, path: Path) -> None:
     """The learned map (the paper wave's learned run) against the true f_W along y = 0 at a few
-    times: the period means (what Calm minimises) and the map at that instant."""
+    times: the learned envelope (what Calm minimises) against f_W's true mean over a period,
+    and the map against f_W at that instant."""
     run, run_dir, _ = next(r for r in results if r[0].label == f"{next(iter(WAVES))}, learned")
     cfg, log = run.resolved(), logs.read(run_dir)
     maps = log.messages("WAVE_MAP")
@@ -273,7 +274,7 @@ def _learned_against_true(results, path: Path) -> None:
         estimate, t = from_message(msg), msg.utime * logs.SECONDS_PER_US
         now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
         ax.plot(x, [wave.mean_wave_map(v, 0.0, params) for v in x], color="k", label="true, period mean")
-        ax.plot(x, estimate.period_mean(now[:, :2]), color="tab:blue", label="learned, period mean")
+        ax.plot(x, estimate.envelope(now[:, :2]), color="tab:blue", label="learned envelope (Calm's cost)")
         ax.plot(x, np.asarray(wave.WAVE_MAP(x[None], 0.0, t, params)).ravel(), color="k", lw=0.6, alpha=0.5,
                 label=f"true at t = {t:.1f} s")
         ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label=f"learned at t = {t:.1f} s")

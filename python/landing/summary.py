@@ -8,6 +8,7 @@ import numpy as np
 
 from landing import bus, logs
 from landing.messages import controller_status_t, sim_event_t
+from landing.wavemap import kernel
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
 
@@ -149,8 +150,25 @@ def summarize(run: logs.RunLog) -> dict:
             v: controller_figures(run[f"{v.upper()}_STATUS"], misses(v)) for v in ("uav", "usv")
         },
         "link": link_figures(end_values),
+        "wave_map": wave_map_figures(run, end_values),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end_values),
+    }
+
+
+def wave_map_figures(run: logs.RunLog, end_values: dict) -> dict | None:
+    """The learned wave map's messages (None without any: wave_map = known or none)."""
+    maps = run.messages("WAVE_MAP")
+    if not maps:
+        return None
+    last = maps[-1]
+    return {
+        "maps": len(maps),
+        "fits": len({m.fitted_utime for m in maps if m.fitted_utime > 0}),
+        "observations": last.n_observations,
+        "final_hyper": dict(zip(kernel.HYPER_NAMES, map(float, last.hyper))),
+        "update_ms": {"median": end_values.get("wave_map_update_ms_median"),
+                      "max": end_values.get("wave_map_update_ms_max")},
     }
 
 
@@ -186,5 +204,11 @@ def format_text(summary: dict) -> str:
         delays = f"; delay mean {delay['mean']:.3f} s, max {delay['max']:.3f} s" if delay["mean"] is not None else ""
         lines.append(f"link: {link['sent']} goals sent, {link['delivered']} delivered, {link['dropped']} dropped, "
                      f"{link['lost']} lost in windows{delays}")
+    wave_map = summary["wave_map"]
+    if wave_map is not None:
+        ms = wave_map["update_ms"]
+        cost = f"; {ms['median']:.2f} ms median, {ms['max']:.1f} ms max per USV state" if ms["median"] is not None else ""
+        lines.append(f"wave map: {wave_map['maps']} learned maps from the USV's tilt, {wave_map['fits']} fits, "
+                     f"period {wave_map['final_hyper']['P']:.2f} s at the end{cost}")
     lines.append("complete" if summary["complete"] else "INCOMPLETE run")
     return "\n".join(lines)

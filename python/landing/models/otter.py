@@ -245,8 +245,14 @@ THRUST_SMOOTHING = 10.0
 
 def _thrust_forces(n, p: OtterParams, smoothing: float = 0.0):
     """Generalised propeller force in surge, sway, yaw (N, N, N m)."""
-    k = ca.if_else(n > 0, p.k_pos, p.k_neg)
-    thrust = k * n * (ca.sqrt(n**2 + smoothing**2) if smoothing else ca.fabs(n))
+    if smoothing:
+        # the coefficient too goes from k_neg to k_pos smoothly: switched at n = 0, the slope
+        # of the map would jump there (k_neg s to k_pos s), a kink Ipopt stalls on when braking
+        size = ca.sqrt(n**2 + smoothing**2)
+        k = 0.5 * (p.k_pos + p.k_neg) + 0.5 * (p.k_pos - p.k_neg) * n / size
+        thrust = k * n * size
+    else:
+        thrust = ca.if_else(n > 0, p.k_pos, p.k_neg) * n * ca.fabs(n)
     return ca.vertcat(thrust[0] + thrust[1], 0, -p.y_prop[0] * thrust[0] - p.y_prop[1] * thrust[1])
 
 

@@ -36,8 +36,8 @@ from landing.ocp import VEHICLES, get_definition
 from landing.ocp.definition import OcpDefinition
 
 COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt", "sample_learned": "tilt",
-              "sample_learned_mean": "tilt"}
-SAMPLE_GROUPS = ("sample", "sample_learned", "sample_learned_mean")  # the definition's functions of (goal, p, t)
+              "sample_learned_envelope": "tilt"}
+SAMPLE_GROUPS = ("sample", "sample_learned", "sample_learned_envelope")  # the definition's functions of (goal, p, t)
 KINDS = ("value", "derivatives", "hessian")
 FUNCTION_OPTIONS = {"cse": True}
 

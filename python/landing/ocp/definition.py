@@ -20,10 +20,10 @@ Objective:
 
 `sample` takes f_W from the analytic wave (block `wave`), `sample_learned`
 from the learned map (blocks `map_*`, landing.wavemap) at t_j, and
-`sample_learned_mean` the learned map's mean over its period in closed form
-(t_j unused: one sample stands for the Calm strategy's N_W + 1). The
-controller picks one for all its samples (scenario key wave_map), so none
-costs the others.
+`sample_learned_envelope` the learned map's slow spatial part (t_j unused:
+one sample stands for the Calm strategy's mean over a period, its N_W + 1
+samples). The controller picks one for all its samples (scenario key
+wave_map), so none costs the others.
 
 Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
 
@@ -76,7 +76,7 @@ class OcpDefinition:
     goal: ca.Function  # (goal, p) -> (l, h)
     sample: ca.Function  # (goal, p, t) -> (l), with the analytic wave map (wave_map = known)
     sample_learned: ca.Function  # (goal, p, t) -> (l), with the learned map's blocks (wave_map = learned)
-    sample_learned_mean: ca.Function  # (goal, p, t) -> (l), the learned map's mean over its period (t unused)
+    sample_learned_envelope: ca.Function  # (goal, p, t) -> (l), the learned map's envelope (t unused)
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
     # Auxiliary (goal, p) -> scalar functions the controller evaluates at the
@@ -128,7 +128,7 @@ class OcpDefinition:
             "goal": (self.goal, [self.ngoal, self.np]),
             "sample": (self.sample, [self.ngoal, self.np, 1]),
             "sample_learned": (self.sample_learned, [self.ngoal, self.np, 1]),
-            "sample_learned_mean": (self.sample_learned_mean, [self.ngoal, self.np, 1]),
+            "sample_learned_envelope": (self.sample_learned_envelope, [self.ngoal, self.np, 1]),
         }
         for label, (fn, sizes) in expect_in.items():
             got = [fn.size1_in(i) for i in range(fn.n_in())]
@@ -207,6 +207,6 @@ def learned_wave_map(x, y, t, blocks: dict[str, ca.SX]):
     return kernel.mean(x, y, t, *_map_blocks(blocks))
 
 
-def learned_period_mean(x, y, blocks: dict[str, ca.SX]):
-    """The learned map's mean at (x, y) over one of its periods in time."""
-    return kernel.period_mean(x, y, *_map_blocks(blocks))
+def learned_envelope(x, y, blocks: dict[str, ca.SX]):
+    """The learned map's envelope at (x, y): its slow spatial part (kernel.envelope)."""
+    return kernel.envelope(x, y, *_map_blocks(blocks))

@@ -36,7 +36,7 @@ class Instance:
     cold_input: list[float]
     cold_goal: list[float]
     samples: list[tuple[float, float]] = field(default_factory=list)  # (t_j, weight_j)
-    # the definition's function the samples use: sample (the wave), sample_learned, sample_learned_mean
+    # the definition's function the samples use: sample (the wave), sample_learned, sample_learned_envelope
     sample_group: str = "sample"
     bounds: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
     options: dict[str, object] = field(default_factory=dict)

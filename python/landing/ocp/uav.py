@@ -21,7 +21,7 @@ from landing.ocp.definition import (
     OcpDefinition,
     ParamBlock,
     heave_aux,
-    learned_period_mean,
+    learned_envelope,
     learned_wave_map,
     symbols,
 )
@@ -71,7 +71,7 @@ def definition() -> OcpDefinition:
     landing_weight = landing_function(e_gz, blocks["h_d"])
     tilt = landing_weight * wave.wave_map(peer[0], peer[1], t, blocks["wave"])
     tilt_learned = landing_weight * learned_wave_map(peer[0], peer[1], t, blocks)
-    tilt_learned_mean = landing_weight * learned_period_mean(peer[0], peer[1], blocks)
+    tilt_learned_envelope = landing_weight * learned_envelope(peer[0], peer[1], blocks)
 
     return OcpDefinition(
         name="uav",
@@ -85,7 +85,7 @@ def definition() -> OcpDefinition:
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
         sample_learned=ca.Function("uav_sample_learned", [goal, p, t], [tilt_learned]),
-        sample_learned_mean=ca.Function("uav_sample_learned_mean", [goal, p, t], [tilt_learned_mean]),
+        sample_learned_envelope=ca.Function("uav_sample_learned_envelope", [goal, p, t], [tilt_learned_envelope]),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
         # the heave at a point given as the goal: how high the failsafe must climb there

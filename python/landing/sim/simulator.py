@@ -152,9 +152,7 @@ class Simulator:
             msg.deck_height = p.deck
             msg.measured_attitude = list(self.tilt_sensor.measure(p.usv[0:6], p.t, p.wave))
             if self.wave_mapper is not None:
-                self.wave_mapper.observe(p.usv[0:6], msg.measured_attitude, p.t)
-                if self.wave_mapper.due():
-                    self.wave_mapper.publish(self.lc, p.t)
+                self.wave_mapper.on_usv_state(self.lc, p.usv[0:6], msg.measured_attitude, p.t)
         msg.utime = utime
         v.published_utime = utime
         self.gate.sent(v.state_channel, utime)
@@ -288,6 +286,7 @@ class Simulator:
             **bus.figures(self.gate.rejected),
             **self.relay.figures(),
             "realtime": float(self.realtime),
+            **(self.wave_mapper.figures() if self.wave_mapper is not None else {}),
         }
         self._publish_event(sim_event_t.RUN_END, "run complete", values=figures)
         return figures

@@ -1,12 +1,15 @@
 """The simulator's USV side of the learned wave map (wave_map = learned).
 
 At each USV state it turns the measured roll and pitch into a tilt
-observation phi^2 at the hull's (x, y, t) (eq. (5)), feeds the learner, and
+observation phi^2 at the hull's (x, y, t) (eq. (5)), feeds the learner and
+lets it work on its fit (`learning.fit_budget` likelihood evaluations), and
 every `learning.publish_interval` publishes the learner's posterior mean as a
 WAVE_MAP message, before that state, so that both controllers solve with it
 in the same tick.
 """
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -18,20 +21,24 @@ from landing.wavemap.message import US_PER_SECOND, to_message
 class WaveMapper:
     def __init__(self, learning: dict, usv_period: float):
         self.learner = gp.WaveMapLearner(learning["observation_interval"], learning["refit_interval"],
-                                         tuple(learning["period_bounds"]))
+                                         tuple(learning["period_bounds"]), recent=learning["recent_observations"],
+                                         spacing=learning["memory_spacing"], fit_budget=learning["fit_budget"])
         self.publish_every = round(learning["publish_interval"] / usv_period)  # USV states
         self._states = 0
+        self.update_ms: list[float] = []  # wall time of each estimate (refits included)
 
-    def observe(self, usv_eta: np.ndarray, measured_attitude, t: float) -> None:
+    def on_usv_state(self, lc, usv_eta: np.ndarray, measured_attitude, t: float) -> None:
         """One USV state: its world (x, y) (NED y flipped) and measured [roll, pitch] (rad) at t (s)."""
+        start = time.perf_counter()
         roll, pitch = measured_attitude
         self.learner.observe(float(usv_eta[0]), float(-usv_eta[1]), t, float(gp.tilt_squared(pitch, roll)))
-
-    def due(self) -> bool:
-        """Counts a USV state; True on those with which a map is published."""
+        estimate = self.learner.estimate(t)
+        self.update_ms.append(1000.0 * (time.perf_counter() - start))
         self._states += 1
-        return self._states % self.publish_every == 0
+        if self._states % self.publish_every == 0:
+            lc.publish(channels.channel("WAVE_MAP"), to_message(estimate, round(t * US_PER_SECOND)).encode())
 
-    def publish(self, lc, t: float) -> None:
-        msg = to_message(self.learner.estimate(t), round(t * US_PER_SECOND))
-        lc.publish(channels.channel("WAVE_MAP"), msg.encode())
+    def figures(self) -> dict[str, float]:
+        """The learner's cost in the simulator's loop (wall ms per USV state), for RUN_END."""
+        ms = np.array(self.update_ms) if self.update_ms else np.zeros(1)
+        return {"wave_map_update_ms_median": float(np.median(ms)), "wave_map_update_ms_max": float(ms.max())}

@@ -44,6 +44,7 @@ JITTER = 1e-8  # relative to K's largest diagonal entry, raised tenfold while th
 JITTER_TRIES = 8
 PRIOR_MEAN = 0.0  # m^2/s^2; why zero: see the module docstring
 DEFAULT_NOISE_STD = 0.05  # m^2/s^2, before the first fit
+PREFIT_WAVE_SIGMA = 1e-3  # m^2/s^2, s_wave before the first fit
 DEFAULT_PERIOD_BOUNDS = (2.0, 20.0)  # s
 PERIOD_INDEX = kernel.HYPER_NAMES.index("P")
 # Bounds of the fitted hyperparameters (kernel.HYPER_NAMES order; the period's come from
@@ -96,10 +97,10 @@ class WaveMapEstimate:
         """mu (m^2/s^2) at each row (x, y, t) of points (K, 3)."""
         return self.prior_mean + kernel.cross_covariance(np.atleast_2d(points), self.support, self.hyper) @ self.weights
 
-    def period_mean(self, xy) -> np.ndarray:
-        """The mean of mu over one period in time (m^2/s^2) at each row (x, y) of xy (K, 2)."""
+    def envelope(self, xy) -> np.ndarray:
+        """The envelope term's posterior mean (m^2/s^2, kernel.envelope) at each row (x, y) of xy (K, 2)."""
         xy = np.atleast_2d(xy)
-        return np.asarray(kernel.PERIOD_MEAN(xy[:, 0][None], xy[:, 1][None], kernel.pack_map_params(self))).reshape(-1)
+        return np.asarray(kernel.ENVELOPE(xy[:, 0][None], xy[:, 1][None], kernel.pack_map_params(self))).reshape(-1)
 
 
 def posterior_weights(points, values, prior_mean: float, hyper, noise_std: float) -> np.ndarray:
@@ -151,7 +152,8 @@ def _likelihood() -> tuple[ca.Function, ca.Function]:
 
 
 def _minimise_in_box(cost, cost_grad, x, low, high, max_iter: int = 40, tol: float = 1e-3, f_tol: float = 1e-3):
-    """Projected BFGS with Armijo backtracking: a local minimum of cost within [low, high],
+    """A generator (cost and cost_grad are generators, see `fit_steps`) that returns
+    (x, f). Projected BFGS with Armijo backtracking: a local minimum of cost within [low, high],
     once the free gradient's norm is below tol or a step gains (or would gain, to first
     order) less than f_tol.
 
@@ -159,7 +161,7 @@ def _minimise_in_box(cost, cost_grad, x, low, high, max_iter: int = 40, tol: flo
     most MAX_STEP long per variable; the inverse Hessian estimate starts as a scaled
     identity and is reset whenever its step is not a descent direction."""
     x = np.clip(x, low, high)
-    f, g = cost_grad(x)
+    f, g = yield from cost_grad(x)
     inverse_hessian = None
     for _ in range(max_iter):
         free = ~(((x <= low) & (g > 0)) | ((x >= high) & (g < 0)))
@@ -177,13 +179,13 @@ def _minimise_in_box(cost, cost_grad, x, low, high, max_iter: int = 40, tol: flo
         alpha = 1.0
         while True:
             trial = np.clip(x + alpha * step, low, high)
-            f_trial = cost(trial)
+            f_trial = yield from cost(trial)
             if f_trial <= f + 1e-4 * g @ (trial - x):
                 break
             alpha *= 0.5
             if alpha < 1e-4:
                 return x, f
-        f_new, g_new = cost_grad(trial)
+        f_new, g_new = yield from cost_grad(trial)
         s, y = trial - x, g_new - g
         if s @ y > 1e-12:
             if inverse_hessian is None:
@@ -205,7 +207,20 @@ def _log_bounds(period_bounds) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit_hyper(points, values, prior_mean: float, period_bounds, warm=None) -> tuple[np.ndarray, float]:
-    """(hyper, noise_std) maximising the log marginal likelihood of values (n <= M) at points (n, 3).
+    """(hyper, noise_std) maximising the log marginal likelihood of values (n <= M) at
+    points (n, 3): `fit_steps` run to its end."""
+    steps = fit_steps(points, values, prior_mean, period_bounds, warm)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value
+
+
+def fit_steps(points, values, prior_mean: float, period_bounds, warm=None):
+    """The fit of `fit_hyper` as a generator that yields before each evaluation of the
+    likelihood (0.1-0.3 ms each, about 100 per fit) and returns (hyper, noise_std): a
+    caller can spread a fit over its own loop (WaveMapLearner's evaluation budget).
 
     With the other hyperparameters at warm = (hyper, noise_std) if given, else set from
     the spread of the values, the likelihood is screened over PERIOD_GRID periods on a
@@ -220,9 +235,11 @@ def fit_hyper(points, values, prior_mean: float, period_bounds, warm=None) -> tu
     nlml, nlml_grad = _likelihood()
 
     def cost(x):
+        yield
         return float(nlml(x, data))
 
     def cost_grad(x):
+        yield
         f, g = nlml_grad(x, data)
         return float(f), np.asarray(g).reshape(-1)
 
@@ -233,36 +250,65 @@ def fit_hyper(points, values, prior_mean: float, period_bounds, warm=None) -> tu
     base = np.clip(np.log(np.append(warm[0], warm[1])), low, high)
     grid = np.tile(base, (PERIOD_GRID, 1))
     grid[:, PERIOD_INDEX] = np.linspace(low[PERIOD_INDEX], high[PERIOD_INDEX], PERIOD_GRID)
-    profile = np.array([cost(start) for start in grid])
+    profile = np.zeros(PERIOD_GRID)
+    for i, start in enumerate(grid):
+        profile[i] = yield from cost(start)
     padded_profile = np.concatenate([[np.inf], profile, [np.inf]])
     minima = np.flatnonzero((profile <= padded_profile[:-2]) & (profile <= padded_profile[2:]))
     starts = [base, *grid[minima[np.argsort(profile[minima])][:PERIOD_STARTS]]]
-    best = min((_minimise_in_box(cost, cost_grad, start, low, high) for start in starts), key=lambda r: r[1])
-    theta = np.exp(best[0])
+    optima = []
+    for start in starts:
+        optima.append((yield from _minimise_in_box(cost, cost_grad, start, low, high)))
+    theta = np.exp(min(optima, key=lambda r: r[1])[0])
     return theta[:-1], float(theta[-1])
 
 
 class WaveMapLearner:
-    """Keeps the newest observations and the map fitted to them.
+    """Keeps a bounded set of observations and the map fitted to them.
 
     observation_interval: s of t between kept observations; refit_interval: s between
     hyperparameter fits; period_bounds: (s, s) of the fitted period; capacity: how many
-    observations are kept (at most kernel.SUPPORT_POINTS), newest last in `observations`
-    as (x m, y m, t s, phi^2 rad^2)."""
+    observations are kept (at most kernel.SUPPORT_POINTS), as (x m, y m, t s, phi^2 rad^2)
+    in `observations`, oldest first.
+
+    The newest `recent` (all of them by default) are kept as they come: the wave where the
+    USV is now, in time. The rest of the capacity is a memory of the water it has crossed:
+    an observation that leaves the recent ones joins it if it lies at least `spacing` (m)
+    from every observation already there (the oldest makes room). Without it, a USV that
+    waits in one spot would soon keep only that spot, and the map would forget which way
+    the calm water lies.
+
+    fit_budget: likelihood evaluations a call of
+    `estimate` may spend on a fit (None: the whole fit at once); a fit that needs more
+    goes on in the next calls, on the data it started with, and its hyperparameters apply
+    from the call that completes it. The budget counts evaluations, not wall time, so
+    runs stay reproducible."""
 
     def __init__(self, observation_interval: float, refit_interval: float, period_bounds: tuple[float, float],
-                 capacity: int = M):
+                 capacity: int = M, recent: int | None = None, spacing: float = 0.0, fit_budget: int | None = None):
         if not 0 < capacity <= M:
             raise ValueError(f"capacity must be in 1..{M}, got {capacity}")
+        recent = capacity if recent is None else recent
+        if not 0 < recent <= capacity or spacing < 0:
+            raise ValueError(f"recent must be in 1..capacity and spacing >= 0, got {recent}, {spacing}")
         if observation_interval < 0 or refit_interval < 0:
             raise ValueError(f"intervals must be >= 0, got {observation_interval}, {refit_interval}")
         if not 0 < period_bounds[0] < period_bounds[1]:
             raise ValueError(f"period_bounds must be 0 < low < high, got {period_bounds}")
+        if fit_budget is not None and fit_budget < 1:
+            raise ValueError(f"fit_budget must be at least 1 evaluation, got {fit_budget}")
+        self.fit_budget = fit_budget
+        self._fit = None  # the fit under way: (its generator, the time it started at)
         self.observation_interval = observation_interval
         self.refit_interval = refit_interval
         self.period_bounds = (float(period_bounds[0]), float(period_bounds[1]))
-        self.observations: deque[tuple[float, float, float, float]] = deque(maxlen=capacity)
+        self.recent: deque[tuple[float, float, float, float]] = deque(maxlen=recent)
+        self.memory: deque[tuple[float, float, float, float]] = deque(maxlen=capacity - recent)
+        self.spacing = spacing
         self._estimate = WaveMapEstimate.empty(self.period_bounds)
+        # Until the first fit the period is a guess: the map is the envelope alone, since a wave
+        # term of the wrong period draws dips and crests in time that the tilt terms would chase.
+        self._estimate.hyper[kernel.HYPER_NAMES.index("s_wave")] = PREFIT_WAVE_SIGMA
         self._fitted = False
         self._stale = False
         _likelihood()  # built here (~0.5 s, once per process), not in the first fit
@@ -272,27 +318,59 @@ class WaveMapLearner:
         the last kept one (or before it); True if kept. ValueError on a non-finite input."""
         if not all(math.isfinite(v) for v in (x, y, t, phi2)):
             raise ValueError(f"non-finite observation {(x, y, t, phi2)}")
-        if self.observations and t - self.observations[-1][2] < self.observation_interval:
+        if self.recent and t - self.recent[-1][2] < self.observation_interval:
             return False
-        self.observations.append((float(x), float(y), float(t), float(phi2)))
+        if len(self.recent) == self.recent.maxlen and self.memory.maxlen:
+            self._remember(self.recent[0])
+        self.recent.append((float(x), float(y), float(t), float(phi2)))
         self._stale = True
         return True
 
-    def estimate(self, t: float) -> WaveMapEstimate:
-        """The map at simulation time t (s): refits the hyperparameters if refit_interval has
-        passed since the last fit (or at the first call with MIN_FIT_POINTS observations), and
-        the weights if the observations changed."""
-        n = len(self.observations)
+    def _remember(self, observation) -> None:
+        x, y = observation[0], observation[1]
+        if all(math.hypot(x - o[0], y - o[1]) >= self.spacing for o in self.memory):
+            self.memory.append(observation)
+
+    @property
+    def observations(self) -> list[tuple[float, float, float, float]]:
+        return [*self.memory, *self.recent]
+
+    def _advance_fit(self, t: float, points, values):
+        """Starts a fit if one is due (refit_interval after the last one started, or the first
+        with MIN_FIT_POINTS observations) and spends the budget on it: (hyper, noise_std,
+        started at) once it is complete, else None."""
         due = not self._fitted or t - self._estimate.fitted_at >= self.refit_interval
-        if n == 0 or not (self._stale or (n >= MIN_FIT_POINTS and due)):
+        if self._fit is None and len(points) >= MIN_FIT_POINTS and due:
+            warm = (self._estimate.hyper, self._estimate.noise_std) if self._fitted else None
+            self._fit = (fit_steps(points, values, PRIOR_MEAN, self.period_bounds, warm), float(t))
+        if self._fit is None:
+            return None
+        steps, started = self._fit
+        spent = 0
+        while self.fit_budget is None or spent < self.fit_budget:
+            try:
+                next(steps)
+            except StopIteration as done:
+                self._fit, self._fitted = None, True
+                return (*done.value, started)
+            spent += 1
+        return None
+
+    def estimate(self, t: float) -> WaveMapEstimate:
+        """The map at simulation time t (s): the weights for the observations now, with the
+        hyperparameters of the last completed fit (see fit_budget)."""
+        n = len(self.observations)
+        if n == 0:
             return self._estimate
         data = np.array(self.observations)
         points, values = data[:, :3], data[:, 3]
-        hyper, noise_std, fitted_at = self._estimate.hyper, self._estimate.noise_std, self._estimate.fitted_at
-        if n >= MIN_FIT_POINTS and due:
-            warm = (hyper, noise_std) if self._fitted else None
-            hyper, noise_std = fit_hyper(points, values, PRIOR_MEAN, self.period_bounds, warm)
-            fitted_at, self._fitted = float(t), True
+        fitted = self._advance_fit(t, points, values)
+        if not (self._stale or fitted):
+            return self._estimate
+        hyper, noise_std, fitted_at = fitted or (self._estimate.hyper, self._estimate.noise_std,
+                                                  self._estimate.fitted_at)
+        if not self._fitted:  # the envelope alone: the wave's swing in time is noise to it
+            noise_std = max(DEFAULT_NOISE_STD, float(np.std(values)))
         support = np.tile(points[0], (M, 1))
         support[:n] = points
         weights = np.zeros(M)

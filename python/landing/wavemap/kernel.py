@@ -58,31 +58,14 @@ def mean(x, y, t, support, weights, prior_mean, hyper):
     return prior_mean + ca.sum1(ca.vertcat(*terms))
 
 
-# Terms of the series of I_0 in `_periodic_mean`: enough for l_per >= 0.2 (gp's bound), where
-# a = 1/l_per^2 <= 25 and the terms fall below 1e-16 of the sum from about k = 50 on.
-_BESSEL_TERMS = 60
-
-
-def _periodic_mean(period_rate):
-    """The mean over one period of exp(period_rate sin^2(pi dt / P)), period_rate = -2 / l_per^2:
-    with sin^2 = (1 - cos)/2 it is exp(-a) I_0(a), a = 1/l_per^2, summed as a series."""
-    a = -0.5 * period_rate
-    term, total = 1.0, 0.0
-    for k in range(1, _BESSEL_TERMS):
-        total = total + term
-        term = term * (a / 2) ** 2 / k**2
-    return ca.exp(-a) * total
-
-
-def period_mean(x, y, support, weights, prior_mean, hyper):
-    """The mean of mu(x, y, t) over one period P of t (m^2/s^2), in closed form: the
-    Calm strategy's J_S^tilt (20) for the learned map, which needs no samples in t."""
-    env_var, env_rate, wave_var, wave_rate, _, period_rate = _coefficients(hyper)
-    wave_var = wave_var * _periodic_mean(period_rate)
-    terms = []
-    for i in range(SUPPORT_POINTS):
-        r2 = (x - support[3 * i]) ** 2 + (y - support[3 * i + 1]) ** 2
-        terms.append(weights[i] * (env_var * ca.exp(env_rate * r2) + wave_var * ca.exp(wave_rate * r2)))
+def envelope(x, y, support, weights, prior_mean, hyper):
+    """The posterior mean of the envelope term alone at (x, y) (m^2/s^2): the slow spatial
+    part of mu, without the wave term's swing in time. The Calm strategy ranks water by it:
+    with l_wave down to 0.5 m, the wave term's own mean over a period ripples in space with
+    the fit's errors, and the Calm goal chased the ripples (landing experiments, README)."""
+    env_var, env_rate = _coefficients(hyper)[:2]
+    terms = [weights[i] * env_var * ca.exp(env_rate * ((x - support[3 * i]) ** 2 + (y - support[3 * i + 1]) ** 2))
+             for i in range(SUPPORT_POINTS)]
     return prior_mean + ca.sum1(ca.vertcat(*terms))
 
 
@@ -123,9 +106,9 @@ def cross_covariance(points_a: np.ndarray, points_b: np.ndarray, hyper) -> np.nd
     return np.asarray(values).reshape(n, m)
 
 
-def _period_mean_function() -> ca.Function:
+def _envelope_function() -> ca.Function:
     x, y, p = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("map", MAP_PARAM_SIZE)
-    return ca.Function("wave_map_period_mean", [x, y, p], [period_mean(x, y, *split_map_params(p))])
+    return ca.Function("wave_map_envelope", [x, y, p], [envelope(x, y, *split_map_params(p))])
 
 
-PERIOD_MEAN = _period_mean_function()
+ENVELOPE = _envelope_function()
