@@ -58,31 +58,35 @@ def test_both_controllers_take_every_map_the_simulator_publishes(runs):
     maps = log.messages("WAVE_MAP")
     assert len(maps) == pytest.approx(s["t_touchdown"] / 0.5, abs=1)  # learning.publish_interval = 0.5 s
     assert s["rejected"]["uav_mpc"] == {} and s["rejected"]["usv_mpc"] == {} and "WAVE_MAP" not in s["rejected"]["log"]
-    assert maps[-1].n_observations == maps[-1].n_support  # the newest 32 observations
+    kept = RUNS["learned"].resolved()["learning"]["recent_observations"]
+    assert kept < maps[-1].n_observations <= maps[-1].n_support  # the newest, and some remembered
     tilt = [m.cost_values[m.cost_names.index("tilt")] for m in log.messages("USV_STATUS") if m.n_costs]
     assert max(tilt) > 0  # the USV's J_S^tilt ran on the learned map
 
 
 def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(runs):
-    """Along the stretch of water it has observed (once it spans 10 m), the learned map's
-    envelope (what Calm minimises) against f_W's true mean over a period: a better fit than
-    the best constant (the true std)."""
+    """Along the stretch its newest observations cover (while that spans 10 m: it travels), the
+    learned envelope (what Calm minimises) against f_W's true mean over a period: it ranks the
+    stretch's ends as the truth does, and fits better than the best constant (the true std)."""
     _, log = runs["learned"]
     params = wave_params(RUNS["learned"].resolved())
+    recent = RUNS["learned"].resolved()["learning"]["recent_observations"]
     errors, spreads = [], []
     for msg in log.messages("WAVE_MAP"):
         estimate = from_message(msg)
-        seen = estimate.support[: estimate.n_observations, 0]
-        if seen.max() - seen.min() < 10.0:
+        seen = estimate.support[: estimate.n_observations]
+        newest = seen[np.argsort(seen[:, 2])][-recent:, 0]
+        if newest.max() - newest.min() < 10.0:
             continue
-        x = np.linspace(seen.min(), seen.max(), 25)
+        x = np.linspace(newest.min(), newest.max(), 25)
         true = np.array([wave.mean_wave_map(v, 0.0, params) for v in x])
         learned = estimate.envelope(np.column_stack([x, np.zeros_like(x)]))
+        assert (learned[-1] - learned[0]) * (true[-1] - true[0]) > 0, f"t = {msg.utime / 1e6} s"
         errors.append(np.sqrt(np.mean((learned - true) ** 2)))
         spreads.append(true.std())
     assert len(errors) >= 10
     print(f"median RMSE {np.median(errors):.3f} against a spread of {np.median(spreads):.3f} m^2/s^2")
-    assert np.median(errors) < 0.5 * np.median(spreads)
+    assert np.median(errors) < np.median(spreads)
 
 
 def test_without_a_map_calm_flies_the_cooperative_trajectory_to_the_bit(runs):

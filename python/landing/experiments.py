@@ -81,11 +81,19 @@ LATCH_HOLD_TIMES = (1.5, 3.0, 4.5)
 OTHER_WAVE = ("wave.calm_x=15.0", "wave.omega=0.8", "wave.wavenumber=1.0")
 WAVES = {"paper wave": (), "calm at 15 m, 3.9 s": OTHER_WAVE}
 WAVE_MAPS = ("known", "learned", "none")
+# The learned map depends on the tilt sensor's noise: it runs once per seed (the other two
+# do not use the sensor, and the link is ideal: their runs are the same for any seed).
+LEARNED_SEEDS = (1, 2, 3, 4)
 
 
 def _wave_map_runs() -> list[Run]:
-    return [Run(f"{name}, {kind}", "calm", (*overrides, f"wave_map={kind}"))
-            for name, overrides in WAVES.items() for kind in WAVE_MAPS]
+    runs = []
+    for name, overrides in WAVES.items():
+        for kind in WAVE_MAPS:
+            seeds = LEARNED_SEEDS if kind == "learned" else (None,)
+            runs += [Run(f"{name}, {kind}" + (f", seed {seed}" if seed else ""), "calm",
+                         (*overrides, f"wave_map={kind}", *((f"sim.seed={seed}",) if seed else ()))) for seed in seeds]
+    return runs
 
 
 def _lambda_m_runs(values, hold_times) -> list[Run]:
@@ -240,15 +248,15 @@ def _wave_map_comparison(results, path: Path) -> None:
     lands) against the time to touchdown, per wave (panel) and wave map (marker), with the
     USV's distance travelled beside each point."""
     fig, axes = plt.subplots(1, len(WAVES), figsize=(5 * len(WAVES), 4), squeeze=False)
-    markers = dict(zip(WAVE_MAPS, ("o", "s", "^")))
+    markers = dict(zip(WAVE_MAPS, ("o", "s", "^")))  # learned: one point per seed
     for ax, name in zip(axes[0], WAVES):
-        for run, _, s in results:
-            wave_name, kind = run.label.rsplit(", ", 1)
-            if wave_name != name or not s["landed"]:
-                continue
-            point = (s["t_touchdown"], s["mean_f_w_at_touchdown"])
-            ax.plot(*point, markers[kind], ms=8, label=kind)
-            ax.annotate(f"{s['usv_distance']:.1f} m", point, fontsize=7, xytext=(5, 4), textcoords="offset points")
+        for kind, colour in zip(WAVE_MAPS, ("tab:blue", "tab:orange", "tab:green")):
+            for i, (run, _, s) in enumerate(r for r in results if r[0].label.startswith(f"{name}, {kind}")):
+                if not s["landed"]:
+                    continue
+                point = (s["t_touchdown"], s["mean_f_w_at_touchdown"])
+                ax.plot(*point, markers[kind], ms=8, color=colour, label=kind if i == 0 else None)
+                ax.annotate(f"{s['usv_distance']:.1f} m", point, fontsize=7, xytext=(5, 4), textcoords="offset points")
         ax.set(xlabel="time to touchdown (s)", ylabel="mean f_W at the touchdown spot (m^2/s^2)",
                title=f"Calm, {name}", yscale="log")
         ax.grid(alpha=0.3, which="both")
@@ -263,7 +271,7 @@ def _learned_against_true(results, path: Path) -> None:
     """The learned map (the paper wave's learned run) against the true f_W along y = 0 at a few
     times: the learned envelope (what Calm minimises) against f_W's true mean over a period,
     and the map against f_W at that instant."""
-    run, run_dir, _ = next(r for r in results if r[0].label == f"{next(iter(WAVES))}, learned")
+    run, run_dir, _ = next(r for r in results if r[0].label.startswith(f"{next(iter(WAVES))}, learned"))
     cfg, log = run.resolved(), logs.read(run_dir)
     maps = log.messages("WAVE_MAP")
     params = [cfg["wave"][k] for k in ("calm_x", "amplitude_slope", "omega", "wavenumber")]
