@@ -241,15 +241,17 @@ MATRICES = _matrices(PARAMS)
 # point the optimiser cannot leave when its goal moves behind it; the smoothed map
 # differs from k n|n| by under 0.5 % above 10 rad/s.
 THRUST_SMOOTHING = 10.0
+COEFFICIENT_BLEND = 1.0  # rad/s
 
 
 def _thrust_forces(n, p: OtterParams, smoothing: float = 0.0):
     """Generalised propeller force in surge, sway, yaw (N, N, N m)."""
     if smoothing:
-        # the coefficient too goes from k_neg to k_pos smoothly: switched at n = 0, the slope
-        # of the map would jump there (k_neg s to k_pos s), a kink Ipopt stalls on when braking
+        # the coefficient too goes from k_neg to k_pos smoothly, within +-COEFFICIENT_BLEND:
+        # switched at n = 0, the slope of the map would jump there (k_neg s to k_pos s), a
+        # kink Ipopt stalls on when braking
         size = ca.sqrt(n**2 + smoothing**2)
-        k = 0.5 * (p.k_pos + p.k_neg) + 0.5 * (p.k_pos - p.k_neg) * n / size
+        k = 0.5 * (p.k_pos + p.k_neg) + 0.5 * (p.k_pos - p.k_neg) * n / ca.sqrt(n**2 + COEFFICIENT_BLEND**2)
         thrust = k * n * size
     else:
         thrust = ca.if_else(n > 0, p.k_pos, p.k_neg) * n * ca.fabs(n)
