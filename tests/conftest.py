@@ -27,6 +27,13 @@ def execute_runs(runs: dict[str, Run], root) -> dict:
         return dict(pool.map(one, runs.items()))
 
 
+def completed(runs: dict, name: str) -> dict:
+    """The summary of run `name` of execute_runs' result, which must have run to its end."""
+    s = runs[name][0]
+    assert s["complete"] and s["failure"] is None, f"{name} did not complete: {s['failure']}"
+    return s
+
+
 def landing_run(out, *args, **popen):
     cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", "cooperative", "--out", str(out), *args]
     return subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)

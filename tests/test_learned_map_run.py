@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import execute_runs
+from conftest import completed, execute_runs
 from landing import wave
 from landing.experiments import OTHER_WAVE, Run
 from landing.sim.plants import wave_params
@@ -25,32 +25,26 @@ def runs(tmp_path_factory):
     return execute_runs(RUNS, tmp_path_factory.mktemp("learned_map"))
 
 
-def summary(runs, name):
-    s = runs[name][0]
-    assert s["complete"] and s["failure"] is None, f"{name} did not complete: {s['failure']}"
-    return s
-
-
 @pytest.mark.parametrize("name", ["learned", "other_learned"])
 def test_no_solve_fails_with_the_learned_map(runs, name):
     for vehicle in ("uav", "usv"):
-        assert summary(runs, name)["controllers"][vehicle]["failures"] == 0, vehicle
+        assert completed(runs, name)["controllers"][vehicle]["failures"] == 0, vehicle
 
 
 @pytest.mark.parametrize("learned,none", [("learned", "none"), ("other_learned", "other_none")])
 def test_with_the_learned_map_calm_heads_for_calmer_water_and_lands(runs, learned, none):
     """On the other wave the calm line (15 m) lies between the vehicles, so even the known map
     gains less there: 0.36 of no map's mean f_W at the touchdown spot (landing experiments)."""
-    with_map, without = summary(runs, learned), summary(runs, none)
+    with_map, without = completed(runs, learned), completed(runs, none)
     assert with_map["landed"] and without["landed"]
     assert with_map["mean_f_w_at_touchdown"] < 0.8 * without["mean_f_w_at_touchdown"]
     assert with_map["usv_distance"] > without["usv_distance"]
 
 
 def test_on_the_paper_wave_the_learned_map_takes_the_usv_toward_the_calm_line(runs):
-    s = summary(runs, "learned")
+    s = completed(runs, "learned")
     assert s["touchdown"]["x"] > 25.0  # the calm line is x = 40 m; without a map it lands near 7 m
-    assert s["mean_f_w_at_touchdown"] < 0.1 * summary(runs, "none")["mean_f_w_at_touchdown"]
+    assert s["mean_f_w_at_touchdown"] < 0.1 * completed(runs, "none")["mean_f_w_at_touchdown"]
 
 
 def test_both_controllers_take_every_map_the_simulator_publishes(runs):

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import execute_runs
+from conftest import completed, execute_runs
 from landing import config
 from landing.experiments import Run
 
@@ -29,14 +29,8 @@ def runs(tmp_path_factory):
     return execute_runs(RUNS, tmp_path_factory.mktemp("strategies"))
 
 
-def summary(runs, name):
-    s = runs[name][0]
-    assert s["complete"] and s["failure"] is None, f"{name} did not complete: {s['failure']}"
-    return s
-
-
 def test_calm_lands_in_calmer_water_than_cooperative_after_a_longer_trip(runs):
-    calm, coop = summary(runs, "calm"), summary(runs, "cooperative")
+    calm, coop = completed(runs, "calm"), completed(runs, "cooperative")
     assert calm["landed"] and coop["landed"]
     assert calm["touchdown"]["f_w"] < coop["touchdown"]["f_w"]
     assert calm["mean_f_w_at_touchdown"] < 0.2 * coop["mean_f_w_at_touchdown"]
@@ -46,7 +40,7 @@ def test_calm_lands_in_calmer_water_than_cooperative_after_a_longer_trip(runs):
 
 
 def test_ride_the_wave_goal_keeps_moving_with_the_wave(runs):
-    ride = summary(runs, "ride")
+    ride = completed(runs, "ride")
     goal = runs["ride"][1]["USV_GOAL"]
     late = goal.t > 20.0
     x = goal["position"][late, 0]
@@ -64,7 +58,7 @@ def _holds_over(t, series_t, values, window):
 
 
 def test_tilt_m_switches_on_only_after_the_landing_conditions_hold(runs):
-    s, log = summary(runs, "calm"), runs["calm"][1]
+    s, log = completed(runs, "calm"), runs["calm"][1]
     cfg = config.load("calm")["landing"]
     t_on = s["tilt_active_time"]
     assert t_on is not None
@@ -79,7 +73,7 @@ def test_tilt_m_switches_on_only_after_the_landing_conditions_hold(runs):
 
 
 def test_a_10_s_goal_link_loss_is_survived_and_ends_in_touchdown(runs):
-    s, log = summary(runs, "loss_at_5s"), runs["loss_at_5s"][1]
+    s, log = completed(runs, "loss_at_5s"), runs["loss_at_5s"][1]
     assert s["landed"]
     relayed = log["USV_GOAL_RELAYED"]
     assert not ((relayed.t >= 5.05) & (relayed.t < 15.0)).any(), "no goal crosses the link while it is down"
@@ -90,7 +84,7 @@ def test_a_10_s_goal_link_loss_is_survived_and_ends_in_touchdown(runs):
 
 def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
     # Fig. 3: as lambda_s grows, the tilt at the landing spot falls and the USV travels further
-    sweep = [summary(runs, n) for n in ("calm_lambda_s_1e3", "calm", "calm_lambda_s_1e6")]
+    sweep = [completed(runs, n) for n in ("calm_lambda_s_1e3", "calm", "calm_lambda_s_1e6")]
     assert all(s["landed"] for s in sweep)
     mean_f_w = [s["mean_f_w_at_touchdown"] for s in sweep]
     distance = [s["usv_distance"] for s in sweep]
@@ -99,7 +93,7 @@ def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
 
 
 def test_tilt_m_times_the_touchdown_for_calmer_water_than_lambda_m_0_from_the_same_state(runs):
-    timed, blind = summary(runs, "latch_3s"), summary(runs, "latch_3s_lambda_m_0")
+    timed, blind = completed(runs, "latch_3s"), completed(runs, "latch_3s_lambda_m_0")
     assert timed["landed"] and blind["landed"]
     t_on = timed["tilt_active_time"]
     assert t_on == blind["tilt_active_time"]
@@ -114,7 +108,7 @@ def test_tilt_m_times_the_touchdown_for_calmer_water_than_lambda_m_0_from_the_sa
 
 def test_larger_lambda_m_trades_a_longer_wait_for_a_calmer_touchdown(runs):
     # Fig. 6: as lambda_m grows, the tilt at touchdown falls and the wait from the latch grows
-    sweep = [summary(runs, n) for n in ("latch_3s_lambda_m_0", "latch_3s_lambda_m_6e3", "latch_3s")]
+    sweep = [completed(runs, n) for n in ("latch_3s_lambda_m_0", "latch_3s_lambda_m_6e3", "latch_3s")]
     assert all(s["landed"] for s in sweep)
     f_w = [s["touchdown"]["f_w"] for s in sweep]
     wait = [s["time_to_land"] for s in sweep]
