@@ -206,21 +206,11 @@ def _log_bounds(period_bounds) -> tuple[np.ndarray, np.ndarray]:
     return np.log(low), np.log(high)
 
 
-def fit_hyper(points, values, prior_mean: float, period_bounds, warm=None) -> tuple[np.ndarray, float]:
-    """(hyper, noise_std) maximising the log marginal likelihood of values (n <= M) at
-    points (n, 3): `fit_steps` run to its end."""
-    steps = fit_steps(points, values, prior_mean, period_bounds, warm)
-    while True:
-        try:
-            next(steps)
-        except StopIteration as done:
-            return done.value
-
-
 def fit_steps(points, values, prior_mean: float, period_bounds, warm=None):
-    """The fit of `fit_hyper` as a generator that yields before each evaluation of the
-    likelihood (0.1-0.3 ms each, about 100 per fit) and returns (hyper, noise_std): a
-    caller can spread a fit over its own loop (WaveMapLearner's evaluation budget).
+    """(hyper, noise_std) maximising the log marginal likelihood of values (n <= M) at
+    points (n, 3), as a generator that yields before each evaluation of the likelihood
+    (0.1-0.3 ms each, 100-200 per fit) and returns them: a caller can spread a fit over its
+    own loop (WaveMapLearner's evaluation budget).
 
     With the other hyperparameters at warm = (hyper, noise_std) if given, else set from
     the spread of the values, the likelihood is screened over PERIOD_GRID periods on a
