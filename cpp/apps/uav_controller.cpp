@@ -29,7 +29,10 @@ VehicleHooks UavController::hooks() {
   // The failsafe law's facts (python/landing/models/failsafe.py derives the hold point):
   // where it begins, the deck's crest there, the clearance and the climb speed.
   h.failsafe_reference = [this](const std::vector<double>& x) {
-    const double crest = mpc_.peer().position[2] + mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]});
+    // the heave here from the wave where it is known, else the USV's measured heave
+    const bool known = mpc_.config().wave_map == WaveMapKind::known;
+    const double heave = known ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
+    const double crest = mpc_.peer().position[2] + heave;
     const double vz_bound = mpc_.config().state_bounds.upper[5];  // uav.speed_bounds[2]: climb as gently
     return std::vector<double>{x[0], x[1], x[2], crest, failsafe_height_, vz_bound};
   };

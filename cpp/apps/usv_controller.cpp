@@ -1,5 +1,6 @@
 #include "usv_controller.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace landing {
@@ -30,10 +31,12 @@ UsvController::UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file
       strategy_(parse_usv_strategy(file)),
       lambda_s_(file.number("tilt.lambda_s")),
       tilt_period_(file.number("tilt.period")),
-      calm_samples_(file.integer("tilt.samples")) {
+      calm_samples_(file.integer("tilt.samples")),
+      heave_window_(file.number("heave_window")) {
   if (lambda_s_ < 0 || tilt_period_ <= 0 || calm_samples_ < 1) {
     file.fail("tilt", "lambda_s >= 0, period > 0 and samples >= 1 are required");
   }
+  if (!(heave_window_ > 0)) file.fail("heave_window", "must be positive");
   file.finish();
   set_tilt_samples(0.0);
 }
@@ -50,6 +53,16 @@ void UsvController::set_tilt_samples(double t) {
     weights.assign(times.size(), lambda_s_);
   }
   mpc_.set_tilt_samples(times, weights);
+}
+
+double UsvController::heave_amplitude(const UsvState& state, const std::vector<double>& goal) {
+  if (mpc_.config().wave_map == WaveMapKind::known) return mpc_.eval_aux("heave_amplitude", goal);
+  deck_heights_.emplace_back(state.utime, state.deck_height - deck_height_);
+  const int64_t oldest = state.utime - static_cast<int64_t>(heave_window_ / kSecondsPerMicro);
+  while (deck_heights_.front().first < oldest) deck_heights_.pop_front();
+  double highest = 0.0;
+  for (const auto& sample : deck_heights_) highest = std::max(highest, sample.second);
+  return highest;
 }
 
 bool UsvController::heading_held() const {
@@ -80,7 +93,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   }
   // The USV cannot choose its height: its goal's z is its deck's still-water height.
   step.goal.position = {goal.at(0), goal.at(1), deck_height_};
-  step.goal.heave_amplitude = mpc_.eval_aux("heave_amplitude", goal);
+  step.goal.heave_amplitude = heave_amplitude(state, goal);
   // (21) with the USV's world position (NED y points the other way).
   step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], eps1_);
   step.status.tilt_active = strategy_ != UsvStrategy::Cooperative;

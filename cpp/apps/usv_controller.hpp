@@ -11,7 +11,9 @@
 //                  weight lambda_s each.
 #pragma once
 
+#include <deque>
 #include <string>
+#include <utility>
 
 #include "landing_conditions.hpp"
 #include "mpc_controller.hpp"
@@ -45,6 +47,10 @@ class UsvController {
   void set_tilt_samples(double t);
   // The planar case: the state bounds hold the yaw rate at 0.
   bool heading_held() const;
+  // How far the deck heaves above still water at `goal` (m): from the analytic wave
+  // with the known map; without it, the highest the measured deck rose over the last
+  // heave_window_ s (where the USV was, which is where its goal leads it).
+  double heave_amplitude(const UsvState& state, const std::vector<double>& goal);
 
   MpcController mpc_;
   double deck_height_;  // m, world z of the deck in still water
@@ -53,6 +59,8 @@ class UsvController {
   double lambda_s_;
   double tilt_period_;  // s, period of f_W
   int calm_samples_;    // N_W
+  double heave_window_;  // s
+  std::deque<std::pair<int64_t, double>> deck_heights_;  // (utime, deck height above still water) in the window
 };
 
 }  // namespace landing

@@ -112,6 +112,7 @@ def _usv(cfg: dict) -> dict:
         "tilt.lambda_s": s["lambda_s"] * (goal_cost_stages(cfg, "usv") if s["strategy"] == "calm" else 1),
         "tilt.period": wave.wave_map_period(_wave(cfg)),
         "tilt.samples": s["calm_samples"],
+        "heave_window": cfg["learning"]["heave_window"],
         "param.Q": s["Q"],
         "param.R": s["R"],
         "param.W": [w * goal_cost_stages(cfg, "usv") for w in s["W"]],

@@ -388,4 +388,24 @@ TEST(the_learned_map_moves_the_calm_goal_off_rough_water_and_the_known_map_ignor
   CHECK(known.controller.step(usv_start()).goal.position == known_with_map.controller.step(usv_start()).goal.position);
 }
 
+TEST(without_the_known_map_the_usv_reports_the_highest_deck_rise_of_the_window_as_its_heave) {
+  Usv learned{"usv_calm_learned"};  // learning.heave_window = 10 s
+  UsvState s = usv_start();
+  auto heave_at = [&](int64_t utime, double deck) {
+    s.utime = utime;
+    s.deck_height = deck;
+    return learned.controller.step(s).goal.heave_amplitude;
+  };
+  CHECK_NEAR(heave_at(0, 0.4), 0.4, 1e-12);  // the deck 0.4 m above still water (deck_height = 0)
+  CHECK_NEAR(heave_at(100000, -0.7), 0.4, 1e-12);  // a trough does not lower it
+  CHECK_NEAR(heave_at(5000000, 0.1), 0.4, 1e-12);
+  CHECK_NEAR(heave_at(10000000, 0.1), 0.4, 1e-12);  // 10 s on: the first rise is still in the window
+  CHECK_NEAR(heave_at(10000001, 0.1), 0.1, 1e-12);  // and now it is not
+  Usv known{"usv_calm_known"};  // the analytic wave's heave at the goal, whatever the deck does
+  UsvState k = usv_start();
+  k.deck_height = 5.0;
+  const VehicleStep out = known.controller.step(k);
+  CHECK_NEAR(out.goal.heave_amplitude, 0.05 * std::fabs(out.goal.position[0] - 40.0), 1e-9);
+}
+
 RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned")
