@@ -13,7 +13,7 @@ from landing.wavemap.message import from_message
 RUNS = {
     "learned": Run("calm, learned map", "calm", ("wave_map=learned",)),
     "none": Run("calm, no map", "calm", ("wave_map=none",)),
-    "cooperative": Run("cooperative", "cooperative"),
+    "cooperative": Run("cooperative, no map", "cooperative", ("wave_map=none",)),
     "other_learned": Run("calm, other wave, learned map", "calm", (*OTHER_WAVE, "wave_map=learned")),
     "other_none": Run("calm, other wave, no map", "calm", (*OTHER_WAVE, "wave_map=none")),
 }
@@ -84,7 +84,8 @@ def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(r
 
 
 def test_without_a_map_calm_flies_the_cooperative_trajectory_to_the_bit(runs):
-    """wave_map = none: neither OCP has a tilt term, so the Calm strategy is the Cooperative one."""
+    """wave_map = none: neither OCP has a tilt term, so the Calm strategy is the Cooperative one
+    (both with the heave the USV measures, as without a known map)."""
     _, none = runs["none"]
     _, coop = runs["cooperative"]
     for channel, field in (("UAV_STATE", "position"), ("USV_STATE", "eta"), ("UAV_GOAL", "position")):
