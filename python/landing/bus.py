@@ -128,11 +128,16 @@ class Gate:
         """The decoded message if it passes its channel's rule, else None (and counted).
         `received_us`: when it arrived (us, any steady clock); only the state rule uses it."""
         try:
-            msg = decode(TYPES[channel], data)
-            self._check(channel, msg, data, received_us)
+            return self.check(channel, data, received_us)
         except Rejected as rejected:
             self.rejected[channel, rejected.reason] += 1
             return None
+
+    def check(self, channel: str, data: bytes, received_us: int = 0):
+        """The decoded message if it passes its channel's rule (which then takes it in), else
+        Rejected, uncounted and with nothing changed: the caller may offer it again."""
+        msg = decode(TYPES[channel], data)
+        self._check(channel, msg, data, received_us)
         return msg
 
     def _clock(self, vehicle: str) -> int:

@@ -91,6 +91,15 @@ def _area(log: Path) -> dict | None:
     return json.loads(scenario.read_text())["area"] if scenario.is_file() else None
 
 
+# lcm-logger records messages in the order they reach its socket. Now and then (about one
+# 60 s run in four) it records a controller's answer, and the simulator's relayed copy of its
+# goal, a few us before the state they answer: they fail as `future` and `unsent` only for
+# coming early. Such a message is offered again after each message accepted in the next
+# REORDER_WINDOW events, and counts as rejected only if it never passes.
+REORDER_WINDOW = 200  # events, some 50 ms of a lockstep run's traffic
+EARLY = ("future", "unsent")
+
+
 def read(path: Path | str) -> RunLog:
     """The messages of a run's log that pass their channel's rule, decoded by the channel table."""
     path = Path(path)
@@ -100,9 +109,34 @@ def read(path: Path | str) -> RunLog:
         raise FileNotFoundError(f"no log at {path}")
     gate = bus.Gate(_area(path), relayed=True)
     by_channel: dict[str, list] = {chan: [] for chan in bus.TYPES}
-    for event in lcm.EventLog(str(path), "r"):
-        if event.channel in by_channel and (msg := gate.accept(event.channel, event.data, event.timestamp)) is not None:
-            by_channel[event.channel].append(msg)
+    held: list[tuple[int, object, str]] = []  # (index, event, reason) of messages that may have come early
+
+    def take(event) -> bool:
+        try:
+            by_channel[event.channel].append(gate.check(event.channel, event.data, event.timestamp))
+        except bus.Rejected as rejected:
+            return rejected.reason
+        return True
+
+    for i, event in enumerate(lcm.EventLog(str(path), "r")):
+        if event.channel not in by_channel:
+            continue
+        outcome = take(event)
+        if outcome is not True:
+            held.append((i, event, outcome)) if outcome in EARLY else gate.rejected.update([(event.channel, outcome)])
+            continue
+        retried = True
+        while retried:  # one message accepted may let a held one pass, and that one another
+            retried = False
+            for entry in list(held):
+                if take(entry[1]) is True:
+                    held.remove(entry)
+                    retried = True
+        for entry in [h for h in held if i - h[0] > REORDER_WINDOW]:
+            held.remove(entry)
+            gate.rejected[entry[1].channel, entry[2]] += 1
+    for _, event, reason in held:
+        gate.rejected[event.channel, reason] += 1
     series = {key: _series(by_channel[channels.channel(key)], names, bus.TYPES[channels.channel(key)])
               for key, names in FIELDS.items()}
     return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected), by_channel)
