@@ -56,6 +56,9 @@ def test_both_controllers_take_every_map_the_simulator_publishes(runs):
     assert kept < maps[-1].n_observations <= maps[-1].n_support  # the newest, and some remembered
     tilt = [m.cost_values[m.cost_names.index("tilt")] for m in log.messages("USV_STATUS") if m.n_costs]
     assert max(tilt) > 0  # the USV's J_S^tilt ran on the learned map
+    # the run draws its map; a run without one does not
+    assert (log.path.parent / "wave_map.png").stat().st_size > 10_000
+    assert not (runs["none"][1].path.parent / "wave_map.png").exists()
 
 
 def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(runs):

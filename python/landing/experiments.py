@@ -31,9 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import config, logs, paths, plots, wave  # plots selects the Agg backend before pyplot loads
+from landing import config, logs, paths, plots  # plots selects the Agg backend before pyplot loads
 import matplotlib.pyplot as plt  # noqa: E402,I001
-from landing.wavemap.message import from_message  # noqa: E402
 
 LOSS = 10.0  # s, the link outage of Fig. 4
 
@@ -264,35 +263,10 @@ def _wave_map_comparison(results, path: Path) -> None:
     plots.save(fig, path)
 
 
-MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run at which the learned map is drawn
-
-
 def _learned_against_true(results, path: Path) -> None:
-    """The learned map (the paper wave's learned run) against the true f_W along y = 0 at a few
-    times: the learned envelope (what Calm minimises) against f_W's true mean over a period,
-    and the map against f_W at that instant."""
-    run, run_dir, _ = next(r for r in results if r[0].label.startswith(f"{next(iter(WAVES))}, learned"))
-    cfg, log = run.resolved(), logs.read(run_dir)
-    maps = log.messages("WAVE_MAP")
-    params = [cfg["wave"][k] for k in ("calm_x", "amplitude_slope", "omega", "wavenumber")]
-    x = np.linspace(-5.0, 55.0, 241)
-    fig, axes = plt.subplots(len(MAP_SNAPSHOTS), 1, figsize=(7, 2.6 * len(MAP_SNAPSHOTS)), sharex=True)
-    for ax, fraction in zip(axes, MAP_SNAPSHOTS):
-        msg = maps[min(len(maps) - 1, round(fraction * (len(maps) - 1)))]
-        estimate, t = from_message(msg), msg.utime * logs.SECONDS_PER_US
-        now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
-        ax.plot(x, [wave.mean_wave_map(v, 0.0, params) for v in x], color="k", label="true, period mean")
-        ax.plot(x, estimate.envelope(now[:, :2]), color="tab:blue", label="learned envelope (Calm's cost)")
-        ax.plot(x, np.asarray(wave.WAVE_MAP(x[None], 0.0, t, params)).ravel(), color="k", lw=0.6, alpha=0.5,
-                label=f"true at t = {t:.1f} s")
-        ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label=f"learned at t = {t:.1f} s")
-        used = estimate.support[: estimate.n_observations]
-        ax.plot(used[:, 0], np.zeros(len(used)), "|", color="tab:orange", ms=10, label="observations kept")
-        ax.set(ylabel="f_W (m^2/s^2)", ylim=(-0.1, 1.0), title=f"t = {t:.1f} s, {estimate.n_observations} observations")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, ncol=2)
-    axes[-1].set_xlabel("x (m), y = 0")
-    plots.save(fig, path)
+    """The paper wave's first learned run drawn as `landing plot` draws a learned run."""
+    _, run_dir, _ = next(r for r in results if r[0].label.startswith(f"{next(iter(WAVES))}, learned"))
+    plots.plot_wave_map(logs.read(run_dir), path)
 
 
 def _wave_map_figures(results, out: Path) -> None:

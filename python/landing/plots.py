@@ -2,11 +2,14 @@
 
 x_t.png: x over time of both vehicles and both goals (as the paper's Fig. 2);
 altitude.png: multirotor altitude with the deck height (as Fig. 5);
-solve_times.png: each controller's solve time per control step.
+solve_times.png: each controller's solve time per control step;
+wave_map.png: with a learned wave map only, the map along y = 0 at three times (against
+the true f_W when the run's scenario.json is beside the log).
 """
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import matplotlib
@@ -14,8 +17,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from landing import logs  # noqa: E402
+import numpy as np  # noqa: E402
+
+from landing import logs, wave  # noqa: E402
 from landing.messages import sim_event_t  # noqa: E402
+from landing.wavemap.message import from_message  # noqa: E402
 
 UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"
 
@@ -75,13 +81,51 @@ def plot_solve_times(run: logs.RunLog, path: Path) -> None:
     _finish(fig, ax, path, xlabel="t (s)", ylabel="solve time (ms)", title="Controller solve times", yscale="log")
 
 
+MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run's maps drawn
+
+
+def _true_wave(run: logs.RunLog) -> list[float] | None:
+    """The run's wave parameters from the scenario.json beside its log, None without it."""
+    scenario = run.path.parent / "scenario.json"
+    if not scenario.is_file():
+        return None
+    w = json.loads(scenario.read_text())["wave"]
+    return [w["calm_x"], w["amplitude_slope"], w["omega"], w["wavenumber"]]
+
+
+def plot_wave_map(run: logs.RunLog, path: Path) -> None:
+    """The learned map along y = 0 at a few times: its envelope (what Calm minimises) and the
+    map at that instant, with the observations it rests on, against the truth if known."""
+    maps, truth = run.messages("WAVE_MAP"), _true_wave(run)
+    x = np.linspace(-5.0, 55.0, 241)
+    fig, axes = plt.subplots(len(MAP_SNAPSHOTS), 1, figsize=(7, 2.6 * len(MAP_SNAPSHOTS)), sharex=True)
+    for ax, fraction in zip(axes, MAP_SNAPSHOTS):
+        msg = maps[min(len(maps) - 1, round(fraction * (len(maps) - 1)))]
+        estimate, t = from_message(msg), msg.utime * logs.SECONDS_PER_US
+        now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
+        if truth is not None:
+            ax.plot(x, [wave.mean_wave_map(v, 0.0, truth) for v in x], color="k", label="true, period mean")
+            ax.plot(x, np.asarray(wave.WAVE_MAP(x[None], 0.0, t, truth)).ravel(), color="k", lw=0.6, alpha=0.5,
+                    label="true at that time")
+        ax.plot(x, estimate.envelope(now[:, :2]), color="tab:blue", label="learned envelope (Calm's cost)")
+        ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label="learned at that time")
+        used = estimate.support[: estimate.n_observations]
+        ax.plot(used[:, 0], np.zeros(len(used)), "|", color="tab:orange", ms=10, label="observations kept")
+        ax.set(ylabel="f_W (m^2/s^2)", ylim=(-0.1, 1.0), title=f"t = {t:.1f} s, {estimate.n_observations} observations")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("x (m), y = 0")
+    save(fig, path)
+
+
 FIGURES = {"x_t.png": plot_x, "altitude.png": plot_altitude, "solve_times.png": plot_solve_times}
 
 
 def plot_run(run: logs.RunLog, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
+    figures = {**FIGURES, **({"wave_map.png": plot_wave_map} if run.messages("WAVE_MAP") else {})}
     written = []
-    for name, draw in FIGURES.items():
+    for name, draw in figures.items():
         draw(run, out_dir / name)
         written.append(out_dir / name)
     return written
