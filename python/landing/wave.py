@@ -64,11 +64,10 @@ def _numeric_functions():
         ca.Function("wave_elevation", args, [elevation(x, y, t, w)]),
         ca.Function("wave_elevation_rate", args, [elevation_rate(x, y, t, w)]),
         ca.Function("wave_map", args, [wave_map(x, y, t, w)]),
-        ca.Function("hull_tilt", args, [hull_tilt(x, y, t, w)]),
     )
 
 
-ELEVATION, ELEVATION_RATE, WAVE_MAP, HULL_TILT = _numeric_functions()
+ELEVATION, ELEVATION_RATE, WAVE_MAP = _numeric_functions()
 
 
 def wave_map_period(wave) -> float:

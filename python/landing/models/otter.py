@@ -166,7 +166,7 @@ def _transport(r) -> ca.DM:
     return h
 
 
-def _rotation(phi, theta, psi):
+def rotation(phi, theta, psi):
     """R(phi, theta, psi), zyx convention: body vectors to NED."""
     cf, sf, ct, st = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta)
     cp, sp = ca.cos(psi), ca.sin(psi)
@@ -308,7 +308,7 @@ def full_dynamics(p: OtterParams = PARAMS) -> ca.Function:
     mats = _matrices(p)
     x, n_cmd = ca.SX.sym("x", NX), ca.SX.sym("n_cmd", NU)
     eta, nu, n = x[0:6], x[6:12], x[12:14]
-    rot = _rotation(eta[3], eta[4], eta[5])
+    rot = rotation(eta[3], eta[4], eta[5])
 
     tau = ca.SX.zeros(6)
     tau[list(PLANAR_DOF)] = _thrust_forces(n, p) + _planar_nonlinear_damping(nu[1], nu[5], p, mats)
@@ -336,7 +336,7 @@ def reduced_dynamics(p: OtterParams = PARAMS) -> ca.Function:
     coriolis = ca.vertcat(ca.horzcat(0, 0, c13), ca.horzcat(0, 0, c23), ca.horzcat(-c13, -c23, 0))
     # g_0 at the static trim: the weight component along the pitched body x axis.
     _, trim_phi, trim_theta = mats.trim
-    trim_load = _payload_load(_rotation(trim_phi, trim_theta, 0.0), p)[list(PLANAR_DOF)]
+    trim_load = _payload_load(rotation(trim_phi, trim_theta, 0.0), p)[list(PLANAR_DOF)]
     forces = (_thrust_forces(n, p, THRUST_SMOOTHING) + _planar_nonlinear_damping(v, r, p, mats) + trim_load
               - ca.mtimes(coriolis, nu) - ca.mtimes(ca.DM(damping), nu))
     nu_dot = ca.mtimes(ca.DM(np.linalg.inv(mass)), forces)

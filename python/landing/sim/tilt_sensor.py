@@ -7,27 +7,22 @@ noise, so that arccos(cos(roll) cos(pitch)) (eq. (5)) is the total tilt.
 """
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 
 from landing import wave
+from landing.models import otter
 
 
-def _euler_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """Body -> NED rotation of ZYX Euler angles (rad)."""
-    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+def _attitude_function() -> ca.Function:
+    """(NED pose eta, t, wave) -> [roll, pitch] (rad) of the hull riding the wave."""
+    eta, t, w = ca.SX.sym("eta", 6), ca.SX.sym("t"), ca.SX.sym("wave", len(wave.WAVE_PARAM_NAMES))
+    tilted = otter.rotation(0, wave.hull_tilt(eta[0], -eta[1], t, w), 0) @ otter.rotation(eta[3], eta[4], eta[5])
+    sine_pitch = ca.fmin(1, ca.fmax(-1, -tilted[2, 0]))
+    return ca.Function("hull_attitude", [eta, t, w], [ca.vertcat(ca.atan2(tilted[2, 1], tilted[2, 2]), ca.asin(sine_pitch))])
 
 
-def true_attitude(eta: np.ndarray, t: float, wave_params: np.ndarray) -> np.ndarray:
-    """[roll, pitch] (rad) of the hull with NED pose `eta`, riding the wave at time t."""
-    tilt = float(wave.HULL_TILT(eta[0], -eta[1], t, wave_params))
-    about_y = np.array([[np.cos(tilt), 0, np.sin(tilt)], [0, 1, 0], [-np.sin(tilt), 0, np.cos(tilt)]])
-    r = about_y @ _euler_zyx(eta[3], eta[4], eta[5])
-    return np.array([np.arctan2(r[2, 1], r[2, 2]), -np.arcsin(np.clip(r[2, 0], -1.0, 1.0))])
+TRUE_ATTITUDE = _attitude_function()
 
 
 class TiltSensor:
@@ -40,4 +35,4 @@ class TiltSensor:
         self.rng = np.random.default_rng([seed, self.STREAM])
 
     def measure(self, eta: np.ndarray, t: float, wave_params: np.ndarray) -> np.ndarray:
-        return true_attitude(eta, t, wave_params) + self.rng.normal(0.0, self.noise, 2)
+        return np.ravel(TRUE_ATTITUDE(eta, t, wave_params)) + self.rng.normal(0.0, self.noise, 2)
