@@ -24,8 +24,7 @@ SUCCEEDED, ACCEPTABLE = 0, 1  # Ipopt's ApplicationReturnStatus
 
 
 def _map_params(estimate: gp.WaveMapEstimate) -> dict[str, list[float]]:
-    return {"map_support": estimate.support.reshape(-1).tolist(), "map_weights": estimate.weights.tolist(),
-            "map_prior": [estimate.prior_mean], "map_hyper": estimate.hyper.tolist()}
+    return {name: values.tolist() for name, values in kernel.map_param_blocks(estimate).items()}
 
 
 def _learned_map() -> gp.WaveMapEstimate:

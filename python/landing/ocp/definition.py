@@ -187,19 +187,19 @@ def heave_aux(goal: ca.SX, p: ca.SX, wave_params: ca.SX) -> tuple[str, ca.Functi
     return "heave_amplitude", ca.Function("heave", [goal, p], [wave.heave_amplitude(goal[0], goal[1], wave_params)])
 
 
-# The learned wave map's blocks (wave_map_t.lcm; sizes fixed at generation: landing.wavemap.kernel).
-WAVE_MAP_BLOCKS = (
-    ParamBlock("map_support", 3 * kernel.SUPPORT_POINTS, live=True, unit="m, m, s",
-               doc="learned wave map: (x, y, t) of each support point"),
-    ParamBlock("map_weights", kernel.SUPPORT_POINTS, live=True, unit="m^2/s^2", doc="learned wave map: weights"),
-    ParamBlock("map_prior", 1, live=True, unit="m^2/s^2", doc="learned wave map: prior mean"),
-    ParamBlock("map_hyper", len(kernel.HYPER_NAMES), live=True, unit="see landing.wavemap.kernel",
-               doc="learned wave map: kernel hyperparameters"),
-)
+# The learned wave map's blocks (wave_map_t.lcm), laid out and sized by landing.wavemap.kernel.MAP_BLOCKS.
+_MAP_DOCS = {
+    "map_support": ("m, m, s", "learned wave map: (x, y, t) of each support point"),
+    "map_weights": ("m^2/s^2", "learned wave map: weights"),
+    "map_prior": ("m^2/s^2", "learned wave map: prior mean"),
+    "map_hyper": ("see landing.wavemap.kernel", "learned wave map: kernel hyperparameters"),
+}
+WAVE_MAP_BLOCKS = tuple(ParamBlock(name, size, live=True, unit=_MAP_DOCS[name][0], doc=_MAP_DOCS[name][1])
+                        for name, size in kernel.MAP_BLOCKS)
 
 
 def _map_blocks(blocks: dict[str, ca.SX]) -> tuple:
-    return blocks["map_support"], blocks["map_weights"], blocks["map_prior"], blocks["map_hyper"]
+    return tuple(blocks[name] for name, _ in kernel.MAP_BLOCKS)
 
 
 def learned_wave_map(x, y, t, blocks: dict[str, ca.SX]):

@@ -17,16 +17,21 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-# M. The USV's Calm strategy evaluates the map at 101 sample times per solver
-# iteration, i.e. 101 M kernel terms (each two exps and a sin) in the generated
-# OCP; 32 keeps that near 3 k terms while covering ~30 s of 1 Hz observations.
+# M. J_M^tilt and Ride the Wave evaluate the map at 20 sample times per solver
+# iteration, i.e. 20 M kernel terms (each two exps and a sin) in the generated
+# OCP; 32 keeps that cheap while holding more than a wave period of the newest
+# observations and a memory of the water crossed (gp.WaveMapLearner).
 SUPPORT_POINTS = 32
 
 # Units: s_env, s_wave in m^2/s^2 (rad^2 as a squared tilt); l_env, l_wave in m;
 # P (the period in time) in s; l_per (the periodic kernel's length) dimensionless.
 HYPER_NAMES = ("s_env", "l_env", "s_wave", "l_wave", "P", "l_per")
 
-MAP_PARAM_SIZE = 3 * SUPPORT_POINTS + SUPPORT_POINTS + 1 + len(HYPER_NAMES)
+# The map as the OCPs take it: one parameter block each, contiguous in this order
+# (landing.ocp.definition.WAVE_MAP_BLOCKS, and the controllers' names for them).
+MAP_BLOCKS = (("map_support", 3 * SUPPORT_POINTS), ("map_weights", SUPPORT_POINTS), ("map_prior", 1),
+              ("map_hyper", len(HYPER_NAMES)))
+MAP_PARAM_SIZE = sum(size for _, size in MAP_BLOCKS)
 
 
 def _coefficients(hyper):
@@ -47,14 +52,16 @@ def kernel(a, b, hyper):
     return _covariance((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2, a[2] - b[2], _coefficients(hyper))
 
 
+def _distance2(x, y, support, i):
+    """The squared horizontal distance (m^2) from (x, y) to support point i."""
+    return (x - support[3 * i]) ** 2 + (y - support[3 * i + 1]) ** 2
+
+
 def mean(x, y, t, support, weights, prior_mean, hyper):
-    """mu(x, y, t) (m^2/s^2) of the map given by its flat blocks (see `split_map_params`)."""
+    """mu(x, y, t) (m^2/s^2) of the map given by its blocks (MAP_BLOCKS)."""
     coefficients = _coefficients(hyper)
-    terms = [
-        weights[i] * _covariance((x - support[3 * i]) ** 2 + (y - support[3 * i + 1]) ** 2, t - support[3 * i + 2],
-                                 coefficients)
-        for i in range(SUPPORT_POINTS)
-    ]
+    terms = [weights[i] * _covariance(_distance2(x, y, support, i), t - support[3 * i + 2], coefficients)
+             for i in range(SUPPORT_POINTS)]
     return prior_mean + ca.sum1(ca.vertcat(*terms))
 
 
@@ -64,25 +71,29 @@ def envelope(x, y, support, weights, prior_mean, hyper):
     with l_wave down to 0.5 m, the wave term's own mean over a period ripples in space with
     the fit's errors, and the Calm goal chased the ripples (landing experiments, README)."""
     env_var, env_rate = _coefficients(hyper)[:2]
-    terms = [weights[i] * env_var * ca.exp(env_rate * ((x - support[3 * i]) ** 2 + (y - support[3 * i + 1]) ** 2))
-             for i in range(SUPPORT_POINTS)]
+    terms = [weights[i] * env_var * ca.exp(env_rate * _distance2(x, y, support, i)) for i in range(SUPPORT_POINTS)]
     return prior_mean + ca.sum1(ca.vertcat(*terms))
 
 
 def split_map_params(p):
-    """(support (3M), weights (M), prior_mean (1), hyper) slices of a flat map parameter vector p."""
-    m = SUPPORT_POINTS
-    return p[0 : 3 * m], p[3 * m : 4 * m], p[4 * m], p[4 * m + 1 : MAP_PARAM_SIZE]
+    """The slices (support, weights, prior_mean, hyper) of a flat map parameter vector p (MAP_BLOCKS)."""
+    slices, offset = [], 0
+    for _, size in MAP_BLOCKS:
+        slices.append(p[offset : offset + size])
+        offset += size
+    return tuple(slices)
+
+
+def map_param_blocks(estimate) -> dict[str, np.ndarray]:
+    """A `gp.WaveMapEstimate` as the OCPs' parameter blocks, by name (MAP_BLOCKS)."""
+    values = (np.asarray(estimate.support, dtype=float).reshape(-1), np.asarray(estimate.weights, dtype=float),
+              np.array([float(estimate.prior_mean)]), np.asarray(estimate.hyper, dtype=float))
+    return {name: v for (name, _), v in zip(MAP_BLOCKS, values)}
 
 
 def pack_map_params(estimate) -> np.ndarray:
     """The flat map parameter vector (MAP_PARAM_SIZE) of a `gp.WaveMapEstimate`."""
-    return np.concatenate([
-        np.asarray(estimate.support, dtype=float).reshape(-1),
-        np.asarray(estimate.weights, dtype=float),
-        [float(estimate.prior_mean)],
-        np.asarray(estimate.hyper, dtype=float),
-    ])
+    return np.concatenate(list(map_param_blocks(estimate).values()))
 
 
 def _kernel_function() -> ca.Function:
