@@ -91,11 +91,11 @@ def _area(log: Path) -> dict | None:
     return json.loads(scenario.read_text())["area"] if scenario.is_file() else None
 
 
-# lcm-logger records messages in the order they reach its socket. Now and then (about one
-# 60 s run in four) it records a controller's answer, and the simulator's relayed copy of its
-# goal, a few us before the state they answer: they fail as `future` and `unsent` only for
-# coming early. Such a message is offered again after each message accepted in the next
-# REORDER_WINDOW events, and counts as rejected only if it never passes.
+# Now and then lcm-logger misses a burst (LCM queues at most 30 messages for it), and so may
+# record a controller's answer without the state it answers, or a relayed goal before its
+# original: they fail as `future` and `unsent` only for coming early. Such a message is
+# offered again after each message accepted in the next REORDER_WINDOW events, and counts as
+# rejected only if it never passes.
 REORDER_WINDOW = 200  # events, some 50 ms of a lockstep run's traffic
 EARLY = ("future", "unsent")
 
@@ -111,30 +111,30 @@ def read(path: Path | str) -> RunLog:
     by_channel: dict[str, list] = {chan: [] for chan in bus.TYPES}
     held: list[tuple[int, object, str]] = []  # (index, event, reason) of messages that may have come early
 
-    def take(event) -> bool:
+    def rejection(event) -> str | None:
+        """Why the gate rejects `event`, or None once it has taken it."""
         try:
             by_channel[event.channel].append(gate.check(event.channel, event.data, event.timestamp))
         except bus.Rejected as rejected:
             return rejected.reason
-        return True
+        return None
 
     for i, event in enumerate(lcm.EventLog(str(path), "r")):
         if event.channel not in by_channel:
             continue
-        outcome = take(event)
-        if outcome is not True:
-            held.append((i, event, outcome)) if outcome in EARLY else gate.rejected.update([(event.channel, outcome)])
-            continue
-        retried = True
-        while retried:  # one message accepted may let a held one pass, and that one another
-            retried = False
-            for entry in list(held):
-                if take(entry[1]) is True:
-                    held.remove(entry)
-                    retried = True
-        for entry in [h for h in held if i - h[0] > REORDER_WINDOW]:
-            held.remove(entry)
-            gate.rejected[entry[1].channel, entry[2]] += 1
+        reason = rejection(event)
+        if reason in EARLY:
+            held.append((i, event, reason))
+        elif reason is not None:
+            gate.rejected[event.channel, reason] += 1
+        else:
+            taken = True
+            while taken:  # one message accepted may let a held one pass, and that one another
+                taken = [h for h in held if rejection(h[1]) is None]
+                held = [h for h in held if h not in taken]
+        for _, late, why in (h for h in held if i - h[0] > REORDER_WINDOW):
+            gate.rejected[late.channel, why] += 1
+        held = [h for h in held if i - h[0] <= REORDER_WINDOW]
     for _, event, reason in held:
         gate.rejected[event.channel, reason] += 1
     series = {key: _series(by_channel[channels.channel(key)], names, bus.TYPES[channels.channel(key)])
