@@ -120,10 +120,9 @@ bool MpcController::on_wave_map(const WaveMap& map) {
       static_cast<int>(map.hyper.size()) != block_size(problem, "map_hyper")) {
     return reject(Rejection::field);
   }
-  if (wave_maps_ > 0 && map.utime <= wave_map_utime_) return reject(Rejection::stale);
+  if (wave_map_utime_ && map.utime <= *wave_map_utime_) return reject(Rejection::stale);
   if (beyond_lead(map.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
   wave_map_utime_ = map.utime;
-  ++wave_maps_;
   if (config_.wave_map == WaveMapKind::learned) write_wave_map(map);
   return true;
 }

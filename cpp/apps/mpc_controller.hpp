@@ -135,8 +135,7 @@ class MpcController {
   int64_t sequence_ = 0;
   int64_t steps_ = 0;
   int64_t peak_rss_kb_ = 0;  // as last read
-  int64_t wave_maps_ = 0;  // accepted
-  int64_t wave_map_utime_ = 0;  // of the last accepted
+  std::optional<int64_t> wave_map_utime_;  // us, of the last map accepted
 };
 
 }  // namespace landing
