@@ -7,7 +7,6 @@ import pytest
 from conftest import completed, execute_runs
 from landing import wave
 from landing.experiments import OTHER_WAVE, Run
-from landing.sim.plants import wave_params
 from landing.wavemap.message import from_message
 
 RUNS = {
@@ -66,7 +65,7 @@ def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(r
     learned envelope (what Calm minimises) against f_W's true mean over a period: it ranks the
     stretch's ends as the truth does, and fits better than the best constant (the true std)."""
     _, log = runs["learned"]
-    params = wave_params(RUNS["learned"].resolved())
+    params = wave.params(RUNS["learned"].resolved())
     recent = RUNS["learned"].resolved()["learning"]["recent_observations"]
     errors, spreads = [], []
     for msg in log.messages("WAVE_MAP"):

@@ -106,6 +106,15 @@ SCHEMA: dict[str, Any] = {
                                      "fraction of its controller's period", 0.05, 1),
         "seed": I("-", "seed of every random generator of the run", 0, 2**31 - 1),
     },
+    "touchdown": {
+        "max_v_rel_z": F("m/s", "a touchdown counts as landed only if the multirotor's vertical speed relative to the "
+                         "deck at contact is at most this (a small multirotor's gear: about 0.5)", 0, 20, lo_open=True),
+        "max_v_rel_xy": F("m/s", "... and its horizontal speed relative to the deck at most this", 0, 20, lo_open=True),
+        "max_deck_tilt": F("deg", "... and the deck's tilt at contact at most this (the hull's attitude, the one its "
+                           "IMU reads: arccos(cos roll cos pitch))", 0, 90, lo_open=True),
+        "footprint_margin": F("m", "... and the contact point at least this far inside the deck's edge (the deck is "
+                              "the Otter's L x B footprint: at most B/2 = 0.54 m)", 0, 0.5),
+    },
     "failsafe": {
         "height": F("m", "a multirotor without its optimiser (lost controller, too many failed solves) holds its "
                     "x, y and climbs to this height above the deck's crest", 0, 50),

@@ -30,11 +30,6 @@ def _fmt(value) -> str:
     return " ".join("inf" if v == INF else "-inf" if v == -INF else repr(float(v)) for v in values)
 
 
-def _wave(cfg: dict) -> list[float]:
-    w = cfg["wave"]
-    return [w["calm_x"], w["amplitude_slope"], w["omega"], w["wavenumber"]]
-
-
 def _horizon(cfg: dict, vehicle: str) -> dict:
     v = cfg[vehicle]
     return {
@@ -72,7 +67,7 @@ def _uav(cfg: dict) -> dict:
         "param.R": u["R"],
         "param.u_ref": u["input_reference"],
         "param.W": [w * goal_cost_stages(cfg, "uav") for w in u["W"]],
-        "param.wave": _wave(cfg),
+        "param.wave": wave.params(cfg),
         "bounds.x_lower": [-INF] * 3 + [-v for v in speeds] + [-INF] * 4,
         "bounds.x_upper": [INF] * 3 + speeds + [INF] * 4,
         "bounds.u_lower": [u["thrust_bounds"][0], *(-r for r in rates)],
@@ -110,13 +105,13 @@ def _usv(cfg: dict) -> dict:
         "strategy": s["strategy"],
         # (20) is one term of the objective, the Ride-the-Wave sum already runs over the stages
         "tilt.lambda_s": s["lambda_s"] * (goal_cost_stages(cfg, "usv") if s["strategy"] == "calm" else 1),
-        "tilt.period": wave.wave_map_period(_wave(cfg)),
+        "tilt.period": wave.wave_map_period(wave.params(cfg)),
         "tilt.samples": s["calm_samples"],
         "heave_window": cfg["learning"]["heave_window"],
         "param.Q": s["Q"],
         "param.R": s["R"],
         "param.W": [w * goal_cost_stages(cfg, "usv") for w in s["W"]],
-        "param.wave": _wave(cfg),
+        "param.wave": wave.params(cfg),
         "bounds.x_lower": [-INF] * 5 + [-s["yaw_rate_bound"]] + [-INF] * (nx - 6),
         "bounds.x_upper": [INF] * 5 + [s["yaw_rate_bound"]] + [INF] * (nx - 6),
         "bounds.u_lower": [s["propeller_bounds"][0]] * 2,

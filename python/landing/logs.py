@@ -58,6 +58,7 @@ class RunLog:
     events: list  # sim_event_t messages in log order
     rejected: dict[str, dict[str, int]]  # messages left out, {channel: {reason: count}}
     accepted: dict[str, list]  # channel -> every message that passed its rule, in log order
+    scenario: dict | None = None  # the run's resolved scenario (scenario.json beside the log), if there
 
     def __getitem__(self, key: str) -> Series:
         return self.series[key]
@@ -85,10 +86,10 @@ def _series(msgs: list, names: tuple[str, ...], msg_type: type) -> Series:
     return Series(t, {n: np.array([getattr(m, n) for m in msgs]) for n in names}, msgs)
 
 
-def _area(log: Path) -> dict | None:
-    """The operating area of the run the log belongs to (its scenario.json), None if unknown."""
+def _scenario(log: Path) -> dict | None:
+    """The resolved scenario of the run the log belongs to (its scenario.json), None if unknown."""
     scenario = log.parent / "scenario.json"
-    return json.loads(scenario.read_text())["area"] if scenario.is_file() else None
+    return json.loads(scenario.read_text()) if scenario.is_file() else None
 
 
 # Now and then lcm-logger misses a burst (LCM queues at most 30 messages for it), and so may
@@ -107,7 +108,8 @@ def read(path: Path | str) -> RunLog:
         path = path / "log.lcm"
     if not path.is_file():
         raise FileNotFoundError(f"no log at {path}")
-    gate = bus.Gate(_area(path), relayed=True)
+    scenario = _scenario(path)
+    gate = bus.Gate(scenario["area"] if scenario else None, relayed=True)
     by_channel: dict[str, list] = {chan: [] for chan in bus.TYPES}
     held: list[tuple[int, object, str]] = []  # (index, event, reason) of messages that may have come early
 
@@ -139,4 +141,5 @@ def read(path: Path | str) -> RunLog:
         gate.rejected[event.channel, reason] += 1
     series = {key: _series(by_channel[channels.channel(key)], names, bus.TYPES[channels.channel(key)])
               for key, names in FIELDS.items()}
-    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected), by_channel)
+    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected), by_channel,
+                  scenario)

@@ -9,7 +9,6 @@ the true f_W when the run's scenario.json is beside the log).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import matplotlib
@@ -84,19 +83,10 @@ def plot_solve_times(run: logs.RunLog, path: Path) -> None:
 MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run's maps drawn
 
 
-def _true_wave(run: logs.RunLog) -> list[float] | None:
-    """The run's wave parameters from the scenario.json beside its log, None without it."""
-    scenario = run.path.parent / "scenario.json"
-    if not scenario.is_file():
-        return None
-    w = json.loads(scenario.read_text())["wave"]
-    return [w["calm_x"], w["amplitude_slope"], w["omega"], w["wavenumber"]]
-
-
 def plot_wave_map(run: logs.RunLog, path: Path) -> None:
     """The learned map along y = 0 at a few times: its envelope (what Calm minimises) and the
     map at that instant, with the observations it rests on, against the truth if known."""
-    maps, truth = run.messages("WAVE_MAP"), _true_wave(run)
+    maps, truth = run.messages("WAVE_MAP"), wave.params(run.scenario) if run.scenario else None
     x = np.linspace(-5.0, 55.0, 241)
     fig, axes = plt.subplots(len(MAP_SNAPSHOTS), 1, figsize=(7, 2.6 * len(MAP_SNAPSHOTS)), sharex=True)
     for ax, fraction in zip(axes, MAP_SNAPSHOTS):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import bus, logs
+from landing import bus, logs, touchdown as judge
 from landing.messages import controller_status_t, sim_event_t
 from landing.wavemap import kernel
 
@@ -106,11 +106,41 @@ def first_time(series: logs.Series, flag: str) -> float | None:
     return float(series.t[hits[0]]) if hits.size else None
 
 
+def first_contact(run: logs.RunLog) -> str | None:
+    """What the multirotor touched first: "deck", "water" or None."""
+    contacts = {sim_event_t.TOUCHDOWN: "deck", sim_event_t.WATER_CONTACT: "water"}
+    return next((contacts[e.kind] for e in run.events if e.kind in contacts), None)
+
+
+def touchdown_figures(event) -> dict:
+    """The contact the TOUCHDOWN event measured: where (m), f_W there (m^2/s^2), the speeds
+    relative to the deck and the deck's own vertical speed (m/s), its tilt (deg), and how far
+    inside its edge (m)."""
+    values = dict(zip(event.value_names, event.values))
+    return {
+        "x": event.position[0],
+        "y": event.position[1],
+        "f_w": event.f_w,
+        "v_rel_z": event.v_rel[2],
+        "v_rel_xy": float(np.hypot(event.v_rel[0], event.v_rel[1])),
+        "deck_v_z": values["deck_v_z"],
+        "deck_tilt_deg": values["deck_tilt_deg"],
+        "edge_margin": values["edge_margin"],
+    }
+
+
 def summarize(run: logs.RunLog) -> dict:
+    """The run's figures; its outcome is judged by the [touchdown] limits of the scenario beside the log."""
+    if run.scenario is None:
+        raise ValueError(f"{run.path}: no scenario.json beside the log, so no touchdown limits to judge it by")
     end = run.event(sim_event_t.RUN_END)
     end_values = dict(zip(end.value_names, end.values)) if end else {}
     touchdown = run.event(sim_event_t.TOUCHDOWN)
     touchdown_values = dict(zip(touchdown.value_names, touchdown.values)) if touchdown else {}
+    contact = first_contact(run)
+    td = touchdown_figures(touchdown) if touchdown else None
+    broken = judge.violations(td, run.scenario["touchdown"]) if contact == "deck" else []
+    outcome = judge.outcome(contact, broken, complete=end is not None)
     t_consensus, x_consensus = consensus(run)
     usv = run["USV_STATE"]
     usv_xy = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]]) if len(usv) else np.zeros((0, 2))
@@ -123,17 +153,11 @@ def summarize(run: logs.RunLog) -> dict:
     t_touchdown = touchdown.utime * logs.SECONDS_PER_US if touchdown else None
     t_tilt = first_time(run["UAV_STATUS"], "tilt_active")
     return {
-        "landed": touchdown is not None,
+        "outcome": outcome,
+        "violations": broken,
+        "landed": outcome == "landed",
         "t_touchdown": t_touchdown,
-        "touchdown": {
-            "x": touchdown.position[0],
-            "y": touchdown.position[1],
-            "f_w": touchdown.f_w,
-            "v_rel_z": touchdown.v_rel[2],
-            "v_rel_xy": float(np.hypot(touchdown.v_rel[0], touchdown.v_rel[1])),
-        }
-        if touchdown
-        else None,
+        "touchdown": td,
         "water_contact": run.event(sim_event_t.WATER_CONTACT) is not None,
         "usv_distance": path_length(usv_xy),
         "mean_f_w_at_touchdown": touchdown_values.get("mean_f_w"),
@@ -180,13 +204,12 @@ def write(summary: dict, out_dir: Path) -> Path:
 
 def format_text(summary: dict) -> str:
     """A few lines for the terminal."""
-    lines = []
-    if summary["landed"]:
-        td = summary["touchdown"]
+    lines = [f"outcome: {summary['outcome']}" + "".join(f"; {judge.describe(v)}" for v in summary["violations"])]
+    td = summary["touchdown"]
+    if td is not None:
         lines.append(f"touchdown at t = {summary['t_touchdown']:.2f} s, x = {td['x']:.2f} m, f_W = {td['f_w']:.4f}, "
-                     f"v_rel_z = {td['v_rel_z']:.3f} m/s")
-    else:
-        lines.append("no touchdown")
+                     f"v_rel_z = {td['v_rel_z']:.3f} m/s, v_rel_xy = {td['v_rel_xy']:.3f} m/s, "
+                     f"deck tilt {td['deck_tilt_deg']:.1f} deg, {td['edge_margin']:.2f} m inside the deck's edge")
     ct = summary["consensus_time"]
     lines.append(f"consensus (|dx| < {CONSENSUS_TOLERANCE} m) at t = {ct:.2f} s" if ct is not None else "no consensus")
     lines.append(f"USV travelled {summary['usv_distance']:.2f} m; final goals {summary['final_goals']}")

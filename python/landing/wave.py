@@ -15,7 +15,12 @@ import math
 
 import casadi as ca
 
-WAVE_PARAM_NAMES = ("calm_x", "amplitude_slope", "omega", "wavenumber")
+WAVE_PARAM_NAMES = ("calm_x", "amplitude_slope", "omega", "wavenumber")  # also the keys of the scenario's [wave]
+
+
+def params(cfg: dict) -> list[float]:
+    """The parameter vector `wave` of a resolved scenario."""
+    return [cfg["wave"][name] for name in WAVE_PARAM_NAMES]
 
 
 def elevation(x, y, t, wave):

@@ -4,7 +4,8 @@ The multirotor follows eq. (3); the Otter is simulated in 6 DOF (Fossen's
 model) and its deck rides the wave: deck height = deck offset - z_NED (the
 hull's own heave) + A_W at the hull. Commands are held over the tick (zero-order
 hold); the integrator is RK4 at `sim.step` and every substep's state is kept so
-contact with the deck is detected at that resolution.
+contact with the deck is detected at that resolution. A contact is measured, not
+judged (landing.touchdown judges it against the scenario's limits).
 """
 from __future__ import annotations
 
@@ -16,11 +17,7 @@ import numpy as np
 from landing import wave
 from landing.models import multirotor, otter
 from landing.models.integrators import rk4
-
-
-def wave_params(cfg: dict) -> np.ndarray:
-    w = cfg["wave"]
-    return np.array([w["calm_x"], w["amplitude_slope"], w["omega"], w["wavenumber"]])
+from landing.sim.tilt_sensor import TRUE_ATTITUDE
 
 
 def _substep_function(f: ca.Function, name: str, step: float, substeps: int) -> ca.Function:
@@ -59,6 +56,9 @@ class Contact:
     position: np.ndarray  # m, world
     v_rel: np.ndarray  # m/s, multirotor minus deck (world)
     f_w: float  # wave map at the USV at that time, m^2/s^2
+    deck_v_z: float  # m/s, the deck's vertical velocity (world, up)
+    deck_tilt: float  # deg, the hull's tilt: arccos(cos roll cos pitch) of the attitude its IMU reads
+    edge_margin: float  # m, how far inside the deck's edge the multirotor is (< 0: beside the deck)
 
 
 class Plants:
@@ -66,7 +66,7 @@ class Plants:
         self.step = cfg["sim"]["step"]
         self.tick = 1.0 / cfg["uav"]["control_rate"]
         self.substeps = round(self.tick / self.step)
-        self.wave = wave_params(cfg)
+        self.wave = np.array(wave.params(cfg))
         self.deck_offset = cfg["usv"]["deck_height"]
         self.touchdown_height = cfg["sim"]["touchdown_height"]
         self._tick = _tick_function(self.step, self.substeps)
@@ -90,13 +90,19 @@ class Plants:
         return float(wave.WAVE_MAP(x, y, t, self.wave))
 
     @staticmethod
-    def _on_deck(uav: np.ndarray, usv: np.ndarray) -> np.ndarray:
-        """Is the multirotor above the deck's footprint (body-frame box L x B)? Per column."""
+    def edge_margin(uav: np.ndarray, usv: np.ndarray) -> np.ndarray:
+        """How far (m) the multirotor is inside the deck's footprint (body-frame box L x B),
+        from its nearest edge; negative beside it. Per column."""
         dn, de = uav[0] - usv[0], -uav[1] - usv[1]  # NED offsets
         psi = usv[5]
         forward = np.cos(psi) * dn + np.sin(psi) * de
         starboard = -np.sin(psi) * dn + np.cos(psi) * de
-        return (np.abs(forward) <= otter.PARAMS.L / 2) & (np.abs(starboard) <= otter.PARAMS.B / 2)
+        return np.minimum(otter.PARAMS.L / 2 - np.abs(forward), otter.PARAMS.B / 2 - np.abs(starboard))
+
+    def deck_tilt(self, usv: np.ndarray, t: float) -> float:
+        """The hull's tilt (deg) at t: of the attitude its IMU reads (landing.sim.tilt_sensor), noise-free."""
+        roll, pitch = np.ravel(TRUE_ATTITUDE(usv[0:6], t, self.wave))
+        return float(np.degrees(np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))))
 
     def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True) -> Contact | None:
         """Integrate one tick; stop at (and report) the first deck contact, and
@@ -106,7 +112,8 @@ class Plants:
         uav_traj, usv_traj, under_hull, water = out[:nu], out[nu:nu + ns], out[nu + ns], out[nu + ns + 1]
         times = self.t + self.step * np.arange(1, self.substeps + 1)
         deck = self.deck_offset - usv_traj[2] + under_hull
-        on_deck = self._on_deck(uav_traj, usv_traj)  # the deck shields the water beneath it
+        margin = self.edge_margin(uav_traj, usv_traj)
+        on_deck = margin >= 0  # the deck shields the water beneath it
         hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height)
         hits_water = ~on_deck & (uav_traj[2] <= water) & stop_at_water
         contacts = np.flatnonzero(hits_deck | hits_water)
@@ -119,7 +126,8 @@ class Plants:
         self._set(uav, usv, t, deck[k])
         v_deck = np.array([*self._usv_world_velocity(usv), (deck[k] - prev_deck) / self.step])
         kind = "deck" if hits_deck[k] else "water"
-        return Contact(kind, t, uav[0:3].copy(), uav[3:6] - v_deck, self.f_w(usv, t))
+        return Contact(kind, t, uav[0:3].copy(), uav[3:6] - v_deck, self.f_w(usv, t), float(v_deck[2]),
+                       self.deck_tilt(usv, t), float(margin[k]))
 
     def _set(self, uav: np.ndarray, usv: np.ndarray, t: float, deck: float) -> None:
         uav = uav.copy()

@@ -270,8 +270,10 @@ class Simulator:
                 self._publish_event(sim_event_t.WATER_CONTACT, f"water contact at t = {contact.t:.3f} s", contact)
             elif contact is not None:
                 x, y = self.plants.usv_world_xy(self.plants.usv)
-                mean = {"mean_f_w": wave.mean_wave_map(x, y, self.plants.wave)}  # m^2/s^2 over one period
-                self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, mean)
+                measured = {"mean_f_w": wave.mean_wave_map(x, y, self.plants.wave),  # m^2/s^2 over one period
+                            "deck_v_z": contact.deck_v_z, "deck_tilt_deg": contact.deck_tilt,
+                            "edge_margin": contact.edge_margin}
+                self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, measured)
                 if self.cfg["sim"]["stop_at_touchdown"]:
                     break
         figures = {
