@@ -3,6 +3,7 @@
 
 add_library(landing_controllers STATIC
   controller_config.cpp
+  heave_fit.cpp
   landing_conditions.cpp
   mpc_controller.cpp
   params_file.cpp

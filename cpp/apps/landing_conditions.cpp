@@ -21,6 +21,21 @@ double UavLanding::goal_floor(const Goal& usv_goal) const {
   return active_ && config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
 }
 
+std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<double>>& states, int z,
+                                                 double dt, double deck_z, const Harmonic& heave) {
+  for (std::size_t k = 1; k < states.size(); ++k) {
+    const double ahead = k * dt;
+    if (states[k].at(z) <= deck_z + heave.height(ahead)) return heave.rate(ahead);
+  }
+  return std::nullopt;
+}
+
+void UavLanding::abort() {
+  if (!active_) return;
+  active_ = holding_ = false;
+  ++aborts_;
+}
+
 void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position) {
   if (active_) return;
   const Vec3& g = usv_goal.position;
@@ -32,6 +47,7 @@ void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, co
   if (holding_ && t - holding_since_ >= config_.hold_time - 1e-9) {
     active_ = true;
     active_since_ = t;
+    ++attempts_;
   }
 }
 

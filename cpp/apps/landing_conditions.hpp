@@ -1,7 +1,12 @@
-// The landing conditions (21)-(23) of the paper and the latch that switches
-// the multirotor from holding above the USV goal to landing on it.
+// The landing conditions (21)-(23) of the paper, the latch that switches the
+// multirotor from holding above the USV goal to landing on it, and the abort
+// that switches it back.
 #pragma once
 
+#include <optional>
+#include <vector>
+
+#include "heave_fit.hpp"
 #include "plain_types.hpp"
 
 namespace landing {
@@ -20,9 +25,17 @@ struct UavLandingConfig {
   double lambda_m;               // weight of J_M^tilt once latched
   bool clear_heave;              // hold h_d above the deck's crest, not its still-water height
   double goal_z_rate;            // m/s, once landing: fastest change of the goal's height
+  double abort_deck_speed;       // m/s: a planned contact with a deck moving faster than this is given up
 };
 
-// Latches on when (21)-(23) have held continuously for hold_time; stays on.
+// The deck's vertical speed (m/s) where the plan first meets the deck: at the
+// first predicted state k >= 1 (rows of `states`, height at index `z`, dt s
+// apart) on or below deck_z + heave(k dt); none if the plan stays above it.
+std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<double>>& states, int z,
+                                                 double dt, double deck_z, const Harmonic& heave);
+
+// Latches on when (21)-(23) have held continuously for hold_time, and stays on
+// until the landing is aborted; then (21)-(23) must hold for hold_time again.
 // (22) compares the multirotor goal with the holding point above the USV
 // goal, since the co-operation cost (15) puts the goal there, never on the
 // USV goal itself.
@@ -33,8 +46,12 @@ class UavLanding {
   // t: s; usv_goal: the USV's last goal (it reports (21)); own_goal: the
   // multirotor goal of the last solve; position: the multirotor's (world).
   void update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position);
+  // Gives the landing up (if one is under way): back to holding above the deck.
+  void abort();
 
   bool active() const { return active_; }
+  int attempts() const { return attempts_; }  // latches so far
+  int aborts() const { return aborts_; }
   double active_since() const { return active_since_; }  // s, valid once active
   // The holding height of (15) above the USV goal: h_d (plus the heave at the
   // goal if clear_heave) while waiting, the touchdown height once landing
@@ -52,6 +69,8 @@ class UavLanding {
   bool holding_ = false;  // conditions hold now
   double holding_since_ = 0.0;
   double active_since_ = 0.0;
+  int attempts_ = 0;
+  int aborts_ = 0;
 };
 
 }  // namespace landing

@@ -61,14 +61,19 @@ Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   g.sequence = msg.sequence;
   g.position = to_array(msg.position);
   g.heave_amplitude = msg.heave_amplitude;
+  g.heave_frequency = msg.heave_frequency;
+  g.heave_phase = msg.heave_phase;
   g.landing_possible = msg.landing_possible;
-  if (!finite(g.position) || !std::isfinite(g.heave_amplitude)) return Rejection::non_finite;
+  if (!finite(g.position) || !std::isfinite(g.heave_amplitude) || !std::isfinite(g.heave_frequency) ||
+      !std::isfinite(g.heave_phase)) {
+    return Rejection::non_finite;
+  }
   if (msg.sender != landing_msgs::artificial_goal_t::SENDER_UAV &&
       msg.sender != landing_msgs::artificial_goal_t::SENDER_USV) {
     return Rejection::sender;
   }
   g.sender = static_cast<Sender>(msg.sender);
-  if (g.heave_amplitude < 0) return Rejection::field;
+  if (g.heave_amplitude < 0 || g.heave_frequency < 0) return Rejection::field;
   return g;
 }
 
@@ -132,6 +137,8 @@ landing_msgs::artificial_goal_t to_lcm(const Goal& g) {
   msg.sequence = g.sequence;
   copy_to(g.position, msg.position);
   msg.heave_amplitude = g.heave_amplitude;
+  msg.heave_frequency = g.heave_frequency;
+  msg.heave_phase = g.heave_phase;
   msg.landing_possible = g.landing_possible;
   return msg;
 }
@@ -151,6 +158,8 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.rejection_reasons.assign(std::begin(bus::kRejectionNames), std::end(bus::kRejectionNames));
   msg.rejections.assign(s.rejections.begin(), s.rejections.end());
   msg.tilt_active = s.tilt_active;
+  msg.landing_attempts = s.landing_attempts;
+  msg.aborts = s.aborts;
   msg.peer_goal_age = s.peer_goal_age;
   msg.n_costs = static_cast<int32_t>(s.cost_names.size());
   msg.cost_names = s.cost_names;

@@ -83,7 +83,9 @@ class MpcController {
   const Goal& peer() const { return peer_; }
   double peer_goal_age(int64_t utime) const;  // s, -1 if none received
   // An auxiliary function of the OCP at `goal` (see OcpSolver::eval_aux).
-  double eval_aux(const std::string& name, const std::vector<double>& goal) { return solver_.eval_aux(name, goal); }
+  double eval_aux(const std::string& name, const std::vector<double>& goal, double t = 0.0) {
+    return solver_.eval_aux(name, goal, t);
+  }
 
   // The goal of the last successful solve (the initial goal before any).
   const std::vector<double>& goal() const { return goal_; }

@@ -54,7 +54,11 @@ struct Goal {
   Sender sender = Sender::Uav;
   int64_t sequence = 0;
   Vec3 position{};  // m, world
-  double heave_amplitude = 0.0;  // m, deck heave above still water at the goal
+  // The deck's heave about its still-water height (position[2]), s seconds after
+  // utime: heave_amplitude sin(heave_frequency s + heave_phase).
+  double heave_amplitude = 0.0;  // m, >= 0
+  double heave_frequency = 0.0;  // rad/s, >= 0
+  double heave_phase = 0.0;      // rad, at utime
   bool landing_possible = false;
 };
 
@@ -83,6 +87,8 @@ struct Status {
   int32_t failures = 0;
   Rejections rejections{};
   bool tilt_active = false;
+  int32_t landing_attempts = 0;  // multirotor: landings begun and given up
+  int32_t aborts = 0;
   double peer_goal_age = -1.0;  // s
   std::vector<std::string> cost_names;
   std::vector<double> cost_values;

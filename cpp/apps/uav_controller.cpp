@@ -1,6 +1,7 @@
 #include "uav_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace landing {
@@ -21,6 +22,8 @@ UavLandingConfig UavController::read_landing(ParamsFile& file) {
   c.clear_heave = file.integer("landing.clear_heave") != 0;
   c.goal_z_rate = file.number("landing.goal_z_rate");
   if (!(c.goal_z_rate > 0)) file.fail("landing.goal_z_rate", "must be positive");
+  c.abort_deck_speed = file.number("landing.abort_deck_speed");
+  if (!(c.abort_deck_speed > 0)) file.fail("landing.abort_deck_speed", "must be positive");
   return c;
 }
 
@@ -48,8 +51,42 @@ UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file
       failsafe_height_(file.number("failsafe.height")) {
   if (!(failsafe_height_ >= 0)) file.fail("failsafe.height", "must be 0 or more");
   file.finish();
-  mpc_.instance().set_param("h_d", {landing_.config().h_d});  // one key, landing.h_d, for (15) and (25)
-  mpc_.instance().set_samples({}, {});
+  OcpInstance& instance = mpc_.instance();
+  instance.set_param("h_d", {landing_.config().h_d});  // one key, landing.h_d, for (15) and (25)
+  instance.set_samples({}, {});
+  const ControllerConfig& c = mpc_.config();
+  std::vector<double> elapsed(c.horizon_steps);
+  for (int k = 0; k < c.horizon_steps; ++k) elapsed[k] = k * c.dt;
+  instance.set_stage_param("elapsed", elapsed);
+  instance.set_param("horizon_time", {c.horizon_steps * c.dt});
+}
+
+Harmonic UavController::deck_heave(const Goal& usv, int64_t utime) {
+  return Harmonic{usv.heave_amplitude, usv.heave_frequency, usv.heave_phase}.advanced((utime - usv.utime) *
+                                                                                       kSecondsPerMicro);
+}
+
+// J_M^tilt of (24) at t_k = t_c + k dt, k = 1..N, once landing: f_W from the
+// wave map; without one, from the deck's heave as the USV measured it.
+void UavController::set_tilt_samples(double t) {
+  const double weight = landing_.tilt_weight();
+  std::vector<double> times, weights;
+  if (weight > 0) {
+    const ControllerConfig& c = mpc_.config();
+    for (int k = 1; k <= c.horizon_steps; ++k) times.push_back(t + k * c.dt);
+    weights.assign(times.size(), weight);
+  }
+  mpc_.set_tilt_samples(times, weights);
+}
+
+// A landing is given up when its plan would meet a deck moving faster than
+// abort_deck_speed, or when the controller has fallen back on its failsafe law.
+void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave) {
+  if (!landing_.active()) return;
+  const std::optional<double> speed =
+      planned_contact_deck_speed(out.status.predicted_states, kPositionZ, mpc_.config().dt, usv.position[2], heave);
+  const bool rough = speed && std::fabs(*speed) > landing_.config().abort_deck_speed;
+  if (rough || out.status.mode == Mode::Failsafe) landing_.abort();
 }
 
 // Once landing, the goal's height may move only goal_z_rate per control
@@ -74,27 +111,26 @@ VehicleStep UavController::step(const MultirotorState& state) {
   mpc_.begin_step(state.utime, x);
   const double t = state.utime * kSecondsPerMicro;
   const Goal& usv = mpc_.peer();
+  const Harmonic heave = deck_heave(usv, state.utime);
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
 
   OcpInstance& ocp = mpc_.instance();
   ocp.set_param("peer_goal", {usv.position[0], usv.position[1], usv.position[2]});
   ocp.set_param("h_hold", {landing_.hold_height(usv)});
   ocp.set_param("floor", {landing_.goal_floor(usv)});
-  const double weight = landing_.tilt_weight();
-  if (weight > 0) {
-    const int n = mpc_.config().horizon_steps;
-    std::vector<double> times(n), weights(n, weight);
-    for (int k = 1; k <= n; ++k) times[k - 1] = t + k * mpc_.config().dt;  // t_k of (24)
-    mpc_.set_tilt_samples(times, weights);
-  }
+  ocp.set_param("deck", {heave.amplitude, heave.frequency, heave.phase});
+  set_tilt_samples(t);
   bound_goal_height(ocp);
 
   StepOutcome out = mpc_.step(state.utime, x);
+  check_abort(out, usv, heave);
   const Vec3 goal = to_vec3(out.goal);
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
   step.goal.position = goal;
   step.goal.landing_possible = false;
   step.status.tilt_active = landing_.active();
+  step.status.landing_attempts = landing_.attempts();
+  step.status.aborts = landing_.aborts();
   return step;
 }
 

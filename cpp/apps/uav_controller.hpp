@@ -2,7 +2,10 @@
 // While the conditions have not latched, the goal holds h_d above the USV
 // goal; once they have, the holding height drops to the touchdown height and
 // J_M^tilt (24) enters with weight lambda_m at t_k = t_c + k dt, and the
-// goal's height moves at a bounded rate.
+// goal's height moves at a bounded rate. The OCP's flare keeps every contact
+// with the deck soft (python/landing/ocp/uav.py); a landing whose plan meets
+// the deck while it heaves fast is aborted, and tried again once (21)-(23)
+// have held anew.
 #pragma once
 
 #include "landing_conditions.hpp"
@@ -27,6 +30,12 @@ class UavController {
   static UavLandingConfig read_landing(ParamsFile& file);
   VehicleHooks hooks();
   void bound_goal_height(OcpInstance& ocp) const;
+  // The deck's heave as the USV last sent it, its phase carried on to this state's time.
+  static Harmonic deck_heave(const Goal& usv, int64_t utime);
+  void set_tilt_samples(double t);
+  void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave);
+
+  static constexpr int kPositionZ = 2;  // z in the OCP state [p, v, q]
 
   MpcController mpc_;
   UavLanding landing_;

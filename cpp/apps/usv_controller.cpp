@@ -1,6 +1,7 @@
 #include "usv_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace landing {
@@ -55,14 +56,18 @@ void UsvController::set_tilt_samples(double t) {
   mpc_.set_tilt_samples(times, weights);
 }
 
-double UsvController::heave_amplitude(const UsvState& state, const std::vector<double>& goal) {
-  if (mpc_.config().wave_map == WaveMapKind::known) return mpc_.eval_aux("heave_amplitude", goal);
+Harmonic UsvController::deck_heave(const UsvState& state) {
+  const double t = state.utime * kSecondsPerMicro;
+  if (mpc_.config().wave_map == WaveMapKind::known) {
+    const std::vector<double> here{state.eta[0], -state.eta[1]};  // world: NED y flipped
+    return {mpc_.eval_aux("heave_amplitude", here, t), mpc_.eval_aux("heave_frequency", here, t),
+            mpc_.eval_aux("heave_phase", here, t)};
+  }
   deck_heights_.emplace_back(state.utime, state.deck_height - deck_height_);
   const int64_t oldest = state.utime - static_cast<int64_t>(heave_window_ / kSecondsPerMicro);
   while (deck_heights_.front().first < oldest) deck_heights_.pop_front();
-  double highest = 0.0;
-  for (const auto& sample : deck_heights_) highest = std::max(highest, sample.second);
-  return highest;
+  constexpr double kShortestPeriod = 1.0;  // s
+  return fit_harmonic(deck_heights_, M_PI / heave_window_, 2 * M_PI / kShortestPeriod, heave_window_ / 4);
 }
 
 bool UsvController::heading_held() const {
@@ -93,7 +98,10 @@ VehicleStep UsvController::step(const UsvState& state) {
   }
   // The USV cannot choose its height: its goal's z is its deck's still-water height.
   step.goal.position = {goal.at(0), goal.at(1), deck_height_};
-  step.goal.heave_amplitude = heave_amplitude(state, goal);
+  const Harmonic heave = deck_heave(state);
+  step.goal.heave_amplitude = heave.amplitude;
+  step.goal.heave_frequency = heave.frequency;
+  step.goal.heave_phase = heave.phase;
   // (21) with the USV's world position (NED y points the other way).
   step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], eps1_);
   step.status.tilt_active = strategy_ != UsvStrategy::Cooperative;

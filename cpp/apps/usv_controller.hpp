@@ -15,6 +15,7 @@
 #include <string>
 #include <utility>
 
+#include "heave_fit.hpp"
 #include "landing_conditions.hpp"
 #include "mpc_controller.hpp"
 #include "params_file.hpp"
@@ -47,10 +48,11 @@ class UsvController {
   void set_tilt_samples(double t);
   // The planar case: the state bounds hold the yaw rate at 0.
   bool heading_held() const;
-  // How far the deck heaves above still water at `goal` (m): from the analytic wave
-  // with the known map; without it, the highest the measured deck rose over the last
-  // heave_window_ s (where the USV was, which is where its goal leads it).
-  double heave_amplitude(const UsvState& state, const std::vector<double>& goal);
+  // The deck's heave as a harmonic from the state's time on, where the USV is (its
+  // goal may lie half a metre ahead of it, half a radian of the paper's wave): from
+  // the analytic wave with the known map; without it, fitted to the deck heights
+  // measured over the last heave_window_ s, at periods from 1 s to twice the window.
+  Harmonic deck_heave(const UsvState& state);
 
   MpcController mpc_;
   double deck_height_;  // m, world z of the deck in still water

@@ -79,7 +79,7 @@ typedef struct {
   const char* const* state_names;       /* nx entries or NULL */
   const char* const* input_names;       /* nu entries or NULL */
   landing_ocp_group groups[LANDING_OCP_N_GROUPS];
-  /* Auxiliary (goal, p) -> scalar functions, evaluated by the controller at a
+  /* Auxiliary (goal, p, t) -> scalar functions, evaluated by the controller at a
    * solution (not part of the NLP): n_aux names and functions. */
   int n_aux;
   const char* const* aux_names;

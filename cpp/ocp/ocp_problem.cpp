@@ -84,9 +84,10 @@ void OcpProblem::check() const {
   expect_column(failsafe_, true, 1, d_.n_failsafe_ref);
   expect_column(failsafe_, false, 0, d_.nu);
   for (const GeneratedFunction& f : aux_) {
-    expect_counts(f, 2, 1);
+    expect_counts(f, 3, 1);
     expect_column(f, true, 0, d_.ngoal);
     expect_column(f, true, 1, d_.np);
+    expect_column(f, true, 2, 1);
     expect_column(f, false, 0, 1);
   }
   for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {

@@ -11,7 +11,7 @@ namespace landing {
 
 // The groups of (goal, p, t_j) -> l that samples may use.
 constexpr bool is_sample_group(int which) {
-  return which == LANDING_OCP_SAMPLE || which == LANDING_OCP_SAMPLE_LEARNED || which == LANDING_OCP_SAMPLE_LEARNED_ENVELOPE;
+  return which >= LANDING_OCP_SAMPLE && which < LANDING_OCP_N_GROUPS;
 }
 
 // The functions of one group (see ocp_descriptor.h for their signatures).
@@ -50,7 +50,7 @@ class OcpProblem {
   const landing_ocp_param_block& param_block(const std::string& name) const;
   int stage_param_index(const std::string& name) const;
   // Distinct cost names in group order ("track", "coop", "tilt") and each group's index into it.
-  // An auxiliary (goal, p) -> scalar function by name; throws std::invalid_argument if unknown.
+  // An auxiliary (goal, p, t) -> scalar function by name; throws std::invalid_argument if unknown.
   GeneratedFunction& aux(const std::string& name);
   // The failsafe law (x, reference) -> u; throws std::invalid_argument on wrong
   // sizes, std::runtime_error if the generated code fails.

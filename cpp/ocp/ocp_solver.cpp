@@ -155,10 +155,10 @@ void OcpSolver::fill_result(Ipopt::ApplicationReturnStatus status, bool warm,
   for (std::size_t i = 0; i < result_.costs.size(); ++i) result_.costs[i].value = nlp_->costs()[i];
 }
 
-double OcpSolver::eval_aux(const std::string& name, const std::vector<double>& goal) {
+double OcpSolver::eval_aux(const std::string& name, const std::vector<double>& goal, double t) {
   if (static_cast<int>(goal.size()) != problem_.ngoal()) throw std::invalid_argument("eval_aux: goal has the wrong size");
   double out = 0.0;
-  if (!problem_.aux(name)({goal.data(), instance_.p().data()}, {&out})) {
+  if (!problem_.aux(name)({goal.data(), instance_.p().data(), &t}, {&out})) {
     throw std::runtime_error("auxiliary function '" + name + "' failed");
   }
   return out;

@@ -100,8 +100,8 @@ class OcpSolver {
   // left no usable iterate (see warm_startable) the next solve is cold.
   const SolveResult& solve(const std::vector<double>& x_init, double shift_stages);
   const SolveResult& result() const { return result_; }
-  // The auxiliary function `name` of the problem at `goal` and the instance's parameters.
-  double eval_aux(const std::string& name, const std::vector<double>& goal);
+  // The auxiliary function `name` of the problem at `goal`, the instance's parameters and time t (s).
+  double eval_aux(const std::string& name, const std::vector<double>& goal, double t = 0.0);
   // The primal-dual point of the last solve (what the next warm start shifts).
   const PrimalDual& primal_dual() const { return nlp_->solution(); }
 

@@ -15,7 +15,7 @@ decoded and compared with the goals sent):
                which a failed solve's costs and predictions are not held to)
   quaternion   a multirotor quaternion whose norm is off 1 by more than QUATERNION_TOLERANCE
   sender       a goal or status naming another vehicle than its channel's
-  field        another field outside its domain: a negative heave amplitude, an
+  field        another field outside its domain: a negative heave amplitude or frequency, an
                unknown status mode or event kind, a wave map whose size is not the
                OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
@@ -222,10 +222,10 @@ class Gate:
             _finite(msg.eta, msg.nu, msg.propeller_speed, msg.deck_height, msg.measured_attitude)
 
     def _check_goal(self, vehicle: str, msg) -> None:
-        _finite(msg.position, msg.heave_amplitude)
+        _finite(msg.position, msg.heave_amplitude, msg.heave_frequency, msg.heave_phase)
         if msg.sender != SENDERS[vehicle]:
             raise Rejected("sender")
-        if msg.heave_amplitude < 0:
+        if msg.heave_amplitude < 0 or msg.heave_frequency < 0:
             raise Rejected("field")
         if self.area is not None and not all(
             lo <= p <= hi for p, (lo, hi) in zip(msg.position, (self.area[a] for a in "xyz"))

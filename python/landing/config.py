@@ -166,6 +166,13 @@ SCHEMA: dict[str, Any] = {
         "clear_heave": B("hold h_d above the deck's crest (its heave at the USV goal), not its still-water height"),
         "goal_z_rate": F("m/s", "once landing, the multirotor goal's height moves at most this fast (see README)",
                          1e-3, 100),
+        "touchdown_speed": F("m/s", "the flare: the multirotor closes on the deck at most this fast at contact ...",
+                             0, 10, lo_open=True),
+        "flare_time": F("s", "... plus its height above the deck over this time constant (see README)",
+                        0, 100, lo_open=True),
+        "abort_deck_speed": F("m/s", "a landing whose plan meets the deck while it heaves faster than this is "
+                              "aborted: the multirotor climbs back to wait above the deck and tries again", 0, 100,
+                              lo_open=True),
     },
     "area": {
         "x": V(2, "m", "operating area: [min, max] of x (goal bounds)", -AREA, AREA),

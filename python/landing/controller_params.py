@@ -68,6 +68,7 @@ def _uav(cfg: dict) -> dict:
         "param.u_ref": u["input_reference"],
         "param.W": [w * goal_cost_stages(cfg, "uav") for w in u["W"]],
         "param.wave": wave.params(cfg),
+        "param.flare": [land["touchdown_speed"], land["flare_time"]],
         "bounds.x_lower": [-INF] * 3 + [-v for v in speeds] + [-INF] * 4,
         "bounds.x_upper": [INF] * 3 + speeds + [INF] * 4,
         "bounds.u_lower": [u["thrust_bounds"][0], *(-r for r in rates)],
@@ -82,6 +83,7 @@ def _uav(cfg: dict) -> dict:
         "landing.lambda_m": land["lambda_m"],
         "landing.clear_heave": land["clear_heave"],
         "landing.goal_z_rate": land["goal_z_rate"],
+        "landing.abort_deck_speed": land["abort_deck_speed"],
         "failsafe.height": cfg["failsafe"]["height"],
         **_ipopt(cfg, "uav"),
     }

@@ -100,6 +100,12 @@ def path_length(xy: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else 0.0
 
 
+def landing_attempts(status: logs.Series) -> dict:
+    """The multirotor's landings begun (latches of (21)-(23)) and given up, as its last status counts them."""
+    last = status.messages[-1] if len(status) else None
+    return {"landing_attempts": last.landing_attempts if last else 0, "aborts": last.aborts if last else 0}
+
+
 def first_time(series: logs.Series, flag: str) -> float | None:
     """Time of the first message whose boolean field `flag` is set (s)."""
     hits = np.flatnonzero(series[flag]) if len(series) else np.array([])
@@ -164,6 +170,7 @@ def summarize(run: logs.RunLog) -> dict:
         "consensus_time": t_consensus,
         "consensus_x": x_consensus,
         "tilt_active_time": t_tilt,
+        **landing_attempts(run["UAV_STATUS"]),
         # s from the landing latch to touchdown: what lambda_m trades against f_W (Fig. 6)
         "time_to_land": t_touchdown - t_tilt if t_touchdown is not None and t_tilt is not None else None,
         "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
@@ -210,6 +217,8 @@ def format_text(summary: dict) -> str:
         lines.append(f"touchdown at t = {summary['t_touchdown']:.2f} s, x = {td['x']:.2f} m, f_W = {td['f_w']:.4f}, "
                      f"v_rel_z = {td['v_rel_z']:.3f} m/s, v_rel_xy = {td['v_rel_xy']:.3f} m/s, "
                      f"deck tilt {td['deck_tilt_deg']:.1f} deg, {td['edge_margin']:.2f} m inside the deck's edge")
+    if summary["landing_attempts"]:
+        lines.append(f"landing attempts {summary['landing_attempts']}, aborted {summary['aborts']}")
     ct = summary["consensus_time"]
     lines.append(f"consensus (|dx| < {CONSENSUS_TOLERANCE} m) at t = {ct:.2f} s" if ct is not None else "no consensus")
     lines.append(f"USV travelled {summary['usv_distance']:.2f} m; final goals {summary['final_goals']}")

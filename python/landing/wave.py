@@ -36,6 +36,22 @@ def heave_amplitude(x, y, wave):
     return wave[1] * ca.fabs(x - wave[0])
 
 
+def heave_phase(x, y, t, wave):
+    """Phase (rad) of A_W at (x, y) at time t: A_W(x, y, t + s) = heave_amplitude sin(omega s + phase).
+
+    A_W at a point is a sinusoid of frequency omega (wave[2]); its phase follows from the
+    elevation and its rate there, so the deck's heave at a point travels as three numbers
+    (amplitude, frequency, phase) over the radio."""
+    return ca.atan2(wave[2] * elevation(x, y, t, wave), elevation_rate(x, y, t, wave))
+
+
+def harmonic_heave(amplitude, frequency, phase, s):
+    """Height (m) and vertical speed (m/s) of a heave amplitude sin(frequency s + phase), s seconds on:
+    the deck's motion as the USV sends it with its goal (artificial_goal_t)."""
+    angle = frequency * s + phase
+    return amplitude * ca.sin(angle), amplitude * frequency * ca.cos(angle)
+
+
 def elevation_rate(x, y, t, wave):
     """dA_W/dt (m/s) by symbolic differentiation of `elevation`."""
     tt = ca.SX.sym("t")

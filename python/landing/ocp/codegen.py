@@ -14,7 +14,7 @@ own per-instance parameter q (stage: s_k, samples: t_j, otherwise empty):
                                                      d2(sigma l + lam' c)/dz2
 
 l, c and dl/dz are dense; the Jacobian and the Hessian are sparse. The
-definition's auxiliary functions (goal, p) -> scalar go with the values as
+definition's auxiliary functions (goal, p, t) -> scalar go with the values as
 `<vehicle>_aux_<name>`, and so does its failsafe law (x, reference) -> u as
 `<vehicle>_failsafe`. The C
 descriptor `<vehicle>_ocp_descriptor()` (type in cpp/ocp/ocp_descriptor.h)
@@ -35,9 +35,8 @@ import casadi as ca
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.definition import OcpDefinition
 
-COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", "sample": "tilt", "sample_learned": "tilt",
-              "sample_learned_envelope": "tilt"}
 SAMPLE_GROUPS = ("sample", "sample_learned", "sample_learned_envelope")  # the definition's functions of (goal, p, t)
+COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", **{name: "tilt" for name in SAMPLE_GROUPS}}
 KINDS = ("value", "derivatives", "hessian")
 FUNCTION_OPTIONS = {"cse": True}
 
@@ -102,9 +101,10 @@ def aux_symbol(vehicle: str, name: str) -> str:
 
 def aux_functions(d: OcpDefinition) -> list[ca.Function]:
     """The auxiliary functions under their C symbol names."""
-    goal, p = ca.SX.sym("goal", d.ngoal), ca.SX.sym("p", d.np)
+    goal, p, t = ca.SX.sym("goal", d.ngoal), ca.SX.sym("p", d.np), ca.SX.sym("t")
     return [
-        ca.Function(aux_symbol(d.name, name), [goal, p], [fn(goal, p)], ["goal", "p"], [name], FUNCTION_OPTIONS)
+        ca.Function(aux_symbol(d.name, name), [goal, p, t], [fn(goal, p, t)], ["goal", "p", "t"], [name],
+                    FUNCTION_OPTIONS)
         for name, fn in d.aux
     ]
 

@@ -79,7 +79,7 @@ class OcpDefinition:
     sample_learned_envelope: ca.Function  # (goal, p, t) -> (l), the learned map's envelope (t unused)
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
-    # Auxiliary (goal, p) -> scalar functions the controller evaluates at the
+    # Auxiliary (goal, p, t) -> scalar functions the controller evaluates at the
     # solution (not part of the NLP), by name.
     aux: tuple[tuple[str, ca.Function], ...] = ()
     # (x, reference) -> u: the input after too many failed solves (landing.models.failsafe)
@@ -140,8 +140,8 @@ class OcpDefinition:
             raise ValueError(f"{self.name}.stage f has {self.stage.size1_out(1)} rows, expected nx={self.nx}")
         for name, fn in self.aux:
             sizes = [fn.size_in(i) for i in range(fn.n_in())]
-            if sizes != [(self.ngoal, 1), (self.np, 1)] or fn.n_out() != 1 or fn.size_out(0) != (1, 1):
-                raise ValueError(f"{self.name} aux '{name}' must map (goal, p) to a scalar")
+            if sizes != [(self.ngoal, 1), (self.np, 1), (1, 1)] or fn.n_out() != 1 or fn.size_out(0) != (1, 1):
+                raise ValueError(f"{self.name} aux '{name}' must map (goal, p, t) to a scalar")
         if self.failsafe is None:
             raise ValueError(f"{self.name} has no failsafe law")
         fs = self.failsafe
@@ -182,9 +182,17 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
     )
 
 
-def heave_aux(goal: ca.SX, p: ca.SX, wave_params: ca.SX) -> tuple[str, ca.Function]:
-    """The aux `heave_amplitude`: how far the wave lifts the water at the point (goal[0], goal[1])."""
-    return "heave_amplitude", ca.Function("heave", [goal, p], [wave.heave_amplitude(goal[0], goal[1], wave_params)])
+def heave_aux(goal: ca.SX, p: ca.SX, t: ca.SX, wave_params: ca.SX) -> tuple[tuple[str, ca.Function], ...]:
+    """The auxes of the analytic wave's heave at the point (goal[0], goal[1]) at time t: its
+    `heave_amplitude` (how far it lifts the water), `heave_frequency` and `heave_phase`
+    (landing.wave.heave_phase), the deck's motion as the USV sends it with its goal."""
+    x, y = goal[0], goal[1]
+    heave = {
+        "heave_amplitude": wave.heave_amplitude(x, y, wave_params),
+        "heave_frequency": wave_params[2],
+        "heave_phase": wave.heave_phase(x, y, t, wave_params),
+    }
+    return tuple((name, ca.Function(name, [goal, p, t], [value])) for name, value in heave.items())
 
 
 # The learned wave map's blocks (wave_map_t.lcm), laid out and sized by landing.wavemap.kernel.MAP_BLOCKS.

@@ -8,6 +8,15 @@ landing conditions (21)-(23) hold. The holding height in (15) is a live
 parameter: h_d while the multirotor waits, the touchdown height once landing.
 So is the floor of (17): once landing over a heaving deck, the goal may go down
 to the deck's trough, so that the multirotor descends until it meets the deck.
+
+The flare: at every predicted state the multirotor closes on the deck no faster
+than the touchdown speed plus its height above the deck over the flare time,
+
+    (v_z - v_deck) + v_td + (z - z_deck) / tau_f >= 0,
+
+with the deck's motion over the horizon from the harmonic the USV sends with its
+goal (landing.wave.harmonic_heave). Far above the deck it binds nothing; near it,
+the vertical speed relative to the deck falls with the height, to v_td at contact.
 """
 from __future__ import annotations
 
@@ -38,11 +47,19 @@ PARAMS = (
     ParamBlock("W", 3, unit="1/m^2", doc="diagonal of W_m (x, y, z)"),
     ParamBlock("h_d", 1, live=True, unit="m", doc="holding height h_d in the landing function (25), from landing.h_d"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+    ParamBlock("deck", 3, live=True, unit="m, rad/s, rad",
+               doc="the deck's heave about the USV goal's z, as the USV sends it: amplitude, frequency, and its "
+                   "phase at this solve's state"),
+    ParamBlock("horizon_time", 1, live=True, unit="s", doc="N dt: the time of x_N, for its flare"),
+    ParamBlock("flare", 2, unit="m/s, s",
+               doc="touchdown speed relative to the deck, and the flare's time constant (landing.touchdown_speed, "
+                   "landing.flare_time)"),
     *WAVE_MAP_BLOCKS,
 )
-# 0 at k = 0, else 1: the sum (13) and the constraint (18) start at k = 1 (x_0 is
-# the measured state: bounding it would make a state a hair below the goal infeasible)
-STAGE_PARAMS = ("after_start",)
+# after_start: 0 at k = 0, else 1: the sum (13), the constraint (18) and the flare start
+# at k = 1 (x_0 is the measured state: bounding it would make a state a hair below the
+# goal infeasible); elapsed: k dt (s), when x_k lies ahead of the solve's state
+STAGE_PARAMS = ("after_start", "elapsed")
 
 
 def landing_function(e_gz, h_d):
@@ -63,6 +80,13 @@ def definition() -> OcpDefinition:
         e = xk[0:3] - goal
         return ca.dot(Q, e**2)
 
+    def flare(xk, ahead):
+        """>= 0 when x_k, `ahead` s after the state, closes on the predicted deck no faster than the flare allows."""
+        deck = blocks["deck"]
+        heave, heave_rate = wave.harmonic_heave(deck[0], deck[1], deck[2], ahead)
+        touchdown_speed, flare_time = blocks["flare"][0], blocks["flare"][1]
+        return xk[5] - heave_rate + touchdown_speed + (xk[2] - peer[2] - heave) / flare_time
+
     x_next = rk4(multirotor.dynamics(), x, u, dt)
     stage_l = s[0] * tracking(x) + ca.dot(R, (u - u_ref) ** 2)
 
@@ -80,8 +104,10 @@ def definition() -> OcpDefinition:
         ngoal=ng,
         params=PARAMS,
         stage_params=STAGE_PARAMS,
-        stage=ca.Function("uav_stage", [x, u, goal, p, s], [stage_l, x_next, s[0] * (x[2] - goal[2])]),
-        terminal=ca.Function("uav_terminal", [x, goal, p], [tracking(x), x[2] - goal[2]]),
+        stage=ca.Function("uav_stage", [x, u, goal, p, s],
+                          [stage_l, x_next, s[0] * ca.vertcat(x[2] - goal[2], flare(x, s[1]))]),
+        terminal=ca.Function("uav_terminal", [x, goal, p],
+                             [tracking(x), ca.vertcat(x[2] - goal[2], flare(x, blocks["horizon_time"]))]),
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
         sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
         sample_learned=ca.Function("uav_sample_learned", [goal, p, t], [tilt_learned]),
@@ -89,6 +115,6 @@ def definition() -> OcpDefinition:
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
         # the heave at a point given as the goal: how high the failsafe must climb there
-        aux=(heave_aux(goal, p, blocks["wave"]),),
+        aux=heave_aux(goal, p, t, blocks["wave"]),
         failsafe=failsafe.multirotor_hold(),
     )

@@ -70,6 +70,6 @@ def definition() -> OcpDefinition:
                                         [learned_envelope(goal[0], goal[1], blocks)]),
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
-        aux=(heave_aux(goal, p, blocks["wave"]),),
+        aux=heave_aux(goal, p, t, blocks["wave"]),
         failsafe=failsafe.usv_stop(),
     )
