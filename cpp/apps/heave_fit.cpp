@@ -11,10 +11,17 @@ namespace {
 constexpr int kGridPoints = 120;    // log-spaced frequencies over the range
 constexpr int kGoldenSteps = 30;    // refinement about the best grid point
 constexpr double kSecondsPerUs = 1e-6;
+// A fit is trusted only if its amplitude stays within this much of half the range
+// of the heights seen (else it extrapolates a trend, or a cycle not yet seen: a
+// USV speeding up or slowing down meets the waves ever faster or slower), and its
+// weighted RMS residual within this fraction of its amplitude.
+constexpr double kMaxOvershoot = 1.25;
+constexpr double kMaxResidual = 0.1;
 
 struct Fit {
-  double residual = std::numeric_limits<double>::infinity();
-  double a = 0.0, b = 0.0;  // cos and sin coefficients
+  double residual = std::numeric_limits<double>::infinity();  // weighted sum of squares
+  double weight = 0.0;                                        // sum of the weights
+  double c = 0.0, a = 0.0, b = 0.0;  // offset, cos and sin coefficients
 };
 
 // Solves the 3 x 3 normal equations of [1, cos, sin] by Cramer's rule.
@@ -50,6 +57,8 @@ Fit least_squares(const std::deque<std::pair<int64_t, double>>& samples, double 
     x[col] = det(replaced) / d;
   }
   Fit fit;
+  fit.weight = n;
+  fit.c = x[0];
   fit.a = x[1];
   fit.b = x[2];
   // sum of squared residuals: y'y - x'(M x) with M x = rhs at the solution
@@ -59,10 +68,10 @@ Fit least_squares(const std::deque<std::pair<int64_t, double>>& samples, double 
 
 }  // namespace
 
-Harmonic fit_harmonic(const std::deque<std::pair<int64_t, double>>& samples, double min_frequency,
-                      double max_frequency, double memory) {
+std::optional<Harmonic> fit_harmonic(const std::deque<std::pair<int64_t, double>>& samples, double min_frequency,
+                                     double max_frequency, double memory) {
   if (static_cast<int>(samples.size()) < kMinHeaveSamples || !(0 < min_frequency && min_frequency < max_frequency)) {
-    return {};
+    return std::nullopt;
   }
   const double ratio = std::pow(max_frequency / min_frequency, 1.0 / (kGridPoints - 1));
   double best_w = min_frequency, best_residual = std::numeric_limits<double>::infinity();
@@ -96,9 +105,17 @@ Harmonic fit_harmonic(const std::deque<std::pair<int64_t, double>>& samples, dou
   }
   const double w = f1 < f2 ? x1 : x2;
   const Fit fit = least_squares(samples, w, memory);
-  if (!std::isfinite(fit.residual)) return {};
+  const double amplitude = std::hypot(fit.a, fit.b);
+  const auto [lowest, highest] = std::minmax_element(samples.begin(), samples.end(),
+                                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  const double seen = 0.5 * (highest->second - lowest->second);  // half the range of the heights
+  const double rms = std::sqrt(std::max(0.0, fit.residual) / fit.weight);
+  if (!std::isfinite(fit.residual) || !(amplitude > 0) || amplitude > kMaxOvershoot * seen ||
+      rms > kMaxResidual * amplitude) {
+    return std::nullopt;
+  }
   // a cos(w s) + b sin(w s) = A sin(w s + phase): A sin(phase) = a, A cos(phase) = b
-  return {std::hypot(fit.a, fit.b), w, std::atan2(fit.a, fit.b)};
+  return Harmonic{amplitude, w, std::atan2(fit.a, fit.b)};
 }
 
 }  // namespace landing

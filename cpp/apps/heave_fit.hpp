@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <utility>
 
 namespace landing {
@@ -28,9 +29,11 @@ struct Harmonic {
 // USV meets the waves ever more slowly, so the newest heights count most), for w
 // within [min_frequency, max_frequency] rad/s: a grid, then a golden-section
 // search about its best point. The offset c (the hull's trim) is left out of the
-// result. Fewer than kMinHeaveSamples samples: no heave (all 0).
-Harmonic fit_harmonic(const std::deque<std::pair<int64_t, double>>& samples, double min_frequency,
-                      double max_frequency, double memory);
+// result. None with fewer than kMinHeaveSamples samples, or when the heights are
+// no harmonic (see heave_fit.cpp: the fit's amplitude overshoots what was seen,
+// or its residual is large).
+std::optional<Harmonic> fit_harmonic(const std::deque<std::pair<int64_t, double>>& samples, double min_frequency,
+                                     double max_frequency, double memory);
 
 inline constexpr int kMinHeaveSamples = 8;
 

@@ -80,9 +80,12 @@ void UavController::set_tilt_samples(double t) {
 }
 
 // A landing is given up when its plan would meet a deck moving faster than
-// abort_deck_speed, or when the controller has fallen back on its failsafe law.
-void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave) {
-  if (!landing_.active()) return;
+// abort_deck_speed, or when the controller has fallen back on its failsafe law,
+// as long as the multirotor is above the deck's crest. Below it, the landing is
+// committed: a deck rising at up to 1.2 m/s (the paper's wave) would catch it
+// climbing at its 1 m/s.
+void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
+  if (!landing_.active() || z <= usv.position[2] + heave.amplitude) return;
   const std::optional<double> speed =
       planned_contact_deck_speed(out.status.predicted_states, kPositionZ, mpc_.config().dt, usv.position[2], heave);
   const bool rough = speed && std::fabs(*speed) > landing_.config().abort_deck_speed;
@@ -123,7 +126,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
   bound_goal_height(ocp);
 
   StepOutcome out = mpc_.step(state.utime, x);
-  check_abort(out, usv, heave);
+  check_abort(out, usv, heave, state.position[2]);
   const Vec3 goal = to_vec3(out.goal);
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
   step.goal.position = goal;

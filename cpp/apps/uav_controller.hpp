@@ -33,7 +33,7 @@ class UavController {
   // The deck's heave as the USV last sent it, its phase carried on to this state's time.
   static Harmonic deck_heave(const Goal& usv, int64_t utime);
   void set_tilt_samples(double t);
-  void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave);
+  void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
 
   static constexpr int kPositionZ = 2;  // z in the OCP state [p, v, q]
 

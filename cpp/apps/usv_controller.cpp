@@ -67,7 +67,13 @@ Harmonic UsvController::deck_heave(const UsvState& state) {
   const int64_t oldest = state.utime - static_cast<int64_t>(heave_window_ / kSecondsPerMicro);
   while (deck_heights_.front().first < oldest) deck_heights_.pop_front();
   constexpr double kShortestPeriod = 1.0;  // s
-  return fit_harmonic(deck_heights_, M_PI / heave_window_, 2 * M_PI / kShortestPeriod, heave_window_ / 4);
+  const std::optional<Harmonic> fit =
+      fit_harmonic(deck_heights_, M_PI / heave_window_, 2 * M_PI / kShortestPeriod, heave_window_ / 4);
+  if (fit) return *fit;
+  // No harmonic to trust: the deck at its highest rise of the window, standing still.
+  double highest = 0.0;
+  for (const auto& sample : deck_heights_) highest = std::max(highest, sample.second);
+  return {highest, 0.0, M_PI / 2};
 }
 
 bool UsvController::heading_held() const {

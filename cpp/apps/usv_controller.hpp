@@ -51,7 +51,8 @@ class UsvController {
   // The deck's heave as a harmonic from the state's time on, where the USV is (its
   // goal may lie half a metre ahead of it, half a radian of the paper's wave): from
   // the analytic wave with the known map; without it, fitted to the deck heights
-  // measured over the last heave_window_ s, at periods from 1 s to twice the window.
+  // measured over the last heave_window_ s, at periods from 1 s to twice the window;
+  // where they make no harmonic, the deck standing still at its highest rise.
   Harmonic deck_heave(const UsvState& state);
 
   MpcController mpc_;

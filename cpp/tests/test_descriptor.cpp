@@ -55,7 +55,7 @@ TEST(path_constraints_may_be_empty) {
   CHECK(usv.nh(LANDING_OCP_TERMINAL) == 0);
   CHECK(usv.nh(LANDING_OCP_GOAL) == 0);
   const OcpProblem uav(ocp_descriptor("uav"));
-  CHECK(uav.nh(LANDING_OCP_STAGE) == 1);
+  CHECK(uav.nh(LANDING_OCP_STAGE) == 2);  // (18) and the flare
   CHECK(uav.nh(LANDING_OCP_GOAL) == 1);
 }
 

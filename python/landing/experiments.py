@@ -8,6 +8,8 @@ fig6  a lambda_m sweep over three latch phases: f_W at touchdown against the tim
 wavemap  Calm with the wave map known, learned online (landing.wavemap) and none, on the
          paper's wave and on a second one (another calm line and period), and the learned
          map against the true f_W at a few times
+touchdown  how each run meets the deck, judged by [touchdown]: the strategies, Calm with
+         each wave map, and Calm through the link faults (Fig. 4's losses, drops, delay)
 
 Every run is an ordinary `landing run` in its own folder, on its own LCM port,
 named by a hash of its resolved scenario and of the code; a folder whose
@@ -110,6 +112,17 @@ EXPERIMENTS: dict[str, list[Run]] = {
     "fig5": _lambda_m_runs(LAMBDA_M_ALTITUDE, LATCH_HOLD_TIMES[1:2]),
     "fig6": _lambda_m_runs(LAMBDA_M_SWEEP, LATCH_HOLD_TIMES),
     "wavemap": _wave_map_runs(),
+    "touchdown": [
+        Run("Cooperative", "cooperative"),
+        Run("Calm", "calm"),
+        Run("Calm, learned map (seed 1)", "calm", ("wave_map=learned",)),
+        Run("Calm, no map", "calm", ("wave_map=none",)),
+        Run("Ride the Wave", "ride_the_wave"),
+        Run("Calm, loss from 0.02 s", "calm", (f"link.loss_windows=[[0.02, {LOSS}]]",)),
+        Run("Calm, loss from 5 s", "calm", (f"link.loss_windows=[[5.0, {LOSS}]]",)),
+        Run("Calm, 50 % of goals dropped", "calm", ("link.drop_probability=0.5",)),
+        Run("Calm, 200 ms delay, 50 ms jitter", "calm", ("link.delay=0.2", "link.jitter=0.05")),
+    ],
 }
 
 
@@ -251,7 +264,7 @@ def _wave_map_comparison(results, path: Path) -> None:
     for ax, name in zip(axes[0], WAVES):
         for kind, colour in zip(WAVE_MAPS, ("tab:blue", "tab:orange", "tab:green")):
             for i, (run, _, s) in enumerate(r for r in results if r[0].label.startswith(f"{name}, {kind}")):
-                if not s["landed"]:
+                if s["touchdown"] is None:
                     continue
                 point = (s["t_touchdown"], s["mean_f_w_at_touchdown"])
                 ax.plot(*point, markers[kind], ms=8, color=colour, label=kind if i == 0 else None)
@@ -283,18 +296,49 @@ FIGURES = {
     "fig5": lambda res, out: _altitudes(res, out / "fig5_altitude.png"),
     "fig6": lambda res, out: _lambda_m_tradeoff(res, out / "fig6_lambda_m.png"),
     "wavemap": _wave_map_figures,
+    "touchdown": lambda res, out: _touchdown_figure(res, out / "touchdown.png"),
 }
 
+def _touchdown_figure(results, path: Path) -> None:
+    """Each run's touchdown against the limits: vertical speed relative to the deck and the
+    deck's tilt, one marker per outcome, the [touchdown] limits as lines."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    limits = results[0][0].resolved()["touchdown"]
+    markers = {"landed": "o", "hard_landing": "X", "off_deck": "s"}
+    for run, _, s in results:
+        td = s["touchdown"]
+        if td is None or s["outcome"] not in markers:
+            continue
+        point = (abs(td["v_rel_z"]), td["deck_tilt_deg"])
+        ax.plot(*point, markers[s["outcome"]], ms=8, color="tab:green" if s["landed"] else "tab:red")
+        ax.annotate(run.label, point, fontsize=7, xytext=(5, 3), textcoords="offset points")
+    ax.axvline(limits["max_v_rel_z"], color="k", lw=0.8, ls="--", label="touchdown.max_v_rel_z")
+    ax.axhline(limits["max_deck_tilt"], color="k", lw=0.8, ls=":", label="touchdown.max_deck_tilt")
+    ax.set(xlabel="|v_rel,z| at contact (m/s)", ylabel="deck tilt at contact (deg)",
+           title="Touchdowns against the limits (green: landed; red: a limit broken)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    plots.save(fig, path)
+
+
 # summary figures reported per run in results.json / results.md
-COLUMNS = ("landed", "t_touchdown", "f_w", "usv_distance", "consensus_time", "consensus_x", "tilt_active_time",
-           "time_to_land", "mean_f_w_at_touchdown")
+COLUMNS = ("outcome", "t_touchdown", "x", "v_rel_z", "v_rel_xy", "deck_tilt_deg", "landing_attempts", "aborts",
+           "f_w", "usv_distance", "consensus_time", "consensus_x", "tilt_active_time", "time_to_land",
+           "mean_f_w_at_touchdown")
 
 
 def _row(s: dict) -> dict:
     td = s.get("touchdown") or {}
     return {
+        "outcome": s["outcome"],
         "landed": s["landed"],
         "t_touchdown": s["t_touchdown"],
+        "x": td.get("x"),
+        "v_rel_z": td.get("v_rel_z"),
+        "v_rel_xy": td.get("v_rel_xy"),
+        "deck_tilt_deg": td.get("deck_tilt_deg"),
+        "landing_attempts": s["landing_attempts"],
+        "aborts": s["aborts"],
         "f_w": td.get("f_w"),
         "usv_distance": s["usv_distance"],
         "consensus_time": s["consensus_time"],

@@ -388,24 +388,34 @@ TEST(the_learned_map_moves_the_calm_goal_off_rough_water_and_the_known_map_ignor
   CHECK(known.controller.step(usv_start()).goal.position == known_with_map.controller.step(usv_start()).goal.position);
 }
 
-TEST(without_the_known_map_the_usv_reports_the_highest_deck_rise_of_the_window_as_its_heave) {
+TEST(without_the_known_map_the_usv_sends_the_heave_fitted_to_its_measured_deck) {
   Usv learned{"usv_calm_learned"};  // learning.heave_window = 10 s
   UsvState s = usv_start();
-  auto heave_at = [&](int64_t utime, double deck) {
-    s.utime = utime;
-    s.deck_height = deck;
-    return learned.controller.step(s).goal.heave_amplitude;
-  };
-  CHECK_NEAR(heave_at(0, 0.4), 0.4, 1e-12);  // the deck 0.4 m above still water (deck_height = 0)
-  CHECK_NEAR(heave_at(100000, -0.7), 0.4, 1e-12);  // a trough does not lower it
-  CHECK_NEAR(heave_at(5000000, 0.1), 0.4, 1e-12);
-  CHECK_NEAR(heave_at(10000000, 0.1), 0.4, 1e-12);  // 10 s on: the first rise is still in the window
-  CHECK_NEAR(heave_at(10000001, 0.1), 0.1, 1e-12);  // and now it is not
-  Usv known{"usv_calm_known"};  // the analytic wave's heave at the goal, whatever the deck does
+  auto deck = [](double t) { return 0.03 - 0.4 * std::sin(0.8 * t + 0.3); };  // 3 cm of trim: left out
+  Goal goal;
+  for (int k = 0; k <= 40; ++k) {  // 4 s at the USV's 10 Hz
+    s.utime = k * 100000;
+    s.deck_height = deck(k * 0.1);
+    goal = learned.controller.step(s).goal;
+  }
+  CHECK_NEAR(goal.heave_amplitude, 0.4, 1e-6);
+  CHECK_NEAR(goal.heave_frequency, 0.8, 1e-6);
+  const Harmonic sent{goal.heave_amplitude, goal.heave_frequency, goal.heave_phase};
+  for (double ahead : {0.0, 0.7, 2.0}) CHECK_NEAR(sent.height(ahead), deck(4.0 + ahead) - 0.03, 1e-5);
+
+  Usv known{"usv_calm_known"};  // the analytic wave where the USV is, whatever its deck does
   UsvState k = usv_start();
+  k.utime = 1500000;
+  k.eta[0] = 12.0;
   k.deck_height = 5.0;
-  const VehicleStep out = known.controller.step(k);
-  CHECK_NEAR(out.goal.heave_amplitude, 0.05 * std::fabs(out.goal.position[0] - 40.0), 1e-9);
+  const Goal at_12 = known.controller.step(k).goal;
+  CHECK_NEAR(at_12.heave_amplitude, 0.05 * 28.0, 1e-9);
+  CHECK_NEAR(at_12.heave_frequency, M_PI / 5, 1e-12);
+  // A_W = -(1/20)(x - 40) sin(pi/5 (t + 2x)) at x = 12 m, from t = 1.5 s on
+  const Harmonic wave{at_12.heave_amplitude, at_12.heave_frequency, at_12.heave_phase};
+  for (double ahead : {0.0, 1.3}) {
+    CHECK_NEAR(wave.height(ahead), -0.05 * (12.0 - 40.0) * std::sin(M_PI / 5 * (1.5 + ahead + 24.0)), 1e-9);
+  }
 }
 
 RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned")

@@ -1,4 +1,8 @@
-// The landing conditions (21)-(23) and the latch of UavLanding.
+// The landing conditions (21)-(23), the latch of UavLanding and its abort.
+#include <cmath>
+#include <optional>
+#include <vector>
+
 #include "check.hpp"
 #include "landing_conditions.hpp"
 
@@ -10,7 +14,7 @@ namespace {
 // that the switch of tilt_weight() shows.
 const UavLandingConfig kConfig{/*h_d=*/1.0, /*touchdown_hold_height=*/0.0, /*eps2=*/0.1,
                                /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0, /*clear_heave=*/true,
-                               /*goal_z_rate=*/1.0};
+                               /*goal_z_rate=*/1.0, /*abort_deck_speed=*/0.15};
 constexpr double kPeriod = 0.02;  // s, the multirotor's 50 Hz control period
 
 // A USV goal on a deck 0.3 m up: the holding point is 1.3 m up.
@@ -86,7 +90,7 @@ TEST(no_condition_alone_is_enough) {
   }
 }
 
-TEST(once_latched_stays_latched) {
+TEST(once_latched_stays_latched_until_aborted) {
   UavLanding landing(kConfig);
   const double since = run(landing, 0.0, 5.0);
   CHECK(landing.active());
@@ -100,6 +104,41 @@ TEST(once_latched_stays_latched) {
   }
   CHECK(landing.active());
   CHECK(landing.active_since() == since);
+  CHECK(landing.attempts() == 1 && landing.aborts() == 0);
+}
+
+TEST(an_abort_waits_for_the_conditions_to_hold_anew_and_counts_the_next_attempt) {
+  UavLanding landing(kConfig);
+  const double first = run(landing, 0.0, 5.0);
+  landing.abort();
+  CHECK(!landing.active() && landing.attempts() == 1 && landing.aborts() == 1);
+  CHECK(landing.hold_height(usv_goal(true)) == kConfig.h_d);  // back to waiting above the deck
+  CHECK(landing.tilt_weight() == 0.0);
+  // (21)-(23) held before the abort count for nothing: hold_time from the next update
+  CHECK_NEAR(run(landing, first + kPeriod, 10.0), first + kPeriod + kConfig.hold_time, 1e-9);
+  CHECK(landing.attempts() == 2 && landing.aborts() == 1);
+  landing.abort();
+  landing.abort();  // no landing under way: nothing to give up
+  CHECK(landing.aborts() == 2);
+}
+
+TEST(the_planned_contact_is_the_first_predicted_state_on_or_below_the_deck) {
+  const Harmonic heave{0.5, 1.0, 0.0};  // the deck 0.5 sin(s) m about still water at z = 0.2 m
+  const double dt = 0.1;
+  auto plan = [&](double above) {  // heights `above` the deck at k = 0..20, crossing it at k = 10
+    std::vector<std::vector<double>> states;
+    for (int k = 0; k <= 20; ++k) states.push_back({0, 0, 0.2 + heave.height(k * dt) + above * (10 - k) / 10});
+    return states;
+  };
+  const std::optional<double> speed = planned_contact_deck_speed(plan(0.3), 2, dt, 0.2, heave);
+  CHECK(speed.has_value());
+  CHECK_NEAR(*speed, 0.5 * std::cos(1.0), 1e-12);  // at k = 10, s = 1 s
+  std::vector<std::vector<double>> above = plan(0.3);
+  for (auto& row : above) row[2] += 0.31;
+  CHECK(!planned_contact_deck_speed(above, 2, dt, 0.2, heave).has_value());
+  std::vector<std::vector<double>> measured_below = plan(0.3);
+  measured_below[0][2] = -5.0;  // x_0 is the measured state, not the plan
+  CHECK_NEAR(*planned_contact_deck_speed(measured_below, 2, dt, 0.2, heave), 0.5 * std::cos(1.0), 1e-12);
 }
 
 TEST(each_condition_holds_up_to_its_own_tolerance) {
