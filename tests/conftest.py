@@ -34,6 +34,13 @@ def completed(runs: dict, name: str) -> dict:
     return s
 
 
+def assert_soft_touchdown(s: dict) -> None:
+    """The run of summary `s` met the deck within every limit of [touchdown] but, perhaps, the deck's tilt:
+    what the landing law guarantees whatever the strategy (the Cooperative one is blind to the waves' tilt)."""
+    assert s["outcome"] in ("landed", "hard_landing"), s["outcome"]
+    assert [v["limit"] for v in s["violations"]] in ([], ["touchdown.max_deck_tilt"]), s["violations"]
+
+
 def landing_run(out, *args, **popen):
     cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", "cooperative", "--out", str(out), *args]
     return subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)

@@ -5,10 +5,10 @@ publishes thousands of random and mutated messages on every channel of
 landing.channels: random bytes, truncated messages, other types' fingerprints,
 valid encodings with a NaN or an infinity, stale and far-future times, goals
 outside the operating area, non-unit quaternions, goals and statuses naming the
-wrong vehicle, negative heave amplitudes, unknown status modes and event kinds,
+wrong vehicle, negative heave amplitudes and frequencies, unknown status modes and event kinds,
 wave maps of the wrong size or with a hyperparameter that is not positive.
 Each is made from the newest real message of its channel and breaks exactly one
-rule. The run must still land with consensus; every process must count what it
+rule. The run must still touch down softly with consensus; every process must count what it
 rejected; the log reader must leave out exactly the fuzz, each message for the
 reason it was made for; and what it keeps must equal an unfuzzed run's to the bit.
 """
@@ -26,13 +26,13 @@ import lcm
 import numpy as np
 import pytest
 
-from conftest import finished, landing_run
+from conftest import assert_soft_touchdown, finished, landing_run
 from landing import bus, channels, config, logs, messages, summary
 from landing.channels import MAX_LEAD_US
 
 SEED = 20240604
 RATE = 750  # fuzz messages per second of simulated time (paced by the run, however fast it goes)
-# fuzz ends here, before the touchdown (7.15 s), so that none is in flight when the run ends and its logger stops
+# fuzz ends here, before the touchdown (14.6 s), so that none is in flight when the run ends and its logger stops
 FUZZ_UNTIL_US = 5_000_000
 FUTURE_MARGIN_US = 1_000_000  # beyond the bounds, for the simulated time that passes while a message is on its way
 FAR = 10**12  # us, how far stale and future times may go
@@ -45,7 +45,7 @@ DOUBLES = {  # the fields each channel's rule holds finite
     "usv_state_t": ("eta", "nu", "propeller_speed", "deck_height"),
     "multirotor_command_t": ("thrust", "body_rate"),
     "usv_command_t": ("propeller_speed",),
-    "artificial_goal_t": ("position", "heave_amplitude"),
+    "artificial_goal_t": ("position", "heave_amplitude", "heave_frequency", "heave_phase"),
     "controller_status_t": ("peer_goal_age", "prediction_dt"),
     "sim_event_t": ("position", "f_w", "v_rel"),
     "ocp_problem_t": ("x_init", "p", "w_start", "lambda_start"),
@@ -199,8 +199,10 @@ class Fuzzer(threading.Thread):
                 m.weight = m.weight[:m.n_support] + [0.0] * (m.n_support - len(m.weight))
             elif kind == "MAP":
                 m.hyper[rng.randrange(m.n_hyper)] = -rng.uniform(0.0, 1e3)
-            else:
+            elif rng.random() < 0.5:
                 m.heave_amplitude = -rng.uniform(1e-9, 1e3)
+            else:
+                m.heave_frequency = -rng.uniform(1e-9, 1e3)
         elif mutation == "stale":
             self._stale(m, kind)
         elif mutation == "future":
@@ -295,10 +297,11 @@ def test_thousands_of_fuzz_messages_reached_every_channel(runs):
     assert set(per_channel) == set(CHANNEL_NAMES)
 
 
-def test_the_fuzzed_run_still_lands_with_consensus(runs):
+def test_the_fuzzed_run_still_touches_down_softly_with_consensus(runs):
     _, fuzzed, _ = runs
     s = _summary(fuzzed)
-    assert s["complete"] and s["failure"] is None and s["landed"]
+    assert s["complete"] and s["failure"] is None
+    assert_soft_touchdown(s)
     assert s["consensus_time"] is not None
     final = s["final_goals"]
     assert abs(final["uav"][0] - final["usv"][0]) < summary.CONSENSUS_TOLERANCE

@@ -19,6 +19,7 @@ from landing.wavemap import gp, kernel
 N = 20
 WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]
 AFTER_START = [0.0] + [1.0] * (N - 1)
+ELAPSED = [0.1 * k for k in range(N)]  # s, k dt
 OPTIONS = {"tol": 1e-10, "max_iter": 3000, "linear_solver": "mumps"}
 SUCCEEDED, ACCEPTABLE = 0, 1  # Ipopt's ApplicationReturnStatus
 
@@ -55,9 +56,12 @@ UAV = Instance(
         "W": [1000.0, 1000.0, 100.0],
         "h_d": [1.0],
         "wave": WAVE,
+        "deck": [1.0, math.pi / 5, 0.3],  # the paper's wave at the USV goal x = 20 m
+        "horizon_time": [N * 0.1],
+        "flare": [0.25, 1.0],
         **NO_MAP,
     },
-    stage_params={"after_start": AFTER_START},
+    stage_params={"after_start": AFTER_START, "elapsed": ELAPSED},
     x_init=[30.0, 0.0, 5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
     cold_input=[9.81, 0.0, 0.0, 0.0],
     cold_goal=[35.0, 0.0, 0.0],
@@ -92,6 +96,12 @@ USV_HELD = dataclasses.replace(USV, bounds=HEADING_HELD)
 CASES = {
     "uav": UAV,
     "usv": USV,
+    # Landing: 0.8 m above a deck that heaves 0.4 m and rises now, the goal free to go down to its
+    # trough (h_hold = floor = 0.4 m below still water): the flare binds the descent.
+    "uav_flare": dataclasses.replace(
+        UAV, params={**UAV.params, "peer_goal": [30.0, 0.0, 0.0], "h_hold": [-0.4], "floor": [0.4],
+                     "deck": [0.4, math.pi / 5, 0.0]},
+        x_init=[30.0, 0.0, 0.8, 0.0, 0.0, -0.5, 1.0, 0.0, 0.0, 0.0], cold_goal=[30.0, 0.0, 0.0]),
     # J_M^tilt (24): t_k = k dt, lambda_m = 1e4, the multirotor goal guessed 1 m above the USV's.
     "uav_tilt": dataclasses.replace(
         UAV, cold_goal=[20.0, 0.0, 1.0], samples=[(0.1 * k, 1e4) for k in range(1, N + 1)]
@@ -151,3 +161,21 @@ def test_cpp_primal_equals_casadi(case, linear_solver, tmp_path):
         assert cpp[f"cost_{name}"][0] == pytest.approx(value, rel=1e-8, abs=1e-8), name
     assert sum(reference_costs.values()) == pytest.approx(cpp["objective"][0], rel=1e-8)
     assert (reference_costs["tilt"] > 0) == bool(instance.samples)
+
+
+def test_the_flare_binds_the_descent_onto_a_rising_deck():
+    """In the landing case the solution closes on the deck at exactly the flare's speed limit near it."""
+    instance = CASES["uav_flare"]
+    w, stats, _ = solve_with_casadi(instance)
+    assert stats["return_status"] == "Solve_Succeeded"
+    d = get_definition("uav")
+    stride = d.nx + d.nu
+    amplitude, frequency, phase = instance.params["deck"]
+    speed, flare_time = instance.params["flare"]
+    slack = []
+    for k in range(1, N):
+        x = w[d.ngoal + k * stride: d.ngoal + k * stride + d.nx]
+        height, rate = (float(v) for v in wave.harmonic_heave(amplitude, frequency, phase, 0.1 * k))
+        slack.append(x[5] - rate + speed + (x[2] - height) / flare_time)
+    assert min(slack) > -1e-8  # never faster than the flare allows
+    assert min(slack) < 1e-6  # and it binds: the goal below the deck pulls it down as fast as allowed

@@ -27,5 +27,10 @@ foreach(vehicle uav usv)
   set_target_properties(${vehicle}_mpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/cpp")
 endforeach()
 
+add_executable(landing_logger landing_logger.cpp)
+target_link_libraries(landing_logger PRIVATE landing_msgs_cpp)  # and so LCM
+target_compile_options(landing_logger PRIVATE -Wall -Wextra)
+set_target_properties(landing_logger PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/cpp")
+
 add_subdirectory(tests)
 add_subdirectory(tools)

@@ -41,8 +41,14 @@ inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("W", {1000, 1000, 100});
   instance.set_param("h_d", {1});
   instance.set_param("wave", kWave);
+  instance.set_param("deck", {1.0, M_PI / 5, 0.3});  // the wave's heave at the USV goal
+  instance.set_param("horizon_time", {instance.horizon() * 0.1});
+  instance.set_param("flare", {0.25, 1.0});
   set_empty_wave_map(instance);
   instance.set_stage_param("after_start", after_start_flags(instance.horizon()));
+  std::vector<double> elapsed(instance.horizon());
+  for (int k = 0; k < instance.horizon(); ++k) elapsed[k] = 0.1 * k;
+  instance.set_stage_param("elapsed", elapsed);
   instance.set_bounds(Block::input, {2, -6, -6, -6}, {20, 6, 6, 6});
   return {{30, 0, 5, 0, 0, 0, 1, 0, 0, 0}, {9.81, 0, 0, 0}, {35, 0, 0}};
 }

@@ -1,6 +1,6 @@
 """Run one scenario: logger, both controllers and the simulator, supervised.
 
-`landing run --scenario cooperative` starts lcm-logger, uav_mpc, usv_mpc and
+`landing run --scenario cooperative` starts landing_logger, uav_mpc, usv_mpc and
 the simulator on an LCM port of their own, waits for the simulator to finish,
 then writes summary.json and the figures into --out (default: a new folder
 under runs/). A process that dies ends the run with a message naming it and
@@ -22,34 +22,27 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-import lcm
-
 from landing import config, controller_params, logs, paths, plots, summary
 
 LCM_GROUP = "239.255.76.67"
 # Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a
-# lockstep run goes faster than real time, and at the default 208 kB lcm-logger
+# lockstep run goes faster than real time, and at the default 208 kB the logger
 # dropped a few messages in bursts (setup-system.sh raises rmem_max when it may).
 LCM_RECEIVE_BUFFER = 2**21
-# lcm-logger runs above everything else. LCM queues at most 30 messages for a
-# subscriber and drops the newest beyond that (lcm-proj/lcm#345); a lockstep bus
-# carries some 4000 messages a second, so a logger kept off the CPU for 8 ms lost
-# messages (1 run in 15 of the link tests). Where permitted (root, CAP_SYS_NICE)
-# the logger gets a real-time priority, which ended the losses; in lockstep the
-# simulator and controllers run niced, which alone made them rarer.
+# The logger (cpp/apps/landing_logger.cpp) queues without limit what it has not yet
+# written: lcm-logger's queue of 30 messages lost bursts of a lockstep bus (some
+# 4000 messages a second) even at a real-time priority. Where permitted (root,
+# CAP_SYS_NICE) it still runs above everything else, and in lockstep the simulator
+# and controllers run niced, so that its queue stays short.
 LOCKSTEP_NICENESS = 19
 LOGGER_RT_PRIORITY = 10
+LOGGER = "landing_logger"
 STOP_GRACE = 5.0  # s a child gets to exit after a signal before it is killed
 POLL = 0.05  # s between looks at the children
 
 
 class LaunchError(RuntimeError):
     """The run could not start or did not finish; the message says why."""
-
-
-def lcm_binary(name: str) -> Path:
-    """A real LCM tool from the wheel (not its Python wrapper, which drops signals)."""
-    return Path(lcm.__file__).resolve().parents[1] / "bin" / name
 
 
 def free_port() -> int:
@@ -72,7 +65,7 @@ def lcm_url(port: int) -> str:
 
 
 def _logger_priority() -> list[str]:
-    """The prefix that runs lcm-logger at a real-time priority, if this process may grant one."""
+    """The prefix that runs the logger at a real-time priority, if this process may grant one."""
     prefix = ["chrt", "-f", str(LOGGER_RT_PRIORITY)]
     try:
         permitted = subprocess.run([*prefix, "true"], capture_output=True).returncode == 0
@@ -125,8 +118,8 @@ class Children:
     def stop_all(self, order: list[str]) -> None:
         for name in order:
             if name in self.procs:
-                # lcm-logger flushes its file on SIGINT; the others exit on SIGTERM
-                self.stop(name, signal.SIGINT if name == "lcm-logger" else signal.SIGTERM)
+                # the logger writes what it still holds and closes its file on SIGINT; the others exit on SIGTERM
+                self.stop(name, signal.SIGINT if name == LOGGER else signal.SIGTERM)
         for f in self._files:
             f.close()
 
@@ -148,7 +141,7 @@ def _out_dir(arg: Path | None, scenario: str) -> Path:
 
 def _check_built() -> dict[str, Path]:
     binaries = {"uav_mpc": paths.controller_binary("uav"), "usv_mpc": paths.controller_binary("usv"),
-                "lcm-logger": lcm_binary("lcm-logger")}
+                LOGGER: paths.build_dir() / "cpp" / LOGGER}
     missing = [f"{name} ({path})" for name, path in binaries.items() if not path.is_file()]
     if missing:
         raise LaunchError(f"not built: {', '.join(missing)}; run `make build`")
@@ -161,7 +154,7 @@ def _wait_for_file(path: Path, children: Children, timeout: float = 10.0) -> Non
         if (ended := children.first_exit()) is not None:
             raise LaunchError(f"{ended[0]} exited with status {ended[1]} at start:\n{children.tail(ended[0])}")
         if time.monotonic() > deadline:
-            raise LaunchError(f"lcm-logger did not create {path} within {timeout} s")
+            raise LaunchError(f"{LOGGER} did not create {path} within {timeout} s")
         time.sleep(POLL)
 
 
@@ -211,8 +204,8 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     previous = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     single_thread = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # deterministic and no oversubscription
     try:
-        children.start("lcm-logger", [*_logger_priority(), str(binaries["lcm-logger"]),
-                                      f"--lcm-url={url}", "-f", "-q", str(out_dir / "log.lcm")])
+        children.start(LOGGER, [*_logger_priority(), str(binaries[LOGGER]), "--lcm-url", url,
+                                "--out", str(out_dir / "log.lcm")])
         _wait_for_file(out_dir / "log.lcm", children)
         niced = [] if realtime else ["nice", "-n", str(LOCKSTEP_NICENESS)]
         for vehicle in ("uav", "usv"):
@@ -237,7 +230,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         failure = f"interrupted by {exc}"
     finally:
         time.sleep(0.2)  # let the logger receive the last messages
-        children.stop_all(["simulator", "uav_mpc", "usv_mpc", "lcm-logger"])
+        children.stop_all(["simulator", "uav_mpc", "usv_mpc", LOGGER])
         for s, handler in previous.items():
             signal.signal(s, handler)
     run_log = logs.read(out_dir / "log.lcm")

@@ -393,7 +393,7 @@ TEST(without_the_known_map_the_usv_sends_the_heave_fitted_to_its_measured_deck) 
   UsvState s = usv_start();
   auto deck = [](double t) { return 0.03 - 0.4 * std::sin(0.8 * t + 0.3); };  // 3 cm of trim: left out
   Goal goal;
-  for (int k = 0; k <= 40; ++k) {  // 4 s at the USV's 10 Hz
+  for (int k = 0; k <= 80; ++k) {  // 8 s at the USV's 10 Hz: a whole period
     s.utime = k * 100000;
     s.deck_height = deck(k * 0.1);
     goal = learned.controller.step(s).goal;
@@ -401,7 +401,21 @@ TEST(without_the_known_map_the_usv_sends_the_heave_fitted_to_its_measured_deck) 
   CHECK_NEAR(goal.heave_amplitude, 0.4, 1e-6);
   CHECK_NEAR(goal.heave_frequency, 0.8, 1e-6);
   const Harmonic sent{goal.heave_amplitude, goal.heave_frequency, goal.heave_phase};
-  for (double ahead : {0.0, 0.7, 2.0}) CHECK_NEAR(sent.height(ahead), deck(4.0 + ahead) - 0.03, 1e-5);
+  for (double ahead : {0.0, 0.7, 2.0}) CHECK_NEAR(sent.height(ahead), deck(8.0 + ahead) - 0.03, 1e-5);
+  // half a period seen: no harmonic to trust yet, the deck standing at its highest rise
+  Usv fresh{"usv_calm_learned"};
+  for (int k = 0; k <= 30; ++k) {
+    s.utime = k * 100000;
+    s.deck_height = deck(k * 0.1);
+    goal = fresh.controller.step(s).goal;
+  }
+  CHECK(goal.heave_frequency == 0.0);
+  double highest = 0.0;
+  for (int k = 0; k <= 30; ++k) highest = std::max(highest, deck(k * 0.1));
+  CHECK_NEAR(goal.heave_amplitude, highest, 1e-12);
+  const Harmonic standing{goal.heave_amplitude, goal.heave_frequency, goal.heave_phase};
+  CHECK_NEAR(standing.height(1.0), highest, 1e-12);
+  CHECK(standing.rate(1.0) == 0.0);
 
   Usv known{"usv_calm_known"};  // the analytic wave where the USV is, whatever its deck does
   UsvState k = usv_start();

@@ -79,6 +79,8 @@ Goal goal_sample(Sender sender) {
   g.sequence = (int64_t{1} << 40) + 7;
   g.position = {20.4, -1e-9, 1.3000000000000003};
   g.heave_amplitude = sender == Sender::Usv ? 0.18000000000000002 : 0.0;
+  g.heave_frequency = sender == Sender::Usv ? 0.6283185307179586 : 0.0;
+  g.heave_phase = sender == Sender::Usv ? -2.9000000000000004 : 0.0;
   g.landing_possible = sender == Sender::Usv;
   return g;
 }
@@ -105,7 +107,8 @@ bool same(const WaveMap& a, const WaveMap& b) {
 
 bool same(const Goal& a, const Goal& b) {
   return a.utime == b.utime && a.sender == b.sender && a.sequence == b.sequence && same_bits(a.position, b.position) &&
-         same_bits(a.heave_amplitude, b.heave_amplitude) && a.landing_possible == b.landing_possible;
+         same_bits(a.heave_amplitude, b.heave_amplitude) && same_bits(a.heave_frequency, b.heave_frequency) &&
+         same_bits(a.heave_phase, b.heave_phase) && a.landing_possible == b.landing_possible;
 }
 
 // Every double of a message, to corrupt one at a time.
@@ -139,7 +142,7 @@ std::vector<double*> doubles(landing_msgs::wave_map_t& m) {
 }
 
 std::vector<double*> doubles(landing_msgs::artificial_goal_t& m) {
-  return {&m.position[0], &m.position[1], &m.position[2], &m.heave_amplitude};
+  return {&m.position[0], &m.position[1], &m.position[2], &m.heave_amplitude, &m.heave_frequency, &m.heave_phase};
 }
 
 // Returns how many of the corrupted messages from_lcm did not reject as non_finite (should be 0).
@@ -264,13 +267,16 @@ TEST(a_goal_from_an_unknown_sender_is_rejected) {
   }
 }
 
-TEST(a_goal_with_a_negative_heave_amplitude_is_rejected) {
-  landing_msgs::artificial_goal_t m = to_lcm(goal_sample(Sender::Usv));
-  m.heave_amplitude = -1e-300;
-  const auto goal = from_lcm(m);
-  CHECK(!goal && goal.reason() == Rejection::field);
-  m.heave_amplitude = 0.0;
-  CHECK(from_lcm(m));
+TEST(a_goal_with_a_negative_heave_amplitude_or_frequency_is_rejected) {
+  for (double landing_msgs::artificial_goal_t::*field :
+       {&landing_msgs::artificial_goal_t::heave_amplitude, &landing_msgs::artificial_goal_t::heave_frequency}) {
+    landing_msgs::artificial_goal_t m = to_lcm(goal_sample(Sender::Usv));
+    m.*field = -1e-300;
+    const auto goal = from_lcm(m);
+    CHECK(!goal && goal.reason() == Rejection::field);
+    m.*field = 0.0;
+    CHECK(from_lcm(m));
+  }
 }
 
 TEST(decode_tells_bytes_of_another_type_from_bytes_that_do_not_decode) {
