@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import finished, landing_run, no_process_left, wait_for_child
+from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child
 from landing import logs, summary
 from landing.messages import sim_event_t
 from landing.paths import REPO_ROOT
@@ -36,7 +36,8 @@ def test_goals_reach_consensus_and_the_multirotor_touches_down(two_runs):
     s = json.loads((two_runs[0] / "summary.json").read_text())
     assert s["complete"] and s["failure"] is None
     assert s["consensus_time"] is not None and s["consensus_time"] < 60
-    assert s["landed"] and 0 < s["t_touchdown"] < 60
+    assert 0 < s["t_touchdown"] < 60
+    assert_soft_touchdown(s)  # the Cooperative strategy is blind to the tilt, not to the flare
     final = s["final_goals"]
     assert abs(final["uav"][0] - final["usv"][0]) < summary.CONSENSUS_TOLERANCE
     run = logs.read(two_runs[0])
@@ -87,6 +88,7 @@ def test_a_controller_that_dies_ends_the_run_naming_it(tmp_path):
     assert "usv_mpc exited with status -9" in err
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["complete"] is False and "usv_mpc" in s["failure"]
+    assert s["outcome"] == "aborted_run" and not s["landed"]
     assert (tmp_path / "log.lcm").stat().st_size > 0
     no_process_left(tmp_path)
 

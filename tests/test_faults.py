@@ -7,7 +7,7 @@ import subprocess
 import lcm
 import numpy as np
 
-from conftest import finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
+from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
 from landing import config, logs, plots, summary
 from landing.messages import controller_status_t, sim_event_t
 
@@ -52,7 +52,8 @@ def test_a_silent_controller_is_lost_its_multirotor_climbs_clear_and_it_rejoins(
     assert np.abs(uav["position"][lost][-1, 0:2] - x0[0:2]).max() < 1.0
     # meanwhile the USV's controller kept the USV, and after the rejoin the vehicles land together
     assert not (s["controllers"]["usv"]["failures"])
-    assert s["landed"] and s["complete"]
+    assert s["complete"]
+    assert_soft_touchdown(s)
     final = s["final_goals"]
     assert abs(final["uav"][0] - final["usv"][0]) < 0.1
     assert len(usv) > 0
@@ -77,7 +78,8 @@ def test_a_killed_controller_is_restarted_and_its_vehicle_still_lands(tmp_path):
     before = goal["position"][goal.t < loss["lost"]][-1]
     after = goal["position"][goal.t > loss["lost"]]
     assert np.abs(after[:10, 0:2] - before[0:2]).max() < 1.0
-    assert s["landed"] and s["complete"]
+    assert s["complete"]
+    assert_soft_touchdown(s)
     no_process_left(tmp_path)
 
 

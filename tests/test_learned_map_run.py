@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import completed, execute_runs
+from conftest import assert_soft_touchdown, completed, execute_runs
 from landing import wave
 from landing.experiments import OTHER_WAVE, Run
 from landing.wavemap.message import from_message
@@ -12,7 +12,8 @@ from landing.wavemap.message import from_message
 RUNS = {
     "learned": Run("calm, learned map", "calm", ("wave_map=learned",)),
     "none": Run("calm, no map", "calm", ("wave_map=none",)),
-    "cooperative": Run("cooperative, no map", "cooperative", ("wave_map=none",)),
+    # with Calm's landing law (its abort), so that only the USV's strategy differs
+    "cooperative": Run("cooperative, no map", "cooperative", ("wave_map=none", "landing.abort_deck_speed=0.15")),
     "other_learned": Run("calm, other wave, learned map", "calm", (*OTHER_WAVE, "wave_map=learned")),
     "other_none": Run("calm, other wave, no map", "calm", (*OTHER_WAVE, "wave_map=none")),
 }
@@ -35,7 +36,8 @@ def test_with_the_learned_map_calm_heads_for_calmer_water_and_lands(runs, learne
     """On the other wave the calm line (15 m) lies between the vehicles, so even the known map
     gains less there: 0.36 of no map's mean f_W at the touchdown spot (landing experiments)."""
     with_map, without = completed(runs, learned), completed(runs, none)
-    assert with_map["landed"] and without["landed"]
+    assert with_map["landed"]  # within every [touchdown] limit
+    assert_soft_touchdown(without)  # in rough water, blind to its tilt
     assert with_map["mean_f_w_at_touchdown"] < 0.8 * without["mean_f_w_at_touchdown"]
     assert with_map["usv_distance"] > without["usv_distance"]
 

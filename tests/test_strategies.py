@@ -4,10 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import completed, execute_runs
+from conftest import assert_soft_touchdown, completed, execute_runs
 from landing import config
 from landing.experiments import Run
 
+NO_ABORT = ("landing.hold_time=3.0", "landing.abort_deck_speed=100.0")
 RUNS = {
     "cooperative": Run("cooperative", "cooperative"),
     "calm": Run("calm", "calm"),
@@ -15,11 +16,14 @@ RUNS = {
     "calm_lambda_s_1e6": Run("calm, lambda_s = 1e6", "calm", ("usv.lambda_s=1e6",)),
     "ride": Run("ride the wave", "ride_the_wave"),
     "loss_at_5s": Run("calm, 10 s link loss from 5 s", "calm", ("link.loss_windows=[[5.0, 10.0]]",)),
-    # a 3 s latch switches J_M^tilt on while f_W at the USV goal is rising (t = 29.4 s)
-    "latch_3s_lambda_m_0": Run("calm, latch 3 s, lambda_m = 0", "calm", ("landing.hold_time=3.0", "landing.lambda_m=0.0")),
-    "latch_3s_lambda_m_6e3": Run("calm, latch 3 s, lambda_m = 6e3", "calm",
-                                 ("landing.hold_time=3.0", "landing.lambda_m=6e3")),
-    "latch_3s": Run("calm, latch 3 s, lambda_m = 1e4", "calm", ("landing.hold_time=3.0",)),
+    # a 3 s latch switches J_M^tilt on while f_W at the USV goal is rising (t = 29.4 s); without
+    # the abort, so that J_M^tilt alone times the touchdown, as in the paper
+    "latch_3s_lambda_m_0": Run("calm, latch 3 s, lambda_m = 0", "calm", (*NO_ABORT, "landing.lambda_m=0.0")),
+    "latch_3s_lambda_m_6e3": Run("calm, latch 3 s, lambda_m = 6e3", "calm", (*NO_ABORT, "landing.lambda_m=6e3")),
+    "latch_3s": Run("calm, latch 3 s, lambda_m = 1e4", "calm", NO_ABORT),
+    # the same untimed landing with the abort on: it gives the rough contacts up and tries again
+    "latch_3s_lambda_m_0_abort": Run("calm, latch 3 s, lambda_m = 0, abort", "calm",
+                                     ("landing.hold_time=3.0", "landing.lambda_m=0.0")),
 }
 
 
@@ -31,8 +35,10 @@ def runs(tmp_path_factory):
 
 def test_calm_lands_in_calmer_water_than_cooperative_after_a_longer_trip(runs):
     calm, coop = completed(runs, "calm"), completed(runs, "cooperative")
-    assert calm["landed"] and coop["landed"]
-    assert calm["touchdown"]["f_w"] < coop["touchdown"]["f_w"]
+    assert calm["landed"] and calm["outcome"] == "landed"  # within every [touchdown] limit
+    assert_soft_touchdown(coop)  # blind to the tilt, but never faster than the flare allows
+    # how calm the water is where they land: f_W over a wave period (the instant of contact
+    # says less, since the flare meets the deck as it turns)
     assert calm["mean_f_w_at_touchdown"] < 0.2 * coop["mean_f_w_at_touchdown"]
     assert calm["usv_distance"] > coop["usv_distance"] + 10.0
     # Calm heads for the calm line x = 40 m of the paper's wave
@@ -48,7 +54,7 @@ def test_ride_the_wave_goal_keeps_moving_with_the_wave(runs):
     speed = np.polyfit(goal.t[late], x, 1)[0]
     assert abs(speed) > 0.3
     assert np.ptp(x) > 10.0
-    assert not ride["landed"]
+    assert ride["outcome"] == "no_touchdown"
 
 
 def _holds_over(t, series_t, values, window):
@@ -74,7 +80,7 @@ def test_tilt_m_switches_on_only_after_the_landing_conditions_hold(runs):
 
 def test_a_10_s_goal_link_loss_is_survived_and_ends_in_touchdown(runs):
     s, log = completed(runs, "loss_at_5s"), runs["loss_at_5s"][1]
-    assert s["landed"]
+    assert s["landed"] and s["outcome"] == "landed"
     relayed = log["USV_GOAL_RELAYED"]
     assert not ((relayed.t >= 5.05) & (relayed.t < 15.0)).any(), "no goal crosses the link while it is down"
     final = s["final_goals"]
@@ -94,7 +100,7 @@ def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
 
 def test_tilt_m_times_the_touchdown_for_calmer_water_than_lambda_m_0_from_the_same_state(runs):
     timed, blind = completed(runs, "latch_3s"), completed(runs, "latch_3s_lambda_m_0")
-    assert timed["landed"] and blind["landed"]
+    assert timed["touchdown"] is not None and blind["touchdown"] is not None
     t_on = timed["tilt_active_time"]
     assert t_on == blind["tilt_active_time"]
     # the same state when the landing starts: lambda_m acts only from the latch on
@@ -104,13 +110,30 @@ def test_tilt_m_times_the_touchdown_for_calmer_water_than_lambda_m_0_from_the_sa
         assert np.array_equal(a[field][a.t <= t_on], b[field][b.t <= t_on])
     assert timed["touchdown"]["f_w"] < 0.5 * blind["touchdown"]["f_w"]
     assert timed["t_touchdown"] > blind["t_touchdown"]  # it waited for the calmer moment
+    assert timed["landed"] and blind["outcome"] == "hard_landing"  # the blind one tilts beyond the limit
+    assert [v["limit"] for v in blind["violations"]] == ["touchdown.max_deck_tilt"]
 
 
 def test_larger_lambda_m_trades_a_longer_wait_for_a_calmer_touchdown(runs):
     # Fig. 6: as lambda_m grows, the tilt at touchdown falls and the wait from the latch grows
     sweep = [completed(runs, n) for n in ("latch_3s_lambda_m_0", "latch_3s_lambda_m_6e3", "latch_3s")]
-    assert all(s["landed"] for s in sweep)
+    assert all(s["touchdown"] is not None for s in sweep)
     f_w = [s["touchdown"]["f_w"] for s in sweep]
     wait = [s["time_to_land"] for s in sweep]
     assert f_w[0] > f_w[1] > f_w[2]
     assert wait[0] < wait[1] < wait[2]
+
+
+def test_an_untimed_landing_gives_up_rough_contacts_climbs_back_and_lands_within_the_limits(runs):
+    s, log = completed(runs, "latch_3s_lambda_m_0_abort"), runs["latch_3s_lambda_m_0_abort"][1]
+    assert s["landed"], s["violations"]  # without the abort the same landing tilts beyond the limit (above)
+    assert s["aborts"] >= 1 and s["landing_attempts"] == s["aborts"] + 1
+    status, uav = log["UAV_STATUS"], log["UAV_STATE"]
+    landing = status["tilt_active"].astype(int)
+    aborted = status.t[np.flatnonzero(np.diff(landing) < 0) + 1]
+    assert len(aborted) == s["aborts"]
+    hold = config.load("calm")["landing"]["h_d"]
+    for t in aborted:  # each abort climbs back to wait h_d above the deck's crest (0.4 m here)
+        after = (uav.t >= t) & (uav.t <= t + 2.5)
+        z = uav["position"][after, 2]
+        assert z.max() > z[0] + 0.5 and z.max() > hold
