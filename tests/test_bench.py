@@ -18,7 +18,7 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_agrees_with_the_contro
     assert "ratio baseline / uav_mpc" in done.stdout
     results = json.loads((tmp_path / "bench.json").read_text())
     entry = results["horizons"]["20"]
-    assert entry["landed"]
+    assert entry["outcome"] in ("landed", "hard_landing")  # the run went on to its touchdown
     for vehicle in ("uav", "usv"):
         c = entry["controllers"][vehicle]
         assert c["solves"] > 0 and c["peak_rss_mb"] > 0 and 0 < c["eval_share"] < 1

@@ -91,7 +91,8 @@ def test_a_10_s_goal_link_loss_is_survived_and_ends_in_touchdown(runs):
 def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
     # Fig. 3: as lambda_s grows, the tilt at the landing spot falls and the USV travels further
     sweep = [completed(runs, n) for n in ("calm_lambda_s_1e3", "calm", "calm_lambda_s_1e6")]
-    assert all(s["landed"] for s in sweep)
+    for s in sweep:  # the smallest lambda_s lands in rough water, where the tilt may break its limit
+        assert_soft_touchdown(s)
     mean_f_w = [s["mean_f_w_at_touchdown"] for s in sweep]
     distance = [s["usv_distance"] for s in sweep]
     assert mean_f_w[0] > 2 * mean_f_w[1] > 4 * mean_f_w[2]

@@ -51,7 +51,7 @@ void UsvController::set_tilt_samples(double t) {
   if (strategy_ == UsvStrategy::RideTheWave) {
     const ControllerConfig& c = mpc_.config();
     for (int k = 1; k <= c.horizon_steps; ++k) times.push_back(t + k * c.dt);
-    weights.assign(times.size(), lambda_s_);
+    weights.assign(times.size(), lambda_s_ / (calm_samples_ + 1));
   }
   mpc_.set_tilt_samples(times, weights);
 }

@@ -7,8 +7,9 @@
 //   calm           eq. (20): the mean over one period of f_W, samples
 //                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1)
 //                  (the learned map: its envelope, the slow spatial part);
-//   ride_the_wave  the sum over the prediction, t_k = t_c + k dt, k = 1..N,
-//                  weight lambda_s each.
+//   ride_the_wave  (20) with its mean over a period replaced by the sum over
+//                  the prediction, t_k = t_c + k dt, k = 1..N: each weight
+//                  lambda_s / (N_W + 1), (20)'s own factor.
 #pragma once
 
 #include <deque>

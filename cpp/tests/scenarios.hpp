@@ -59,6 +59,7 @@ inline Start configure_usv(OcpInstance& instance) {
   instance.set_param("dt", {0.1});
   instance.set_param("Q", {1000, 1000});
   instance.set_param("R", {0.1, 0.1});
+  instance.set_param("R_thrust", {0.1, 0.1});
   instance.set_param("W", {1000, 0});
   instance.set_param("wave", kWave);
   set_empty_wave_map(instance);

@@ -135,7 +135,7 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, record: bool,
     summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False)
     cfg = config.load(str(run_dir / "scenario.json"))
     entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
-             "landed": summary["landed"], "wave_map": cfg["wave_map"], "controllers": {}}
+             "outcome": summary["outcome"], "wave_map": cfg["wave_map"], "controllers": {}}
     for v in VEHICLES:
         entry["controllers"][v] = controller_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
         if record:
@@ -177,7 +177,7 @@ def tables(results: dict) -> str:
     runs.append((f"N = {learned['horizon_steps']}, wave_map = learned", learned))
     for title, entry in runs:
         lines += [f"{title}: {entry['sim_time_s']:.1f} s simulated in {entry['wall_time_s']:.1f} s of wall time"
-                  f" ({'landed' if entry['landed'] else 'no touchdown'})", "",
+                  f" (outcome: {entry['outcome']})", "",
                   "| controller | solves | cold ms | median ms | p95 ms | p99 ms | max ms | iterations median/max |"
                   " in generated code | over period | peak RSS MB |",
                   "|---|---|---|---|---|---|---|---|---|---|---|"]

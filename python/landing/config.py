@@ -201,7 +201,9 @@ SCHEMA: dict[str, Any] = {
         "initial_goal": V(2, "m", "initial artificial goal [x, y], world frame", -AREA, AREA),
         "deck_height": F("m", "landing deck above the hull reference point; the USV goal's z", -10, 10),
         "Q": V(2, "1/m^2", "diagonal of Q_s (x, y)", 0, 1e9),
-        "R": V(2, "1/(rad/s)^2", "diagonal of R_s (propeller speeds)", 0, 1e9),
+        "R": V(2, "1/(rad/s)^2", "diagonal of R_s on the commanded propeller speeds", 0, 1e9),
+        "R_thrust": V(2, "1/N^2", "diagonal of R_s on the thrusts of those speeds (the paper's input u^s = tau, "
+                      "forces)", 0, 1e9),
         "W": V(2, "1/m^2", "diagonal of W_s (x, y)", 0, 1e9),
         "propeller_bounds": V(2, "rad/s", "[min, max] commanded propeller speed", -1000, 1000),
         "yaw_rate_bound": F("rad/s", "bound on |r| in the prediction (0 keeps the heading: the paper is planar)", 0, 10),

@@ -112,6 +112,7 @@ def _usv(cfg: dict) -> dict:
         "heave_window": cfg["learning"]["heave_window"],
         "param.Q": s["Q"],
         "param.R": s["R"],
+        "param.R_thrust": s["R_thrust"],
         "param.W": [w * goal_cost_stages(cfg, "usv") for w in s["W"]],
         "param.wave": wave.params(cfg),
         "bounds.x_lower": [-INF] * 5 + [-s["yaw_rate_bound"]] + [-INF] * (nx - 6),

@@ -10,6 +10,9 @@ wavemap  Calm with the wave map known, learned online (landing.wavemap) and none
          map against the true f_W at a few times
 touchdown  how each run meets the deck, judged by [touchdown]: the strategies, Calm with
          each wave map, and Calm through the link faults (Fig. 4's losses, drops, delay)
+readings the three strategies under each reading of the paper's costs (which terms count per
+         stage, what R_s weighs, the Ride-the-Wave weight, eps_1), against the paper's four
+         numbers; its table is readings.md
 
 Every run is an ordinary `landing run` in its own folder, on its own LCM port,
 named by a hash of its resolved scenario and of the code; a folder whose
@@ -24,6 +27,7 @@ import functools
 import hashlib
 import json
 import os
+import platform
 import subprocess
 import sys
 import threading
@@ -102,6 +106,35 @@ def _lambda_m_runs(values, hold_times) -> list[Run]:
             for h in hold_times for v in values]
 
 
+# Readings of the paper's costs: overrides for all three strategies, and for one of them only.
+# Scaled goal terms stand for the tracking sums' integral (each stage cost times dt = 0.1 s):
+# only the costs' ratios matter. A Ride-the-Wave weight per sample is lambda_s / (N_W + 1).
+ONCE = ("ocp.goal_costs_per_stage=false",)
+ON_SPEEDS = ("usv.R=[0.1,0.1]", "usv.R_thrust=[0.0,0.0]")
+INTEGRAL = (*ONCE, "uav.W=[10000.0,10000.0,1000.0]", "usv.W=[10000.0,0.0]")
+READINGS: dict[str, tuple[tuple[str, ...], dict[str, tuple[str, ...]]]] = {
+    "as written: goal terms once, R_s on the propeller speeds": ((*ONCE, *ON_SPEEDS), {}),
+    "goal terms per stage, R_s on the speeds (the default before)": (ON_SPEEDS, {}),
+    "integral: goal terms x 1/dt, R_s on the speeds": ((*INTEGRAL, *ON_SPEEDS), {"calm": ("usv.lambda_s=1e6",)}),
+    "multirotor at 50 Hz (N = 100), goal terms once, R_s on the speeds":
+        ((*ONCE, *ON_SPEEDS, "uav.horizon_steps=100"), {}),
+    "goal terms once, R_s on the thrusts": (ONCE, {}),
+    "goal terms per stage, R_s on the thrusts (the default)": ((), {}),
+    "integral, R_s on the thrusts": (INTEGRAL, {"calm": ("usv.lambda_s=1e6",)}),
+    "the default with eps_1 = 0.1 m": (("landing.eps1=0.1",), {}),
+    "the default, Ride the Wave at lambda_s per sample": ((), {"ride_the_wave": ("usv.lambda_s=1.01e7",)}),
+    "the default, Ride the Wave at weight 1 per sample (the sum as written)":
+        ((), {"ride_the_wave": ("usv.lambda_s=101.0",)}),
+    "per stage, R_s on the speeds in (rev/s)^2": (("usv.R=[0.002533,0.002533]", "usv.R_thrust=[0.0,0.0]"), {}),
+}
+STRATEGIES = ("cooperative", "calm", "ride_the_wave")
+
+
+def _reading_runs() -> list[Run]:
+    return [Run(f"{name} | {scenario}", scenario, (*common, *only.get(scenario, ())))
+            for name, (common, only) in READINGS.items() for scenario in STRATEGIES]
+
+
 EXPERIMENTS: dict[str, list[Run]] = {
     "fig2": [Run("Cooperative", "cooperative"), Run("Calm", "calm"), Run("Ride the Wave", "ride_the_wave")],
     "fig3": _sweep("calm", "usv.lambda_s", LAMBDA_S, "lambda_s"),
@@ -123,6 +156,7 @@ EXPERIMENTS: dict[str, list[Run]] = {
         Run("Calm, 50 % of goals dropped", "calm", ("link.drop_probability=0.5",)),
         Run("Calm, 200 ms delay, 50 ms jitter", "calm", ("link.delay=0.2", "link.jitter=0.05")),
     ],
+    "readings": _reading_runs(),
 }
 
 
@@ -297,7 +331,51 @@ FIGURES = {
     "fig6": lambda res, out: _lambda_m_tradeoff(res, out / "fig6_lambda_m.png"),
     "wavemap": _wave_map_figures,
     "touchdown": lambda res, out: _touchdown_figure(res, out / "touchdown.png"),
+    "readings": lambda res, out: (out / "readings.md").write_text(_readings_table(res)),
 }
+
+# The paper's four numbers (Section V), against which the readings are measured.
+PAPER = {"cooperative consensus": "~5 s", "calm converges": "~36 m", "J_M^tilt on": "~15 s",
+         "ride the wave consensus": "~4.9 m"}
+
+
+def _readings_table(results) -> str:
+    """One row per reading: the paper's four numbers as its three runs give them."""
+    by_reading: dict[str, dict[str, dict]] = {}
+    for run, _, s in results:
+        reading, scenario = run.label.split(" | ")
+        by_reading.setdefault(reading, {})[scenario] = s
+
+    def num(v, unit):
+        return "-" if v is None else f"{v:.1f} {unit}"
+
+    header = ("| reading | Cooperative: goals agree / vehicles arrived | Calm: lands at (x, t) | J_M^tilt on "
+              "| Ride the Wave: goals agree at | failed solves |")
+    lines = [stamp(), "", header, "|---|---|---|---|---|---|",
+             f"| the paper | {PAPER['cooperative consensus']} | {PAPER['calm converges']} | {PAPER['J_M^tilt on']} "
+             f"| {PAPER['ride the wave consensus']} | |"]
+    for reading, s in by_reading.items():
+        coop, calm, ride = (s[name] for name in STRATEGIES)
+        td = calm["touchdown"]
+        landed = f"{td['x']:.1f} m, {calm['t_touchdown']:.1f} s ({calm['outcome']})" if td else calm["outcome"]
+        failures = sum(x["controllers"][v]["failures"] for x in (coop, calm, ride) for v in ("uav", "usv"))
+        lines.append(f"| {reading} | {num(coop['consensus_time'], 's')} / {num(coop['arrival_time'], 's')} "
+                     f"| {landed} | {num(calm['tilt_active_time'], 's')} | {num(ride['consensus_x'], 'm')} "
+                     f"| {failures} |")
+    return "\n".join(lines) + "\n"
+
+
+def stamp() -> str:
+    """Which code on which machine measured a results page."""
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=paths.REPO_ROOT, capture_output=True, text=True).stdout.strip()
+
+    commit = git("rev-parse", "--short", "HEAD") or "unknown"
+    dirty = " with uncommitted changes" if git("status", "--porcelain", "--untracked-files=no") else ""
+    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), platform.machine()) if Path("/proc/cpuinfo").exists() else ""
+    return f"Measured by `landing experiments` at commit {commit}{dirty}, on {os.cpu_count()} x {cpu}."
+
 
 def _touchdown_figure(results, path: Path) -> None:
     """Each run's touchdown against the limits: vertical speed relative to the deck and the
@@ -323,8 +401,8 @@ def _touchdown_figure(results, path: Path) -> None:
 
 # summary figures reported per run in results.json / results.md
 COLUMNS = ("outcome", "t_touchdown", "x", "v_rel_z", "v_rel_xy", "deck_tilt_deg", "landing_attempts", "aborts",
-           "f_w", "usv_distance", "consensus_time", "consensus_x", "tilt_active_time", "time_to_land",
-           "mean_f_w_at_touchdown")
+           "f_w", "usv_distance", "consensus_time", "consensus_x", "arrival_time", "tilt_active_time",
+           "time_to_land", "mean_f_w_at_touchdown")
 
 
 def _row(s: dict) -> dict:
@@ -343,6 +421,7 @@ def _row(s: dict) -> dict:
         "usv_distance": s["usv_distance"],
         "consensus_time": s["consensus_time"],
         "consensus_x": s.get("consensus_x"),
+        "arrival_time": s.get("arrival_time"),
         "tilt_active_time": s.get("tilt_active_time"),
         "time_to_land": s.get("time_to_land"),
         "mean_f_w_at_touchdown": s.get("mean_f_w_at_touchdown"),
@@ -354,7 +433,7 @@ def _markdown(results: dict) -> str:
     def cell(v):
         return "-" if v is None else f"{v:.3g}" if isinstance(v, float) else str(v)
 
-    lines = []
+    lines = [stamp(), ""]
     for name, rows in results.items():
         lines += [f"### {name}", "", "| run | " + " | ".join(COLUMNS) + " |", "|---" * (len(COLUMNS) + 1) + "|"]
         lines += ["| " + r["run"] + " | " + " | ".join(cell(r[c]) for c in COLUMNS) + " |" for r in rows]

@@ -34,6 +34,23 @@ def consensus(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> tuple[float
     return float(t[hits[0]]), float((x_uav[hits[0]] + x_usv[hits[0]]) / 2)
 
 
+def arrival(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> float | None:
+    """First time (s) the goals' x agree within `tol` and each vehicle is within `tol` of its own
+    goal horizontally: both have arrived where they agreed to meet (at the USV's 10 Hz)."""
+    uav, usv, goal_m, goal_s = run["UAV_STATE"], run["USV_STATE"], run["UAV_GOAL"], run["USV_GOAL"]
+    if not all(len(s) for s in (uav, usv, goal_m, goal_s)):
+        return None
+    t = usv.t
+    g_m = np.column_stack([_latest_at(t, goal_m.t, goal_m["position"][:, i]) for i in (0, 1)])
+    g_s = np.column_stack([_latest_at(t, goal_s.t, goal_s["position"][:, i]) for i in (0, 1)])
+    p_m = np.column_stack([_latest_at(t, uav.t, uav["position"][:, i]) for i in (0, 1)])
+    p_s = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]])  # world: NED y flipped
+    near = ((np.abs(g_m[:, 0] - g_s[:, 0]) < tol) & (np.linalg.norm(p_m - g_m, axis=1) < tol)
+            & (np.linalg.norm(p_s - g_s, axis=1) < tol))
+    hits = np.flatnonzero(near)
+    return float(t[hits[0]]) if hits.size else None
+
+
 PERCENTILES = {"median": 50, "p99": 99, "max": 100}
 
 
@@ -169,6 +186,7 @@ def summarize(run: logs.RunLog) -> dict:
         "mean_f_w_at_touchdown": touchdown_values.get("mean_f_w"),
         "consensus_time": t_consensus,
         "consensus_x": x_consensus,
+        "arrival_time": arrival(run),
         "tilt_active_time": t_tilt,
         **landing_attempts(run["UAV_STATUS"]),
         # s from the landing latch to touchdown: what lambda_m trades against f_W (Fig. 6)

@@ -244,17 +244,21 @@ THRUST_SMOOTHING = 10.0
 COEFFICIENT_BLEND = 1.0  # rad/s
 
 
-def _thrust_forces(n, p: OtterParams, smoothing: float = 0.0):
-    """Generalised propeller force in surge, sway, yaw (N, N, N m)."""
+def propeller_thrust(n, p: OtterParams = PARAMS, smoothing: float = 0.0):
+    """Thrust (N) of each propeller at speed n (rad/s): Fossen's k n|n|, or the MPC's smoothed map."""
     if smoothing:
         # the coefficient too goes from k_neg to k_pos smoothly, within +-COEFFICIENT_BLEND:
         # switched at n = 0, the slope of the map would jump there (k_neg s to k_pos s), a
         # kink Ipopt stalls on when braking
         size = ca.sqrt(n**2 + smoothing**2)
         k = 0.5 * (p.k_pos + p.k_neg) + 0.5 * (p.k_pos - p.k_neg) * n / ca.sqrt(n**2 + COEFFICIENT_BLEND**2)
-        thrust = k * n * size
-    else:
-        thrust = ca.if_else(n > 0, p.k_pos, p.k_neg) * n * ca.fabs(n)
+        return k * n * size
+    return ca.if_else(n > 0, p.k_pos, p.k_neg) * n * ca.fabs(n)
+
+
+def _thrust_forces(n, p: OtterParams, smoothing: float = 0.0):
+    """Generalised propeller force in surge, sway, yaw (N, N, N m)."""
+    thrust = propeller_thrust(n, p, smoothing)
     return ca.vertcat(thrust[0] + thrust[1], 0, -p.y_prop[0] * thrust[0] - p.y_prop[1] * thrust[1])
 
 

@@ -3,7 +3,10 @@
 The prediction model is the Otter's surge-sway-yaw reduction with propeller
 lag (`landing.models.otter.reduced_dynamics`, state in NED). Goals are in the
 world frame (x north, y west), so the tracking output is C x = [x_ned, -y_ned].
-Tracking (14) with the input cost about zero propeller speed, co-operation
+Tracking (14) with the input cost about zero propeller speed and zero thrust
+(R_s of the paper weighs its input u^s = tau, forces: `R_thrust` on each propeller's
+thrust at the commanded speed, with the prediction's thrust map; `R` on the speed
+itself), co-operation
 (19) about the multirotor goal received over the radio, and the tilt term as
 a sampled cost over the goal: the controller picks the sample times and
 weights of the strategy (Calm: one wave period, weight lambda_s / (N_W + 1);
@@ -30,7 +33,8 @@ PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="multirotor artificial goal, world frame"),
     ParamBlock("dt", 1, unit="s", doc="prediction step"),
     ParamBlock("Q", 2, unit="1/m^2", doc="diagonal of Q_s (x, y)"),
-    ParamBlock("R", 2, unit="s^2/rad^2", doc="diagonal of R_s (propeller speeds)"),
+    ParamBlock("R", 2, unit="s^2/rad^2", doc="diagonal of R_s on the propeller speeds"),
+    ParamBlock("R_thrust", 2, unit="1/N^2", doc="diagonal of R_s on the propeller thrusts"),
     ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
     *WAVE_MAP_BLOCKS,
@@ -48,6 +52,8 @@ def definition() -> OcpDefinition:
     sym = symbols(nx, nu, ng, PARAMS, STAGE_PARAMS)
     x, u, goal, p, s, t, blocks = sym.x, sym.u, sym.goal, sym.p, sym.s, sym.t, sym.blocks
     peer, dt, Q, R, W = blocks["peer_goal"], blocks["dt"], blocks["Q"], blocks["R"], blocks["W"]
+    thrust = otter.propeller_thrust(u, smoothing=otter.THRUST_SMOOTHING)  # N, as the prediction has it
+    input_cost = ca.dot(R, u**2) + ca.dot(blocks["R_thrust"], thrust**2)
 
     def tracking(xk):
         return ca.dot(Q, (world_position(xk) - goal) ** 2)
@@ -61,7 +67,7 @@ def definition() -> OcpDefinition:
         ngoal=ng,
         params=PARAMS,
         stage_params=STAGE_PARAMS,
-        stage=ca.Function("usv_stage", [x, u, goal, p, s], [s[0] * tracking(x) + ca.dot(R, u**2), x_next, none]),
+        stage=ca.Function("usv_stage", [x, u, goal, p, s], [s[0] * tracking(x) + input_cost, x_next, none]),
         terminal=ca.Function("usv_terminal", [x, goal, p], [tracking(x), none]),
         goal=ca.Function("usv_goal", [goal, p], [ca.dot(W, (goal - peer[0:2]) ** 2), none]),
         sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
