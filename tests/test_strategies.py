@@ -8,7 +8,10 @@ from conftest import assert_soft_touchdown, completed, execute_runs
 from landing import config
 from landing.experiments import Run
 
-NO_ABORT = ("landing.hold_time=3.0", "landing.abort_deck_speed=100.0")
+# Calm with half its lambda_s lands in rougher water (x = 33 m), where the moment of contact
+# matters; without the abort, J_M^tilt alone times it, as in the paper.
+ROUGHER = ("usv.lambda_s=5e4",)
+NO_ABORT = ("landing.abort_deck_speed=100.0",)
 RUNS = {
     "cooperative": Run("cooperative", "cooperative"),
     "calm": Run("calm", "calm"),
@@ -16,14 +19,14 @@ RUNS = {
     "calm_lambda_s_1e6": Run("calm, lambda_s = 1e6", "calm", ("usv.lambda_s=1e6",)),
     "ride": Run("ride the wave", "ride_the_wave"),
     "loss_at_5s": Run("calm, 10 s link loss from 5 s", "calm", ("link.loss_windows=[[5.0, 10.0]]",)),
-    # a 3 s latch switches J_M^tilt on while f_W at the USV goal is rising (t = 29.4 s); without
-    # the abort, so that J_M^tilt alone times the touchdown, as in the paper
-    "latch_3s_lambda_m_0": Run("calm, latch 3 s, lambda_m = 0", "calm", (*NO_ABORT, "landing.lambda_m=0.0")),
-    "latch_3s_lambda_m_6e3": Run("calm, latch 3 s, lambda_m = 6e3", "calm", (*NO_ABORT, "landing.lambda_m=6e3")),
-    "latch_3s": Run("calm, latch 3 s, lambda_m = 1e4", "calm", NO_ABORT),
-    # the same untimed landing with the abort on: it gives the rough contacts up and tries again
-    "latch_3s_lambda_m_0_abort": Run("calm, latch 3 s, lambda_m = 0, abort", "calm",
-                                     ("landing.hold_time=3.0", "landing.lambda_m=0.0")),
+    "rough_blind": Run("calm, rougher water, lambda_m = 0, no abort", "calm",
+                       (*ROUGHER, *NO_ABORT, "landing.lambda_m=0.0")),
+    "rough_timed": Run("calm, rougher water, lambda_m = 1e4, no abort", "calm", (*ROUGHER, *NO_ABORT)),
+    # the untimed landing with the abort on: it gives the rough contacts up and tries again
+    "rough_blind_abort": Run("calm, rougher water, lambda_m = 0", "calm", (*ROUGHER, "landing.lambda_m=0.0")),
+    # Fig. 6 in Calm's own water: lambda_m <= 1.3e4 lands at once (the window is calm), larger waits
+    "calm_lambda_m_2e4": Run("calm, lambda_m = 2e4", "calm", ("landing.lambda_m=2e4",)),
+    "calm_lambda_m_3e4": Run("calm, lambda_m = 3e4", "calm", ("landing.lambda_m=3e4",)),
 }
 
 
@@ -99,34 +102,34 @@ def test_larger_lambda_s_trades_a_longer_trip_for_calmer_water(runs):
     assert distance[0] + 10.0 < distance[1] < distance[2]
 
 
-def test_tilt_m_times_the_touchdown_for_calmer_water_than_lambda_m_0_from_the_same_state(runs):
-    timed, blind = completed(runs, "latch_3s"), completed(runs, "latch_3s_lambda_m_0")
+def test_tilt_m_times_the_touchdown_for_a_calmer_deck_than_lambda_m_0_from_the_same_state(runs):
+    timed, blind = completed(runs, "rough_timed"), completed(runs, "rough_blind")
     assert timed["touchdown"] is not None and blind["touchdown"] is not None
     t_on = timed["tilt_active_time"]
     assert t_on == blind["tilt_active_time"]
     # the same state when the landing starts: lambda_m acts only from the latch on
     for channel in ("UAV_STATE", "USV_STATE"):
-        a, b = runs["latch_3s"][1][channel], runs["latch_3s_lambda_m_0"][1][channel]
+        a, b = runs["rough_timed"][1][channel], runs["rough_blind"][1][channel]
         field = "position" if channel == "UAV_STATE" else "eta"
         assert np.array_equal(a[field][a.t <= t_on], b[field][b.t <= t_on])
-    assert timed["touchdown"]["f_w"] < 0.5 * blind["touchdown"]["f_w"]
+    assert timed["touchdown"]["deck_tilt_deg"] < 0.5 * blind["touchdown"]["deck_tilt_deg"]
     assert timed["t_touchdown"] > blind["t_touchdown"]  # it waited for the calmer moment
     assert timed["landed"] and blind["outcome"] == "hard_landing"  # the blind one tilts beyond the limit
     assert [v["limit"] for v in blind["violations"]] == ["touchdown.max_deck_tilt"]
 
 
 def test_larger_lambda_m_trades_a_longer_wait_for_a_calmer_touchdown(runs):
-    # Fig. 6: as lambda_m grows, the tilt at touchdown falls and the wait from the latch grows
-    sweep = [completed(runs, n) for n in ("latch_3s_lambda_m_0", "latch_3s_lambda_m_6e3", "latch_3s")]
-    assert all(s["touchdown"] is not None for s in sweep)
-    f_w = [s["touchdown"]["f_w"] for s in sweep]
+    # Fig. 6: as lambda_m grows, the deck's tilt at touchdown falls and the wait from the latch grows
+    sweep = [completed(runs, n) for n in ("calm", "calm_lambda_m_2e4", "calm_lambda_m_3e4")]
+    assert all(s["landed"] for s in sweep)
+    tilt = [s["touchdown"]["deck_tilt_deg"] for s in sweep]
     wait = [s["time_to_land"] for s in sweep]
-    assert f_w[0] > f_w[1] > f_w[2]
+    assert tilt[0] > tilt[1] > tilt[2]
     assert wait[0] < wait[1] < wait[2]
 
 
 def test_an_untimed_landing_gives_up_rough_contacts_climbs_back_and_lands_within_the_limits(runs):
-    s, log = completed(runs, "latch_3s_lambda_m_0_abort"), runs["latch_3s_lambda_m_0_abort"][1]
+    s, log = completed(runs, "rough_blind_abort"), runs["rough_blind_abort"][1]
     assert s["landed"], s["violations"]  # without the abort the same landing tilts beyond the limit (above)
     assert s["aborts"] >= 1 and s["landing_attempts"] == s["aborts"] + 1
     status, uav = log["UAV_STATUS"], log["UAV_STATE"]
@@ -134,7 +137,7 @@ def test_an_untimed_landing_gives_up_rough_contacts_climbs_back_and_lands_within
     aborted = status.t[np.flatnonzero(np.diff(landing) < 0) + 1]
     assert len(aborted) == s["aborts"]
     hold = config.load("calm")["landing"]["h_d"]
-    for t in aborted:  # each abort climbs back to wait h_d above the deck's crest (0.4 m here)
+    for t in aborted:  # each abort climbs back to wait h_d above the deck's crest
         after = (uav.t >= t) & (uav.t <= t + 2.5)
         z = uav["position"][after, 2]
         assert z.max() > z[0] + 0.5 and z.max() > hold

@@ -18,7 +18,7 @@ double UavLanding::hold_height(const Goal& usv_goal) const {
 }
 
 double UavLanding::goal_floor(const Goal& usv_goal) const {
-  return active_ && config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
+  return config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
 }
 
 std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<double>>& states, int z,

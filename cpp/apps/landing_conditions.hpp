@@ -57,8 +57,11 @@ class UavLanding {
   // goal if clear_heave) while waiting, the touchdown height once landing
   // (less the heave if clear_heave: the multirotor descends until it meets the deck).
   double hold_height(const Goal& usv_goal) const;
-  // How far below the USV goal (17) lets the multirotor goal go: the deck's
-  // trough once landing with clear_heave (the landing goal lies there), else 0.
+  // How far below the USV goal (17) lets the multirotor goal go: with clear_heave
+  // the deck's trough, where the landing goal lies, and where a multirotor that
+  // aborts below still water must hold a goal as it climbs back ((18) keeps it
+  // above its goal); else 0, the paper's (17). Waiting h_d above the crest, the
+  // goal never comes near it.
   double goal_floor(const Goal& usv_goal) const;
   double tilt_weight() const { return active_ ? config_.lambda_m : 0.0; }
   const UavLandingConfig& config() const { return config_; }

@@ -36,7 +36,7 @@ VehicleHooks UavController::hooks() {
     const bool known = mpc_.config().wave_map == WaveMapKind::known;
     const double heave = known ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
     const double crest = mpc_.peer().position[2] + heave;
-    const double vz_bound = mpc_.config().state_bounds.upper[5];  // uav.speed_bounds[2]: climb as gently
+    const double vz_bound = mpc_.config().state_bounds.upper[kVelocityZ];  // uav.speed_bounds[2]: climb as gently
     return std::vector<double>{x[0], x[1], x[2], crest, failsafe_height_, vz_bound};
   };
   // Joining mid-run: the goal where the multirotor is, the USV's under it until its goal arrives.
@@ -81,11 +81,14 @@ void UavController::set_tilt_samples(double t) {
 
 // A landing is given up when its plan would meet a deck moving faster than
 // abort_deck_speed, or when the controller has fallen back on its failsafe law,
-// as long as the multirotor is above the deck's crest. Below it, the landing is
-// committed: a deck rising at up to 1.2 m/s (the paper's wave) would catch it
-// climbing at its 1 m/s.
+// as long as the multirotor can climb away from the deck: it is above the deck's
+// crest, or the deck heaves slower than it may climb. Otherwise the landing is
+// committed: a deck rising at up to 1.2 m/s (the paper's wave at x = 7 m) would
+// catch it climbing at its 1 m/s.
 void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
-  if (!landing_.active() || z <= usv.position[2] + heave.amplitude) return;
+  const double climb = mpc_.config().state_bounds.upper[kVelocityZ];
+  const bool can_climb_away = z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < climb;
+  if (!landing_.active() || !can_climb_away) return;
   const std::optional<double> speed =
       planned_contact_deck_speed(out.status.predicted_states, kPositionZ, mpc_.config().dt, usv.position[2], heave);
   const bool rough = speed && std::fabs(*speed) > landing_.config().abort_deck_speed;

@@ -35,7 +35,8 @@ class UavController {
   void set_tilt_samples(double t);
   void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
 
-  static constexpr int kPositionZ = 2;  // z in the OCP state [p, v, q]
+  static constexpr int kPositionZ = 2;  // z and v_z in the OCP state [p, v, q]
+  static constexpr int kVelocityZ = 5;
 
   MpcController mpc_;
   UavLanding landing_;

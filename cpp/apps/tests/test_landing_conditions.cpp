@@ -202,10 +202,13 @@ TEST(with_clear_heave_the_holding_point_rises_by_the_heave_at_the_usv_goal) {
   CHECK(paper.goal_floor(heaving) == 0.0);
 }
 
-TEST(the_goal_floor_is_the_paper_s_until_the_landing_latches) {
+TEST(the_goal_floor_stays_at_the_trough_after_an_abort) {
   const Goal heaving = usv_goal(true, kUsvGoal, 0.5);
   UavLanding clearing(kConfig);
-  CHECK(clearing.goal_floor(heaving) == 0.0);  // waiting: (17) as in the paper
+  run(clearing, 0.0, 5.0);
+  clearing.abort();
+  CHECK(!clearing.active());
+  CHECK_NEAR(clearing.goal_floor(heaving), 0.5, 1e-12);  // it may be climbing back from below still water
 }
 
 TEST(condition_21_uses_the_horizontal_distance_up_to_eps1) {

@@ -104,9 +104,10 @@ class Plants:
         roll, pitch = np.ravel(TRUE_ATTITUDE(usv[0:6], t, self.wave))
         return float(np.degrees(np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))))
 
-    def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True) -> Contact | None:
-        """Integrate one tick; stop at (and report) the first deck contact, and
-        at the first water contact if `stop_at_water`."""
+    def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True,
+                stop_at_deck: bool = True) -> Contact | None:
+        """Integrate one tick; stop at (and report) the first deck contact if `stop_at_deck`,
+        and the first water contact if `stop_at_water`."""
         out = self._tick(self.uav, uav_input, self.usv, usv_input, self.t, self.wave).full()
         nu, ns = self.uav.size, self.usv.size
         uav_traj, usv_traj, under_hull, water = out[:nu], out[nu:nu + ns], out[nu + ns], out[nu + ns + 1]
@@ -114,7 +115,7 @@ class Plants:
         deck = self.deck_offset - usv_traj[2] + under_hull
         margin = self.edge_margin(uav_traj, usv_traj)
         on_deck = margin >= 0  # the deck shields the water beneath it
-        hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height)
+        hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height) & stop_at_deck
         hits_water = ~on_deck & (uav_traj[2] <= water) & stop_at_water
         contacts = np.flatnonzero(hits_deck | hits_water)
         if not contacts.size:

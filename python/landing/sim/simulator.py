@@ -91,6 +91,7 @@ class Simulator:
         self.wave_mapper = (WaveMapper(cfg["learning"], 1.0 / cfg["usv"]["control_rate"])
                             if cfg["wave_map"] == "learned" else None)
         self.wet = False  # the multirotor has touched the water
+        self.touched = False  # ... or the deck (once, when the run goes on after it)
         usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
         c = channels.channel
         self.usv = Vehicle("usv", usv_ticks, c("USV_STATE"), c("USV_COMMAND"), c("USV_GOAL"),
@@ -262,13 +263,17 @@ class Simulator:
             for v in self.vehicles:
                 if v.lost:
                     self._apply_failsafe(v)
-            contact = self.plants.advance(self.uav.command, self.usv.command, stop_at_water=not self.wet)
+            contact = self.plants.advance(self.uav.command, self.usv.command, stop_at_water=not self.wet,
+                                          stop_at_deck=not self.touched)
             if contact is not None and contact.kind == "water":
                 # The paper's A_W is a tilt model steeper than any real sea: the
                 # crests are reported (once), not simulated as a crash.
                 self.wet = True
                 self._publish_event(sim_event_t.WATER_CONTACT, f"water contact at t = {contact.t:.3f} s", contact)
             elif contact is not None:
+                # reported once: a run that goes on after it does not hold the multirotor on the
+                # deck (every later tick would otherwise stop at its first substep)
+                self.touched = True
                 x, y = self.plants.usv_world_xy(self.plants.usv)
                 measured = {"mean_f_w": wave.mean_wave_map(x, y, self.plants.wave),  # m^2/s^2 over one period
                             "deck_v_z": contact.deck_v_z, "deck_tilt_deg": contact.deck_tilt,
