@@ -23,8 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -32,7 +30,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from landing import config, launch, logs, paths, plots  # plots selects the Agg backend
+from landing import config, launch, logs, paths, plots, provenance  # plots selects the Agg backend
 from landing.summary import percentiles
 from landing.messages import controller_status_t
 from landing.ocp import get_definition
@@ -145,7 +143,7 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, record: bool,
 
 def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> dict:
     """The horizon sweep, then the first horizon again with the wave map learned online."""
-    results = {"scenario": scenario, "machine": _machine(), "horizons": {}}
+    results = {"scenario": scenario, "machine": provenance.machine(), "commit": provenance.commit(), "horizons": {}}
     for i, n in enumerate(horizons):
         results["horizons"][str(n)] = _bench_run(scenario, _overrides(n, baseline and i == 0), out / f"N{n}",
                                                  baseline and i == 0, f"N = {n}")
@@ -154,12 +152,6 @@ def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> 
                                         out / f"N{n}_learned", baseline, f"N = {n}, wave_map = learned")
     results["learned_map"]["horizon_steps"] = n
     return results
-
-
-def _machine() -> dict:
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor())
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "casadi": ca.__version__}
 
 
 def _percent(share: float | None) -> float | None:
@@ -171,7 +163,8 @@ def _cell(v, fmt="{:.2f}") -> str:
 
 
 def tables(results: dict) -> str:
-    lines = [f"machine: {results['machine']['cpu']}, {results['machine']['cores']} cores", ""]
+    lines = [f"machine: {results['machine']['cpu']}, {results['machine']['cores']} cores; commit {results['commit']}",
+             ""]
     runs = [(f"N = {n}, wave_map = {entry['wave_map']}", entry) for n, entry in results["horizons"].items()]
     learned = results["learned_map"]
     runs.append((f"N = {learned['horizon_steps']}, wave_map = learned", learned))

@@ -16,8 +16,9 @@ decoded and compared with the goals sent):
   quaternion   a multirotor quaternion whose norm is off 1 by more than QUATERNION_TOLERANCE
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude or frequency, an
-               unknown status mode or event kind, a wave map whose size is not the
-               OCPs' or with a hyperparameter that is not positive
+               unknown status mode or event kind, a touchdown event without the contact's
+               figures, a wave map whose size is not the OCPs' or with a hyperparameter that
+               is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
                and events: older than it, since heartbeats repeat a time)
@@ -51,7 +52,7 @@ import math
 import struct
 from collections import Counter
 
-from landing import channels, messages
+from landing import channels, messages, touchdown
 from landing.channels import MAX_LEAD_US, QUATERNION_TOLERANCE
 from landing.wavemap import kernel
 
@@ -152,7 +153,10 @@ class Gate:
         vehicle, _, kind = channel.partition("_")
         if channel == channels.channel("SIM_EVENT"):
             _finite(msg.position, msg.f_w, msg.v_rel)
-            if msg.kind not in EVENT_KINDS:
+            if msg.kind == _event.TOUCHDOWN:
+                _finite(msg.values)
+            if msg.kind not in EVENT_KINDS or (
+                    msg.kind == _event.TOUCHDOWN and not set(touchdown.CONTACT_FIGURES) <= set(msg.value_names)):
                 raise Rejected("field")
             self._newer(channel, msg.utime, strictly=False)
             _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)

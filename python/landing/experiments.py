@@ -27,7 +27,6 @@ import functools
 import hashlib
 import json
 import os
-import platform
 import subprocess
 import sys
 import threading
@@ -37,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import config, logs, paths, plots  # plots selects the Agg backend before pyplot loads
+from landing import config, logs, paths, plots, provenance  # plots selects the Agg backend before pyplot loads
 import matplotlib.pyplot as plt  # noqa: E402,I001
 
 LOSS = 10.0  # s, the link outage of Fig. 4
@@ -351,7 +350,7 @@ def _readings_table(results) -> str:
 
     header = ("| reading | Cooperative: goals agree / vehicles arrived | Calm: lands at (x, t) | J_M^tilt on "
               "| Ride the Wave: goals agree at | failed solves |")
-    lines = [stamp(), "", header, "|---|---|---|---|---|---|",
+    lines = [provenance.stamp("landing experiments"), "", header, "|---|---|---|---|---|---|",
              f"| the paper | {PAPER['cooperative consensus']} | {PAPER['calm converges']} | {PAPER['J_M^tilt on']} "
              f"| {PAPER['ride the wave consensus']} | |"]
     for reading, s in by_reading.items():
@@ -363,18 +362,6 @@ def _readings_table(results) -> str:
                      f"| {landed} | {num(calm['tilt_active_time'], 's')} | {num(ride['consensus_x'], 'm')} "
                      f"| {failures} |")
     return "\n".join(lines) + "\n"
-
-
-def stamp() -> str:
-    """Which code on which machine measured a results page."""
-    def git(*args):
-        return subprocess.run(["git", *args], cwd=paths.REPO_ROOT, capture_output=True, text=True).stdout.strip()
-
-    commit = git("rev-parse", "--short", "HEAD") or "unknown"
-    dirty = " with uncommitted changes" if git("status", "--porcelain", "--untracked-files=no") else ""
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.machine()) if Path("/proc/cpuinfo").exists() else ""
-    return f"Measured by `landing experiments` at commit {commit}{dirty}, on {os.cpu_count()} x {cpu}."
 
 
 def _touchdown_figure(results, path: Path) -> None:
@@ -433,7 +420,7 @@ def _markdown(results: dict) -> str:
     def cell(v):
         return "-" if v is None else f"{v:.3g}" if isinstance(v, float) else str(v)
 
-    lines = [stamp(), ""]
+    lines = [provenance.stamp("landing experiments"), ""]
     for name, rows in results.items():
         lines += [f"### {name}", "", "| run | " + " | ".join(COLUMNS) + " |", "|---" * (len(COLUMNS) + 1) + "|"]
         lines += ["| " + r["run"] + " | " + " | ".join(cell(r[c]) for c in COLUMNS) + " |" for r in rows]

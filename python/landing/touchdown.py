@@ -15,6 +15,10 @@ broken its gear does not fly on:
 from __future__ import annotations
 
 OUTCOMES = ("landed", "hard_landing", "off_deck", "water_contact", "no_touchdown", "aborted_run")
+# what the simulator's TOUCHDOWN event carries besides its position, f_W and v_rel: f_W's mean
+# over a period there (m^2/s^2), the deck's vertical speed (m/s) and tilt (deg), and the
+# contact's margin inside the deck's edge (m)
+CONTACT_FIGURES = ("mean_f_w", "deck_v_z", "deck_tilt_deg", "edge_margin")
 
 # limit key -> (the touchdown figure it bounds, its unit); each is a maximum of that figure's size
 SPEED_AND_TILT = {

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import lcm
 import numpy as np
 
-from landing import bus, channels, wave
+from landing import bus, channels, touchdown, wave
 from landing.models import failsafe
 from landing.messages import (
     multirotor_command_t,
@@ -275,9 +275,9 @@ class Simulator:
                 # deck (every later tick would otherwise stop at its first substep)
                 self.touched = True
                 x, y = self.plants.usv_world_xy(self.plants.usv)
-                measured = {"mean_f_w": wave.mean_wave_map(x, y, self.plants.wave),  # m^2/s^2 over one period
-                            "deck_v_z": contact.deck_v_z, "deck_tilt_deg": contact.deck_tilt,
-                            "edge_margin": contact.edge_margin}
+                measured = dict(zip(touchdown.CONTACT_FIGURES, (wave.mean_wave_map(x, y, self.plants.wave),
+                                                                contact.deck_v_z, contact.deck_tilt,
+                                                                contact.edge_margin)))
                 self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, measured)
                 if self.cfg["sim"]["stop_at_touchdown"]:
                     break
