@@ -135,8 +135,9 @@ SCHEMA: dict[str, Any] = {
         "recent_observations": I("-", "of the map's 32 observations, how many are the newest; the rest remember the "
                                  "water crossed (landing.wavemap.gp.WaveMapLearner)", 1, 32),
         "memory_spacing": F("m", "an older observation is remembered if this far from every one remembered", 0, 1e3),
-        "heave_window": F("s", "wave_map learned or none: the USV reports as its heave amplitude the highest its "
-                          "measured deck rose above still water over this long (known: the analytic A_W's)", 0.1, 600),
+        "heave_window": F("s", "wave_map learned or none: the USV fits the harmonic of its deck's heave that it sends "
+                          "with its goal to the deck heights it measured over this long (known: the analytic A_W's)",
+                          0.1, 600),
         "fit_budget": I("evaluations", "likelihood evaluations (0.1-0.3 ms each) a hyperparameter fit may take per "
                         "USV state; a fit needs 100-200, so it runs over several states instead of stalling the "
                         "simulation", 1, 100000),
