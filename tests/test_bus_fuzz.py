@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run
-from landing import bus, channels, config, logs, messages, summary
+from landing import bus, channels, config, logs, messages, summary, touchdown
 from landing.channels import MAX_LEAD_US
 
 SEED = 20240604
@@ -137,6 +137,10 @@ class Fuzzer(threading.Thread):
             return _copy(real)
         event = messages.sim_event_t()
         event.utime, event.kind, event.description = 0, messages.sim_event_t.TOUCHDOWN, "fuzz"
+        # a valid touchdown carries its contact's figures: without them every mutation would be a "field"
+        event.value_names = list(touchdown.CONTACT_FIGURES)
+        event.values = [0.0] * len(event.value_names)
+        event.n_values = len(event.values)
         return event
 
     @staticmethod

@@ -66,8 +66,8 @@ Harmonic UavController::deck_heave(const Goal& usv, int64_t utime) {
                                                                                        kSecondsPerMicro);
 }
 
-// J_M^tilt of (24) at t_k = t_c + k dt, k = 1..N, once landing: f_W from the
-// wave map; without one, from the deck's heave as the USV measured it.
+// J_M^tilt of (24) at t_k = t_c + k dt, k = 1..N, once landing (none before it,
+// nor after an abort), with f_W as the wave map has it.
 void UavController::set_tilt_samples(double t) {
   const double weight = landing_.tilt_weight();
   std::vector<double> times, weights;

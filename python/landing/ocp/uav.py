@@ -6,8 +6,9 @@ height constraints (17)-(18), and the tilt term (24) as a sampled cost whose
 times t_k = t_c + k dt and weight lambda_m are set by the controller when the
 landing conditions (21)-(23) hold. The holding height in (15) is a live
 parameter: h_d while the multirotor waits, the touchdown height once landing.
-So is the floor of (17): once landing over a heaving deck, the goal may go down
-to the deck's trough, so that the multirotor descends until it meets the deck.
+So is the floor of (17): over a heaving deck the goal may go down to the deck's
+trough, so that once landing the multirotor descends until it meets the deck (and
+one that gave its landing up below still water holds a goal where it is).
 
 The flare: at every predicted state the multirotor closes on the deck no faster
 than the touchdown speed plus its height above the deck over the flare time,
@@ -39,7 +40,7 @@ PARAMS = (
     ParamBlock("peer_goal", 3, live=True, unit="m", doc="USV artificial goal, world frame"),
     ParamBlock("h_hold", 1, live=True, unit="m", doc="holding height above the USV goal in (15)"),
     ParamBlock("floor", 1, live=True, unit="m",
-               doc="depth below the USV goal that (17) admits: 0 in the paper, the deck's trough once landing"),
+               doc="depth below the USV goal that (17) admits: 0 in the paper, the deck's trough with clear_heave"),
     ParamBlock("dt", 1, unit="s", doc="prediction step"),
     ParamBlock("Q", 3, unit="1/m^2", doc="diagonal of Q_m (x, y, z)"),
     ParamBlock("R", 4, unit="1/input^2", doc="diagonal of R_m (thrust, wx, wy, wz)"),
