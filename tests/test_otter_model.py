@@ -1,4 +1,4 @@
-"""The Otter USV models against Fossen's own simulator (shared/reference-data)."""
+"""The Otter USV models against Fossen's own simulator (tests/data, see its README)."""
 from __future__ import annotations
 
 import csv
@@ -11,9 +11,7 @@ import pytest
 from landing.models import otter
 from landing.models.integrators import rk4
 
-# The repo (or its CI clone) has the shared/ directory beside it.
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-REFERENCE_CSV = SHARED / "reference-data" / "otter_open_loop.csv"
+REFERENCE_CSV = Path(__file__).resolve().parent / "data" / "otter_open_loop.csv"
 SAMPLE = 0.1  # s, row spacing of the CSV; commands are held over each sample
 
 POSITION = [0, 1, 2]
@@ -26,7 +24,7 @@ PROPELLERS = [12, 13]
 def profiles() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """profile -> (states (rows, 14) in STATE_NAMES order, commands (rows, 2))."""
     if not REFERENCE_CSV.is_file():
-        pytest.fail(f"reference data missing: {REFERENCE_CSV} (expected shared/ beside the repo)")
+        pytest.fail(f"reference data missing: {REFERENCE_CSV}")
     rows: dict[str, list[dict[str, str]]] = {}
     with REFERENCE_CSV.open() as fh:
         for row in csv.DictReader(fh):
