@@ -5,7 +5,8 @@ publishes thousands of random and mutated messages on every channel of
 landing.channels: random bytes, truncated messages, other types' fingerprints,
 valid encodings with a NaN or an infinity, stale and far-future times, goals
 outside the operating area, non-unit quaternions, goals and statuses naming the
-wrong vehicle, negative heave amplitudes and frequencies, unknown status modes and event kinds,
+wrong vehicle, negative heave amplitudes and frequencies, unknown status modes, negative sent counts and
+unknown event kinds,
 wave maps of the wrong size or with a hyperparameter that is not positive.
 Each is made from the newest real message of its channel and breaks exactly one
 rule. The run must still touch down softly with consensus; every process must count what it
@@ -193,7 +194,9 @@ class Fuzzer(threading.Thread):
             else:
                 m.sender = wrong
         elif mutation == "field":
-            if kind == "STATUS":
+            if kind == "STATUS" and rng.random() < 0.5 and m.n_sent_channels:
+                m.sent[rng.randrange(m.n_sent_channels)] = -rng.randrange(1, 2**31)
+            elif kind == "STATUS":
                 m.mode = rng.choice([v for v in INT8 if v not in bus.MODES])
             elif kind == "EVENT":
                 m.kind = rng.choice([v for v in INT8 if v not in bus.EVENT_KINDS])

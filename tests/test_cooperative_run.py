@@ -1,21 +1,24 @@
 """The whole system, through `landing run`: real controllers, simulator, logger and LCM."""
 from __future__ import annotations
 
+import itertools
 import json
 import signal
 import subprocess
 import sys
 import time
 
+import lcm
 import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child
-from landing import logs, summary
-from landing.messages import sim_event_t
+from landing import channels, logs, messages, summary
+from landing.messages import controller_status_t, sim_event_t
 from landing.paths import REPO_ROOT
 
 
+TYPES = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}
 # a run that goes on past touchdown, so that it is still running when a test interrupts it
 LONG_RUN = ("--set", "sim.stop_at_touchdown=false")
 
@@ -47,17 +50,83 @@ def test_goals_reach_consensus_and_the_multirotor_touches_down(two_runs):
     assert abs(td.position[0] - usv_x) <= 1.0
     for vehicle in ("uav", "usv"):
         c = s["controllers"][vehicle]
-        assert c["solves"] > 0 and c["failures"] == 0 and c["deadline_misses"] == 0
+        assert c["solves"] > 0 and c["failures"] == 0
         assert 0 < c["solve_ms"]["median"] <= c["solve_ms"]["p99"] <= c["solve_ms"]["max"]
+        # lockstep waits for every answer: each state sent is a period answered on time
+        states = len(run[f"{vehicle.upper()}_STATE"])
+        assert (c["periods"], c["on_time"], c["late"], c["deadline_misses"]) == (states, states, 0, 0)
+
+
+def _raw(path) -> dict[str, list]:
+    """The log's messages by channel, decoded with lcm-gen's types alone (no landing.logs, no landing.bus)."""
+    out: dict[str, list] = {}
+    for event in lcm.EventLog(str(path), "r"):
+        if event.channel in TYPES:  # not LCM's own self-test
+            out.setdefault(event.channel, []).append(TYPES[event.channel].decode(event.data))
+    return out
 
 
 def test_summary_figures_come_from_the_log(two_runs):
-    written = json.loads((two_runs[0] / "summary.json").read_text())
-    recomputed = summary.summarize(logs.read(two_runs[0] / "log.lcm"))
-    for key, value in recomputed.items():
-        assert written[key] == json.loads(json.dumps(value)), key
+    """summary.json against figures computed here from the raw log, by other code than landing.summary's."""
+    s = json.loads((two_runs[0] / "summary.json").read_text())
+    raw = _raw(two_runs[0] / "log.lcm")
+    (touchdown,) = [e for e in raw["SIM_EVENT"] if e.kind == sim_event_t.TOUCHDOWN]
+    assert s["t_touchdown"] == touchdown.utime / 1e6
+    assert (s["touchdown"]["x"], s["touchdown"]["v_rel_z"]) == (touchdown.position[0], touchdown.v_rel[2])
+    # consensus: the first time at which the newest goals of both vehicles agree in x
+    newest, t_consensus = {}, None
+    goals = sorted(raw["UAV_GOAL"] + raw["USV_GOAL"], key=lambda g: g.utime)
+    for utime, sent in itertools.groupby(goals, key=lambda g: g.utime):
+        newest.update({g.sender: g.position[0] for g in sent})
+        if len(newest) == 2 and abs(np.subtract(*newest.values())) < summary.CONSENSUS_TOLERANCE:
+            t_consensus = utime / 1e6
+            break
+    assert s["consensus_time"] == pytest.approx(t_consensus, abs=1e-9)
+    usv = np.array([m.eta[:2] for m in raw["USV_STATE"]])
+    assert s["usv_distance"] == pytest.approx(np.linalg.norm(np.diff(usv, axis=0), axis=1).sum(), rel=1e-12)
+    for vehicle in ("uav", "usv"):
+        statuses = raw[f"{vehicle.upper()}_STATUS"]
+        solves = [m.solve_time_us / 1000 for m in statuses if m.mode in summary.SOLVING]
+        figures = s["controllers"][vehicle]
+        assert figures["solves"] == len(solves) and figures["solve_ms"]["max"] == max(solves)
+        assert s["log"][f"{vehicle.upper()}_STATUS"]["recorded"] == len(statuses)
     for png in ("x_t.png", "altitude.png", "solve_times.png"):
         assert (two_runs[0] / png).stat().st_size > 10_000
+
+
+def test_the_log_holds_every_message_each_process_sent(two_runs):
+    """The simulator counts what it sent in RUN_END, each controller in its statuses (the last one
+    STOPPED, as it exits): every message is in the log."""
+    s = json.loads((two_runs[0] / "summary.json").read_text())
+    assert s["log_complete"] is True
+    assert set(s["log"]) == set(channels.CHANNELS)
+    unused = {"WAVE_MAP", "UAV_PROBLEM", "USV_PROBLEM"}  # wave_map = known, ocp.record_problems = false
+    for channel, counts in s["log"].items():
+        assert counts["sent"] == counts["recorded"], channel
+        assert (counts["sent"] > 0) == (channel not in unused), channel
+    run = logs.read(two_runs[0])
+    for vehicle in ("UAV", "USV"):
+        assert run[f"{vehicle}_STATUS"]["mode"][-1] == controller_status_t.MODE_STOPPED
+    assert "log: all" in summary.format_text(s)
+
+
+def test_a_log_that_misses_messages_says_so(two_runs, tmp_path):
+    """The same log with five commands and a relayed goal left out, as a lossy logger would."""
+    (tmp_path / "scenario.json").write_text((two_runs[0] / "scenario.json").read_text())
+    dropped = {"UAV_COMMAND": 5, "USV_GOAL_RELAYED": 1}
+    events = list(lcm.EventLog(str(two_runs[0] / "log.lcm"), "r"))
+    left_out = {i for channel, n in dropped.items()
+                for i in [i for i, e in enumerate(events) if e.channel == channel][50:50 + n]}
+    lossy = lcm.EventLog(str(tmp_path / "log.lcm"), "w")
+    for i, event in enumerate(events):
+        if i not in left_out:
+            lossy.write_event(event.timestamp, event.channel, event.data)
+    lossy.close()
+    s = summary.summarize(logs.read(tmp_path))
+    assert s["log_complete"] is False
+    for channel, counts in s["log"].items():
+        assert counts["sent"] - counts["recorded"] == dropped.get(channel, 0), channel
+    assert "LOG INCOMPLETE" in summary.format_text(s) and "UAV_COMMAND" in summary.format_text(s)
 
 
 def test_the_log_holds_every_channel(two_runs):

@@ -116,17 +116,59 @@ def test_a_log_without_messages_still_reads_summarises_and_plots(tmp_path):
     assert all(p.exists() for p in plots.plot_run(run, tmp_path))
 
 
+def _periods_add_up(c: dict) -> None:
+    assert c["periods"] == c["on_time"] + c["late"] + c["deadline_misses"], c
+
+
 def test_real_time_caps_every_solve_below_its_period_and_reports_deadline_misses(tmp_path):
     proc = landing_run(tmp_path, "--realtime")
     code, stdout, stderr = finished(proc)
     assert code == 0, stdout + stderr
+    s = _summary(tmp_path)
+    assert_soft_touchdown(s)
     cfg = config.load("cooperative")
+    log = logs.read(tmp_path)
     for vehicle in ("uav", "usv"):
+        period = 1 / cfg[vehicle]["control_rate"]
         cap = cfg["sim"]["realtime_solve_fraction"] / cfg[vehicle]["control_rate"]
         assert f"ipopt.max_wall_time = {cap!r}" in (tmp_path / f"{vehicle}.params").read_text()
-        misses = _summary(tmp_path)["controllers"][vehicle]["deadline_misses"]
-        assert isinstance(misses, int) and misses >= 0
-    commands = logs.read(tmp_path)["UAV_COMMAND"]
+        c = s["controllers"][vehicle]
+        _periods_add_up(c)
+        states = len(log[f"{vehicle.upper()}_STATE"])
+        assert c["periods"] in (states - 1, states)  # one period per state sent; the last may be open
+        # a capped solve is one Ipopt stopped at its wall-time cap: it ran at least that long
+        status = log[f"{vehicle.upper()}_STATUS"]
+        capped = status["return_status"] == summary.MAX_WALL_TIME_EXCEEDED
+        assert c["capped"] == capped.sum()
+        assert (status["solve_time_us"][capped] >= 0.99e6 * cap).all()
+        # an answer is on time only if it came within its period: never more of them than solves that short
+        assert c["on_time"] <= (np.isin(status["mode"], summary.SOLVING) & (status["solve_time_us"] < 1e6 * period)).sum()
+    commands = log["UAV_COMMAND"]
     lo, hi = cfg["uav"]["thrust_bounds"]
     assert len(commands) > 0 and ((commands["thrust"] >= lo) & (commands["thrust"] <= hi)).all()
     assert np.isfinite(commands["body_rate"]).all()
+
+
+def test_a_controller_slower_than_its_period_is_counted_late_then_missed_and_lost(tmp_path):
+    """uav_mpc answers 30 ms after each state, its period 20 ms: never on time."""
+    delay, duration = 0.03, 3.0
+    proc = landing_run(tmp_path, "--realtime", "--set", f"uav.step_delay={delay}", "--set", f"sim.duration={duration}")
+    code, stdout, stderr = finished(proc)
+    assert code == 0, stdout + stderr
+    s = _summary(tmp_path)
+    cfg = config.load("cooperative")
+    uav, usv = s["controllers"]["uav"], s["controllers"]["usv"]
+    for c in (uav, usv):
+        _periods_add_up(c)
+    assert abs(uav["periods"] - duration * cfg["uav"]["control_rate"]) <= 1
+    assert uav["on_time"] == 0 and uav["late"] >= 1
+    # lost after sim.lost_periods late periods; its answers to older states then rejoin nothing
+    [loss] = s["controller_losses"]
+    lost_after = cfg["sim"]["lost_periods"] / cfg["uav"]["control_rate"]
+    assert loss["vehicle"] == "uav" and loss["rejoined"] is None and loss["lost"] <= lost_after + 0.1
+    assert uav["late"] <= cfg["sim"]["lost_periods"]
+    # every command it sent came late, or after its loss answered an older state than the newest (stale)
+    stale = s["rejected"]["simulator"]["UAV_COMMAND"]["stale"]
+    answers = uav["late"] + stale
+    assert stale > 0 and answers <= len(logs.read(tmp_path)["UAV_COMMAND"]) <= answers + 1  # + 1: after the end
+    assert usv["on_time"] >= 0.9 * usv["periods"]  # the USV's controller keeps its deadline

@@ -25,6 +25,8 @@ ControllerConfig read_controller_config(ParamsFile& file, const landing_ocp_desc
   if (c.horizon_steps < 1) file.fail("horizon_steps", "must be at least 1");
   c.control_period = file.number("control_period");
   if (!(c.control_period > 0)) file.fail("control_period", "must be positive");
+  c.step_delay = file.number("step_delay");
+  if (!(c.step_delay >= 0)) file.fail("step_delay", "must not be negative");
   c.initial_goal = file.numbers("initial_goal", ocp.ngoal);
   c.peer_initial_goal = file.numbers("peer_initial_goal", 3);
   c.input_guess = file.numbers("input_guess", ocp.nu);

@@ -22,6 +22,7 @@ struct ControllerConfig {
   std::string vehicle;
   int horizon_steps = 0;
   double control_period = 0.0;  // s
+  double step_delay = 0.0;      // s of wall time after each solve, before publishing (a slower computer)
   double dt = 0.0;              // s, prediction step (the OCP's "dt" block)
   std::vector<double> initial_goal;       // OCP goal (ngoal)
   std::vector<double> peer_initial_goal;  // m, world (3): the peer goal until one is received

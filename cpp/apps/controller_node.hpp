@@ -4,7 +4,8 @@
 // new state, and publishes goal, status and command (in that order: the
 // simulator's lockstep waits for the command, by which time the goal is
 // already on the bus).
-// Before the first state it publishes a READY status every kHeartbeat.
+// Before the first state it publishes a READY status every kHeartbeat; asked
+// to stop, a STOPPED one. Every status counts what the process has sent.
 //
 // `Vehicle` supplies: Controller, StateMsg, kName, the channel names,
 // ocp() (the generated descriptor) and command_message(Command).
@@ -18,12 +19,14 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include "lcm_translate.hpp"
 #include "params_file.hpp"
+#include "sent_counts.hpp"
 #include "vehicle_step.hpp"
 
 namespace landing {
@@ -35,7 +38,11 @@ inline void request_stop(int) { g_stop = true; }
 template <class Vehicle>
 class ControllerNode {
  public:
-  ControllerNode(lcm::LCM& lcm, typename Vehicle::Controller& controller) : lcm_(lcm), controller_(controller) {
+  ControllerNode(lcm::LCM& lcm, typename Vehicle::Controller& controller)
+      : lcm_(lcm),
+        controller_(controller),
+        sent_({Vehicle::goal_channel(), Vehicle::status_channel(), Vehicle::command_channel(),
+               Vehicle::problem_channel()}) {
     lcm_.subscribe(Vehicle::state_channel(), &ControllerNode::on_state, this);
     lcm_.subscribe(Vehicle::peer_goal_channel(), &ControllerNode::on_peer_goal, this);
     lcm_.subscribe(channels::WAVE_MAP, &ControllerNode::on_wave_map, this);
@@ -52,10 +59,14 @@ class ControllerNode {
         step(*pending_);
         pending_.reset();
       } else if (!started_ && Clock::now() - last_heartbeat >= kHeartbeat) {
-        publish(Vehicle::status_channel(), to_lcm(controller_.ready_status(0)));
+        publish_status(to_lcm(controller_.ready_status(0)));
         last_heartbeat = Clock::now();
       }
     }
+    // the last word: the final counts, so that the log can show it lost none of this process's messages
+    Status stopped = controller_.ready_status(last_utime_);
+    stopped.mode = Mode::Stopped;
+    publish_status(to_lcm(stopped));
   }
 
  private:
@@ -70,6 +81,12 @@ class ControllerNode {
   template <class Msg>
   void publish(const char* channel, const Msg& msg) {
     lcm_.publish(channel, &msg);
+  }
+
+  void publish_status(landing_msgs::controller_status_t status) {
+    sent_.count(Vehicle::status_channel());
+    sent_.stamp(status);
+    publish(Vehicle::status_channel(), status);
   }
 
   // The message in `rbuf`, decoded and validated by from_lcm; a rejection is counted.
@@ -103,16 +120,24 @@ class ControllerNode {
   void step(const typename Vehicle::State& state) {
     started_ = true;
     const VehicleStep out = controller_.step(state);
+    if (controller_.step_delay() > 0) std::this_thread::sleep_for(std::chrono::duration<double>(controller_.step_delay()));
+    last_utime_ = out.status.utime;
+    // the status counts the whole step, so its command and problem are counted before they go out
+    sent_.count(Vehicle::goal_channel());
+    sent_.count(Vehicle::command_channel());
+    if (out.problem) sent_.count(Vehicle::problem_channel());
     publish(Vehicle::goal_channel(), to_lcm(out.goal));
-    publish(Vehicle::status_channel(), to_lcm(out.status));
+    publish_status(to_lcm(out.status));
     publish(Vehicle::command_channel(), Vehicle::command_message(out.command));
     if (out.problem) publish(Vehicle::problem_channel(), to_lcm(*out.problem));
   }
 
   lcm::LCM& lcm_;
   typename Vehicle::Controller& controller_;
+  SentCounts sent_;
   std::optional<typename Vehicle::State> pending_;
   bool started_ = false;
+  int64_t last_utime_ = 0;  // of the last status, us: the STOPPED status keeps the statuses' order
 };
 
 inline void print_usage(const char* name) {

@@ -173,6 +173,7 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.prediction_dt = s.prediction_dt;
   msg.eval_time_us = s.eval_time_us;
   msg.peak_rss_kb = s.peak_rss_kb;
+  msg.n_sent_channels = 0;  // the process's counts: SentCounts::stamp at the edge that publishes
   return msg;
 }
 

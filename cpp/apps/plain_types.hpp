@@ -70,7 +70,7 @@ struct Command {
   std::vector<double> input;
 };
 
-enum class Mode : int8_t { Ready = 0, Running = 1, HoldPrevious = 2, Failsafe = 3 };
+enum class Mode : int8_t { Ready = 0, Running = 1, HoldPrevious = 2, Failsafe = 3, Stopped = 4 };
 
 using bus::Rejection;
 // Messages rejected since the start, per reason (indexed by Rejection).

@@ -25,6 +25,7 @@ class UavController {
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const MultirotorState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
+  double step_delay() const { return mpc_.config().step_delay; }
 
  private:
   static UavLandingConfig read_landing(ParamsFile& file);

@@ -39,6 +39,7 @@ class UsvController {
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const UsvState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
+  double step_delay() const { return mpc_.config().step_delay; }
 
   // The reduced OCP state [x, y, psi, u, v, r, n1, n2] of a 6-DOF state.
   static std::vector<double> reduced_state(const UsvState& state);

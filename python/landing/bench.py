@@ -31,8 +31,7 @@ import casadi as ca
 import numpy as np
 
 from landing import config, launch, logs, paths, plots, provenance  # plots selects the Agg backend
-from landing.summary import percentiles
-from landing.messages import controller_status_t
+from landing.summary import SOLVING, percentiles
 from landing.ocp import get_definition
 from landing.ocp.nlp import build_nlp
 import matplotlib.pyplot as plt  # noqa: E402,I001
@@ -45,7 +44,7 @@ SPEED_PERCENTILES = {"median": 50, "p95": 95, "p99": 99, "max": 100}
 
 def controller_figures(status: logs.Series, period_s: float) -> dict:
     """The speed of one controller over a run, from its status messages."""
-    solving = status["mode"] != controller_status_t.MODE_READY
+    solving = np.isin(status["mode"], SOLVING)
     ms = status["solve_time_us"][solving] / 1000.0
     iterations = status["iterations"][solving]
     eval_ms = np.array([m.eval_time_us for m, s in zip(status.messages, solving) if s]) / 1000.0

@@ -16,9 +16,9 @@ decoded and compared with the goals sent):
   quaternion   a multirotor quaternion whose norm is off 1 by more than QUATERNION_TOLERANCE
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude or frequency, an
-               unknown status mode or event kind, a touchdown event without the contact's
-               figures, a wave map whose size is not the OCPs' or with a hyperparameter that
-               is not positive
+               unknown status mode or event kind, a negative sent count in a status, a
+               touchdown event without the contact's figures, a wave map whose size is not
+               the OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
                and events: older than it, since heartbeats repeat a time)
@@ -208,7 +208,7 @@ class Gate:
             _finite(msg.peer_goal_age, msg.prediction_dt)
             if msg.vehicle != SENDERS[vehicle]:
                 raise Rejected("sender")
-            if msg.mode not in MODES:
+            if msg.mode not in MODES or min(msg.sent, default=0) < 0:
                 raise Rejected("field")
             self._newer(channel, msg.utime, strictly=False)
             _not_after(msg.utime, max(self._clock(vehicle), 0))

@@ -83,6 +83,8 @@ def _horizon_schema() -> dict:
         "horizon_steps": I("steps", "prediction steps N over the look-ahead", 1, 400),
         "horizon": F("s", "look-ahead time; the prediction step is horizon / horizon_steps", 0, 60, lo_open=True),
         "control_rate": F("Hz", "control (and state message) rate", 0, 1000, lo_open=True),
+        "step_delay": F("s", "wall time the controller waits after each solve before it publishes: the latency "
+                             "of a slower computer or of the link to the autopilot (0: none)", 0, 10),
     }
 
 

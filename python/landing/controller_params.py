@@ -35,6 +35,7 @@ def _horizon(cfg: dict, vehicle: str) -> dict:
     return {
         "horizon_steps": v["horizon_steps"],
         "control_period": 1.0 / v["control_rate"],
+        "step_delay": v["step_delay"],
         "param.dt": v["horizon"] / v["horizon_steps"],
         "record_problems": cfg["ocp"]["record_problems"],
         "wave_map": cfg["wave_map"],

@@ -2,11 +2,12 @@
 from __future__ import annotations
 
 import json
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
-from landing import bus, logs, touchdown as judge
+from landing import bus, channels, logs, touchdown as judge
 from landing.messages import controller_status_t, sim_event_t
 from landing.wavemap import kernel
 
@@ -59,8 +60,15 @@ def percentiles(values: np.ndarray, which: dict[str, float] = PERCENTILES) -> di
     return {name: float(np.percentile(values, q)) if values.size else None for name, q in which.items()}
 
 
-def controller_figures(status: logs.Series, deadline_misses: int | None) -> dict:
-    solving = status["mode"] != controller_status_t.MODE_READY if len(status) else np.array([], bool)
+SOLVING = (controller_status_t.MODE_RUNNING, controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE)
+PERIODS = ("periods", "on_time", "late", "deadline_misses")  # how the simulator saw each state answered
+MAX_WALL_TIME_EXCEEDED = -5  # Ipopt's ApplicationReturnStatus of a solve stopped at max_wall_time (IpReturnCodes_inc.h)
+
+
+def controller_figures(status: logs.Series, vehicle: str, end_values: dict) -> dict:
+    """A controller's solves (its statuses) and its control periods as the simulator counted them in
+    RUN_END (landing.sim.deadlines: periods = on_time + late + deadline_misses; None without RUN_END)."""
+    solving = np.isin(status["mode"], SOLVING) if len(status) else np.array([], bool)
     solve_ms = status["solve_time_us"][solving] / 1000.0 if len(status) else np.array([])
     iterations = status["iterations"][solving] if len(status) else np.array([])
     ages = status["peer_goal_age"][status["peer_goal_age"] >= 0] if len(status) else np.array([])  # -1: none yet
@@ -68,8 +76,9 @@ def controller_figures(status: logs.Series, deadline_misses: int | None) -> dict
         "solves": int(solving.sum()),
         "solve_ms": percentiles(solve_ms),
         "iterations_median": float(np.median(iterations)) if iterations.size else None,
-        "deadline_misses": deadline_misses,
+        **{k: int(end_values[f"{vehicle}_{k}"]) if f"{vehicle}_{k}" in end_values else None for k in PERIODS},
         "failures": int(status["failures"][-1]) if len(status) else 0,
+        "capped": int((status["return_status"][solving] == MAX_WALL_TIME_EXCEEDED).sum()) if len(status) else 0,
         "peer_goal_age_max": float(ages.max()) if ages.size else None,
     }
 
@@ -169,10 +178,6 @@ def summarize(run: logs.RunLog) -> dict:
     usv_xy = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]]) if len(usv) else np.zeros((0, 2))
     goals = {k: run[f"{k.upper()}_GOAL"] for k in ("uav", "usv")}
 
-    def misses(vehicle):
-        key = f"{vehicle}_deadline_misses"
-        return int(end_values[key]) if key in end_values else None
-
     t_touchdown = touchdown.utime * logs.SECONDS_PER_US if touchdown else None
     t_tilt = first_time(run["UAV_STATUS"], "tilt_active")
     return {
@@ -196,13 +201,46 @@ def summarize(run: logs.RunLog) -> dict:
         "sim_time": end_values.get("sim_time"),
         "wall_time": end_values.get("wall_time"),
         "controllers": {
-            v: controller_figures(run[f"{v.upper()}_STATUS"], misses(v)) for v in ("uav", "usv")
+            v: controller_figures(run[f"{v.upper()}_STATUS"], v, end_values) for v in ("uav", "usv")
         },
+        **log_figures(run, end_values),
         "link": link_figures(end_values),
         "wave_map": wave_map_figures(run, end_values),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end_values),
     }
+
+
+def sent_by_controller(statuses: list, status_channel: str) -> dict[str, int]:
+    """What a controller sent, by channel, from its statuses: each carries its process's counts so
+    far; a restarted process counts from 0 again (its status count falls), so each process's last
+    counts are added up."""
+    total: Counter = Counter()
+    last: dict[str, int] = {}
+    for status in statuses:
+        counts = dict(zip(status.sent_channels, status.sent))
+        if counts.get(status_channel, 0) <= last.get(status_channel, 0):
+            total.update(last)  # a new process: the one before it is done
+        last = counts
+    total.update(last)
+    return dict(total)
+
+
+def log_figures(run: logs.RunLog, end_values: dict) -> dict:
+    """Per channel, the messages its publisher counted as sent (the simulator in RUN_END, each
+    controller in its statuses) and those the log holds (that pass the channel's rule: fuzz is not
+    counted); log_complete is whether every one was recorded, None when the simulator's counts are
+    missing (no RUN_END)."""
+    sent = {channel: int(n) for name, n in end_values.items() if name.startswith("sent.")
+            for channel in [name.removeprefix("sent.")]}
+    for vehicle in ("UAV", "USV"):
+        status_channel = channels.channel(f"{vehicle}_STATUS")
+        for channel, n in sent_by_controller(run.messages(f"{vehicle}_STATUS"), status_channel).items():
+            sent[channel] = sent.get(channel, 0) + n
+    log = {channels.channel(key): {"sent": sent.get(channels.channel(key), 0) if end_values else None,
+                                   "recorded": len(run.messages(key))} for key in channels.CHANNELS}
+    complete = all(c["sent"] == c["recorded"] for c in log.values()) if end_values else None
+    return {"log": log, "log_complete": complete}
 
 
 def wave_map_figures(run: logs.RunLog, end_values: dict) -> dict | None:
@@ -247,7 +285,8 @@ def format_text(summary: dict) -> str:
             continue
         lines.append(f"{v}_mpc: {c['solves']} solves, median {ms['median']:.2f} ms, p99 {ms['p99']:.2f} ms, "
                      f"max {ms['max']:.2f} ms, iterations {c['iterations_median']:.0f}, "
-                     f"failures {c['failures']}, deadline misses {c['deadline_misses']}")
+                     f"failures {c['failures']}, capped {c['capped']}; periods {c['periods']}: {c['on_time']} on time, "
+                     f"{c['late']} late, {c['deadline_misses']} missed")
     link = summary["link"]
     if link is not None:
         delay = link["delay"]
@@ -260,5 +299,10 @@ def format_text(summary: dict) -> str:
         cost = f"; {ms['median']:.2f} ms median, {ms['max']:.1f} ms max per USV state" if ms["median"] is not None else ""
         lines.append(f"wave map: {wave_map['maps']} learned maps from the USV's tilt, {wave_map['fits']} fits, "
                      f"period {wave_map['final_hyper']['P']:.2f} s at the end{cost}")
+    if summary["log_complete"] is False:
+        missing = [f"{ch} {c['recorded']} of {c['sent']}" for ch, c in summary["log"].items() if c["sent"] != c["recorded"]]
+        lines.append("LOG INCOMPLETE: recorded of sent: " + ", ".join(missing))
+    elif summary["log_complete"]:
+        lines.append(f"log: all {sum(c['sent'] for c in summary['log'].values())} messages sent were recorded")
     lines.append("complete" if summary["complete"] else "INCOMPLETE run")
     return "\n".join(lines)

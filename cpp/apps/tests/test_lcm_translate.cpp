@@ -3,10 +3,12 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "check.hpp"
 #include "lcm_translate.hpp"
+#include "sent_counts.hpp"
 
 using namespace landing;
 
@@ -313,6 +315,17 @@ TEST(status_and_commands_carry_their_dimensions) {
   CHECK(m.n_inputs == 20 && m.input_dim == 2 && m.predicted_inputs == s.predicted_inputs);
   CHECK(m.vehicle == landing_msgs::artificial_goal_t::SENDER_USV);
   CHECK(m.mode == landing_msgs::controller_status_t::MODE_HOLD_PREVIOUS);
+
+  SentCounts sent({"UAV_GOAL", "UAV_STATUS"});
+  sent.count("UAV_STATUS");
+  sent.count("UAV_STATUS");
+  sent.count("UAV_GOAL");
+  landing_msgs::controller_status_t stamped = to_lcm(s);
+  sent.stamp(stamped);
+  const landing_msgs::controller_status_t counts = through_bytes(stamped);
+  CHECK(counts.n_sent_channels == 2 && counts.sent_channels == std::vector<std::string>({"UAV_GOAL", "UAV_STATUS"}));
+  CHECK(counts.sent == std::vector<int32_t>({1, 2}));
+  CHECK(through_bytes(to_lcm(s)).n_sent_channels == 0);
 
   const landing_msgs::controller_status_t ready = through_bytes(to_lcm(Status{}));
   CHECK(ready.n_predicted == 0 && ready.state_dim == 0 && ready.n_inputs == 0 && ready.input_dim == 0);

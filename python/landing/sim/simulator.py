@@ -6,8 +6,8 @@ Each tick (the multirotor's control period) the simulator
      relayed peer goals that are due, publishes the vehicle's state, and
   2. in lockstep mode waits for the command that answers that state; in
      real-time mode it waits for nothing: commands are applied from the first
-     tick after they arrive, and a command that has not come within the
-     vehicle's control period is a deadline miss (the last one stays applied);
+     tick after they arrive, and each state's period is counted on time, late
+     or missed (landing.sim.deadlines; the last command stays applied);
   3. integrates both plants over the tick with the commands held.
 With wave_map = learned, the USV's side also learns the wave map from its
 measured tilt and publishes it (landing.sim.wave_mapper) just before the USV's
@@ -15,16 +15,18 @@ states. Touchdown (or water contact) is published as a SIM_EVENT and ends the ru
 `sim.stop_at_touchdown`; the run ends with a RUN_END event carrying its figures.
 
 A controller that does not answer (lockstep: within `sim.command_timeout` of
-wall time; real time: for `sim.lost_periods` control periods) is lost: its
+wall time; real time: on time in none of `sim.lost_periods` control periods in a row) is lost: its
 vehicle flies the failsafe of `landing.sim.failsafe`, the simulator stops
 waiting for it but keeps publishing its state, and the first valid command
-that answers one of those states gives the vehicle back (CONTROLLER_LOST and
-CONTROLLER_REJOINED events). The run itself goes on.
+that answers the newest of those states gives the vehicle back (CONTROLLER_LOST
+and CONTROLLER_REJOINED events). The run itself goes on. RUN_END also counts
+every message the simulator sent, by channel (sent.<CHANNEL>).
 """
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
 
 import lcm
 import numpy as np
@@ -38,6 +40,7 @@ from landing.messages import (
     usv_command_t,
     usv_state_t,
 )
+from landing.sim.deadlines import Deadlines
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
 from landing.sim.tilt_sensor import TiltSensor
@@ -65,13 +68,11 @@ class Vehicle:
     command: np.ndarray
     command_type: type
     ready: bool = False
-    awaiting: int | None = None  # utime of the state whose command is awaited
     pending: np.ndarray | None = None  # real-time mode: arrived, applied next tick
-    deadline_misses: int = 0
+    deadlines: Deadlines = field(default_factory=Deadlines)  # each state's period and how it was answered
     commands: int = 0
     lost: bool = False
     losses: int = 0
-    unanswered: int = 0  # real time: states in a row whose command did not come in time
     hold: np.ndarray | None = None  # multirotor failsafe reference (landing.models.failsafe.HOLD_REFERENCE)
     published_utime: int = -1  # the newest state sent to the controller
 
@@ -84,6 +85,7 @@ class Simulator:
         self.plants = Plants(cfg)
         link = cfg["link"]
         self.gate = bus.Gate(cfg["area"])  # what the simulator accepts from the bus
+        self.sent: Counter = Counter()  # channel -> messages published
         self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
                                cfg["sim"]["seed"])
         self.tick = self.plants.tick
@@ -119,17 +121,17 @@ class Simulator:
             # a lost controller rejoins with an answer to the newest state, not a stale one
             self.gate.rejected[channel, "stale"] += 1
             return
+        answer = v.deadlines.answer(msg.state_utime)
+        if answer is None:
+            return  # it answers no state sent: nothing to apply
         values = np.array([msg.thrust, *msg.body_rate]) if v is self.uav else np.array(msg.propeller_speed)
         v.commands += 1
-        v.unanswered = 0
         if v.lost:
             self._rejoin(v, values)
-            return
-        if self.realtime:
-            v.pending = values
-        elif msg.state_utime == v.awaiting:
+        elif self.realtime:
+            v.pending = values  # late or not, the newest plan the vehicle has
+        elif answer == "on_time":
             v.command = values
-            v.awaiting = None
 
     def _on_goal(self, channel: str, data: bytes) -> None:
         """A goal the gate rejects is never relayed: the relay carries only goals a controller could have sent."""
@@ -153,11 +155,15 @@ class Simulator:
             msg.deck_height = p.deck
             msg.measured_attitude = list(self.tilt_sensor.measure(p.usv[0:6], p.t, p.wave))
             if self.wave_mapper is not None:
-                self.wave_mapper.on_usv_state(self.lc, p.usv[0:6], msg.measured_attitude, p.t)
+                self.wave_mapper.on_usv_state(self._publish, p.usv[0:6], msg.measured_attitude, p.t)
         msg.utime = utime
         v.published_utime = utime
         self.gate.sent(v.state_channel, utime)
-        self.lc.publish(v.state_channel, msg.encode())
+        self._publish(v.state_channel, msg.encode())
+
+    def _publish(self, channel: str, data: bytes) -> None:
+        self.sent[channel] += 1
+        self.lc.publish(channel, data)
 
     def _publish_event(self, kind: int, description: str, contact: Contact | None = None, values=None) -> None:
         msg = sim_event_t()
@@ -170,11 +176,12 @@ class Simulator:
         msg.n_values = len(values)
         msg.value_names = list(values)
         msg.values = [float(x) for x in values.values()]
-        self.lc.publish(channels.channel("SIM_EVENT"), msg.encode())
+        self._publish(channels.channel("SIM_EVENT"), msg.encode())
 
     # --- lost controllers ---------------------------------------------------------
     def _lose(self, v: Vehicle, why: str) -> None:
-        v.lost, v.awaiting = True, None
+        v.lost = True
+        v.deadlines.close()
         v.losses += 1
         if v is self.uav:
             p = self.plants.uav[0:3]
@@ -216,21 +223,20 @@ class Simulator:
     def _await_command(self, v: Vehicle) -> None:
         timeout = self.cfg["sim"]["command_timeout"]
         deadline = time.monotonic() + timeout
-        while v.awaiting is not None:
+        while (awaited := v.deadlines.awaiting) is not None:
             if time.monotonic() > deadline:
-                self._lose(v, f"no command for the state of t = {v.awaiting / US_PER_SECOND:.3f} s within {timeout} s")
+                self._lose(v, f"no command for the state of t = {awaited / US_PER_SECOND:.3f} s within {timeout} s")
                 return
             self.lc.handle_timeout(100)
 
     def _service(self, v: Vehicle, utime: int) -> None:
         for data in self.relay.due(utime / US_PER_SECOND, v.relayed_goal_channel):
-            self.lc.publish(v.relayed_goal_channel, data)
-        if self.realtime and v.awaiting is not None:
-            v.deadline_misses += 1
-            v.unanswered += 1
-            if not v.lost and v.unanswered >= self.cfg["sim"]["lost_periods"]:
-                self._lose(v, f"no command for {v.unanswered} control periods")
-        v.awaiting = None if v.lost else utime
+            self._publish(v.relayed_goal_channel, data)
+        v.deadlines.close()
+        missed = v.deadlines.missed_in_a_row
+        if self.realtime and not v.lost and missed >= self.cfg["sim"]["lost_periods"]:
+            self._lose(v, f"no command on time for {missed} control periods")
+        v.deadlines.open(utime)  # lost or not: the controller may answer it (and so rejoin)
         self._publish_state(v, utime)
         if not self.realtime and not v.lost:
             self._await_command(v)
@@ -255,7 +261,6 @@ class Simulator:
                 for v in self.vehicles:
                     if v.pending is not None:
                         v.command, v.pending = v.pending, None
-                        v.awaiting = None
             if not self.realtime and any(v.lost for v in self.vehicles):
                 # lockstep cannot wait for a lost controller: go at the wall clock's pace, so that
                 # the time it takes to come back (a restart, a resumed process) passes here too
@@ -284,10 +289,9 @@ class Simulator:
         figures = {
             "sim_time": self.plants.t,
             "wall_time": time.monotonic() - wall_start,
-            "uav_deadline_misses": self.uav.deadline_misses,
+            **{f"{v.name}_{k}": n for v in self.vehicles for k, n in v.deadlines.figures().items()},
             "uav_losses": self.uav.losses,
             "usv_losses": self.usv.losses,
-            "usv_deadline_misses": self.usv.deadline_misses,
             "uav_commands": self.uav.commands,
             "usv_commands": self.usv.commands,
             **bus.figures(self.gate.rejected),
@@ -295,5 +299,7 @@ class Simulator:
             "realtime": float(self.realtime),
             **(self.wave_mapper.figures() if self.wave_mapper is not None else {}),
         }
+        sent = self.sent + Counter({channels.channel("SIM_EVENT"): 1})  # RUN_END counts itself
+        figures.update({f"sent.{channel}": n for channel, n in sorted(sent.items())})
         self._publish_event(sim_event_t.RUN_END, "run complete", values=figures)
         return figures

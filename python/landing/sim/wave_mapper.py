@@ -27,8 +27,9 @@ class WaveMapper:
         self._states = 0
         self.update_ms: list[float] = []  # wall time of each estimate (refits included)
 
-    def on_usv_state(self, lc, usv_eta: np.ndarray, measured_attitude, t: float) -> None:
-        """One USV state: its world (x, y) (NED y flipped) and measured [roll, pitch] (rad) at t (s)."""
+    def on_usv_state(self, publish, usv_eta: np.ndarray, measured_attitude, t: float) -> None:
+        """One USV state: its world (x, y) (NED y flipped) and measured [roll, pitch] (rad) at t (s);
+        `publish(channel, bytes)` sends the map."""
         start = time.perf_counter()
         roll, pitch = measured_attitude
         self.learner.observe(float(usv_eta[0]), float(-usv_eta[1]), t, float(gp.tilt_squared(pitch, roll)))
@@ -36,7 +37,7 @@ class WaveMapper:
         self.update_ms.append(1000.0 * (time.perf_counter() - start))
         self._states += 1
         if self._states % self.publish_every == 0:
-            lc.publish(channels.channel("WAVE_MAP"), to_message(estimate, round(t * US_PER_SECOND)).encode())
+            publish(channels.channel("WAVE_MAP"), to_message(estimate, round(t * US_PER_SECOND)).encode())
 
     def figures(self) -> dict[str, float]:
         """The learner's cost in the simulator's loop (wall ms per USV state), for RUN_END."""
