@@ -15,6 +15,7 @@ import json
 import subprocess
 import sys
 import time
+from collections import Counter
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
@@ -27,6 +28,7 @@ def run_round(out: Path, k: int) -> dict:
     start = time.monotonic()
     proc = subprocess.run([sys.executable, "-m", "pytest", *TESTS, "-q", "-p", "no:cacheprovider",
                            "--basetemp", str(folder)], cwd=REPO, capture_output=True, text=True)
+    (folder / "pytest.txt").write_text(proc.stdout + proc.stderr)
     runs = []
     for path in sorted(folder.rglob("summary.json")):
         s = json.loads(path.read_text())
@@ -39,7 +41,9 @@ def run_round(out: Path, k: int) -> dict:
                      "extra": {ch: c["recorded"] - c["sent"] for ch, c in log.items()
                                if c["sent"] is not None and c["recorded"] > c["sent"]}})
     return {"round": k, "tests_passed": proc.returncode == 0, "seconds": time.monotonic() - start,
-            "pytest_tail": proc.stdout.strip().splitlines()[-1:] if proc.stdout.strip() else [], "runs": runs}
+            "pytest_tail": proc.stdout.strip().splitlines()[-1:] if proc.stdout.strip() else [],
+            "failed_tests": [line.split()[1] for line in proc.stdout.splitlines() if line.startswith("FAILED ")],
+            "runs": runs}
 
 
 def main() -> int:
@@ -59,12 +63,14 @@ def main() -> int:
             rounds.append(r)
             lost = sum(n for run in r["runs"] for n in run["lost"].values())
             print(f"round {r['round']:3d}: {len(r['runs'])} runs, {lost} messages lost, tests "
-                  f"{'passed' if r['tests_passed'] else 'FAILED: ' + ' '.join(r['pytest_tail'])}, {r['seconds']:.0f} s",
+                  f"{'passed' if r['tests_passed'] else 'FAILED: ' + ' '.join(r['failed_tests'] or r['pytest_tail'])}, "
+                  f"{r['seconds']:.0f} s",
                   flush=True)
     runs = [run for r in rounds for run in r["runs"]]
     report = {
         "rounds": len(rounds), "jobs": args.jobs, "runs": len(runs),
         "rounds_with_failed_tests": sorted(r["round"] for r in rounds if not r["tests_passed"]),
+        "failed_tests": dict(Counter(t for r in rounds for t in r["failed_tests"]).most_common()),
         "messages_sent": sum(run["sent"] for run in runs),
         "messages_lost": sum(n for run in runs for n in run["lost"].values()),
         "runs_with_losses": [run for run in runs if run["lost"]],

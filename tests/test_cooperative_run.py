@@ -147,6 +147,19 @@ def test_two_lockstep_runs_are_identical_to_the_last_bit(two_runs, channel):
         assert np.array_equal(a[name], b[name]), f"{channel}.{name} differs between the runs"
 
 
+def test_either_linear_solver_flies_the_same_trajectory(two_runs, tmp_path):
+    """block_ldl (the scenarios' default) and Ipopt's own MUMPS solve the same problems to rounding."""
+    mumps = ("--set", "uav.ipopt.linear_solver=mumps", "--set", "usv.ipopt.linear_solver=mumps")
+    code, stdout, stderr = finished(landing_run(tmp_path, *mumps))
+    assert code == 0, stdout + stderr
+    assert "linear_solver = mumps" in (tmp_path / "uav.params").read_text()
+    a, b = logs.read(two_runs[0]), logs.read(tmp_path)
+    for channel, field in (("UAV_STATE", "position"), ("USV_STATE", "eta"), ("UAV_COMMAND", "thrust"),
+                           ("USV_COMMAND", "propeller_speed"), ("UAV_GOAL", "position"), ("USV_GOAL", "position")):
+        assert len(a[channel]) == len(b[channel]), channel
+        assert np.abs(a[channel][field] - b[channel][field]).max() <= 1e-9, channel
+
+
 def test_a_controller_that_dies_ends_the_run_naming_it(tmp_path):
     proc = landing_run(tmp_path, *LONG_RUN)
     pid = wait_for_child(tmp_path, "usv_mpc")

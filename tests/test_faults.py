@@ -167,8 +167,14 @@ def test_a_controller_slower_than_its_period_is_counted_late_then_missed_and_los
     lost_after = cfg["sim"]["lost_periods"] / cfg["uav"]["control_rate"]
     assert loss["vehicle"] == "uav" and loss["rejoined"] is None and loss["lost"] <= lost_after + 0.1
     assert uav["late"] <= cfg["sim"]["lost_periods"]
-    # every command it sent came late, or after its loss answered an older state than the newest (stale)
+    # every command it sent while the simulator ran came late, or after its loss answered an older state than
+    # the newest (stale); + 1: the logger and the simulator may hear the last one on either side of RUN_END
     stale = s["rejected"]["simulator"]["UAV_COMMAND"]["stale"]
     answers = uav["late"] + stale
-    assert stale > 0 and answers <= len(logs.read(tmp_path)["UAV_COMMAND"]) <= answers + 1  # + 1: after the end
+    commands = 0
+    for event in lcm.EventLog(str(tmp_path / "log.lcm"), "r"):
+        if event.channel == "SIM_EVENT" and sim_event_t.decode(event.data).kind == sim_event_t.RUN_END:
+            break
+        commands += event.channel == "UAV_COMMAND"
+    assert stale > 0 and answers <= commands <= answers + 1
     assert usv["on_time"] >= 0.9 * usv["periods"]  # the USV's controller keeps its deadline

@@ -65,7 +65,8 @@ def test_both_controllers_take_every_map_the_simulator_publishes(runs):
 def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(runs):
     """Along the stretch its newest observations cover (while that spans 10 m: it travels), the
     learned envelope (what Calm minimises) against f_W's true mean over a period: it ranks the
-    stretch's ends as the truth does, and fits better than the best constant (the true std)."""
+    stretch's ends as the truth does, and its error is less than half that of the best constant
+    (the true std): measured 0.047 against 0.112 m^2/s^2 (pytest -s prints it)."""
     _, log = runs["learned"]
     params = wave.params(RUNS["learned"].resolved())
     recent = RUNS["learned"].resolved()["learning"]["recent_observations"]
@@ -84,7 +85,7 @@ def test_while_the_usv_travels_the_map_envelope_follows_the_period_mean_of_f_w(r
         spreads.append(true.std())
     assert len(errors) >= 10
     print(f"median RMSE {np.median(errors):.3f} against a spread of {np.median(spreads):.3f} m^2/s^2")
-    assert np.median(errors) < np.median(spreads)
+    assert np.median(errors) < 0.5 * np.median(spreads)
 
 
 def test_without_a_map_calm_flies_the_cooperative_trajectory_to_the_bit(runs):

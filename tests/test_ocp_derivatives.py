@@ -12,6 +12,7 @@ from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 
 # (vehicle, horizon, samples, sample group)
+TOLERANCE = 1e-14  # entrywise, relative (absolute below 1); measured at most 6.3e-16 (pytest -s prints each)
 CASES = [(v, n, s, "sample") for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)] + [
     (v, 2, 3, group) for v in VEHICLES for group in ("sample_learned", "sample_learned_envelope")]
 
@@ -44,7 +45,8 @@ def dense(rows, cols, values, shape) -> np.ndarray:
 def assert_close(actual, expected, what):
     """Entrywise, relative to the entry (absolute below 1)."""
     error = np.abs(actual - expected) / np.maximum(1.0, np.abs(expected))
-    assert error.max(initial=0.0) <= 1e-9, f"{what}: relative error {error.max():.3e} at {np.argmax(error)}"
+    print(f"{what}: {error.max(initial=0.0):.1e}")
+    assert error.max(initial=0.0) <= TOLERANCE, f"{what}: relative error {error.max():.3e} at {np.argmax(error)}"
 
 
 @pytest.mark.parametrize("vehicle,horizon,n_samples,sample_group", CASES)

@@ -5,12 +5,14 @@ Ipopt options with a tight tolerance and the same cold initial guess go to
 `ocp_tool solve` and to CasADi's own Ipopt interface on `build_nlp`.
 """
 import dataclasses
+import json
 import math
 
 import casadi as ca
 import numpy as np
 import pytest
 
+from conftest import finished, landing_run
 from landing import wave
 from landing.ocp import get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
@@ -157,7 +159,9 @@ def test_cpp_primal_equals_casadi(case, linear_solver, tmp_path):
     assert cpp["status"][0] in (SUCCEEDED, ACCEPTABLE)
     difference = np.abs(cpp["w"] - reference).max()
     print(f"{case}: {int(cpp['iterations'][0])} iterations (CasADi {stats['iter_count']}), max |dw| = {difference:.1e}")
-    assert difference <= 1e-6
+    # the same algorithm on the same problem: the same iterates, up to rounding (measured <= 6.1e-14)
+    assert int(cpp["iterations"][0]) == stats["iter_count"]
+    assert difference <= 1e-10
     for name, value in reference_costs.items():
         assert cpp[f"cost_{name}"][0] == pytest.approx(value, rel=1e-8, abs=1e-8), name
     assert sum(reference_costs.values()) == pytest.approx(cpp["objective"][0], rel=1e-8)
@@ -180,3 +184,43 @@ def test_the_flare_binds_the_descent_onto_a_rising_deck():
         slack.append(x[5] - rate + speed + (x[2] - height) / flare_time)
     assert min(slack) > -1e-8  # never faster than the flare allows
     assert min(slack) < 1e-6  # and it binds: the goal below the deck pulls it down as fast as allowed
+
+
+def test_block_ldl_reports_the_inertia_mumps_reports_over_a_calm_run(tmp_path):
+    """ocp.check_inertia: every KKT system of a whole Calm run (both controllers, every trial
+    factorisation of every solve) also factorised by MUMPS, its inertia compared."""
+    code, stdout, stderr = finished(landing_run(tmp_path, "--scenario", "calm", "--set", "ocp.check_inertia=true"))
+    assert code == 0, stdout + stderr
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["landed"]
+    for vehicle in ("uav", "usv"):
+        c = s["controllers"][vehicle]
+        print(f"{vehicle}: {c['inertia_checks']} factorisations compared, {c['inertia_mismatches']} with another "
+              f"inertia, {c['singular_mismatches']} singular for one solver only")
+        assert c["inertia_checks"] >= 3 * c["solves"]  # every trial factorisation, several per solve
+        assert c["inertia_mismatches"] == 0
+        # block_ldl calls a pivot lost to cancellation singular where MUMPS may still factorise: Ipopt then
+        # regularises; measured 3 of 6590 (uav) and 1 of 1099 (usv)
+        assert c["singular_mismatches"] <= 0.002 * c["inertia_checks"]
+
+
+def test_block_ldl_hands_an_ill_conditioned_solve_to_mumps(tmp_path):
+    """The USV with its propellers unbounded and their cost R = R_thrust = 1e-4: KKT systems whose
+    residual, with block_ldl's static pivots, stays above Ipopt's bound after iterative refinement.
+    Ipopt then asks for more accuracy, and the solve goes on with MUMPS: it ends exactly where Ipopt
+    with MUMPS from the start ends. Without the hand-over Ipopt goes on with the inexact steps, to
+    another stationary point (measured 1.1 higher in cost). The problem is not convex: CasADi's own
+    solve, on another path, finds a third (906267 against 906674)."""
+    free = {"input": ([-math.inf] * 2, [math.inf] * 2)}
+    instance = dataclasses.replace(USV, params={**USV.params, "R": [1e-4] * 2, "R_thrust": [1e-4] * 2}, bounds=free)
+    solved = {}
+    for name, linear_solver, flags in (("alone", "block_ldl", ("--no-fallback",)), ("handed", "block_ldl", ()),
+                                       ("mumps", "mumps", ())):
+        problem = tmp_path / f"{name}.txt"
+        problem.write_text(dataclasses.replace(instance, options={**OPTIONS, "linear_solver": linear_solver}).to_text())
+        solved[name] = run_ocp_tool("solve", problem, *flags)
+    alone, handed, mumps = solved["alone"], solved["handed"], solved["mumps"]
+    assert mumps["status"][0] == SUCCEEDED and handed["status"][0] == SUCCEEDED
+    assert handed["linear_solver_fallbacks"][0] == 1 and alone["linear_solver_fallbacks"][0] == 0
+    assert handed["objective"][0] == pytest.approx(mumps["objective"][0], rel=1e-12)
+    assert abs(alone["objective"][0] - mumps["objective"][0]) > 0.5

@@ -44,6 +44,7 @@ ControllerConfig read_controller_config(ParamsFile& file, const landing_ocp_desc
   c.goal_bounds = read_bounds(file, "goal", ocp.ngoal);
   for (const auto& [name, text] : file.take_prefix("ipopt.")) c.ipopt[name] = parse_ipopt_option(text);
   c.record_problems = file.integer("record_problems") != 0;
+  c.check_inertia = file.integer("check_inertia") != 0;
   const std::string map = file.text("wave_map");
   if (map == "known") {
     c.wave_map = WaveMapKind::known;

@@ -31,6 +31,7 @@ struct ControllerConfig {
   BlockBounds state_bounds, input_bounds, goal_bounds;
   IpoptOptions ipopt;
   bool record_problems = false;  // publish each problem solved (ocp_problem_t), for landing bench
+  bool check_inertia = false;    // block_ldl: compare each factorisation's inertia with MUMPS's
   WaveMapKind wave_map = WaveMapKind::known;  // f_W of the tilt terms
 };
 

@@ -173,6 +173,10 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.prediction_dt = s.prediction_dt;
   msg.eval_time_us = s.eval_time_us;
   msg.peak_rss_kb = s.peak_rss_kb;
+  msg.linear_solver_fallbacks = s.linear_solver_fallbacks;
+  msg.inertia_checks = s.inertia_checks;
+  msg.inertia_mismatches = s.inertia_mismatches;
+  msg.singular_mismatches = s.singular_mismatches;
   msg.n_sent_channels = 0;  // the process's counts: SentCounts::stamp at the edge that publishes
   return msg;
 }

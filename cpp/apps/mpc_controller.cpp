@@ -59,6 +59,7 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   after_start[0] = 0.0;  // the tracking sums (13)-(14) (and (18)) start at k = 1
   solver_.instance().set_stage_param("after_start", after_start);
   solver_.set_cold_start(config.input_guess, config.initial_goal);
+  solver_.check_inertia_against_mumps(config.check_inertia);
   init_wave_map();
 }
 
@@ -223,6 +224,11 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   if (config_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
   s.return_status = static_cast<int32_t>(r.status);
+  const LinearSolverCounts linear = solver_.linear_solver_counts();
+  s.linear_solver_fallbacks = static_cast<int32_t>(linear.fallbacks);
+  s.inertia_checks = static_cast<int32_t>(linear.inertias_compared + linear.singular_mismatches);
+  s.inertia_mismatches = static_cast<int32_t>(linear.inertia_mismatches);
+  s.singular_mismatches = static_cast<int32_t>(linear.singular_mismatches);
   s.peer_goal_age = peer_goal_age(utime);
 
   std::vector<double> u0 = r.u0;

@@ -97,6 +97,10 @@ struct Status {
   double prediction_dt = 0.0;  // s
   int32_t eval_time_us = 0;    // of solve_time_us, in the generated functions
   int64_t peak_rss_kb = 0;     // the process's peak resident memory so far
+  int32_t linear_solver_fallbacks = 0;  // block_ldl: solves handed to MUMPS since the start
+  int32_t inertia_checks = 0;           // with ocp.check_inertia: factorisations compared with MUMPS's
+  int32_t inertia_mismatches = 0;       // ... both factorised, with another inertia
+  int32_t singular_mismatches = 0;      // ... only one of them found singular
 };
 
 // One solved problem with its start point (see ocp_problem_t.lcm).

@@ -17,10 +17,51 @@ constexpr double kPivotTolerance = 1e-12;
 
 }  // namespace
 
-bool BlockLdlSolver::InitializeImpl(const Ipopt::OptionsList&, const std::string&) {
+bool BlockLdlSolver::InitializeImpl(const Ipopt::OptionsList& options, const std::string& prefix) {
   pattern_checked_ = false;
   factorised_ = false;
+  options_ = &options;
+  prefix_ = prefix;
+  mumps_ready_ = false;
+  on_mumps_ = false;
   return true;
+}
+
+Ipopt::SymLinearSolver& BlockLdlSolver::mumps() {
+  if (!has_fallback() || !options_) throw std::logic_error("block_ldl: no MUMPS to fall back on");
+  if (!mumps_ready_) {
+    if (!mumps_->Initialize(Jnlst(), IpNLP(), IpData(), IpCq(), *options_, prefix_)) {
+      throw std::runtime_error("block_ldl: MUMPS did not initialise");
+    }
+    mumps_ready_ = true;
+  }
+  return *mumps_;
+}
+
+Ipopt::Index BlockLdlSolver::NumberOfNegEVals() const {
+  return on_mumps_ ? mumps_->NumberOfNegEVals() : ldl_.negative_eigenvalues();
+}
+
+bool BlockLdlSolver::IncreaseQuality() {
+  if (on_mumps_) return mumps_->IncreaseQuality();
+  if (!has_fallback() || !fallback_allowed_) return false;
+  on_mumps_ = true;
+  ++counts_.fallbacks;
+  return true;
+}
+
+void BlockLdlSolver::compare_with_mumps(const Ipopt::SymMatrix& a,
+                                        const std::vector<Ipopt::SmartPtr<const Ipopt::Vector>>& rhs,
+                                        const std::vector<Ipopt::SmartPtr<Ipopt::Vector>>& solutions) {
+  std::vector<Ipopt::SmartPtr<const Ipopt::Vector>> b(rhs.begin(), rhs.begin() + 1);
+  std::vector<Ipopt::SmartPtr<Ipopt::Vector>> x{solutions[0]->MakeNew()};
+  const Ipopt::ESymSolverStatus status = mumps().MultiSolve(a, b, x, false, 0);
+  if ((status == Ipopt::SYMSOLVER_SINGULAR) != !factorised_) {
+    ++counts_.singular_mismatches;
+  } else if (factorised_) {
+    ++counts_.inertias_compared;
+    if (mumps_->NumberOfNegEVals() != ldl_.negative_eigenvalues()) ++counts_.inertia_mismatches;
+  }
 }
 
 std::vector<int> BlockLdlSolver::pair_pivots(const Ipopt::SymMatrix& a) const {
@@ -96,13 +137,16 @@ Ipopt::ESymSolverStatus BlockLdlSolver::MultiSolve(const Ipopt::SymMatrix& a,
                                                    std::vector<Ipopt::SmartPtr<const Ipopt::Vector>>& rhs,
                                                    std::vector<Ipopt::SmartPtr<Ipopt::Vector>>& solutions,
                                                    bool check_inertia, Ipopt::Index negative_expected) {
+  if (on_mumps_) return mumps().MultiSolve(a, rhs, solutions, check_inertia, negative_expected);
   if (!factorised_ || a.GetTag() != factorised_tag_) {
     Ipopt::TimedTask& timer = IpData().TimingStats().LinearSystemFactorization();
     timer.Start();
     prepare(a);
     factorised_ = ldl_.factor(values_.data(), kPivotTolerance);
     factorised_tag_ = a.GetTag();
+    ++counts_.factorisations;
     timer.End();
+    if (compare_inertia_ && !rhs.empty()) compare_with_mumps(a, rhs, solutions);
     if (!factorised_) return Ipopt::SYMSOLVER_SINGULAR;
   }
   if (check_inertia && ldl_.negative_eigenvalues() != negative_expected) return Ipopt::SYMSOLVER_WRONG_INERTIA;

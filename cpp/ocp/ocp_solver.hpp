@@ -95,6 +95,20 @@ class OcpSolver {
   // The next solve is cold.
   void reset() { has_warm_start_ = false; }
 
+  // With block_ldl: also factorise every KKT system with MUMPS and compare the inertias
+  // (counts()); without it, a no-op.
+  void check_inertia_against_mumps(bool on) {
+    if (Ipopt::IsValid(block_ldl_)) block_ldl_->check_inertia_against_mumps(on);
+  }
+  // With block_ldl: whether a request for quality hands the solve to MUMPS (default on).
+  void allow_linear_solver_fallback(bool on) {
+    if (Ipopt::IsValid(block_ldl_)) block_ldl_->allow_fallback(on);
+  }
+  // What block_ldl did so far (all zero with Ipopt's own linear solver).
+  LinearSolverCounts linear_solver_counts() const {
+    return Ipopt::IsValid(block_ldl_) ? block_ldl_->counts() : LinearSolverCounts{};
+  }
+
   // Solves from x_init. A warm solve starts from the previous solution shifted
   // by `shift_stages` (control period / prediction step). After a solve that
   // left no usable iterate (see warm_startable) the next solve is cold.

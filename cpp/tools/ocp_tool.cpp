@@ -1,5 +1,9 @@
-// ocp_tool eval|solve|bench FILE: the assembled NLP of a problem file (see
-// problem_file.hpp) at a point, its solution, or warm re-solve timings.
+// ocp_tool eval|solve|bench FILE [--check-inertia] [--no-fallback]: the
+// assembled NLP of a problem file (see problem_file.hpp) at a point, its
+// solution, or warm re-solve timings. With block_ldl, --check-inertia also
+// factorises every KKT system with MUMPS and compares the inertias, and
+// --no-fallback keeps Ipopt's requests for quality from reaching MUMPS; the
+// solve's counts are printed.
 // Output: one `key values...` line per quantity, numbers in %.17g.
 #include <algorithm>
 #include <cstdio>
@@ -62,12 +66,26 @@ int evaluate(const ProblemFile& file) {
   return 0;
 }
 
+bool g_check_inertia = false;
+bool g_fallback = true;
+
 std::unique_ptr<OcpSolver> make_solver(const ProblemFile& file) {
   auto solver = std::make_unique<OcpSolver>(ocp_descriptor(file.vehicle), file.horizon, file.options,
                                             file.warm_options);
   configure_instance(file, solver->instance());
   solver->set_cold_start(file.cold_input, file.cold_goal);
+  solver->check_inertia_against_mumps(g_check_inertia);
+  solver->allow_linear_solver_fallback(g_fallback);
   return solver;
+}
+
+void print_linear_solver(const OcpSolver& solver) {
+  const LinearSolverCounts c = solver.linear_solver_counts();
+  print("factorisations", static_cast<double>(c.factorisations));
+  print("linear_solver_fallbacks", static_cast<double>(c.fallbacks));
+  print("inertias_compared", static_cast<double>(c.inertias_compared));
+  print("inertia_mismatches", static_cast<double>(c.inertia_mismatches));
+  print("singular_mismatches", static_cast<double>(c.singular_mismatches));
 }
 
 int solve(const ProblemFile& file) {
@@ -84,6 +102,7 @@ int solve(const ProblemFile& file) {
   print("z_lower", solver->primal_dual().z_lower);
   print("z_upper", solver->primal_dual().z_upper);
   print("lambda", solver->primal_dual().lambda);
+  print_linear_solver(*solver);
   return r.success() ? 0 : 1;
 }
 
@@ -118,6 +137,7 @@ int bench(const ProblemFile& file) {
   print("warm_median_time_us", median(times));
   print("warm_median_iterations", median(iterations));
   print("failures", static_cast<double>(failures));
+  print_linear_solver(*solver);
   return failures == 0 ? 0 : 1;
 }
 
@@ -125,10 +145,21 @@ int bench(const ProblemFile& file) {
 }  // namespace landing
 
 int main(int argc, char** argv) {
-  const std::string usage = "usage: ocp_tool eval|solve|bench PROBLEM_FILE\n";
-  if (argc != 3) {
+  const std::string usage = "usage: ocp_tool eval|solve|bench PROBLEM_FILE [--check-inertia] [--no-fallback]\n";
+  if (argc < 3) {
     std::fputs(usage.c_str(), stderr);
     return 2;
+  }
+  for (int i = 3; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "--check-inertia") {
+      landing::g_check_inertia = true;
+    } else if (flag == "--no-fallback") {
+      landing::g_fallback = false;
+    } else {
+      std::fputs(usage.c_str(), stderr);
+      return 2;
+    }
   }
   try {
     const landing::ProblemFile file = landing::read_problem_file(argv[2]);

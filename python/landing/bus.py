@@ -21,7 +21,8 @@ decoded and compared with the goals sent):
                the OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
-               and events: older than it, since heartbeats repeat a time)
+               and events: older than it, since heartbeats repeat a time; a READY
+               heartbeat at time 0 is never stale: a restarted controller sends it)
   future       later than the receiver's clock allows, see below
   unsent       a relayed goal that is not a copy of a goal sent (the log reader only)
 
@@ -210,6 +211,8 @@ class Gate:
                 raise Rejected("sender")
             if msg.mode not in MODES or min(msg.sent, default=0) < 0:
                 raise Rejected("field")
+            if msg.mode == _status.MODE_READY and msg.utime == 0:
+                return  # a heartbeat: a controller (re)started mid-run knows no time yet
             self._newer(channel, msg.utime, strictly=False)
             _not_after(msg.utime, max(self._clock(vehicle), 0))
             self._last[channel] = msg.utime

@@ -157,6 +157,8 @@ SCHEMA: dict[str, Any] = {
                                   "the N prediction stages, like the tracking sums, instead of once (see README)"),
         "record_problems": B("the controllers publish every problem they solve, with its start point, on "
                              "UAV_PROBLEM / USV_PROBLEM (for landing bench; ~10 kB per solve)"),
+        "check_inertia": B("with linear_solver block_ldl, the controllers also factorise every KKT system with "
+                           "MUMPS and count the factorisations whose inertia differs (a check; slower)"),
     },
     "landing": {
         "h_d": F("m", "holding height above the USV goal (15) and centre of the landing function (25)", 0, 20),

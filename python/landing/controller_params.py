@@ -38,6 +38,7 @@ def _horizon(cfg: dict, vehicle: str) -> dict:
         "step_delay": v["step_delay"],
         "param.dt": v["horizon"] / v["horizon_steps"],
         "record_problems": cfg["ocp"]["record_problems"],
+        "check_inertia": cfg["ocp"]["check_inertia"],
         "wave_map": cfg["wave_map"],
     }
 

@@ -44,9 +44,11 @@ FIELDS = {
     "UAV_GOAL_RELAYED": ("sequence", "position", "heave_amplitude", "heave_frequency", "heave_phase", "landing_possible"),
     "USV_GOAL_RELAYED": ("sequence", "position", "heave_amplitude", "heave_frequency", "heave_phase", "landing_possible"),
     "UAV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
-                   "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age"),
+                   "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
+                   "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches"),
     "USV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
-                   "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age"),
+                   "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
+                   "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches"),
     "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "n_observations", "fitted_utime"),
 }
 

@@ -77,8 +77,11 @@ def controller_figures(status: logs.Series, vehicle: str, end_values: dict) -> d
         "solve_ms": percentiles(solve_ms),
         "iterations_median": float(np.median(iterations)) if iterations.size else None,
         **{k: int(end_values[f"{vehicle}_{k}"]) if f"{vehicle}_{k}" in end_values else None for k in PERIODS},
-        "failures": int(status["failures"][-1]) if len(status) else 0,
+        "failures": int(status["failures"][solving][-1]) if solving.any() else 0,
         "capped": int((status["return_status"][solving] == MAX_WALL_TIME_EXCEEDED).sum()) if len(status) else 0,
+        # block_ldl's counts so far, in its last solve's status
+        **{k: int(status[k][solving][-1]) if solving.any() else 0
+           for k in ("linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches")},
         "peer_goal_age_max": float(ages.max()) if ages.size else None,
     }
 
@@ -127,8 +130,9 @@ def path_length(xy: np.ndarray) -> float:
 
 
 def landing_attempts(status: logs.Series) -> dict:
-    """The multirotor's landings begun (latches of (21)-(23)) and given up, as its last status counts them."""
-    last = status.messages[-1] if len(status) else None
+    """The multirotor's landings begun (latches of (21)-(23)) and given up, as its last solve's status counts them."""
+    solved = [m for m in status.messages if m.mode in SOLVING]
+    last = solved[-1] if solved else None
     return {"landing_attempts": last.landing_attempts if last else 0, "aborts": last.aborts if last else 0}
 
 

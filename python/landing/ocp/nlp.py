@@ -160,9 +160,9 @@ def ocp_tool() -> Path:
     return tool
 
 
-def run_ocp_tool(command: str, problem_file: Path) -> dict[str, np.ndarray]:
-    """Run `ocp_tool COMMAND FILE` and parse its `key values...` lines."""
-    done = subprocess.run([str(ocp_tool()), command, str(problem_file)], capture_output=True, text=True)
+def run_ocp_tool(command: str, problem_file: Path, *flags: str) -> dict[str, np.ndarray]:
+    """Run `ocp_tool COMMAND FILE [FLAGS]` and parse its `key values...` lines."""
+    done = subprocess.run([str(ocp_tool()), command, str(problem_file), *flags], capture_output=True, text=True)
     if done.returncode not in (0, 1) or not done.stdout:
         raise RuntimeError(f"ocp_tool {command} failed ({done.returncode}): {done.stderr}")
     out = {}
