@@ -26,4 +26,9 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_agrees_with_the_contro
         assert b["solves"] == c["solves"]  # every solve was recorded and solved again
         # from the same start point with the same options, nlpsol lands on the same first input
         assert b["u0_difference"]["median"] < 1e-6
+    # the controllers with Ipopt's own MUMPS, on the same problems (see test_cooperative_run)
+    mumps = results["mumps"]
+    assert mumps["outcome"] == entry["outcome"] and "ratio baseline / uav_mpc with MUMPS" in done.stdout
+    for vehicle in ("uav", "usv"):
+        assert mumps["controllers"][vehicle]["solves"] == entry["controllers"][vehicle]["solves"]
     assert (tmp_path / "horizon.png").exists()

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child
-from landing import channels, logs, messages, summary
+from landing import channels, logs, messages, summary, wave
 from landing.messages import controller_status_t, sim_event_t
 from landing.paths import REPO_ROOT
 
@@ -92,6 +92,40 @@ def test_summary_figures_come_from_the_log(two_runs):
         assert s["log"][f"{vehicle.upper()}_STATUS"]["recorded"] == len(statuses)
     for png in ("x_t.png", "altitude.png", "solve_times.png"):
         assert (two_runs[0] / png).stat().st_size > 10_000
+
+
+def test_the_touchdown_event_agrees_with_the_logged_states(two_runs):
+    """The simulator's TOUCHDOWN figures against the states in the log, carried to the contact time
+    (at most a tick for the multirotor, a USV period for the USV) and the wave model."""
+    s = json.loads((two_runs[0] / "summary.json").read_text())
+    raw = _raw(two_runs[0] / "log.lcm")
+    td, t = s["touchdown"], s["t_touchdown"]
+    uav = max((m for m in raw["UAV_STATE"] if m.utime / 1e6 <= t), key=lambda m: m.utime)
+    usv = max((m for m in raw["USV_STATE"] if m.utime / 1e6 <= t), key=lambda m: m.utime)
+    dt_uav, dt_usv = t - uav.utime / 1e6, t - usv.utime / 1e6
+    assert 0 < dt_uav <= 0.02 + 1e-9 and 0 < dt_usv <= 0.1 + 1e-9
+    p = np.array(uav.position) + dt_uav * np.array(uav.velocity)
+    assert np.hypot(td["x"] - p[0], td["y"] - p[1]) < 0.01
+    # the USV in world axes (x north, y west) from its NED pose and body velocities
+    psi, (u, v) = usv.eta[5], usv.nu[:2]
+    usv_v = np.array([np.cos(psi) * u - np.sin(psi) * v, -(np.sin(psi) * u + np.cos(psi) * v)])
+    usv_xy = np.array([usv.eta[0], -usv.eta[1]]) + dt_usv * usv_v
+    assert td["v_rel_xy"] == pytest.approx(np.linalg.norm(np.array(uav.velocity[:2]) - usv_v), abs=0.05)
+    assert td["v_rel_z"] + td["deck_v_z"] == pytest.approx(uav.velocity[2], abs=0.05)
+    cfg = json.loads((two_runs[0] / "scenario.json").read_text())
+    params = wave.params(cfg)
+    heave_rate = -usv.nu[2]  # NED heave (down) of the level hull
+    deck_v = heave_rate + float(wave.ELEVATION_RATE(*usv_xy, t, params))
+    # measured 0.048 apart (deck rising at 0.67 m/s): the plant differences the deck over one 2 ms substep,
+    # and the hull's heave rate here is up to 0.1 s old
+    assert td["deck_v_z"] == pytest.approx(deck_v, abs=0.1)
+    deck_z = cfg["usv"]["deck_height"] - (usv.eta[2] + dt_usv * usv.nu[2]) + float(wave.ELEVATION(*usv_xy, t, params))
+    assert -0.01 <= p[2] - deck_z <= cfg["sim"]["touchdown_height"] + 0.01
+    assert td["f_w"] == pytest.approx(float(wave.WAVE_MAP(*usv_xy, t, params)), rel=0.05)
+    offset = np.array([p[0] - usv_xy[0], -(p[1] - usv_xy[1])])  # NED north, east
+    along = np.cos(psi) * offset[0] + np.sin(psi) * offset[1]
+    across = -np.sin(psi) * offset[0] + np.cos(psi) * offset[1]
+    assert td["edge_margin"] == pytest.approx(min(1.0 - abs(along), 0.54 - abs(across)), abs=0.02)  # Otter 2 x 1.08 m
 
 
 def test_the_log_holds_every_message_each_process_sent(two_runs):

@@ -14,10 +14,18 @@ resident memory of the process, and the run's wall time.
 The baseline is the same OCP solved by CasADi's Python `nlpsol('ipopt')`: in
 the first horizon's run the controllers record every problem they solve with
 the point Ipopt started from (`ocp.record_problems`), and the bench solves
-each again from that very point with the scenario's Ipopt options, timed
-around the call. The ratio baseline / controller is printed for the median
-and the p99, and the difference of the first inputs (median and max) shows
-both solve the same problem. Figures only: nothing here asserts a time.
+each again from that very point with the scenario's Ipopt options and MUMPS,
+timed around the call, after one untimed solve of each new nlpsol object. It
+runs after the closed-loop run, alone in the bench's process. nlpsol takes one
+bound multiplier per variable (lam_x0; it starts z_L = max(0, -lam_x0) and
+z_U = max(0, lam_x0)), so a warm start passes z_U - z_L, and a variable bounded
+on both sides starts with one of its two multipliers; the controller's Ipopt
+gets both. The first horizon runs once more with MUMPS in the controllers
+(`linear_solver = mumps`, the very problems to rounding), so that the ratios
+show the C++ port's share and the linear solver's apart. The ratio baseline /
+controller is printed for the median and the p99, and the difference of the
+first inputs (median and max) shows both solve the same problem. Figures
+only: nothing here asserts a time.
 """
 from __future__ import annotations
 
@@ -72,26 +80,30 @@ class _Baseline:
         self.options = {k: v for k, v in options.items() if k != "max_wall_time"}  # lockstep: no wall cap
         self._solvers: dict[tuple[int, str, bool], tuple] = {}
 
-    def _solver(self, n_samples: int, sample_group: str, warm: bool):
+    def _solver(self, n_samples: int, sample_group: str, warm: bool) -> tuple:
+        """(solver, nlp, new): `new` the first time this solver is asked for."""
         key = (n_samples, sample_group, warm)
-        if key not in self._solvers:
+        new = key not in self._solvers
+        if new:
             nlp = build_nlp(self.definition, self.horizon, n_samples, sample_group)
             ipopt = {**self.options, "linear_solver": "mumps", "sb": "yes"}
             if warm:
                 ipopt["warm_start_init_point"] = "yes"
             solver = ca.nlpsol("baseline", "ipopt", nlp.nlp(), {"ipopt": ipopt, "print_time": False})
             self._solvers[key] = (solver, nlp)
-        return self._solvers[key]
+        return (*self._solvers[key], new)
 
     def solve(self, m) -> tuple[float, int, np.ndarray]:
         """(wall ms, iterations, u_0) of one recorded problem."""
-        solver, nlp = self._solver(m.n_samples, m.sample_group, bool(m.warm))
+        solver, nlp, new = self._solver(m.n_samples, m.sample_group, bool(m.warm))
         d = self.definition
         parameters = np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
         args = {"x0": m.w_start, "p": parameters, "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}
         if m.warm:
             args["lam_x0"] = np.array(m.z_upper_start) - np.array(m.z_lower_start)
             args["lam_g0"] = m.lambda_start
+        if new:
+            solver(**args)  # untimed: the first call of an nlpsol object allocates its workspace
         start = time.perf_counter()
         solution = solver(**args)
         wall_ms = (time.perf_counter() - start) * 1000.0
@@ -147,6 +159,10 @@ def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> 
         results["horizons"][str(n)] = _bench_run(scenario, _overrides(n, baseline and i == 0), out / f"N{n}",
                                                  baseline and i == 0, f"N = {n}")
     n = horizons[0]
+    mumps = [f"{v}.ipopt.linear_solver=mumps" for v in VEHICLES]
+    results["mumps"] = _bench_run(scenario, [*_overrides(n, False), *mumps], out / f"N{n}_mumps", False,
+                                  f"N = {n}, linear_solver = mumps")
+    results["mumps"]["horizon_steps"] = n
     results["learned_map"] = _bench_run(scenario, [*_overrides(n, baseline), "wave_map=learned"],
                                         out / f"N{n}_learned", baseline, f"N = {n}, wave_map = learned")
     results["learned_map"]["horizon_steps"] = n
@@ -165,7 +181,8 @@ def tables(results: dict) -> str:
     lines = [f"machine: {results['machine']['cpu']}, {results['machine']['cores']} cores; commit {results['commit']}",
              ""]
     runs = [(f"N = {n}, wave_map = {entry['wave_map']}", entry) for n, entry in results["horizons"].items()]
-    learned = results["learned_map"]
+    mumps, learned = results["mumps"], results["learned_map"]
+    runs.append((f"N = {mumps['horizon_steps']}, linear_solver = mumps (the controllers with Ipopt's own MUMPS)", mumps))
     runs.append((f"N = {learned['horizon_steps']}, wave_map = learned", learned))
     for title, entry in runs:
         lines += [f"{title}: {entry['sim_time_s']:.1f} s simulated in {entry['wall_time_s']:.1f} s of wall time"
@@ -189,6 +206,10 @@ def tables(results: dict) -> str:
                 lines.append(f"| ratio baseline / {v}_mpc | | | {bw['median'] / w['median']:.2f}x | | "
                              f"{bw['p99'] / w['p99']:.2f}x | | abs u_0 difference median {_cell(du.get('median'), '{:.1e}')}, "
                              f"max {_cell(du.get('max'), '{:.1e}')} | | | |")
+                if entry is results["horizons"][str(mumps["horizon_steps"])]:  # the same problems, MUMPS in C++
+                    mw = mumps["controllers"][v]["warm_ms"]
+                    lines.append(f"| ratio baseline / {v}_mpc with MUMPS | | | {bw['median'] / mw['median']:.2f}x | | "
+                                 f"{bw['p99'] / mw['p99']:.2f}x | | | | | |")
         lines.append("")
     return "\n".join(lines)
 
