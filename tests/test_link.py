@@ -9,6 +9,7 @@ import pytest
 from conftest import execute_runs
 from landing import logs
 from landing.experiments import Run
+from landing.run_end import LinkEnd
 from landing.sim.relay import GoalRelay
 
 GOAL_PERIOD = 0.02  # s, the multirotor's control period: how often it sends a goal
@@ -40,15 +41,15 @@ def test_the_default_link_delivers_every_goal_at_once_in_order():
     assert indices(r.due(0.0, "OUT")) == [0]
     assert indices(r.due(99 * GOAL_PERIOD, "OUT")) == list(range(1, 100))
     assert r.delays == [0.0] * 100
-    assert r.figures() == {"goals_sent": 100, "goals_delivered": 100, "goals_dropped": 0, "goals_lost": 0,
-                           "goals_in_flight": 0, "link_delay_min": 0.0, "link_delay_mean": 0.0, "link_delay_max": 0.0}
+    assert r.figures() == LinkEnd(sent=100, delivered=100, dropped=0, lost=0, in_flight=0, delay_min=0.0,
+                                  delay_mean=0.0, delay_max=0.0)
 
 
 def test_a_fixed_delay_holds_each_goal_exactly_that_long():
     r = relay(delay=0.2)
     r.push(1.0, "OUT", b"a")
     assert r.due(1.19, "OUT") == []
-    assert r.figures()["goals_in_flight"] == 1
+    assert r.figures().in_flight == 1
     assert r.due(1.2, "OUT") == [b"a"]
     assert r.delays == [0.2]
 
@@ -122,8 +123,8 @@ def test_the_counts_add_up():
     push_goals(r, 200)
     r.due(2.0, "OUT")
     f = r.figures()
-    assert f["goals_in_flight"] > 0 and f["goals_lost"] > 0 and f["goals_dropped"] > 0
-    assert f["goals_sent"] == 200 == f["goals_delivered"] + f["goals_dropped"] + f["goals_lost"] + f["goals_in_flight"]
+    assert f.in_flight > 0 and f.lost > 0 and f.dropped > 0
+    assert f.sent == 200 == f.delivered + f.dropped + f.lost + f.in_flight
 
 
 # --- real runs over a faulty link ---------------------------------------------------

@@ -50,7 +50,7 @@ VEHICLES = ("uav", "usv")
 SPEED_PERCENTILES = {"median": 50, "p95": 95, "p99": 99, "max": 100}
 
 
-def controller_figures(status: logs.Series, period_s: float) -> dict:
+def speed_figures(status: logs.Series, period_s: float) -> dict:
     """The speed of one controller over a run, from its status messages."""
     solving = np.isin(status["mode"], SOLVING)
     ms = status["solve_time_us"][solving] / 1000.0
@@ -146,7 +146,7 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, record: bool,
     entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
              "outcome": summary["outcome"], "wave_map": cfg["wave_map"], "controllers": {}}
     for v in VEHICLES:
-        entry["controllers"][v] = controller_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
+        entry["controllers"][v] = speed_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
         if record:
             entry["controllers"][v]["baseline"] = baseline_figures(log, v, cfg)
     return entry

@@ -246,21 +246,3 @@ def counts(rejected: Counter) -> dict[str, dict[str, int]]:
     for (channel, reason), n in sorted(rejected.items()):
         out.setdefault(channel, {})[reason] = n
     return out
-
-
-FIGURE_PREFIX = "rejected."
-
-
-def figures(rejected: Counter) -> dict[str, int]:
-    """A Gate's rejections as flat figures (the simulator's RUN_END values): rejected.<channel>.<reason>."""
-    return {f"{FIGURE_PREFIX}{channel}.{reason}": n for (channel, reason), n in sorted(rejected.items())}
-
-
-def from_figures(values: dict) -> dict[str, dict[str, int]]:
-    """The {channel: {reason: messages}} that figures() flattened."""
-    rejected = Counter()
-    for name, n in values.items():
-        if name.startswith(FIGURE_PREFIX):
-            channel, reason = name[len(FIGURE_PREFIX):].rsplit(".", 1)
-            rejected[channel, reason] = int(n)
-    return counts(rejected)

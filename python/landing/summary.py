@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from landing import bus, channels, logs, touchdown as judge
+from landing.run_end import RunEnd, VehicleEnd
 from landing.messages import controller_status_t, sim_event_t
 from landing.wavemap import kernel
 
@@ -61,11 +62,12 @@ def percentiles(values: np.ndarray, which: dict[str, float] = PERCENTILES) -> di
 
 
 SOLVING = (controller_status_t.MODE_RUNNING, controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE)
+VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in bus.SENDERS.items()}
 PERIODS = ("periods", "on_time", "late", "deadline_misses")  # how the simulator saw each state answered
 MAX_WALL_TIME_EXCEEDED = -5  # Ipopt's ApplicationReturnStatus of a solve stopped at max_wall_time (IpReturnCodes_inc.h)
 
 
-def controller_figures(status: logs.Series, vehicle: str, end_values: dict) -> dict:
+def controller_figures(status: logs.Series, periods: VehicleEnd | None) -> dict:
     """A controller's solves (its statuses) and its control periods as the simulator counted them in
     RUN_END (landing.sim.deadlines: periods = on_time + late + deadline_misses; None without RUN_END)."""
     solving = np.isin(status["mode"], SOLVING) if len(status) else np.array([], bool)
@@ -76,7 +78,7 @@ def controller_figures(status: logs.Series, vehicle: str, end_values: dict) -> d
         "solves": int(solving.sum()),
         "solve_ms": percentiles(solve_ms),
         "iterations_median": float(np.median(iterations)) if iterations.size else None,
-        **{k: int(end_values[f"{vehicle}_{k}"]) if f"{vehicle}_{k}" in end_values else None for k in PERIODS},
+        **{k: getattr(periods, k) if periods else None for k in PERIODS},
         "failures": int(status["failures"][solving][-1]) if solving.any() else 0,
         "capped": int((status["return_status"][solving] == MAX_WALL_TIME_EXCEEDED).sum()) if len(status) else 0,
         # block_ldl's counts so far, in its last solve's status
@@ -86,23 +88,24 @@ def controller_figures(status: logs.Series, vehicle: str, end_values: dict) -> d
     }
 
 
-def link_figures(end_values: dict) -> dict | None:
-    """The goal relay's statistics, from the simulator's RUN_END figures (None without them):
-    goal counts, with sent = delivered + dropped + lost + in_flight, and the delay (s) applied
-    to the delivered goals."""
-    if "goals_sent" not in end_values:
+def link_figures(end: RunEnd | None) -> dict | None:
+    """The goal relay's statistics, from the simulator's RUN_END (None without it): goal counts,
+    with sent = delivered + dropped + lost + in_flight, and the delay (s) applied to the delivered goals."""
+    if end is None:
         return None
-    counts = {k: int(end_values[f"goals_{k}"]) for k in ("sent", "delivered", "dropped", "lost", "in_flight")}
-    return {**counts, "delay": {k: end_values.get(f"link_delay_{k}") for k in ("min", "mean", "max")}}
+    link = end.link
+    return {"sent": link.sent, "delivered": link.delivered, "dropped": link.dropped, "lost": link.lost,
+            "in_flight": link.in_flight, "delay": {"min": link.delay_min, "mean": link.delay_mean, "max": link.delay_max}}
 
 
 def controller_losses(run: logs.RunLog) -> list[dict]:
     """Each time the simulator lost a controller: which vehicle, when (s), and when it rejoined (s, or None)."""
     out: list[dict] = []
     for e in run.events:
-        if e.kind not in (sim_event_t.CONTROLLER_LOST, sim_event_t.CONTROLLER_REJOINED) or not e.n_values:
-            continue  # the simulator names the vehicle in the event's one value
-        vehicle = e.value_names[0].split("_")[0]
+        values = dict(zip(e.value_names, e.values))
+        if e.kind not in (sim_event_t.CONTROLLER_LOST, sim_event_t.CONTROLLER_REJOINED) or "vehicle" not in values:
+            continue
+        vehicle = VEHICLE_OF_SENDER[int(values["vehicle"])]
         t = e.utime * logs.SECONDS_PER_US
         if e.kind == sim_event_t.CONTROLLER_LOST:
             out.append({"vehicle": vehicle, "lost": t, "rejoined": None})
@@ -113,7 +116,7 @@ def controller_losses(run: logs.RunLog) -> list[dict]:
     return out
 
 
-def rejections(run: logs.RunLog, end_values: dict) -> dict:
+def rejections(run: logs.RunLog, end: RunEnd | None) -> dict:
     """The messages each process rejected (landing.bus), by reason, as it last reported:
     the controllers in their last status, the simulator (also by channel) in RUN_END; and
     what the log reader left out of the figures (by channel)."""
@@ -122,7 +125,7 @@ def rejections(run: logs.RunLog, end_values: dict) -> dict:
         return {r: int(n) for r, n in zip(last.rejection_reasons, last.rejections) if n} if last else {}
 
     return {"uav_mpc": controller(run["UAV_STATUS"]), "usv_mpc": controller(run["USV_STATUS"]),
-            "simulator": bus.from_figures(end_values), "log": run.rejected}
+            "simulator": end.rejected if end else {}, "log": run.rejected}
 
 
 def path_length(xy: np.ndarray) -> float:
@@ -169,8 +172,8 @@ def summarize(run: logs.RunLog) -> dict:
     """The run's figures; its outcome is judged by the [touchdown] limits of the scenario beside the log."""
     if run.scenario is None:
         raise ValueError(f"{run.path}: no scenario.json beside the log, so no touchdown limits to judge it by")
-    end = run.event(sim_event_t.RUN_END)
-    end_values = dict(zip(end.value_names, end.values)) if end else {}
+    end_event = run.event(sim_event_t.RUN_END)
+    end = RunEnd.from_values(end_event.value_names, end_event.values) if end_event else None
     touchdown = run.event(sim_event_t.TOUCHDOWN)
     touchdown_values = dict(zip(touchdown.value_names, touchdown.values)) if touchdown else {}
     contact = first_contact(run)
@@ -202,16 +205,16 @@ def summarize(run: logs.RunLog) -> dict:
         "time_to_land": t_touchdown - t_tilt if t_touchdown is not None and t_tilt is not None else None,
         "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
         "complete": end is not None,
-        "sim_time": end_values.get("sim_time"),
-        "wall_time": end_values.get("wall_time"),
+        "sim_time": end.sim_time if end else None,
+        "wall_time": end.wall_time if end else None,
         "controllers": {
-            v: controller_figures(run[f"{v.upper()}_STATUS"], v, end_values) for v in ("uav", "usv")
+            v: controller_figures(run[f"{v.upper()}_STATUS"], getattr(end, v) if end else None) for v in ("uav", "usv")
         },
-        **log_figures(run, end_values),
-        "link": link_figures(end_values),
-        "wave_map": wave_map_figures(run, end_values),
+        **log_figures(run, end),
+        "link": link_figures(end),
+        "wave_map": wave_map_figures(run, end),
         "controller_losses": controller_losses(run),
-        "rejected": rejections(run, end_values),
+        "rejected": rejections(run, end),
     }
 
 
@@ -230,24 +233,23 @@ def sent_by_controller(statuses: list, status_channel: str) -> dict[str, int]:
     return dict(total)
 
 
-def log_figures(run: logs.RunLog, end_values: dict) -> dict:
+def log_figures(run: logs.RunLog, end: RunEnd | None) -> dict:
     """Per channel, the messages its publisher counted as sent (the simulator in RUN_END, each
     controller in its statuses) and those the log holds (that pass the channel's rule: fuzz is not
     counted); log_complete is whether every one was recorded, None when the simulator's counts are
     missing (no RUN_END)."""
-    sent = {channel: int(n) for name, n in end_values.items() if name.startswith("sent.")
-            for channel in [name.removeprefix("sent.")]}
+    sent = dict(end.sent) if end else {}
     for vehicle in ("UAV", "USV"):
         status_channel = channels.channel(f"{vehicle}_STATUS")
         for channel, n in sent_by_controller(run.messages(f"{vehicle}_STATUS"), status_channel).items():
             sent[channel] = sent.get(channel, 0) + n
-    log = {channels.channel(key): {"sent": sent.get(channels.channel(key), 0) if end_values else None,
+    log = {channels.channel(key): {"sent": sent.get(channels.channel(key), 0) if end else None,
                                    "recorded": len(run.messages(key))} for key in channels.CHANNELS}
-    complete = all(c["sent"] == c["recorded"] for c in log.values()) if end_values else None
+    complete = all(c["sent"] == c["recorded"] for c in log.values()) if end else None
     return {"log": log, "log_complete": complete}
 
 
-def wave_map_figures(run: logs.RunLog, end_values: dict) -> dict | None:
+def wave_map_figures(run: logs.RunLog, end: RunEnd | None) -> dict | None:
     """The learned wave map's messages (None without any: wave_map = known or none)."""
     maps = run.messages("WAVE_MAP")
     if not maps:
@@ -258,8 +260,8 @@ def wave_map_figures(run: logs.RunLog, end_values: dict) -> dict | None:
         "fits": len({m.fitted_utime for m in maps if m.fitted_utime > 0}),
         "observations": last.n_observations,
         "final_hyper": dict(zip(kernel.HYPER_NAMES, map(float, last.hyper))),
-        "update_ms": {"median": end_values.get("wave_map_update_ms_median"),
-                      "max": end_values.get("wave_map_update_ms_max")},
+        "update_ms": {"median": end.wave_map_update_ms_median if end else None,
+                      "max": end.wave_map_update_ms_max if end else None},
     }
 
 

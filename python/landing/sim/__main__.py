@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 
@@ -22,11 +23,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"simulator: {exc}", file=sys.stderr)
         return 2
     try:
-        figures = Simulator(cfg, args.lcm_url, args.realtime).run()
+        end = Simulator(cfg, args.lcm_url, args.realtime).run()
     except ControllerLost as exc:
         print(f"simulator: {exc}", file=sys.stderr)
         return 3
-    print(json.dumps(figures))
+    print(json.dumps(dataclasses.asdict(end)))
     return 0
 
 

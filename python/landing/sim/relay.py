@@ -19,6 +19,8 @@ import itertools
 
 import numpy as np
 
+from landing.run_end import LinkEnd
+
 
 class GoalRelay:
     def __init__(self, delay: float, jitter: float, drop_probability: float,
@@ -59,17 +61,11 @@ class GoalRelay:
         self.delays += [item[4] for item in out]
         return [item[3] for item in out]
 
-    def figures(self) -> dict[str, float]:
+    def figures(self) -> LinkEnd:
         """The link's statistics so far; sent = delivered + dropped + lost + in flight.
-        The delay figures (s) are over the delivered goals, present once there is one."""
-        out = {
-            "goals_sent": self.sent,
-            "goals_delivered": len(self.delays),
-            "goals_dropped": self.dropped,
-            "goals_lost": self.lost,
-            "goals_in_flight": len(self._queue),
-        }
+        The delay figures (s) are over the delivered goals, None before there is one."""
+        out = LinkEnd(sent=self.sent, delivered=len(self.delays), dropped=self.dropped, lost=self.lost,
+                      in_flight=len(self._queue))
         if self.delays:
-            out |= {"link_delay_min": min(self.delays), "link_delay_mean": float(np.mean(self.delays)),
-                    "link_delay_max": max(self.delays)}
+            out.delay_min, out.delay_mean, out.delay_max = min(self.delays), float(np.mean(self.delays)), max(self.delays)
         return out

@@ -40,6 +40,7 @@ from landing.messages import (
     usv_command_t,
     usv_state_t,
 )
+from landing.run_end import RunEnd, VehicleEnd
 from landing.sim.deadlines import Deadlines
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
@@ -188,14 +189,14 @@ class Simulator:
             crest = self.plants.deck_offset + float(wave.heave_amplitude(p[0], p[1], self.plants.wave))
             v.hold = np.array([*p, crest, self.cfg["failsafe"]["height"], self.cfg["uav"]["speed_bounds"][2]])
         self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
-                            values={f"{v.name}_lost": 1.0})
+                            values={"vehicle": bus.SENDERS[v.name.upper()]})
         self._apply_failsafe(v)
 
     def _rejoin(self, v: Vehicle, command: np.ndarray) -> None:
         v.lost, v.hold = False, None
         v.command = command
         self._publish_event(sim_event_t.CONTROLLER_REJOINED, f"{v.name}_mpc rejoined at t = {self.plants.t:.3f} s",
-                            values={f"{v.name}_rejoined": 1.0})
+                            values={"vehicle": bus.SENDERS[v.name.upper()]})
 
     def _apply_failsafe(self, v: Vehicle) -> None:
         if v is self.usv:
@@ -246,7 +247,7 @@ class Simulator:
             self.lc.handle_timeout(max(1, int(left * 1000)))
 
     def run(self) -> dict:
-        """Simulate to the end; returns the figures also sent in RUN_END."""
+        """Simulate to the end; returns the record also sent in RUN_END."""
         self._wait_ready()
         ticks = round(self.cfg["sim"]["duration"] / self.tick)
         wall_start = time.monotonic()
@@ -286,20 +287,12 @@ class Simulator:
                 self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, measured)
                 if self.cfg["sim"]["stop_at_touchdown"]:
                     break
-        figures = {
-            "sim_time": self.plants.t,
-            "wall_time": time.monotonic() - wall_start,
-            **{f"{v.name}_{k}": n for v in self.vehicles for k, n in v.deadlines.figures().items()},
-            "uav_losses": self.uav.losses,
-            "usv_losses": self.usv.losses,
-            "uav_commands": self.uav.commands,
-            "usv_commands": self.usv.commands,
-            **bus.figures(self.gate.rejected),
-            **self.relay.figures(),
-            "realtime": float(self.realtime),
-            **(self.wave_mapper.figures() if self.wave_mapper is not None else {}),
-        }
+        vehicles = {v.name: VehicleEnd(**v.deadlines.figures(), losses=v.losses, commands=v.commands)
+                    for v in self.vehicles}
         sent = self.sent + Counter({channels.channel("SIM_EVENT"): 1})  # RUN_END counts itself
-        figures.update({f"sent.{channel}": n for channel, n in sorted(sent.items())})
-        self._publish_event(sim_event_t.RUN_END, "run complete", values=figures)
-        return figures
+        end = RunEnd(sim_time=self.plants.t, wall_time=time.monotonic() - wall_start, realtime=self.realtime,
+                     **vehicles, link=self.relay.figures(), sent=dict(sorted(sent.items())),
+                     rejected=bus.counts(self.gate.rejected),
+                     **(self.wave_mapper.figures() if self.wave_mapper is not None else {}))
+        self._publish_event(sim_event_t.RUN_END, "run complete", values=end.values())
+        return end
