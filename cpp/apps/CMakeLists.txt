@@ -10,7 +10,8 @@ add_library(landing_controllers STATIC
   uav_controller.cpp
   usv_controller.cpp)
 target_include_directories(landing_controllers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels)
+# ocp_uav and ocp_usv for their generated headers: the OCP's entries by name
+target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels ocp_uav ocp_usv)
 target_compile_options(landing_controllers PRIVATE -Wall -Wextra)
 
 add_library(landing_lcm_edge STATIC lcm_translate.cpp)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "uav_ocp.h"
+
 namespace landing {
 namespace {
 
@@ -36,8 +38,15 @@ VehicleHooks UavController::hooks() {
     const bool known = mpc_.config().wave_map == WaveMapKind::known;
     const double heave = known ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
     const double crest = mpc_.peer().position[2] + heave;
-    const double vz_bound = mpc_.config().state_bounds.upper[kVelocityZ];  // uav.speed_bounds[2]: climb as gently
-    return std::vector<double>{x[0], x[1], x[2], crest, failsafe_height_, vz_bound};
+    std::vector<double> reference(LANDING_UAV_NFAILSAFE);
+    reference[LANDING_UAV_FAILSAFE_START_X] = x[LANDING_UAV_STATE_PX];
+    reference[LANDING_UAV_FAILSAFE_START_Y] = x[LANDING_UAV_STATE_PY];
+    reference[LANDING_UAV_FAILSAFE_START_Z] = x[LANDING_UAV_STATE_PZ];
+    reference[LANDING_UAV_FAILSAFE_CREST] = crest;
+    reference[LANDING_UAV_FAILSAFE_CLEARANCE] = failsafe_height_;
+    // uav.speed_bounds[2]: it climbs as gently as it descends
+    reference[LANDING_UAV_FAILSAFE_CLIMB_SPEED] = mpc_.config().state_bounds.upper[LANDING_UAV_STATE_VZ];
+    return reference;
   };
   // Joining mid-run: the goal where the multirotor is, the USV's under it until its goal arrives.
   h.join = [this](const std::vector<double>& x) {
@@ -86,11 +95,12 @@ void UavController::set_tilt_samples(double t) {
 // committed: a deck rising at up to 1.2 m/s (the paper's wave at x = 7 m) would
 // catch it climbing at its 1 m/s.
 void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
-  const double climb = mpc_.config().state_bounds.upper[kVelocityZ];
+  const double climb = mpc_.config().state_bounds.upper[LANDING_UAV_STATE_VZ];
   const bool can_climb_away = z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < climb;
   if (!landing_.active() || !can_climb_away) return;
   const std::optional<double> speed =
-      planned_contact_deck_speed(out.status.predicted_states, kPositionZ, mpc_.config().dt, usv.position[2], heave);
+      planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.config().dt, usv.position[2],
+                                 heave);
   const bool rough = speed && std::fabs(*speed) > landing_.config().abort_deck_speed;
   if (rough || out.status.mode == Mode::Failsafe) landing_.abort();
 }

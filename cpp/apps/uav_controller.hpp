@@ -36,9 +36,6 @@ class UavController {
   void set_tilt_samples(double t);
   void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
 
-  static constexpr int kPositionZ = 2;  // z and v_z in the OCP state [p, v, q]
-  static constexpr int kVelocityZ = 5;
-
   MpcController mpc_;
   UavLanding landing_;
   double failsafe_height_;  // m above the deck's crest

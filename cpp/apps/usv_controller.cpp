@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "usv_ocp.h"
+
 namespace landing {
 UsvStrategy parse_usv_strategy(ParamsFile& file) {
   const std::string name = file.text("strategy");
@@ -78,11 +80,17 @@ Harmonic UsvController::deck_heave(const UsvState& state) {
 
 bool UsvController::heading_held() const {
   const BlockBounds& b = mpc_.config().state_bounds;
-  return b.lower.at(kYawRate) == 0.0 && b.upper.at(kYawRate) == 0.0;
+  return b.lower.at(LANDING_USV_STATE_R) == 0.0 && b.upper.at(LANDING_USV_STATE_R) == 0.0;
 }
 
 std::vector<double> UsvController::reduced_state(const UsvState& s) {
-  return {s.eta[0], s.eta[1], s.eta[5], s.nu[0], s.nu[1], s.nu[5], s.propeller_speed[0], s.propeller_speed[1]};
+  // the plant's state is [eta, nu, propeller speeds] (landing.models.otter.STATE_NAMES)
+  std::vector<double> plant(s.eta.begin(), s.eta.end());
+  plant.insert(plant.end(), s.nu.begin(), s.nu.end());
+  plant.insert(plant.end(), s.propeller_speed.begin(), s.propeller_speed.end());
+  std::vector<double> x(LANDING_USV_NX);
+  for (int i = 0; i < LANDING_USV_NX; ++i) x[i] = plant.at(usv_state_in_plant[i]);
+  return x;
 }
 
 VehicleStep UsvController::step(const UsvState& state) {

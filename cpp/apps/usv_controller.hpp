@@ -45,7 +45,6 @@ class UsvController {
   static std::vector<double> reduced_state(const UsvState& state);
 
  private:
-  static constexpr int kYawRate = 5;  // r in the reduced state
   static VehicleHooks hooks();
   void set_tilt_samples(double t);
   // The planar case: the state bounds hold the yaw rate at 0.

@@ -96,7 +96,6 @@ class _Baseline:
     def solve(self, m) -> tuple[float, int, np.ndarray]:
         """(wall ms, iterations, u_0) of one recorded problem."""
         solver, nlp, new = self._solver(m.n_samples, m.sample_group, bool(m.warm))
-        d = self.definition
         parameters = np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
         args = {"x0": m.w_start, "p": parameters, "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}
         if m.warm:
@@ -108,7 +107,7 @@ class _Baseline:
         solution = solver(**args)
         wall_ms = (time.perf_counter() - start) * 1000.0
         w = np.array(solution["x"]).ravel()
-        u0 = w[d.ngoal + d.nx: d.ngoal + d.nx + d.nu]
+        u0 = w[nlp.input_slice(0)]
         return wall_ms, int(solver.stats()["iter_count"]), u0
 
 

@@ -52,6 +52,14 @@ def goal_cost_stages(cfg: dict, vehicle: str) -> int:
     return cfg[vehicle]["horizon_steps"] if cfg["ocp"]["goal_costs_per_stage"] else 1
 
 
+def _by_name(names: tuple[str, ...], default: float, values: dict[str, float]) -> list[float]:
+    """One entry per name (a state's or an input's), `default` where `values` has none."""
+    unknown = set(values) - set(names)
+    if unknown:
+        raise ValueError(f"no such entries {sorted(unknown)} in {names}")
+    return [values.get(name, default) for name in names]
+
+
 def _uav(cfg: dict) -> dict:
     u, land, area = cfg["uav"], cfg["landing"], cfg["area"]
     rates, speeds = u["body_rate_bounds"], u["speed_bounds"]
@@ -59,6 +67,8 @@ def _uav(cfg: dict) -> dict:
         raise config.ConfigError(f"usv.deck_height: {cfg['usv']['deck_height']} lies outside area.z {area['z']}: "
                                  f"uav_mpc rejects a USV goal outside the operating area")
     usv_goal = [*cfg["usv"]["initial_goal"], cfg["usv"]["deck_height"]]
+    definition = get_definition("uav")
+    x, inputs = definition.state_names, definition.input_names
     return {
         "vehicle": "uav",
         **_horizon(cfg, "uav"),
@@ -71,10 +81,11 @@ def _uav(cfg: dict) -> dict:
         "param.W": [w * goal_cost_stages(cfg, "uav") for w in u["W"]],
         "param.wave": wave.params(cfg),
         "param.flare": [land["touchdown_speed"], land["flare_time"]],
-        "bounds.x_lower": [-INF] * 3 + [-v for v in speeds] + [-INF] * 4,
-        "bounds.x_upper": [INF] * 3 + speeds + [INF] * 4,
-        "bounds.u_lower": [u["thrust_bounds"][0], *(-r for r in rates)],
-        "bounds.u_upper": [u["thrust_bounds"][1], *rates],
+        "bounds.x_lower": _by_name(x, -INF, {name: -v for name, v in zip(("vx", "vy", "vz"), speeds)}),
+        "bounds.x_upper": _by_name(x, INF, dict(zip(("vx", "vy", "vz"), speeds))),
+        "bounds.u_lower": _by_name(inputs, -INF, {"thrust": u["thrust_bounds"][0],
+                                                  **{name: -r for name, r in zip(("wx", "wy", "wz"), rates)}}),
+        "bounds.u_upper": _by_name(inputs, INF, {"thrust": u["thrust_bounds"][1], **dict(zip(("wx", "wy", "wz"), rates))}),
         "bounds.goal_lower": [area["x"][0], area["y"][0], area["z"][0]],
         "bounds.goal_upper": [area["x"][1], area["y"][1], area["z"][1]],
         "landing.h_d": land["h_d"],
@@ -98,7 +109,7 @@ def _usv(cfg: dict) -> dict:
     if lo < otter.PARAMS.n_min - rounding or hi > otter.PARAMS.n_max + rounding:
         raise config.ConfigError(f"usv.propeller_bounds: {s['propeller_bounds']} exceeds the Otter's propeller "
                                  f"limits [{otter.PARAMS.n_min}, {otter.PARAMS.n_max}] rad/s")
-    nx = get_definition("usv").nx
+    x = get_definition("usv").state_names
     return {
         "vehicle": "usv",
         **_horizon(cfg, "usv"),
@@ -117,8 +128,8 @@ def _usv(cfg: dict) -> dict:
         "param.R_thrust": s["R_thrust"],
         "param.W": [w * goal_cost_stages(cfg, "usv") for w in s["W"]],
         "param.wave": wave.params(cfg),
-        "bounds.x_lower": [-INF] * 5 + [-s["yaw_rate_bound"]] + [-INF] * (nx - 6),
-        "bounds.x_upper": [INF] * 5 + [s["yaw_rate_bound"]] + [INF] * (nx - 6),
+        "bounds.x_lower": _by_name(x, -INF, {"r": -s["yaw_rate_bound"]}),
+        "bounds.x_upper": _by_name(x, INF, {"r": s["yaw_rate_bound"]}),
         "bounds.u_lower": [s["propeller_bounds"][0]] * 2,
         "bounds.u_upper": [s["propeller_bounds"][1]] * 2,
         "bounds.goal_lower": [area["x"][0], area["y"][0]],

@@ -30,11 +30,20 @@ ATTITUDE_GAIN = 4.0  # 1/s, body rate per radian of tilt error
 MAX_TILT = math.radians(30.0)  # rad, of the wanted thrust axis from the vertical
 MIN_LIFT = 0.5 * multirotor.GRAVITY  # m/s^2: the wanted thrust axis always points up
 
-# reference of the hold: where the failsafe began (m, world), the deck's crest
-# below it (m, world z), the clearance above the crest (m, failsafe.height) and
-# the vertical speed bound (m/s, the MPC's own |vz| bound, uav.speed_bounds[2]:
-# the climb is as gentle as its descent)
-HOLD_REFERENCE = 6
+# reference of the hold, by name: where the failsafe began (m, world), the deck's
+# crest below it (m, world z), the clearance above the crest (m, failsafe.height)
+# and the vertical speed bound (m/s, the MPC's own |vz| bound, uav.speed_bounds[2]:
+# the climb is as gentle as its descent). The C++ controller has the same names
+# (LANDING_UAV_FAILSAFE_*, generated from the OCP definition).
+HOLD_REFERENCE_NAMES = ("start_x", "start_y", "start_z", "crest", "clearance", "climb_speed")
+HOLD_REFERENCE = len(HOLD_REFERENCE_NAMES)
+
+
+def hold_reference(start, crest: float, clearance: float, climb_speed: float) -> list[float]:
+    """The hold's reference in HOLD_REFERENCE_NAMES order."""
+    values = {"start_x": start[0], "start_y": start[1], "start_z": start[2], "crest": crest, "clearance": clearance,
+              "climb_speed": climb_speed}
+    return [float(values[name]) for name in HOLD_REFERENCE_NAMES]
 
 
 def _rotation(q):
@@ -52,7 +61,9 @@ def multirotor_hold() -> ca.Function:
     multirotor state x = [p, v, q] to the hold point above the start."""
     x, ref = ca.SX.sym("x", multirotor.NX), ca.SX.sym("hold", HOLD_REFERENCE)
     p, v, q = x[0:3], x[3:6], x[6:10] / ca.norm_2(x[6:10])
-    start, crest, clearance, speed = ref[0:3], ref[3], ref[4], ref[5]
+    named = dict(zip(HOLD_REFERENCE_NAMES, ca.vertsplit(ref)))
+    start = ca.vertcat(named["start_x"], named["start_y"], named["start_z"])
+    crest, clearance, speed = named["crest"], named["clearance"], named["climb_speed"]
     point = ca.vertcat(start[0], start[1], ca.fmax(start[2], crest + clearance))
     error = point - p
     climb = ca.fmin(speed, ca.fmax(-speed, POSITION_GAIN / VELOCITY_GAIN * error[2]))  # m/s

@@ -79,11 +79,14 @@ class OcpDefinition:
     sample_learned_envelope: ca.Function  # (goal, p, t) -> (l), the learned map's envelope (t unused)
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
+    # where each OCP state is in the plant's state (the USV's OCP predicts a reduction of its hull)
+    plant_state_indices: tuple[int, ...] = ()
     # Auxiliary (goal, p, t) -> scalar functions the controller evaluates at the
     # solution (not part of the NLP), by name.
     aux: tuple[tuple[str, ca.Function], ...] = ()
     # (x, reference) -> u: the input after too many failed solves (landing.models.failsafe)
     failsafe: ca.Function | None = None
+    failsafe_reference_names: tuple[str, ...] = ()  # the failsafe law's reference, by name
 
     @property
     def np(self) -> int:
@@ -147,6 +150,11 @@ class OcpDefinition:
         fs = self.failsafe
         if fs.n_in() != 2 or fs.size_in(0) != (self.nx, 1) or fs.n_out() != 1 or fs.size_out(0) != (self.nu, 1):
             raise ValueError(f"{self.name} failsafe must map (x, reference) to u")
+        for what, names, size in (("state_names", self.state_names, self.nx), ("input_names", self.input_names, self.nu),
+                                  ("plant_state_indices", self.plant_state_indices, self.nx),
+                                  ("failsafe_reference_names", self.failsafe_reference_names, fs.size1_in(1))):
+            if len(names) != size:
+                raise ValueError(f"{self.name}.{what} has {len(names)} entries, expected {size}")
         names = [b.name for b in self.params]
         if len(set(names)) != len(names):
             raise ValueError(f"{self.name} parameter block names repeat: {names}")

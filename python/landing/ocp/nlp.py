@@ -79,6 +79,17 @@ class ShootingNlp:
     def nlp(self) -> dict:
         return {"x": self.w, "p": self.P, "f": self.f, "g": self.g}
 
+    # w = [goal, x_0, u_0, ..., x_{N-1}, u_{N-1}, x_N], as NlpLayout in the C++ core
+    def state_slice(self, k: int) -> slice:
+        d = self.definition
+        start = d.ngoal + k * (d.nx + d.nu)
+        return slice(start, start + d.nx)
+
+    def input_slice(self, k: int) -> slice:
+        d = self.definition
+        start = d.ngoal + k * (d.nx + d.nu) + d.nx
+        return slice(start, start + d.nu)
+
     def parameters(self, inst: Instance) -> np.ndarray:
         d = self.definition
         p = np.zeros(d.np)

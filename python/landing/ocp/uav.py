@@ -115,7 +115,9 @@ def definition() -> OcpDefinition:
         sample_learned_envelope=ca.Function("uav_sample_learned_envelope", [goal, p, t], [tilt_learned_envelope]),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
+        plant_state_indices=tuple(range(multirotor.NX)),
         # the heave at a point given as the goal: how high the failsafe must climb there
         aux=heave_aux(goal, p, t, blocks["wave"]),
         failsafe=failsafe.multirotor_hold(),
+        failsafe_reference_names=failsafe.HOLD_REFERENCE_NAMES,
     )

@@ -76,6 +76,7 @@ def definition() -> OcpDefinition:
                                         [learned_envelope(goal[0], goal[1], blocks)]),
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
+        plant_state_indices=otter.REDUCED_INDICES,
         aux=heave_aux(goal, p, t, blocks["wave"]),
         failsafe=failsafe.usv_stop(),
     )

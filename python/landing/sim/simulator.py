@@ -187,7 +187,8 @@ class Simulator:
         if v is self.uav:
             p = self.plants.uav[0:3]
             crest = self.plants.deck_offset + float(wave.heave_amplitude(p[0], p[1], self.plants.wave))
-            v.hold = np.array([*p, crest, self.cfg["failsafe"]["height"], self.cfg["uav"]["speed_bounds"][2]])
+            v.hold = np.array(failsafe.hold_reference(p, crest, self.cfg["failsafe"]["height"],
+                                                      self.cfg["uav"]["speed_bounds"][2]))
         self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
                             values={"vehicle": bus.SENDERS[v.name.upper()]})
         self._apply_failsafe(v)
