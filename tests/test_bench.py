@@ -32,3 +32,5 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_agrees_with_the_contro
     for vehicle in ("uav", "usv"):
         assert mumps["controllers"][vehicle]["solves"] == entry["controllers"][vehicle]["solves"]
     assert (tmp_path / "horizon.png").exists()
+    page = (tmp_path / "bench.md").read_text()
+    assert page.startswith("Measured by `landing bench --scenario cooperative` at commit ") and "| uav_mpc |" in page

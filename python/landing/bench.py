@@ -177,8 +177,11 @@ def _cell(v, fmt="{:.2f}") -> str:
 
 
 def tables(results: dict) -> str:
-    lines = [f"machine: {results['machine']['cpu']}, {results['machine']['cores']} cores; commit {results['commit']}",
-             ""]
+    """The bench's results page (bench.md): its stamp, then a table per run."""
+    m = results["machine"]
+    lines = [f"Measured by `landing bench --scenario {results['scenario']}` at commit {results['commit']}, on "
+             f"{m['cores']} x {m['cpu']}: each run lockstep, the controllers, simulator and logger sharing the cores; "
+             "the nlpsol baseline afterwards, alone in the bench's process.", ""]
     runs = [(f"N = {n}, wave_map = {entry['wave_map']}", entry) for n, entry in results["horizons"].items()]
     mumps, learned = results["mumps"], results["learned_map"]
     runs.append((f"N = {mumps['horizon_steps']}, linear_solver = mumps (the controllers with Ipopt's own MUMPS)", mumps))
@@ -252,6 +255,8 @@ def main(args: argparse.Namespace) -> int:
         return 1
     (args.out / "bench.json").write_text(json.dumps(results, indent=2) + "\n")
     horizon_plot(results, args.out / "horizon.png")
-    print(tables(results))
-    print(f"bench.json and horizon.png in {args.out}")
+    page = tables(results)
+    (args.out / "bench.md").write_text(page + "\n")
+    print(page)
+    print(f"bench.json, bench.md and horizon.png in {args.out}")
     return 0
