@@ -1,6 +1,6 @@
 # LCM message types (package landing_msgs) and the channel table, generated into
 # the build tree: C++ headers (target landing_msgs_cpp), the Python package that
-# landing.messages imports, and a jar of Java classes for lcm-spy.
+# landing.bus.messages imports, and a jar of Java classes for lcm-spy.
 
 list(APPEND CMAKE_PREFIX_PATH "${LANDING_SITE_PACKAGES}")
 find_package(lcm REQUIRED)
@@ -33,7 +33,7 @@ add_custom_command(
   COMMENT "lcm-gen: C++, Python and Java for landing_msgs"
   VERBATIM)
 
-# landing.channels rewrites the header only when its text changes (so the
+# landing.bus.channels rewrites the header only when its text changes (so the
 # controllers are not recompiled needlessly); the stamp records the run.
 set(channels_header "${LCMGEN_DIR}/cpp/landing/channels.hpp")
 set(channels_stamp "${CMAKE_CURRENT_BINARY_DIR}/channels.stamp")
@@ -41,10 +41,10 @@ add_custom_command(
   OUTPUT "${channels_stamp}"
   BYPRODUCTS "${channels_header}"
   COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
-          "${LANDING_PYTHON}" -m landing.channels --cpp-header "${channels_header}"
+          "${LANDING_PYTHON}" -m landing.bus.channels --cpp-header "${channels_header}"
   COMMAND "${CMAKE_COMMAND}" -E touch "${channels_stamp}"
-  DEPENDS "${CMAKE_SOURCE_DIR}/python/landing/channels.py"
-  COMMENT "landing.channels -> landing/channels.hpp"
+  DEPENDS "${CMAKE_SOURCE_DIR}/python/landing/bus/channels.py"
+  COMMENT "landing.bus.channels -> landing/channels.hpp"
   VERBATIM)
 
 # The one target that owns the generated files; everything else depends on it

@@ -8,9 +8,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import lcm
 
-from landing import channels, logs
-from landing.experiments import Run, execute
-from landing.messages import multirotor_state_t
+from landing.bus import channels, logs
+from landing.analysis.experiments import Run, execute
+from landing.bus.messages import multirotor_state_t
 from landing.paths import REPO_ROOT
 
 

@@ -1,8 +1,8 @@
-"""Hostile traffic on every channel during a real lockstep run (landing.bus).
+"""Hostile traffic on every channel during a real lockstep run (landing.bus.rules).
 
 While `landing run --scenario cooperative` runs, a thread on the run's bus
 publishes thousands of random and mutated messages on every channel of
-landing.channels: random bytes, truncated messages, other types' fingerprints,
+landing.bus.channels: random bytes, truncated messages, other types' fingerprints,
 valid encodings with a NaN or an infinity, stale and far-future times, goals
 outside the operating area, non-unit quaternions, goals and statuses naming the
 wrong vehicle, negative heave amplitudes and frequencies, unknown status modes, negative sent counts and
@@ -28,8 +28,10 @@ import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run
-from landing import bus, channels, config, logs, messages, summary, touchdown
-from landing.channels import MAX_LEAD_US
+from landing import config, touchdown
+from landing.bus import channels, logs, messages, rules
+from landing.run import summary
+from landing.bus.channels import MAX_LEAD_US
 
 SEED = 20240604
 RATE = 750  # fuzz messages per second of simulated time (paced by the run, however fast it goes)
@@ -197,9 +199,9 @@ class Fuzzer(threading.Thread):
             if kind == "STATUS" and rng.random() < 0.5 and m.n_sent_channels:
                 m.sent[rng.randrange(m.n_sent_channels)] = -rng.randrange(1, 2**31)
             elif kind == "STATUS":
-                m.mode = rng.choice([v for v in INT8 if v not in bus.MODES])
+                m.mode = rng.choice([v for v in INT8 if v not in rules.MODES])
             elif kind == "EVENT":
-                m.kind = rng.choice([v for v in INT8 if v not in bus.EVENT_KINDS])
+                m.kind = rng.choice([v for v in INT8 if v not in rules.EVENT_KINDS])
             elif kind == "MAP" and rng.random() < 0.5:  # one support point too few or too many
                 m.n_support += rng.choice([-1, 1])
                 m.support = m.support[:m.n_support] + [[0.0, 0.0, 0.0]] * (m.n_support - len(m.support))
@@ -255,11 +257,11 @@ def test_a_status_claiming_2_31_empty_rows_is_rejected_at_once():
     assert messages.controller_status_t.decode(claiming(10**5)).n_predicted == 10**5  # what lcm-gen does
     for rows in (10**5, 2**31 - 1):
         start = time.monotonic()
-        with pytest.raises(bus.Rejected) as rejected:
-            bus.decode(messages.controller_status_t, claiming(rows))
+        with pytest.raises(rules.Rejected) as rejected:
+            rules.decode(messages.controller_status_t, claiming(rows))
         assert rejected.value.reason == "malformed" and time.monotonic() - start < 1.0
     status.n_predicted, status.predicted_states = 3, [[], [], []]
-    assert bus.decode(messages.controller_status_t, status.encode()).n_predicted == 3  # real empty rows pass
+    assert rules.decode(messages.controller_status_t, status.encode()).n_predicted == 3  # real empty rows pass
 
 
 def _fuzzed_run(out) -> Fuzzer:

@@ -7,7 +7,8 @@ import tomllib
 
 import pytest
 
-from landing import config, controller_params
+from landing import config
+from landing.run import controller_params
 from landing.paths import REPO_ROOT, SCENARIO_DIR
 
 

@@ -13,8 +13,10 @@ import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child
-from landing import channels, logs, messages, summary, wave
-from landing.messages import controller_status_t, sim_event_t
+from landing.bus import channels, logs, messages
+from landing.run import summary
+from landing.models import wave
+from landing.bus.messages import controller_status_t, sim_event_t
 from landing.paths import REPO_ROOT
 
 
@@ -58,7 +60,7 @@ def test_goals_reach_consensus_and_the_multirotor_touches_down(two_runs):
 
 
 def _raw(path) -> dict[str, list]:
-    """The log's messages by channel, decoded with lcm-gen's types alone (no landing.logs, no landing.bus)."""
+    """The log's messages by channel, decoded with lcm-gen's types alone (no landing.bus.logs, no landing.bus.rules)."""
     out: dict[str, list] = {}
     for event in lcm.EventLog(str(path), "r"):
         if event.channel in TYPES:  # not LCM's own self-test
@@ -67,7 +69,7 @@ def _raw(path) -> dict[str, list]:
 
 
 def test_summary_figures_come_from_the_log(two_runs):
-    """summary.json against figures computed here from the raw log, by other code than landing.summary's."""
+    """summary.json against figures computed here from the raw log, by other code than landing.run.summary's."""
     s = json.loads((two_runs[0] / "summary.json").read_text())
     raw = _raw(two_runs[0] / "log.lcm")
     (touchdown,) = [e for e in raw["SIM_EVENT"] if e.kind == sim_event_t.TOUCHDOWN]

@@ -8,7 +8,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from landing import wave
+from landing.models import wave
 from landing.wavemap import gp, kernel
 
 WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]  # the paper's wave: f_W has a period of 5 s

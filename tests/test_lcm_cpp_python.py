@@ -16,8 +16,8 @@ import lcm
 import pytest
 
 from landing import paths
-from landing.launch import free_port, lcm_url
-from landing.messages import artificial_goal_t, multirotor_state_t, usv_state_t
+from landing.run.launch import free_port, lcm_url
+from landing.bus.messages import artificial_goal_t, multirotor_state_t, usv_state_t
 
 ECHO = paths.build_dir() / "cpp" / "lcm_echo"
 REJECTED = "ECHO_REJECTED"

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, completed, execute_runs
-from landing import wave
-from landing.experiments import OTHER_WAVE, Run
+from landing.models import wave
+from landing.analysis.experiments import OTHER_WAVE, Run
 from landing.wavemap.message import from_message
 
 RUNS = {

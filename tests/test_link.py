@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from conftest import execute_runs
-from landing import logs
-from landing.experiments import Run
-from landing.run_end import LinkEnd
+from landing.bus import logs
+from landing.analysis.experiments import Run
+from landing.bus.run_end import LinkEnd
 from landing.sim.relay import GoalRelay
 
 GOAL_PERIOD = 0.02  # s, the multirotor's control period: how often it sends a goal

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import lcm
 
-from landing import channels, logs
-from landing.messages import multirotor_command_t, multirotor_state_t
+from landing.bus import channels, logs
+from landing.bus.messages import multirotor_command_t, multirotor_state_t
 
 STATE, COMMAND = channels.channel("UAV_STATE"), channels.channel("UAV_COMMAND")
 

@@ -5,8 +5,8 @@ import zipfile
 
 import pytest
 
-from landing import messages
-from landing.messages import (
+from landing.bus import messages
+from landing.bus.messages import (
     artificial_goal_t,
     controller_status_t,
     multirotor_command_t,

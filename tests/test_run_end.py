@@ -1,7 +1,7 @@
-"""The end-of-run record the simulator writes into RUN_END and the summary reads (landing.run_end)."""
+"""The end-of-run record the simulator writes into RUN_END and the summary reads (landing.bus.run_end)."""
 import pytest
 
-from landing.run_end import LinkEnd, RunEnd, VehicleEnd
+from landing.bus.run_end import LinkEnd, RunEnd, VehicleEnd
 
 
 def _record(**changes) -> RunEnd:

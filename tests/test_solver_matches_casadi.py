@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import finished, landing_run
-from landing import wave
+from landing.models import wave
 from landing.ocp import get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 from landing.wavemap import gp, kernel

@@ -6,7 +6,8 @@ import pytest
 
 from conftest import assert_soft_touchdown, completed, execute_runs
 from landing import config
-from landing.experiments import Run
+from landing.analysis.experiments import Run
+from landing.run import summary
 
 # Calm with half its lambda_s lands in rougher water (x = 33 m), where the moment of contact
 # matters; without the abort, J_M^tilt alone times it, as in the paper.
@@ -133,8 +134,9 @@ def test_an_untimed_landing_gives_up_rough_contacts_climbs_back_and_lands_within
     assert s["landed"], s["violations"]  # without the abort the same landing tilts beyond the limit (above)
     assert s["aborts"] >= 1 and s["landing_attempts"] == s["aborts"] + 1
     status, uav = log["UAV_STATUS"], log["UAV_STATE"]
-    landing = status["tilt_active"].astype(int)
-    aborted = status.t[np.flatnonzero(np.diff(landing) < 0) + 1]
+    solved = np.isin(status["mode"], summary.SOLVING)  # not the READY and STOPPED statuses around the run
+    landing = status["tilt_active"][solved].astype(int)
+    aborted = status.t[solved][np.flatnonzero(np.diff(landing) < 0) + 1]
     assert len(aborted) == s["aborts"]
     hold = config.load("calm")["landing"]["h_d"]
     for t in aborted:  # each abort climbs back to wait h_d above the deck's crest

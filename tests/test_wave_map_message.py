@@ -1,4 +1,4 @@
-"""The WAVE_MAP message: what the learner sends, and what a reader of the bus rejects (landing.bus)."""
+"""The WAVE_MAP message: what the learner sends, and what a reader of the bus rejects (landing.bus.rules)."""
 from __future__ import annotations
 
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from landing import bus, channels
-from landing.messages import usv_state_t
+from landing.bus import channels, rules
+from landing.bus.messages import usv_state_t
 from landing.wavemap import gp, kernel
 from landing.wavemap.message import from_message, to_message
 
@@ -24,9 +24,9 @@ def estimate() -> gp.WaveMapEstimate:
     return learner.estimate(8.0)
 
 
-def gate_at(usv_utime: int) -> bus.Gate:
+def gate_at(usv_utime: int) -> rules.Gate:
     """A reader whose USV clock is usv_utime (the map rule is held to it)."""
-    gate = bus.Gate()
+    gate = rules.Gate()
     state = usv_state_t()
     state.utime = usv_utime
     gate.accept(channels.channel("USV_STATE"), state.encode())

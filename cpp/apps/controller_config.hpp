@@ -1,5 +1,5 @@
 // What every controller reads from its parameter file (see
-// python/landing/controller_params.py): horizon, timing, start values, the
+// python/landing/run/controller_params.py): horizon, timing, start values, the
 // OCP's static parameter blocks, the variable bounds and the Ipopt options.
 #pragma once
 

@@ -144,7 +144,7 @@ inline void print_usage(const char* name) {
   std::printf(
       "usage: %s --params FILE [--lcm-url URL]\n"
       "  --params FILE   controller parameters (written by `landing run`, or\n"
-      "                  `python -m landing.controller_params --scenario NAME --vehicle V --out FILE`)\n"
+      "                  `python -m landing.run.controller_params --scenario NAME --vehicle V --out FILE`)\n"
       "  --lcm-url URL   LCM bus (default: $LCM_DEFAULT_URL or LCM's default)\n",
       name);
 }

@@ -1,5 +1,5 @@
 // LCM messages <-> plain structs. Decoding validates, and says why it rejects
-// (python/landing/bus.py describes each reason): bytes of another type
+// (python/landing/bus/rules.py describes each reason): bytes of another type
 // (fingerprint) or that do not decode (malformed), a NaN or infinite field, a
 // multirotor quaternion off unit length by more than kQuaternionNormTolerance,
 // a goal from an unknown sender or with a negative heave amplitude, a wave map

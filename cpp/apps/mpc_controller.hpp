@@ -45,7 +45,7 @@ class MpcController {
   OcpInstance& instance() { return solver_.instance(); }
   const ControllerConfig& config() const { return config_; }
 
-  // The receiver's rules for what crosses the bus (python/landing/bus.py
+  // The receiver's rules for what crosses the bus (python/landing/bus/rules.py
   // describes each reason). Each rejection is counted in the status.
   //
   // The clock bounds the simulation time from above. Each accepted state sets

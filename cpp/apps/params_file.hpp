@@ -1,5 +1,5 @@
 // Strict reader of a controller's parameter file (`key = v1 v2 ...` per line,
-// '#' comments), as written by python/landing/controller_params.py.
+// '#' comments), as written by python/landing/run/controller_params.py.
 // Every key must be taken exactly once: `finish()` reports the keys nobody
 // asked for, and asking for a missing key or a value of the wrong shape throws
 // an error that names the file and the key.

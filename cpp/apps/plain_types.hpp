@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "landing/channels.hpp"  // bus::Rejection and the bus's bounds, generated from landing.channels
+#include "landing/channels.hpp"  // bus::Rejection and the bus's bounds, generated from landing.bus.channels
 
 namespace landing {
 

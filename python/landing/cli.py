@@ -8,11 +8,11 @@ import sys
 # subcommand -> (module with add_arguments(parser) and main(args) -> int, one-line help).
 # Modules load only when their subcommand runs, so `landing --help` works before a build.
 SUBCOMMANDS = {
-    "run": ("landing.launch", "run one scenario: logger, both controllers and the simulator"),
-    "plot": ("landing.plots", "redraw a run's figures from its log"),
-    "experiments": ("landing.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
-    "bench": ("landing.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),
-    "spy": ("landing.spy", "watch the live LCM traffic in lcm-spy with the project's types"),
+    "run": ("landing.run.launch", "run one scenario: logger, both controllers and the simulator"),
+    "plot": ("landing.analysis.plots", "redraw a run's figures from its log"),
+    "experiments": ("landing.analysis.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
+    "bench": ("landing.analysis.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),
+    "spy": ("landing.bus.spy", "watch the live LCM traffic in lcm-spy with the project's types"),
 }
 
 

@@ -1,7 +1,7 @@
 # Unit tests of the controller layer (no LCM bus): ctest names apps_<name>.
 
 # The controller tests read the cooperative scenario's real params files,
-# written here by landing.controller_params (never a hand-kept copy).
+# written here by landing.run.controller_params (never a hand-kept copy).
 set(params_dir "${CMAKE_CURRENT_BINARY_DIR}/params")
 # A scenario may extend another: any of them may change the cooperative one.
 file(GLOB scenario_files CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/python/landing/scenarios/*.toml")
@@ -12,10 +12,10 @@ function(write_params name vehicle)  # ARGN: extra arguments, e.g. --set KEY=VAL
     OUTPUT "${out}"
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${params_dir}"
     COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
-            "${LANDING_PYTHON}" -m landing.controller_params --scenario cooperative --vehicle ${vehicle}
+            "${LANDING_PYTHON}" -m landing.run.controller_params --scenario cooperative --vehicle ${vehicle}
             --out "${out}" ${ARGN}
     DEPENDS ${LANDING_PYTHON_SOURCES} ${scenario_files}
-    COMMENT "landing.controller_params: ${name}.params"
+    COMMENT "landing.run.controller_params: ${name}.params"
     VERBATIM)
   set(params_files ${params_files} "${out}" PARENT_SCOPE)
 endfunction()

@@ -1,5 +1,5 @@
 // What the controller tests share: the params files named on their command
-// line (add_test passes the files landing.controller_params wrote into the
+// line (add_test passes the files landing.run.controller_params wrote into the
 // build tree), the cooperative scenario's start, and checks on commands.
 #pragma once
 

@@ -8,7 +8,7 @@
 // ECHO_OUT_<type>. One that does not decode or that the translator rejects is
 // answered on ECHO_REJECTED, with the input channel's name as payload. Prints
 // "ready" once subscribed; exits after N messages, or on SIGINT / SIGTERM.
-// The ECHO channels exist for the test only (they are not in landing.channels).
+// The ECHO channels exist for the test only (they are not in landing.bus.channels).
 #include <atomic>
 #include <csignal>
 #include <cstdio>

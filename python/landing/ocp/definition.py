@@ -46,7 +46,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from landing import wave
+from landing.models import wave
 from landing.wavemap import kernel
 
 
@@ -193,7 +193,7 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
 def heave_aux(goal: ca.SX, p: ca.SX, t: ca.SX, wave_params: ca.SX) -> tuple[tuple[str, ca.Function], ...]:
     """The auxes of the analytic wave's heave at the point (goal[0], goal[1]) at time t: its
     `heave_amplitude` (how far it lifts the water), `heave_frequency` and `heave_phase`
-    (landing.wave.heave_phase), the deck's motion as the USV sends it with its goal."""
+    (landing.models.wave.heave_phase), the deck's motion as the USV sends it with its goal."""
     x, y = goal[0], goal[1]
     heave = {
         "heave_amplitude": wave.heave_amplitude(x, y, wave_params),

@@ -16,14 +16,14 @@ than the touchdown speed plus its height above the deck over the flare time,
     (v_z - v_deck) + v_td + (z - z_deck) / tau_f >= 0,
 
 with the deck's motion over the horizon from the harmonic the USV sends with its
-goal (landing.wave.harmonic_heave). Far above the deck it binds nothing; near it,
+goal (landing.models.wave.harmonic_heave). Far above the deck it binds nothing; near it,
 the vertical speed relative to the deck falls with the height, to v_td at contact.
 """
 from __future__ import annotations
 
 import casadi as ca
 
-from landing import wave
+from landing.models import wave
 from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
@@ -47,7 +47,7 @@ PARAMS = (
     ParamBlock("u_ref", 4, unit="m/s^2, rad/s", doc="input the cost R_m is taken about"),
     ParamBlock("W", 3, unit="1/m^2", doc="diagonal of W_m (x, y, z)"),
     ParamBlock("h_d", 1, live=True, unit="m", doc="holding height h_d in the landing function (25), from landing.h_d"),
-    ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+    ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
     ParamBlock("deck", 3, live=True, unit="m, rad/s, rad",
                doc="the deck's heave about the USV goal's z, as the USV sends it: amplitude, frequency, and its "
                    "phase at this solve's state"),

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from landing import wave
+from landing.models import wave
 from landing.models import failsafe, otter
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
@@ -36,7 +36,7 @@ PARAMS = (
     ParamBlock("R", 2, unit="s^2/rad^2", doc="diagonal of R_s on the propeller speeds"),
     ParamBlock("R_thrust", 2, unit="1/N^2", doc="diagonal of R_s on the propeller thrusts"),
     ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
-    ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.wave", doc="wave map parameters"),
+    ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
     *WAVE_MAP_BLOCKS,
 )
 STAGE_PARAMS = ("after_start",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from landing import wave
+from landing.models import wave
 from landing.models import multirotor, otter
 from landing.models.integrators import rk4
 from landing.sim.tilt_sensor import TRUE_ATTITUDE

@@ -19,7 +19,7 @@ import itertools
 
 import numpy as np
 
-from landing.run_end import LinkEnd
+from landing.bus.run_end import LinkEnd
 
 
 class GoalRelay:

@@ -31,16 +31,18 @@ from dataclasses import dataclass, field
 import lcm
 import numpy as np
 
-from landing import bus, channels, touchdown, wave
+from landing import touchdown
+from landing.bus import channels, rules
+from landing.models import wave
 from landing.models import failsafe
-from landing.messages import (
+from landing.bus.messages import (
     multirotor_command_t,
     multirotor_state_t,
     sim_event_t,
     usv_command_t,
     usv_state_t,
 )
-from landing.run_end import RunEnd, VehicleEnd
+from landing.bus.run_end import RunEnd, VehicleEnd
 from landing.sim.deadlines import Deadlines
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
@@ -85,7 +87,7 @@ class Simulator:
         self.lc = lcm.LCM(lcm_url)
         self.plants = Plants(cfg)
         link = cfg["link"]
-        self.gate = bus.Gate(cfg["area"])  # what the simulator accepts from the bus
+        self.gate = rules.Gate(cfg["area"])  # what the simulator accepts from the bus
         self.sent: Counter = Counter()  # channel -> messages published
         self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
                                cfg["sim"]["seed"])
@@ -190,14 +192,14 @@ class Simulator:
             v.hold = np.array(failsafe.hold_reference(p, crest, self.cfg["failsafe"]["height"],
                                                       self.cfg["uav"]["speed_bounds"][2]))
         self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
-                            values={"vehicle": bus.SENDERS[v.name.upper()]})
+                            values={"vehicle": rules.SENDERS[v.name.upper()]})
         self._apply_failsafe(v)
 
     def _rejoin(self, v: Vehicle, command: np.ndarray) -> None:
         v.lost, v.hold = False, None
         v.command = command
         self._publish_event(sim_event_t.CONTROLLER_REJOINED, f"{v.name}_mpc rejoined at t = {self.plants.t:.3f} s",
-                            values={"vehicle": bus.SENDERS[v.name.upper()]})
+                            values={"vehicle": rules.SENDERS[v.name.upper()]})
 
     def _apply_failsafe(self, v: Vehicle) -> None:
         if v is self.usv:
@@ -293,7 +295,7 @@ class Simulator:
         sent = self.sent + Counter({channels.channel("SIM_EVENT"): 1})  # RUN_END counts itself
         end = RunEnd(sim_time=self.plants.t, wall_time=time.monotonic() - wall_start, realtime=self.realtime,
                      **vehicles, link=self.relay.figures(), sent=dict(sorted(sent.items())),
-                     rejected=bus.counts(self.gate.rejected),
+                     rejected=rules.counts(self.gate.rejected),
                      **(self.wave_mapper.figures() if self.wave_mapper is not None else {}))
         self._publish_event(sim_event_t.RUN_END, "run complete", values=end.values())
         return end

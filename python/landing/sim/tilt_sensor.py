@@ -1,6 +1,6 @@
 """The USV's attitude sensor: roll and pitch of a hull that the wave tilts, with seeded noise.
 
-The wave tilts the hull by `landing.wave.hull_tilt` about the world y axis, on
+The wave tilts the hull by `landing.models.wave.hull_tilt` about the world y axis, on
 top of the hull's own roll, pitch and yaw (Fossen's 6-DOF state). The sensor
 reports the ZYX Euler roll and pitch of that attitude, each with Gaussian
 noise, so that arccos(cos(roll) cos(pitch)) (eq. (5)) is the total tilt.
@@ -10,7 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from landing import wave
+from landing.models import wave
 from landing.models import otter
 
 

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from landing import channels
+from landing.bus import channels
 from landing.wavemap import gp
 from landing.wavemap.message import US_PER_SECOND, to_message
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from landing.messages import wave_map_t
+from landing.bus.messages import wave_map_t
 from landing.wavemap.gp import WaveMapEstimate
 
 US_PER_SECOND = 1_000_000

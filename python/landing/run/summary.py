@@ -7,9 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import bus, channels, logs, touchdown as judge
-from landing.run_end import RunEnd, VehicleEnd
-from landing.messages import controller_status_t, sim_event_t
+from landing import touchdown as judge
+from landing.bus import channels, logs, rules
+from landing.bus.run_end import RunEnd, VehicleEnd
+from landing.bus.messages import controller_status_t, sim_event_t
 from landing.wavemap import kernel
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
@@ -62,7 +63,7 @@ def percentiles(values: np.ndarray, which: dict[str, float] = PERCENTILES) -> di
 
 
 SOLVING = (controller_status_t.MODE_RUNNING, controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE)
-VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in bus.SENDERS.items()}
+VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in rules.SENDERS.items()}
 PERIODS = ("periods", "on_time", "late", "deadline_misses")  # how the simulator saw each state answered
 MAX_WALL_TIME_EXCEEDED = -5  # Ipopt's ApplicationReturnStatus of a solve stopped at max_wall_time (IpReturnCodes_inc.h)
 
@@ -117,7 +118,7 @@ def controller_losses(run: logs.RunLog) -> list[dict]:
 
 
 def rejections(run: logs.RunLog, end: RunEnd | None) -> dict:
-    """The messages each process rejected (landing.bus), by reason, as it last reported:
+    """The messages each process rejected (landing.bus.rules), by reason, as it last reported:
     the controllers in their last status, the simulator (also by channel) in RUN_END; and
     what the log reader left out of the figures (by channel)."""
     def controller(status: logs.Series) -> dict:

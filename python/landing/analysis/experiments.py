@@ -36,7 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import config, logs, paths, plots, provenance  # plots selects the Agg backend before pyplot loads
+from landing import config, paths, provenance  # plots selects the Agg backend before pyplot loads
+from landing.bus import logs
+from landing.analysis import plots
 import matplotlib.pyplot as plt  # noqa: E402,I001
 
 LOSS = 10.0  # s, the link outage of Fig. 4

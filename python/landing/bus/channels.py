@@ -1,8 +1,8 @@
 """LCM channel names, and what a subscriber rejects: the one place they are defined.
 
 The build turns this table into `landing/channels.hpp` for the C++ controllers
-(`python -m landing.channels --cpp-header FILE`), so both sides always agree.
-`landing.bus` describes each rejection and applies the rules on the Python side.
+(`python -m landing.bus.channels --cpp-header FILE`), so both sides always agree.
+`landing.bus.rules` describes each rejection and applies the rules on the Python side.
 """
 import argparse
 from pathlib import Path
@@ -26,7 +26,7 @@ CHANNELS = {
 }
 
 
-# Why a subscriber rejects a message (landing.bus describes each, and the order of the checks).
+# Why a subscriber rejects a message (landing.bus.rules describes each, and the order of the checks).
 REJECTIONS = ("fingerprint", "malformed", "non_finite", "quaternion", "sender", "field", "area", "stale", "future",
               "unsent")
 # us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock
@@ -41,7 +41,7 @@ def channel(name: str) -> str:
 
 def cpp_header() -> str:
     lines = [
-        "// Generated from python/landing/channels.py at build time; do not edit.",
+        "// Generated from python/landing/bus/channels.py at build time; do not edit.",
         "#pragma once",
         "#include <cstdint>",
         "namespace landing::channels {",
@@ -51,7 +51,7 @@ def cpp_header() -> str:
     lines += [
         "}  // namespace landing::channels",
         "namespace landing::bus {",
-        "// Why a subscriber rejects a message (python/landing/bus.py describes each).",
+        "// Why a subscriber rejects a message (python/landing/bus/rules.py describes each).",
         f"enum class Rejection : int {{ {', '.join(REJECTIONS)} }};",
         f"inline constexpr int kRejectionCount = {len(REJECTIONS)};",
         "inline constexpr const char* kRejectionNames[kRejectionCount] = {"

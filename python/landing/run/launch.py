@@ -22,7 +22,10 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from landing import config, controller_params, logs, paths, plots, summary
+from landing import config, paths
+from landing.run import controller_params, summary
+from landing.bus import logs
+from landing.analysis import plots
 
 LCM_GROUP = "239.255.76.67"
 # Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a

@@ -38,8 +38,11 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from landing import config, launch, logs, paths, plots, provenance  # plots selects the Agg backend
-from landing.summary import SOLVING, percentiles
+from landing import config, paths, provenance  # plots selects the Agg backend
+from landing.run import launch
+from landing.bus import logs
+from landing.analysis import plots
+from landing.run.summary import SOLVING, percentiles
 from landing.ocp import get_definition
 from landing.ocp.nlp import build_nlp
 import matplotlib.pyplot as plt  # noqa: E402,I001

@@ -1,6 +1,6 @@
 """The run-time parameter file of each C++ controller, resolved from a scenario.
 
-The controllers read no TOML: `landing run` (or `python -m landing.controller_params`)
+The controllers read no TOML: `landing run` (or `python -m landing.run.controller_params`)
 writes one flat file per controller, `key = v1 v2 ...` per line, and the
 controller reads it strictly (unknown or missing keys are errors). The OCP's
 static parameter blocks appear as `param.<block>`; this module checks it
@@ -12,7 +12,8 @@ import argparse
 import math
 from pathlib import Path
 
-from landing import config, wave
+from landing import config
+from landing.models import wave
 from landing.models import otter
 from landing.ocp import get_definition
 

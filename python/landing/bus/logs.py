@@ -1,7 +1,7 @@
 """Read an lcm-logger log of a run into plain numpy arrays, channel by channel.
 
 The logger records whatever was on the bus, hostile traffic included: each
-message is kept only if it passes its channel's rule (landing.bus), and what
+message is kept only if it passes its channel's rule (landing.bus.rules), and what
 is left out is counted by channel and reason.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 import lcm
 import numpy as np
 
-from landing import bus, channels
+from landing.bus import channels, rules
 
 SECONDS_PER_US = 1e-6  # utime is in microseconds
 
@@ -111,15 +111,15 @@ def read(path: Path | str) -> RunLog:
     if not path.is_file():
         raise FileNotFoundError(f"no log at {path}")
     scenario = _scenario(path)
-    gate = bus.Gate(scenario["area"] if scenario else None, relayed=True)
-    by_channel: dict[str, list] = {chan: [] for chan in bus.TYPES}
+    gate = rules.Gate(scenario["area"] if scenario else None, relayed=True)
+    by_channel: dict[str, list] = {chan: [] for chan in rules.TYPES}
     held: list[tuple[int, object, str]] = []  # (index, event, reason) of messages that may have come early
 
     def rejection(event) -> str | None:
         """Why the gate rejects `event`, or None once it has taken it."""
         try:
             by_channel[event.channel].append(gate.check(event.channel, event.data, event.timestamp))
-        except bus.Rejected as rejected:
+        except rules.Rejected as rejected:
             return rejected.reason
         return None
 
@@ -141,7 +141,7 @@ def read(path: Path | str) -> RunLog:
         held = [h for h in held if i - h[0] <= REORDER_WINDOW]
     for _, event, reason in held:
         gate.rejected[event.channel, reason] += 1
-    series = {key: _series(by_channel[channels.channel(key)], names, bus.TYPES[channels.channel(key)])
+    series = {key: _series(by_channel[channels.channel(key)], names, rules.TYPES[channels.channel(key)])
               for key, names in FIELDS.items()}
-    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], bus.counts(gate.rejected), by_channel,
+    return RunLog(path, series, by_channel[channels.channel("SIM_EVENT")], rules.counts(gate.rejected), by_channel,
                   scenario)

@@ -5,7 +5,7 @@ publish anything on any channel. So every process checks what it reads: the
 controllers in C++ (cpp/apps/lcm_translate.cpp, mpc_controller.cpp), the
 simulator and the log reader here. A rejected message changes nothing and is
 counted, by channel and reason. The checks run in this order; the first that
-fails names the reason (landing.channels.REJECTIONS; a relayed goal is only
+fails names the reason (landing.bus.channels.REJECTIONS; a relayed goal is only
 decoded and compared with the goals sent):
 
   fingerprint  not of the channel's type: fewer than 8 bytes, or another fingerprint
@@ -53,8 +53,9 @@ import math
 import struct
 from collections import Counter
 
-from landing import channels, messages, touchdown
-from landing.channels import MAX_LEAD_US, QUATERNION_TOLERANCE
+from landing import touchdown
+from landing.bus import channels, messages
+from landing.bus.channels import MAX_LEAD_US, QUATERNION_TOLERANCE
 from landing.wavemap import kernel
 
 _goal, _status, _event = messages.artificial_goal_t, messages.controller_status_t, messages.sim_event_t

@@ -18,8 +18,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from landing import logs, wave  # noqa: E402
-from landing.messages import sim_event_t  # noqa: E402
+from landing.bus import logs  # noqa: E402
+from landing.models import wave
+from landing.bus.messages import sim_event_t  # noqa: E402
 from landing.wavemap.message import from_message  # noqa: E402
 
 UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"

@@ -1,0 +1,1 @@
+"""What is made of runs: plots, the paper's studies, the benchmark."""

@@ -1,0 +1,2 @@
+"""A run: the launcher that starts and supervises the processes, the controllers' settings files,
+and the summary of the run's log."""
