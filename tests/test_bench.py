@@ -1,6 +1,6 @@
 """`landing bench` runs end to end and its baseline solves the controllers' own problems.
 
-Figures only: no wall time is asserted here (see the README's benchmark)."""
+Figures only: no wall time is asserted here (see docs/speed.md)."""
 from __future__ import annotations
 
 import json

@@ -154,7 +154,8 @@ SCHEMA: dict[str, Any] = {
     },
     "ocp": {
         "goal_costs_per_stage": B("apply the co-operation costs (15), (19) and the Calm tilt cost (20) at each of "
-                                  "the N prediction stages, like the tracking sums, instead of once (see README)"),
+                                  "the N prediction stages, like the tracking sums, instead of once (see the "
+                                  "readings in docs/results.md)"),
         "record_problems": B("the controllers publish every problem they solve, with its start point, on "
                              "UAV_PROBLEM / USV_PROBLEM (for landing bench; ~10 kB per solve)"),
         "check_inertia": B("with linear_solver block_ldl, the controllers also factorise every KKT system with "
@@ -169,11 +170,12 @@ SCHEMA: dict[str, Any] = {
         "hold_time": F("s", "(21)-(23) must hold this long before the landing starts (then latched)", 0, 60),
         "lambda_m": F("-", "weight of the multirotor tilt term (24)", 0, 1e9),
         "clear_heave": B("hold h_d above the deck's crest (its heave at the USV goal), not its still-water height"),
-        "goal_z_rate": F("m/s", "once landing, the multirotor goal's height moves at most this fast (see README)",
+        "goal_z_rate": F("m/s", "once landing, the multirotor goal's height moves at most this fast "
+                                "(see docs/touchdown.md)",
                          1e-3, 100),
         "touchdown_speed": F("m/s", "the flare: the multirotor closes on the deck at most this fast at contact ...",
                              0, 10, lo_open=True),
-        "flare_time": F("s", "... plus its height above the deck over this time constant (see README)",
+        "flare_time": F("s", "... plus its height above the deck over this time constant (see docs/touchdown.md)",
                         0, 100, lo_open=True),
         "abort_deck_speed": F("m/s", "a landing whose plan meets the deck while it heaves faster than this is "
                               "aborted: the multirotor climbs back to wait above the deck and tries again", 0, 100,
