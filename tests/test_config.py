@@ -128,3 +128,8 @@ def test_propeller_bounds_beyond_the_otter_s_limits_are_an_error():
     cfg = config.load("cooperative", ["usv.propeller_bounds=[-150.0, 103.93]"])
     with pytest.raises(config.ConfigError, match="usv.propeller_bounds: .* exceeds the Otter's propeller limits"):
         controller_params.resolve(cfg, "usv")
+
+
+def test_the_scenario_keys_page_is_the_schema_and_the_shipped_scenarios():
+    page = REPO_ROOT / "docs" / "scenarios.md"
+    assert page.read_text() == config.scenarios_page(), "regenerate: python -m landing.config --docs docs/scenarios.md"

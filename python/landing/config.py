@@ -429,3 +429,65 @@ def describe(schema: dict = SCHEMA, prefix: str = "") -> list[str]:
         opts = f" one of {', '.join(spec.choices)}" if spec.choices else ""
         lines.append(f"{prefix}{key} ({spec.kind}, {spec.unit}){rng}{opts}: {spec.help}")
     return lines
+
+
+SCENARIOS = ("cooperative", "calm", "ride_the_wave")  # the shipped scenarios, in the page's columns
+
+
+def _value_text(value: Any) -> str:
+    text = json.dumps(value) if not isinstance(value, str) else value
+    return text.replace("|", "\\|")
+
+
+def scenarios_page() -> str:
+    """docs/scenarios.md: every key of the schema with its unit, range and meaning, and its value in
+    each shipped scenario (`python -m landing.config --docs FILE` writes it; a test keeps it current)."""
+    loaded = {name: load(name) for name in SCENARIOS}
+    lines = ["# Scenario keys", "",
+             "Generated from the schema (`python/landing/config.py`) and the shipped scenarios by "
+             "`python -m landing.config --docs docs/scenarios.md`; do not edit. Every key is required "
+             "(a scenario may take it from the one it extends), and `--set KEY=VALUE` checks it the same way.", ""]
+
+    def walk(schema: dict, path: tuple[str, ...]) -> None:
+        leaves = [(k, s) for k, s in schema.items() if not isinstance(s, dict)]
+        if leaves:
+            lines.extend([f"## `[{'.'.join(path)}]`" if path else "## top level", "",
+                          f"| key | unit | range | {' | '.join(SCENARIOS)} | meaning |",
+                          "|---|---|---|" + "---|" * len(SCENARIOS) + "---|"])
+            for key, spec in leaves:
+                if spec.choices:
+                    rng = ", ".join(spec.choices)
+                elif spec.lo is not None:
+                    rng = f"{'(' if spec.lo_open else '['}{spec.lo:g}, {spec.hi:g}]"
+                else:
+                    rng = ""
+                if spec.kind == "vector":
+                    rng = f"{spec.length} values{' in ' + rng if rng else ''}"
+                values = []
+                for name in SCENARIOS:
+                    node = loaded[name]
+                    for part in (*path, key):
+                        node = node[part]
+                    values.append(f"`{_value_text(node)}`")
+                lines.append(f"| `{key}` | {spec.unit} | {rng} | {' | '.join(values)} | {spec.help.replace('|', '/')} |")
+            lines.append("")
+        for key, spec in schema.items():
+            if isinstance(spec, dict):
+                walk(spec, (*path, key))
+
+    walk(SCHEMA, ())
+    return "\n".join(lines)
+
+
+def main() -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Write the scenario keys' page from the schema.")
+    parser.add_argument("--docs", type=Path, required=True, help="the page to write, e.g. docs/scenarios.md")
+    args = parser.parse_args()
+    args.docs.write_text(scenarios_page())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
