@@ -20,6 +20,8 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "python"))
+from landing import provenance  # noqa: E402
 TESTS = ["tests/test_link.py", "tests/test_faults.py", "tests/test_bus_fuzz.py"]
 
 
@@ -68,6 +70,7 @@ def main() -> int:
                   flush=True)
     runs = [run for r in rounds for run in r["runs"]]
     report = {
+        "commit": provenance.commit(), "machine": provenance.machine(),
         "rounds": len(rounds), "jobs": args.jobs, "runs": len(runs),
         "rounds_with_failed_tests": sorted(r["round"] for r in rounds if not r["tests_passed"]),
         "failed_tests": dict(Counter(t for r in rounds for t in r["failed_tests"]).most_common()),
