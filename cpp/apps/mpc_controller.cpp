@@ -147,6 +147,15 @@ void MpcController::set_tilt_period_mean(double weight, double period, int n_w) 
   set_tilt_samples(times, std::vector<double>(times.size(), weight / (n_w + 1)));
 }
 
+void MpcController::set_tilt_over_horizon(double t, double weight) {
+  std::vector<double> times, weights;
+  if (weight > 0) {
+    for (int k = 1; k <= config_.horizon_steps; ++k) times.push_back(t + k * config_.dt);
+    weights.assign(times.size(), weight);
+  }
+  set_tilt_samples(times, weights);
+}
+
 double MpcController::peer_goal_age(int64_t utime) const {
   return peer_received_ ? (utime - peer_.utime) * kSecondsPerMicro : -1.0;
 }

@@ -78,6 +78,9 @@ class MpcController {
   // samples over `period` (s) of the known wave (eq. (20)); of the learned
   // map, its envelope (one term, kernel.envelope); none: no term.
   void set_tilt_period_mean(double weight, double period, int n_w);
+  // The tilt term at the prediction times t + k dt, k = 1..N, `weight` each (J_M^tilt of (24),
+  // Ride the Wave); a weight of 0: no term.
+  void set_tilt_over_horizon(double t, double weight);
   void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
   // The peer's last accepted goal (its initial goal from the config before any).
   const Goal& peer() const { return peer_; }

@@ -77,16 +77,7 @@ Harmonic UavController::deck_heave(const Goal& usv, int64_t utime) {
 
 // J_M^tilt of (24) at t_k = t_c + k dt, k = 1..N, once landing (none before it,
 // nor after an abort), with f_W as the wave map has it.
-void UavController::set_tilt_samples(double t) {
-  const double weight = landing_.tilt_weight();
-  std::vector<double> times, weights;
-  if (weight > 0) {
-    const ControllerConfig& c = mpc_.config();
-    for (int k = 1; k <= c.horizon_steps; ++k) times.push_back(t + k * c.dt);
-    weights.assign(times.size(), weight);
-  }
-  mpc_.set_tilt_samples(times, weights);
-}
+void UavController::set_tilt_samples(double t) { mpc_.set_tilt_over_horizon(t, landing_.tilt_weight()); }
 
 // A landing is given up when its plan would meet a deck moving faster than
 // abort_deck_speed, or when the controller has fallen back on its failsafe law,

@@ -49,13 +49,8 @@ void UsvController::set_tilt_samples(double t) {
     mpc_.set_tilt_period_mean(lambda_s_, tilt_period_, calm_samples_);
     return;
   }
-  std::vector<double> times, weights;
-  if (strategy_ == UsvStrategy::RideTheWave) {
-    const ControllerConfig& c = mpc_.config();
-    for (int k = 1; k <= c.horizon_steps; ++k) times.push_back(t + k * c.dt);
-    weights.assign(times.size(), lambda_s_ / (calm_samples_ + 1));
-  }
-  mpc_.set_tilt_samples(times, weights);
+  // Ride the Wave keeps (20)'s factor lambda_s / (N_W + 1) per sample; Cooperative has no term
+  mpc_.set_tilt_over_horizon(t, strategy_ == UsvStrategy::RideTheWave ? lambda_s_ / (calm_samples_ + 1) : 0.0);
 }
 
 Harmonic UsvController::deck_heave(const UsvState& state) {
