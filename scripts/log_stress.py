@@ -19,9 +19,9 @@ from collections import Counter
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
+from landing import provenance  # the .venv's interpreter has the package
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "python"))
-from landing import provenance  # noqa: E402
 TESTS = ["tests/test_link.py", "tests/test_faults.py", "tests/test_bus_fuzz.py"]
 
 

@@ -13,14 +13,13 @@ import numpy as np
 import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child
-from landing.bus import channels, logs, messages
+from landing.bus import channels, logs, rules
 from landing.run import summary
-from landing.models import wave
+from landing.models import otter, wave
 from landing.bus.messages import controller_status_t, sim_event_t
 from landing.paths import REPO_ROOT
 
 
-TYPES = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}
 # a run that goes on past touchdown, so that it is still running when a test interrupts it
 LONG_RUN = ("--set", "sim.stop_at_touchdown=false")
 
@@ -63,8 +62,8 @@ def _raw(path) -> dict[str, list]:
     """The log's messages by channel, decoded with lcm-gen's types alone (no landing.bus.logs, no landing.bus.rules)."""
     out: dict[str, list] = {}
     for event in lcm.EventLog(str(path), "r"):
-        if event.channel in TYPES:  # not LCM's own self-test
-            out.setdefault(event.channel, []).append(TYPES[event.channel].decode(event.data))
+        if event.channel in rules.TYPES:  # not LCM's own self-test
+            out.setdefault(event.channel, []).append(rules.TYPES[event.channel].decode(event.data))
     return out
 
 
@@ -127,7 +126,8 @@ def test_the_touchdown_event_agrees_with_the_logged_states(two_runs):
     offset = np.array([p[0] - usv_xy[0], -(p[1] - usv_xy[1])])  # NED north, east
     along = np.cos(psi) * offset[0] + np.sin(psi) * offset[1]
     across = -np.sin(psi) * offset[0] + np.cos(psi) * offset[1]
-    assert td["edge_margin"] == pytest.approx(min(1.0 - abs(along), 0.54 - abs(across)), abs=0.02)  # Otter 2 x 1.08 m
+    hull = otter.PARAMS
+    assert td["edge_margin"] == pytest.approx(min(hull.L / 2 - abs(along), hull.B / 2 - abs(across)), abs=0.02)
 
 
 def test_the_log_holds_every_message_each_process_sent(two_runs):

@@ -66,16 +66,19 @@ int evaluate(const ProblemFile& file) {
   return 0;
 }
 
-bool g_check_inertia = false;
-bool g_fallback = true;
+// The command line's flags for block_ldl.
+struct LinearSolverFlags {
+  bool check_inertia = false;
+  bool fallback = true;
+};
 
-std::unique_ptr<OcpSolver> make_solver(const ProblemFile& file) {
+std::unique_ptr<OcpSolver> make_solver(const ProblemFile& file, const LinearSolverFlags& flags) {
   auto solver = std::make_unique<OcpSolver>(ocp_descriptor(file.vehicle), file.horizon, file.options,
                                             file.warm_options);
   configure_instance(file, solver->instance());
   solver->set_cold_start(file.cold_input, file.cold_goal);
-  solver->check_inertia_against_mumps(g_check_inertia);
-  solver->allow_linear_solver_fallback(g_fallback);
+  solver->check_inertia_against_mumps(flags.check_inertia);
+  solver->allow_linear_solver_fallback(flags.fallback);
   return solver;
 }
 
@@ -88,8 +91,8 @@ void print_linear_solver(const OcpSolver& solver) {
   print("singular_mismatches", static_cast<double>(c.singular_mismatches));
 }
 
-int solve(const ProblemFile& file) {
-  std::unique_ptr<OcpSolver> solver = make_solver(file);
+int solve(const ProblemFile& file, const LinearSolverFlags& flags) {
+  std::unique_ptr<OcpSolver> solver = make_solver(file, flags);
   const SolveResult& r = solver->solve(file.x_init, 0.0);
   print("status", static_cast<double>(r.status));
   print("iterations", static_cast<double>(r.iterations));
@@ -113,8 +116,8 @@ double median(std::vector<double> v) {
 
 // A cold solve, then `repeats` warm solves, each from the state the last
 // solution predicts `shift` stages ahead (a plant that matches the model).
-int bench(const ProblemFile& file) {
-  std::unique_ptr<OcpSolver> solver = make_solver(file);
+int bench(const ProblemFile& file, const LinearSolverFlags& flags) {
+  std::unique_ptr<OcpSolver> solver = make_solver(file, flags);
   const NlpLayout& l = solver->layout();
   std::vector<double> x = file.x_init, times, iterations;
   const SolveResult& cold = solver->solve(x, 0.0);
@@ -150,12 +153,13 @@ int main(int argc, char** argv) {
     std::fputs(usage.c_str(), stderr);
     return 2;
   }
+  landing::LinearSolverFlags flags;
   for (int i = 3; i < argc; ++i) {
     const std::string flag = argv[i];
     if (flag == "--check-inertia") {
-      landing::g_check_inertia = true;
+      flags.check_inertia = true;
     } else if (flag == "--no-fallback") {
-      landing::g_fallback = false;
+      flags.fallback = false;
     } else {
       std::fputs(usage.c_str(), stderr);
       return 2;
@@ -165,8 +169,8 @@ int main(int argc, char** argv) {
     const landing::ProblemFile file = landing::read_problem_file(argv[2]);
     const std::string command = argv[1];
     if (command == "eval") return landing::evaluate(file);
-    if (command == "solve") return landing::solve(file);
-    if (command == "bench") return landing::bench(file);
+    if (command == "solve") return landing::solve(file, flags);
+    if (command == "bench") return landing::bench(file, flags);
     std::fputs(usage.c_str(), stderr);
     return 2;
   } catch (const std::exception& e) {

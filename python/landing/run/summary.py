@@ -135,9 +135,8 @@ def path_length(xy: np.ndarray) -> float:
 
 def landing_attempts(status: logs.Series) -> dict:
     """The multirotor's landings begun (latches of (21)-(23)) and given up, as its last solve's status counts them."""
-    solved = [m for m in status.messages if m.mode in SOLVING]
-    last = solved[-1] if solved else None
-    return {"landing_attempts": last.landing_attempts if last else 0, "aborts": last.aborts if last else 0}
+    solving = np.isin(status["mode"], SOLVING) if len(status) else np.array([], bool)
+    return {k: int(status[k][solving][-1]) if solving.any() else 0 for k in ("landing_attempts", "aborts")}
 
 
 def first_time(series: logs.Series, flag: str) -> float | None:
