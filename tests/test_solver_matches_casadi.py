@@ -56,6 +56,7 @@ UAV = Instance(
         "R": [0.1] * 4,
         "u_ref": [9.81, 0.0, 0.0, 0.0],
         "W": [1000.0, 1000.0, 100.0],
+        "goal_cost_stages": [1.0],
         "h_d": [1.0],
         "wave": WAVE,
         "deck": [1.0, math.pi / 5, 0.3],  # the paper's wave at the USV goal x = 20 m
@@ -80,6 +81,7 @@ USV = Instance(
         "R": [0.1, 0.1],
         "R_thrust": [0.1, 0.1],
         "W": [1000.0, 0.0],
+        "goal_cost_stages": [1.0],
         "wave": WAVE,
         **NO_MAP,
     },

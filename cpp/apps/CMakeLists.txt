@@ -1,15 +1,30 @@
 # The controller processes: solver core + vehicle logic (no LCM), the LCM edge,
 # and two thin executables.
 
+# The settings structs and their strict readers, from the tables of
+# landing.run.settings (rewritten only when their text changes).
+set(settings_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
+set(settings_header "${settings_dir}/landing/controller_settings.hpp")
+add_custom_command(
+  OUTPUT "${settings_dir}/settings.stamp"
+  BYPRODUCTS "${settings_header}"
+  COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
+          "${LANDING_PYTHON}" -m landing.run.settings --cpp-header "${settings_header}"
+  COMMAND "${CMAKE_COMMAND}" -E touch "${settings_dir}/settings.stamp"
+  DEPENDS ${LANDING_PYTHON_SOURCES}
+  COMMENT "landing.run.settings -> landing/controller_settings.hpp"
+  VERBATIM)
+
 add_library(landing_controllers STATIC
-  controller_config.cpp
   heave_fit.cpp
   landing_conditions.cpp
   mpc_controller.cpp
   params_file.cpp
+  settings_reader.cpp
   uav_controller.cpp
-  usv_controller.cpp)
-target_include_directories(landing_controllers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+  usv_controller.cpp
+  "${settings_dir}/settings.stamp")
+target_include_directories(landing_controllers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${settings_dir}")
 # ocp_uav and ocp_usv for their generated headers: the OCP's entries by name
 target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels ocp_uav ocp_usv)
 target_compile_options(landing_controllers PRIVATE -Wall -Wextra)

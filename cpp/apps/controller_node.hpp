@@ -8,7 +8,8 @@
 // to stop, a STOPPED one. Every status counts what the process has sent.
 //
 // `Vehicle` supplies: Controller, StateMsg, kName, the channel names,
-// ocp() (the generated descriptor) and command_message(Command).
+// ocp() (the generated descriptor), read_settings(file, ocp) (its generated
+// settings reader) and command_message(Command).
 #pragma once
 
 #include <atomic>
@@ -175,7 +176,7 @@ int run_controller(int argc, char** argv) {
   std::signal(SIGTERM, request_stop);
   try {
     ParamsFile file = ParamsFile::read(params);
-    typename Vehicle::Controller controller(Vehicle::ocp(), file);
+    typename Vehicle::Controller controller(Vehicle::ocp(), Vehicle::read_settings(file, Vehicle::ocp()));
     lcm::LCM lcm(url);
     if (!lcm.good()) {
       std::fprintf(stderr, "%s: cannot open the LCM bus '%s' (is there a multicast route?)\n", Vehicle::kName,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "heave_fit.hpp"
+#include "landing/controller_settings.hpp"
 #include "plain_types.hpp"
 
 namespace landing {
@@ -16,17 +17,6 @@ double distance(const Vec3& a, const Vec3& b);
 // (21): the USV is within eps1 of its own goal (horizontal distance).
 bool usv_landing_possible(double x, double y, double goal_x, double goal_y, double eps1);
 
-struct UavLandingConfig {
-  double h_d;                    // m, holding height above the USV goal
-  double touchdown_hold_height;  // m, holding height once landing
-  double eps2;                   // m, (22)
-  double eps3;                   // m, (23)
-  double hold_time;              // s, (21)-(23) must hold this long before latching
-  double lambda_m;               // weight of J_M^tilt once latched
-  bool clear_heave;              // hold h_d above the deck's crest, not its still-water height
-  double goal_z_rate;            // m/s, once landing: fastest change of the goal's height
-  double abort_deck_speed;       // m/s: a planned contact with a deck moving faster than this is given up
-};
 
 // The deck's vertical speed (m/s) where the plan first meets the deck: at the
 // first predicted state k >= 1 (rows of `states`, height at index `z`, dt s
@@ -41,7 +31,7 @@ std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<d
 // USV goal itself.
 class UavLanding {
  public:
-  explicit UavLanding(const UavLandingConfig& config) : config_(config) {}
+  explicit UavLanding(const UavSettings::Landing& config) : config_(config) {}
 
   // t: s; usv_goal: the USV's last goal (it reports (21)); own_goal: the
   // multirotor goal of the last solve; position: the multirotor's (world).
@@ -64,10 +54,10 @@ class UavLanding {
   // goal never comes near it.
   double goal_floor(const Goal& usv_goal) const;
   double tilt_weight() const { return active_ ? config_.lambda_m : 0.0; }
-  const UavLandingConfig& config() const { return config_; }
+  const UavSettings::Landing& config() const { return config_; }
 
  private:
-  UavLandingConfig config_;
+  UavSettings::Landing config_;
   bool active_ = false;
   bool holding_ = false;  // conditions hold now
   double holding_since_ = 0.0;

@@ -49,17 +49,26 @@ long peak_rss_kb() {
 
 }  // namespace
 
-MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self,
+MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerSettings& settings, Sender self,
                              VehicleHooks hooks)
-    : config_(config), self_(self), hooks_(std::move(hooks)), solver_(ocp, config.horizon_steps, config.ipopt, config.ipopt), goal_(config.initial_goal) {
-  apply_config(config_, solver_.instance());
+    : settings_(settings),
+      dt_(static_param(settings.param, "dt").at(0)),
+      self_(self),
+      hooks_(std::move(hooks)),
+      solver_(ocp, settings.horizon_steps, settings.ipopt, settings.ipopt),
+      goal_(settings.initial_goal) {
+  OcpInstance& instance = solver_.instance();
+  for (const auto& [name, values] : settings.param) instance.set_param(name, values);
+  instance.set_bounds(Block::state, settings.bounds.x.lower, settings.bounds.x.upper);
+  instance.set_bounds(Block::input, settings.bounds.u.lower, settings.bounds.u.upper);
+  instance.set_bounds(Block::goal, settings.bounds.goal.lower, settings.bounds.goal.upper);
   peer_.sender = self == Sender::Uav ? Sender::Usv : Sender::Uav;
-  std::copy(config.peer_initial_goal.begin(), config.peer_initial_goal.end(), peer_.position.begin());
-  std::vector<double> after_start(config.horizon_steps, 1.0);
+  std::copy(settings.peer_initial_goal.begin(), settings.peer_initial_goal.end(), peer_.position.begin());
+  std::vector<double> after_start(settings.horizon_steps, 1.0);
   after_start[0] = 0.0;  // the tracking sums (13)-(14) (and (18)) start at k = 1
-  solver_.instance().set_stage_param("after_start", after_start);
-  solver_.set_cold_start(config.input_guess, config.initial_goal);
-  solver_.check_inertia_against_mumps(config.check_inertia);
+  instance.set_stage_param("after_start", after_start);
+  solver_.set_cold_start(settings.input_guess, settings.initial_goal);
+  solver_.check_inertia_against_mumps(settings.check_inertia);
   init_wave_map();
 }
 
@@ -76,7 +85,7 @@ bool MpcController::accept_state(int64_t utime, int64_t wall_us) {
 
 bool MpcController::on_peer_goal(const Goal& goal) {
   if (goal.sender != peer_.sender) return reject(Rejection::sender);
-  const BlockBounds& area = config_.goal_bounds;
+  const BlockBounds& area = settings_.bounds.goal;
   for (std::size_t i = 0; i < std::min(area.lower.size(), goal.position.size()); ++i) {
     if (!(area.lower[i] <= goal.position[i] && goal.position[i] <= area.upper[i])) return reject(Rejection::area);
   }
@@ -124,21 +133,21 @@ bool MpcController::on_wave_map(const WaveMap& map) {
   if (wave_map_utime_ && map.utime <= *wave_map_utime_) return reject(Rejection::stale);
   if (beyond_lead(map.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
   wave_map_utime_ = map.utime;
-  if (config_.wave_map == WaveMapKind::learned) write_wave_map(map);
+  if (settings_.wave_map == WaveMapKind::learned) write_wave_map(map);
   return true;
 }
 
 void MpcController::set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights) {
-  if (config_.wave_map == WaveMapKind::none) {
+  if (settings_.wave_map == WaveMapKind::none) {
     solver_.instance().set_samples({}, {});
   } else {
-    const bool learned = config_.wave_map == WaveMapKind::learned;
+    const bool learned = settings_.wave_map == WaveMapKind::learned;
     solver_.instance().set_samples(times, weights, learned ? LANDING_OCP_SAMPLE_LEARNED : LANDING_OCP_SAMPLE);
   }
 }
 
 void MpcController::set_tilt_period_mean(double weight, double period, int n_w) {
-  if (config_.wave_map == WaveMapKind::learned) {
+  if (settings_.wave_map == WaveMapKind::learned) {
     solver_.instance().set_samples({0.0}, {weight}, LANDING_OCP_SAMPLE_LEARNED_ENVELOPE);
     return;
   }
@@ -150,7 +159,7 @@ void MpcController::set_tilt_period_mean(double weight, double period, int n_w) 
 void MpcController::set_tilt_over_horizon(double t, double weight) {
   std::vector<double> times, weights;
   if (weight > 0) {
-    for (int k = 1; k <= config_.horizon_steps; ++k) times.push_back(t + k * config_.dt);
+    for (int k = 1; k <= settings_.horizon_steps; ++k) times.push_back(t + k * dt_);
     weights.assign(times.size(), weight);
   }
   set_tilt_samples(times, weights);
@@ -161,15 +170,15 @@ double MpcController::peer_goal_age(int64_t utime) const {
 }
 
 std::vector<double> MpcController::held_input(int64_t utime, const std::vector<double>& x_init) {
-  const int nu = static_cast<int>(config_.input_guess.size());
+  const int nu = static_cast<int>(settings_.input_guess.size());
   if (plan_inputs_.empty() || consecutive_failures_ > kMaxHeldSolves) {
     if (!failsafe_reference_) failsafe_reference_ = hooks_.failsafe_reference(x_init);
     std::vector<double> u = solver_.problem().failsafe(x_init, *failsafe_reference_);
     const bool finite = std::all_of(u.begin(), u.end(), [](double v) { return std::isfinite(v); });
-    return finite ? u : config_.input_guess;
+    return finite ? u : settings_.input_guess;
   }
   const int steps = static_cast<int>(plan_inputs_.size()) / nu;
-  const int k = std::clamp(static_cast<int>((utime - plan_utime_) * kSecondsPerMicro / config_.dt), 0, steps - 1);
+  const int k = std::clamp(static_cast<int>((utime - plan_utime_) * kSecondsPerMicro / dt_), 0, steps - 1);
   return {plan_inputs_.begin() + k * nu, plan_inputs_.begin() + (k + 1) * nu};
 }
 
@@ -204,7 +213,7 @@ void MpcController::fill_prediction(Status& status) const {
   }
   status.predicted_states = rows(r.states, solver_.problem().nx());
   status.predicted_inputs = rows(r.inputs, solver_.problem().nu());
-  status.prediction_dt = config_.dt;
+  status.prediction_dt = dt_;
 }
 
 void MpcController::begin_step(int64_t utime, const std::vector<double>& x_init) {
@@ -212,11 +221,11 @@ void MpcController::begin_step(int64_t utime, const std::vector<double>& x_init)
   auto [goal, peer] = hooks_.join(x_init);
   goal_ = goal;
   if (!peer_received_) peer_.position = peer;
-  solver_.set_cold_start(config_.input_guess, goal_);
+  solver_.set_cold_start(settings_.input_guess, goal_);
 }
 
 StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init) {
-  const double shift = last_utime_ < 0 ? 0.0 : (utime - last_utime_) * kSecondsPerMicro / config_.dt;
+  const double shift = last_utime_ < 0 ? 0.0 : (utime - last_utime_) * kSecondsPerMicro / dt_;
   last_utime_ = utime;
   const SolveResult& r = solver_.solve(x_init, shift);
 
@@ -230,7 +239,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   // Reading /proc costs 15 us; the peak settles after the first solves.
   if (steps_++ % kPeakRssEvery == 0) peak_rss_kb_ = peak_rss_kb();
   s.peak_rss_kb = peak_rss_kb_;
-  if (config_.record_problems) out.problem = record_problem(utime, x_init);
+  if (settings_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
   s.return_status = static_cast<int32_t>(r.status);
   const LinearSolverCounts linear = solver_.linear_solver_counts();
@@ -241,7 +250,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   s.peer_goal_age = peer_goal_age(utime);
 
   std::vector<double> u0 = r.u0;
-  if (r.success() && clamp_usable(u0, config_.input_bounds)) {
+  if (r.success() && clamp_usable(u0, settings_.bounds.u)) {
     consecutive_failures_ = 0;
     failsafe_reference_.reset();
     goal_ = r.goal;
@@ -255,7 +264,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
     out.command.input = held_input(utime, x_init);
     // A converged plan sits within Ipopt's bound relaxation; the actuators get it inside the bounds.
     for (std::size_t i = 0; i < out.command.input.size(); ++i) {
-      out.command.input[i] = std::clamp(out.command.input[i], config_.input_bounds.lower[i], config_.input_bounds.upper[i]);
+      out.command.input[i] = std::clamp(out.command.input[i], settings_.bounds.u.lower[i], settings_.bounds.u.upper[i]);
     }
     s.mode = consecutive_failures_ > kMaxHeldSolves || plan_inputs_.empty() ? Mode::Failsafe : Mode::HoldPrevious;
   }

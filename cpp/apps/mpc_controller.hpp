@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "controller_config.hpp"
+#include "landing/controller_settings.hpp"
 #include "ocp_solver.hpp"
 #include "plain_types.hpp"
 #include "vehicle_step.hpp"
@@ -31,7 +31,7 @@ struct VehicleHooks {
 struct StepOutcome {
   Command command;
   Status status;
-  std::optional<Problem> problem;  // config.record_problems: the problem just solved
+  std::optional<Problem> problem;  // settings.record_problems: the problem just solved
   std::vector<double> goal;  // OCP goal (ngoal) now in force
 };
 
@@ -39,11 +39,12 @@ struct StepOutcome {
 // override the solver core's warm-start defaults): one source for each option.
 class MpcController {
  public:
-  MpcController(const landing_ocp_descriptor& ocp, const ControllerConfig& config, Sender self, VehicleHooks hooks);
+  MpcController(const landing_ocp_descriptor& ocp, const ControllerSettings& settings, Sender self, VehicleHooks hooks);
 
   // Vehicle code sets live parameters, stage parameters and samples here.
   OcpInstance& instance() { return solver_.instance(); }
-  const ControllerConfig& config() const { return config_; }
+  const ControllerSettings& settings() const { return settings_; }
+  double dt() const { return dt_; }  // s, the prediction step (the OCP's static block dt)
 
   // The receiver's rules for what crosses the bus (python/landing/bus/rules.py
   // describes each reason). Each rejection is counted in the status.
@@ -82,7 +83,7 @@ class MpcController {
   // Ride the Wave); a weight of 0: no term.
   void set_tilt_over_horizon(double t, double weight);
   void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
-  // The peer's last accepted goal (its initial goal from the config before any).
+  // The peer's last accepted goal (its initial goal from the settings before any).
   const Goal& peer() const { return peer_; }
   double peer_goal_age(int64_t utime) const;  // s, -1 if none received
   // An auxiliary function of the OCP at `goal` (see OcpSolver::eval_aux).
@@ -119,7 +120,8 @@ class MpcController {
   void init_wave_map();
   void write_wave_map(const WaveMap& map);
 
-  ControllerConfig config_;
+  ControllerSettings settings_;
+  double dt_;
   Sender self_;
   VehicleHooks hooks_;
   std::optional<std::vector<double>> failsafe_reference_;  // set while the failsafe flies

@@ -44,9 +44,6 @@ struct WaveMap {
   int64_t fitted_utime = 0;      // us
 };
 
-// What a controller does for the tilt terms' f_W (scenario key wave_map).
-enum class WaveMapKind { known, learned, none };
-
 enum class Sender : int8_t { Uav = 1, Usv = 2 };
 
 struct Goal {

@@ -13,29 +13,13 @@ Vec3 to_vec3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)};
 
 }  // namespace
 
-UavLandingConfig UavController::read_landing(ParamsFile& file) {
-  UavLandingConfig c;
-  c.h_d = file.number("landing.h_d");
-  c.touchdown_hold_height = file.number("landing.touchdown_hold_height");
-  c.eps2 = file.number("landing.eps2");
-  c.eps3 = file.number("landing.eps3");
-  c.hold_time = file.number("landing.hold_time");
-  c.lambda_m = file.number("landing.lambda_m");
-  c.clear_heave = file.integer("landing.clear_heave") != 0;
-  c.goal_z_rate = file.number("landing.goal_z_rate");
-  if (!(c.goal_z_rate > 0)) file.fail("landing.goal_z_rate", "must be positive");
-  c.abort_deck_speed = file.number("landing.abort_deck_speed");
-  if (!(c.abort_deck_speed > 0)) file.fail("landing.abort_deck_speed", "must be positive");
-  return c;
-}
-
 VehicleHooks UavController::hooks() {
   VehicleHooks h;
   // The failsafe law's facts (python/landing/models/failsafe.py derives the hold point):
   // where it begins, the deck's crest there, the clearance and the climb speed.
   h.failsafe_reference = [this](const std::vector<double>& x) {
     // the heave here from the wave where it is known, else the USV's measured heave
-    const bool known = mpc_.config().wave_map == WaveMapKind::known;
+    const bool known = mpc_.settings().wave_map == WaveMapKind::known;
     const double heave = known ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
     const double crest = mpc_.peer().position[2] + heave;
     std::vector<double> reference(LANDING_UAV_NFAILSAFE);
@@ -43,31 +27,28 @@ VehicleHooks UavController::hooks() {
     reference[LANDING_UAV_FAILSAFE_START_Y] = x[LANDING_UAV_STATE_PY];
     reference[LANDING_UAV_FAILSAFE_START_Z] = x[LANDING_UAV_STATE_PZ];
     reference[LANDING_UAV_FAILSAFE_CREST] = crest;
-    reference[LANDING_UAV_FAILSAFE_CLEARANCE] = failsafe_height_;
+    reference[LANDING_UAV_FAILSAFE_CLEARANCE] = failsafe_.height;
     // uav.speed_bounds[2]: it climbs as gently as it descends
-    reference[LANDING_UAV_FAILSAFE_CLIMB_SPEED] = mpc_.config().state_bounds.upper[LANDING_UAV_STATE_VZ];
+    reference[LANDING_UAV_FAILSAFE_CLIMB_SPEED] = mpc_.settings().bounds.x.upper[LANDING_UAV_STATE_VZ];
     return reference;
   };
   // Joining mid-run: the goal where the multirotor is, the USV's under it until its goal arrives.
   h.join = [this](const std::vector<double>& x) {
-    return std::pair<std::vector<double>, Vec3>{{x[0], x[1], x[2]}, {x[0], x[1], mpc_.config().peer_initial_goal[2]}};
+    return std::pair<std::vector<double>, Vec3>{{x[0], x[1], x[2]}, {x[0], x[1], mpc_.settings().peer_initial_goal[2]}};
   };
   return h;
 }
 
-UavController::UavController(const landing_ocp_descriptor& ocp, ParamsFile& file)
-    : mpc_(ocp, read_controller_config(file, ocp), Sender::Uav, hooks()), landing_(read_landing(file)),
-      failsafe_height_(file.number("failsafe.height")) {
-  if (!(failsafe_height_ >= 0)) file.fail("failsafe.height", "must be 0 or more");
-  file.finish();
+UavController::UavController(const landing_ocp_descriptor& ocp, const UavSettings& settings)
+    : mpc_(ocp, settings.controller, Sender::Uav, hooks()), landing_(settings.landing), failsafe_(settings.failsafe) {
   OcpInstance& instance = mpc_.instance();
-  instance.set_param("h_d", {landing_.config().h_d});  // one key, landing.h_d, for (15) and (25)
+  instance.set_param("h_d", {settings.landing.h_d});  // one key, landing.h_d, for (15) and (25)
   instance.set_samples({}, {});
-  const ControllerConfig& c = mpc_.config();
-  std::vector<double> elapsed(c.horizon_steps);
-  for (int k = 0; k < c.horizon_steps; ++k) elapsed[k] = k * c.dt;
+  const int n = settings.controller.horizon_steps;
+  std::vector<double> elapsed(n);
+  for (int k = 0; k < n; ++k) elapsed[k] = k * mpc_.dt();
   instance.set_stage_param("elapsed", elapsed);
-  instance.set_param("horizon_time", {c.horizon_steps * c.dt});
+  instance.set_param("horizon_time", {n * mpc_.dt()});
 }
 
 Harmonic UavController::deck_heave(const Goal& usv, int64_t utime) {
@@ -86,11 +67,11 @@ void UavController::set_tilt_samples(double t) { mpc_.set_tilt_over_horizon(t, l
 // committed: a deck rising at up to 1.2 m/s (the paper's wave at x = 7 m) would
 // catch it climbing at its 1 m/s.
 void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
-  const double climb = mpc_.config().state_bounds.upper[LANDING_UAV_STATE_VZ];
+  const double climb = mpc_.settings().bounds.x.upper[LANDING_UAV_STATE_VZ];
   const bool can_climb_away = z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < climb;
   if (!landing_.active() || !can_climb_away) return;
   const std::optional<double> speed =
-      planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.config().dt, usv.position[2],
+      planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2],
                                  heave);
   const bool rough = speed && std::fabs(*speed) > landing_.config().abort_deck_speed;
   if (rough || out.status.mode == Mode::Failsafe) landing_.abort();
@@ -100,11 +81,11 @@ void UavController::check_abort(const StepOutcome& out, const Goal& usv, const H
 // period: the solver then follows the slope of J_M^tilt down to the deck
 // instead of stepping across the barrier of h(e_Gz) in one Newton step.
 void UavController::bound_goal_height(OcpInstance& ocp) const {
-  const BlockBounds& area = mpc_.config().goal_bounds;
+  const BlockBounds& area = mpc_.settings().bounds.goal;
   std::vector<double> lower = area.lower, upper = area.upper;
   if (landing_.active()) {
     const double z = mpc_.goal()[2];
-    const double step = landing_.config().goal_z_rate * mpc_.config().control_period;
+    const double step = landing_.config().goal_z_rate * mpc_.settings().control_period;
     lower[2] = std::max(lower[2], z - step);
     upper[2] = std::min(upper[2], z + step);
   }

@@ -10,14 +10,13 @@
 
 #include "landing_conditions.hpp"
 #include "mpc_controller.hpp"
-#include "params_file.hpp"
 #include "vehicle_step.hpp"
 
 namespace landing {
 
 class UavController {
  public:
-  UavController(const landing_ocp_descriptor& ocp, ParamsFile& file);
+  UavController(const landing_ocp_descriptor& ocp, const UavSettings& settings);
 
   bool accept_state(int64_t utime, int64_t wall_us) { return mpc_.accept_state(utime, wall_us); }
   bool on_peer_goal(const Goal& goal) { return mpc_.on_peer_goal(goal); }
@@ -25,10 +24,9 @@ class UavController {
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const MultirotorState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
-  double step_delay() const { return mpc_.config().step_delay; }
+  double step_delay() const { return mpc_.settings().step_delay; }
 
  private:
-  static UavLandingConfig read_landing(ParamsFile& file);
   VehicleHooks hooks();
   void bound_goal_height(OcpInstance& ocp) const;
   // The deck's heave as the USV last sent it, its phase carried on to this state's time.
@@ -38,7 +36,7 @@ class UavController {
 
   MpcController mpc_;
   UavLanding landing_;
-  double failsafe_height_;  // m above the deck's crest
+  UavSettings::Failsafe failsafe_;
 };
 
 }  // namespace landing

@@ -18,6 +18,9 @@ struct Uav {
   static const char* problem_channel() { return landing::channels::UAV_PROBLEM; }
   static const char* command_channel() { return landing::channels::UAV_COMMAND; }
   static const landing_ocp_descriptor& ocp() { return *uav_ocp_descriptor(); }
+  static landing::UavSettings read_settings(landing::ParamsFile& file, const landing_ocp_descriptor& ocp) {
+    return landing::read_uav_settings(file, ocp);
+  }
   static landing_msgs::multirotor_command_t command_message(const landing::Command& c) {
     return landing::to_multirotor_command(c);
   }

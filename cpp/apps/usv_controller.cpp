@@ -7,14 +7,6 @@
 #include "usv_ocp.h"
 
 namespace landing {
-UsvStrategy parse_usv_strategy(ParamsFile& file) {
-  const std::string name = file.text("strategy");
-  if (name == "cooperative") return UsvStrategy::Cooperative;
-  if (name == "calm") return UsvStrategy::Calm;
-  if (name == "ride_the_wave") return UsvStrategy::RideTheWave;
-  file.fail("strategy", "unknown strategy '" + name + "' (cooperative, calm, ride_the_wave)");
-}
-
 // The failsafe law (stop) takes no reference. Joining mid-run, the goal is
 // where the USV is (world: NED y flipped), and so is the multirotor's until
 // its goal arrives (the USV's co-op cost ignores the goal's height).
@@ -27,45 +19,37 @@ VehicleHooks UsvController::hooks() {
   return h;
 }
 
-UsvController::UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file)
-    : mpc_(ocp, read_controller_config(file, ocp), Sender::Usv, hooks()),
-      deck_height_(file.number("deck_height")),
-      eps1_(file.number("landing.eps1")),
-      strategy_(parse_usv_strategy(file)),
-      lambda_s_(file.number("tilt.lambda_s")),
-      tilt_period_(file.number("tilt.period")),
-      calm_samples_(file.integer("tilt.samples")),
-      heave_window_(file.number("heave_window")) {
-  if (lambda_s_ < 0 || tilt_period_ <= 0 || calm_samples_ < 1) {
-    file.fail("tilt", "lambda_s >= 0, period > 0 and samples >= 1 are required");
-  }
-  if (!(heave_window_ > 0)) file.fail("heave_window", "must be positive");
-  file.finish();
+UsvController::UsvController(const landing_ocp_descriptor& ocp, const UsvSettings& settings)
+    : mpc_(ocp, settings.controller, Sender::Usv, hooks()), settings_(settings) {
   set_tilt_samples(0.0);
 }
 
 void UsvController::set_tilt_samples(double t) {
-  if (strategy_ == UsvStrategy::Calm) {
-    mpc_.set_tilt_period_mean(lambda_s_, tilt_period_, calm_samples_);
+  const UsvSettings::Tilt& tilt = settings_.tilt;
+  if (settings_.strategy == UsvStrategy::calm) {
+    // (20) is a term of the goal alone, as the co-operation cost is: it counts as often as that does
+    const double stages = static_param(settings_.controller.param, "goal_cost_stages").at(0);
+    mpc_.set_tilt_period_mean(tilt.lambda_s * stages, tilt.period, tilt.samples);
     return;
   }
   // Ride the Wave keeps (20)'s factor lambda_s / (N_W + 1) per sample; Cooperative has no term
-  mpc_.set_tilt_over_horizon(t, strategy_ == UsvStrategy::RideTheWave ? lambda_s_ / (calm_samples_ + 1) : 0.0);
+  const bool ride = settings_.strategy == UsvStrategy::ride_the_wave;
+  mpc_.set_tilt_over_horizon(t, ride ? tilt.lambda_s / (tilt.samples + 1) : 0.0);
 }
 
 Harmonic UsvController::deck_heave(const UsvState& state) {
   const double t = state.utime * kSecondsPerMicro;
-  if (mpc_.config().wave_map == WaveMapKind::known) {
+  if (mpc_.settings().wave_map == WaveMapKind::known) {
     const std::vector<double> here{state.eta[0], -state.eta[1]};  // world: NED y flipped
     return {mpc_.eval_aux("heave_amplitude", here, t), mpc_.eval_aux("heave_frequency", here, t),
             mpc_.eval_aux("heave_phase", here, t)};
   }
-  deck_heights_.emplace_back(state.utime, state.deck_height - deck_height_);
-  const int64_t oldest = state.utime - static_cast<int64_t>(heave_window_ / kSecondsPerMicro);
+  deck_heights_.emplace_back(state.utime, state.deck_height - settings_.deck_height);
+  const int64_t oldest = state.utime - static_cast<int64_t>(settings_.heave_window / kSecondsPerMicro);
   while (deck_heights_.front().first < oldest) deck_heights_.pop_front();
   constexpr double kShortestPeriod = 1.0;  // s
   const std::optional<Harmonic> fit =
-      fit_harmonic(deck_heights_, M_PI / heave_window_, 2 * M_PI / kShortestPeriod, heave_window_ / 4);
+      fit_harmonic(deck_heights_, M_PI / settings_.heave_window, 2 * M_PI / kShortestPeriod, settings_.heave_window / 4);
   if (fit) return *fit;
   // No harmonic to trust: the deck at its highest rise of the window, standing still.
   double highest = 0.0;
@@ -74,7 +58,7 @@ Harmonic UsvController::deck_heave(const UsvState& state) {
 }
 
 bool UsvController::heading_held() const {
-  const BlockBounds& b = mpc_.config().state_bounds;
+  const BlockBounds& b = mpc_.settings().bounds.x;
   return b.lower.at(LANDING_USV_STATE_R) == 0.0 && b.upper.at(LANDING_USV_STATE_R) == 0.0;
 }
 
@@ -93,7 +77,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
-  if (strategy_ == UsvStrategy::RideTheWave) set_tilt_samples(state.utime * kSecondsPerMicro);
+  if (settings_.strategy == UsvStrategy::ride_the_wave) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, x);
   const std::vector<double> goal = out.goal;
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
@@ -106,14 +90,14 @@ VehicleStep UsvController::step(const UsvState& state) {
     n[0] = n[1] = 0.5 * (n[0] + n[1]);
   }
   // The USV cannot choose its height: its goal's z is its deck's still-water height.
-  step.goal.position = {goal.at(0), goal.at(1), deck_height_};
+  step.goal.position = {goal.at(0), goal.at(1), settings_.deck_height};
   const Harmonic heave = deck_heave(state);
   step.goal.heave_amplitude = heave.amplitude;
   step.goal.heave_frequency = heave.frequency;
   step.goal.heave_phase = heave.phase;
   // (21) with the USV's world position (NED y points the other way).
-  step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], eps1_);
-  step.status.tilt_active = strategy_ != UsvStrategy::Cooperative;
+  step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], settings_.landing.eps1);
+  step.status.tilt_active = settings_.strategy != UsvStrategy::cooperative;
   return step;
 }
 

@@ -5,7 +5,8 @@
 // The strategy decides the tilt term J_S^tilt, a sampled cost of f_W at the goal:
 //   cooperative    none;
 //   calm           eq. (20): the mean over one period of f_W, samples
-//                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1)
+//                  t_j = j period / N_W, j = 0..N_W, weight lambda_s / (N_W + 1),
+//                  counted as often as the co-operation cost (goal_cost_stages)
 //                  (the learned map: its envelope, the slow spatial part);
 //   ride_the_wave  (20) with its mean over a period replaced by the sum over
 //                  the prediction, t_k = t_c + k dt, k = 1..N: each weight
@@ -19,19 +20,13 @@
 #include "heave_fit.hpp"
 #include "landing_conditions.hpp"
 #include "mpc_controller.hpp"
-#include "params_file.hpp"
 #include "vehicle_step.hpp"
 
 namespace landing {
 
-enum class UsvStrategy { Cooperative, Calm, RideTheWave };
-
-// Reads the `strategy` key.
-UsvStrategy parse_usv_strategy(ParamsFile& file);
-
 class UsvController {
  public:
-  UsvController(const landing_ocp_descriptor& ocp, ParamsFile& file);
+  UsvController(const landing_ocp_descriptor& ocp, const UsvSettings& settings);
 
   bool accept_state(int64_t utime, int64_t wall_us) { return mpc_.accept_state(utime, wall_us); }
   bool on_peer_goal(const Goal& goal) { return mpc_.on_peer_goal(goal); }
@@ -39,7 +34,7 @@ class UsvController {
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const UsvState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
-  double step_delay() const { return mpc_.config().step_delay; }
+  double step_delay() const { return mpc_.settings().step_delay; }
 
   // The reduced OCP state [x, y, psi, u, v, r, n1, n2] of a 6-DOF state.
   static std::vector<double> reduced_state(const UsvState& state);
@@ -52,18 +47,12 @@ class UsvController {
   // The deck's heave as a harmonic from the state's time on, where the USV is (its
   // goal may lie half a metre ahead of it, half a radian of the paper's wave): from
   // the analytic wave with the known map; without it, fitted to the deck heights
-  // measured over the last heave_window_ s, at periods from 1 s to twice the window;
+  // measured over the last heave_window s, at periods from 1 s to twice the window;
   // where they make no harmonic, the deck standing still at its highest rise.
   Harmonic deck_heave(const UsvState& state);
 
   MpcController mpc_;
-  double deck_height_;  // m, world z of the deck in still water
-  double eps1_;
-  UsvStrategy strategy_;
-  double lambda_s_;
-  double tilt_period_;  // s, period of f_W
-  int calm_samples_;    // N_W
-  double heave_window_;  // s
+  UsvSettings settings_;
   std::deque<std::pair<int64_t, double>> deck_heights_;  // (utime, deck height above still water) in the window
 };
 

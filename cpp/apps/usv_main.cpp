@@ -18,6 +18,9 @@ struct Usv {
   static const char* problem_channel() { return landing::channels::USV_PROBLEM; }
   static const char* command_channel() { return landing::channels::USV_COMMAND; }
   static const landing_ocp_descriptor& ocp() { return *usv_ocp_descriptor(); }
+  static landing::UsvSettings read_settings(landing::ParamsFile& file, const landing_ocp_descriptor& ocp) {
+    return landing::read_usv_settings(file, ocp);
+  }
   static landing_msgs::usv_command_t command_message(const landing::Command& c) { return landing::to_usv_command(c); }
 };
 

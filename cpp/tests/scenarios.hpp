@@ -39,6 +39,7 @@ inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("R", {0.1, 0.1, 0.1, 0.1});
   instance.set_param("u_ref", {9.81, 0, 0, 0});
   instance.set_param("W", {1000, 1000, 100});
+  instance.set_param("goal_cost_stages", {1});
   instance.set_param("h_d", {1});
   instance.set_param("wave", kWave);
   instance.set_param("deck", {1.0, M_PI / 5, 0.3});  // the wave's heave at the USV goal
@@ -61,6 +62,7 @@ inline Start configure_usv(OcpInstance& instance) {
   instance.set_param("R", {0.1, 0.1});
   instance.set_param("R_thrust", {0.1, 0.1});
   instance.set_param("W", {1000, 0});
+  instance.set_param("goal_cost_stages", {1});
   instance.set_param("wave", kWave);
   set_empty_wave_map(instance);
   instance.set_stage_param("after_start", after_start_flags(instance.horizon()));

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "check.hpp"
-#include "controller_config.hpp"
+#include "landing/controller_settings.hpp"
 #include "params_file.hpp"
 #include "plain_types.hpp"
 
@@ -34,10 +34,15 @@ inline std::string params_text(const std::string& name) {
   return text.str();
 }
 
-// The bounds and failsafe input the controller of `name` runs with.
-inline ControllerConfig config(const std::string& name, const landing_ocp_descriptor& ocp) {
+// The settings of the controller whose params file is `name`.
+inline UavSettings uav_settings(const std::string& name, const landing_ocp_descriptor& ocp) {
   ParamsFile file = params(name);
-  return read_controller_config(file, ocp);
+  return read_uav_settings(file, ocp);
+}
+
+inline UsvSettings usv_settings(const std::string& name, const landing_ocp_descriptor& ocp) {
+  ParamsFile file = params(name);
+  return read_usv_settings(file, ocp);
 }
 
 // main(): argv[1..] are the params files called `names`, in that order.

@@ -1,5 +1,6 @@
 // UavController and UsvController built from the cooperative scenario's real
 // params files: first step, reaction to the peer goal, (21), rejected files.
+#include <array>
 #include <string>
 
 #include "controller_fixtures.hpp"
@@ -42,18 +43,18 @@ UsvState usv_state(const std::vector<double>& x, int64_t utime) {
 }
 
 struct Uav {
-  Uav() : file(params("uav")), controller(uav_ocp(), file), config(test::config("uav", uav_ocp())) {}
-  ParamsFile file;
+  Uav() : settings(uav_settings("uav", uav_ocp())), config(settings.controller), controller(uav_ocp(), settings) {}
+  UavSettings settings;
+  ControllerSettings config;
   UavController controller;
-  ControllerConfig config;
 };
 
 struct Usv {
   explicit Usv(const std::string& name = "usv")
-      : file(params(name)), controller(usv_ocp(), file), config(test::config(name, usv_ocp())) {}
-  ParamsFile file;
+      : settings(usv_settings(name, usv_ocp())), config(settings.controller), controller(usv_ocp(), settings) {}
+  UsvSettings settings;
+  ControllerSettings config;
   UsvController controller;
-  ControllerConfig config;
 };
 
 Goal peer_goal(Sender sender, int64_t sequence, const Vec3& position, bool landing_possible = false) {
@@ -67,9 +68,9 @@ Goal peer_goal(Sender sender, int64_t sequence, const Vec3& position, bool landi
 
 bool solved(const Status& s) { return s.mode == Mode::Running && (s.return_status == 0 || s.return_status == 1); }
 
-bool within_goal_bounds(const Vec3& p, const ControllerConfig& c) {
-  for (std::size_t i = 0; i < c.goal_bounds.lower.size(); ++i) {
-    if (!(c.goal_bounds.lower[i] <= p[i] && p[i] <= c.goal_bounds.upper[i])) return false;
+bool within_goal_bounds(const Vec3& p, const ControllerSettings& c) {
+  for (std::size_t i = 0; i < c.bounds.goal.lower.size(); ++i) {
+    if (!(c.bounds.goal.lower[i] <= p[i] && p[i] <= c.bounds.goal.upper[i])) return false;
   }
   return true;
 }
@@ -79,13 +80,17 @@ ParamsFile with_line(const std::string& name, const std::string& line) {
   return ParamsFile::parse(params_text(name) + line + "\n", params_paths().at(name));
 }
 
-ParamsFile without_key(const std::string& name, const std::string& key) {
+std::string params_text_without(const std::string& name, const std::string& key) {
   std::istringstream in(params_text(name));
   std::string text, line;
   while (std::getline(in, line)) {
     if (line.rfind(key + " =", 0) != 0) text += line + "\n";
   }
-  return ParamsFile::parse(text, params_paths().at(name));
+  return text;
+}
+
+ParamsFile without_key(const std::string& name, const std::string& key) {
+  return ParamsFile::parse(params_text_without(name, key), params_paths().at(name));
 }
 
 }  // namespace
@@ -95,7 +100,7 @@ TEST(uav_first_step_gives_a_bounded_command_and_a_goal) {
   const MultirotorState start = uav_start();
   const VehicleStep out = uav.controller.step(start);
   CHECK(solved(out.status));
-  CHECK(finite(out.command.input) && within(out.command.input, uav.config.input_bounds));
+  CHECK(finite(out.command.input) && within(out.command.input, uav.config.bounds.u));
   CHECK(out.command.state_utime == start.utime);
   CHECK(out.goal.sender == Sender::Uav && out.goal.sequence == 1 && !out.goal.landing_possible);
   CHECK(finite({out.goal.position.begin(), out.goal.position.end()}));
@@ -107,11 +112,10 @@ TEST(uav_first_step_gives_a_bounded_command_and_a_goal) {
 
 TEST(usv_first_step_gives_a_bounded_command_and_a_goal_at_deck_height) {
   Usv usv;
-  ParamsFile file = params("usv");
-  const double deck_height = file.number("deck_height");
+  const double deck_height = usv.settings.deck_height;
   const VehicleStep out = usv.controller.step(usv_start());
   CHECK(solved(out.status));
-  CHECK(finite(out.command.input) && within(out.command.input, usv.config.input_bounds));
+  CHECK(finite(out.command.input) && within(out.command.input, usv.config.bounds.u));
   CHECK(out.goal.sender == Sender::Usv && out.goal.sequence == 1);
   CHECK(finite({out.goal.position.begin(), out.goal.position.end()}));
   CHECK(within_goal_bounds(out.goal.position, usv.config));
@@ -125,8 +129,7 @@ TEST(usv_first_step_gives_a_bounded_command_and_a_goal_at_deck_height) {
 
 TEST(uav_goal_moves_toward_a_fixed_usv_goal) {
   Uav uav;
-  ParamsFile file = params("uav");
-  const double h_d = file.number("landing.h_d");
+  const double h_d = uav.settings.landing.h_d;
   const Vec3 usv_goal{45.0, 0.0, 0.0};  // the file's is at x = 20, ahead of the multirotor
   const Vec3 holding_point{usv_goal[0], usv_goal[1], usv_goal[2] + h_d};
   MultirotorState state = uav_start();
@@ -186,7 +189,7 @@ TEST(usv_with_its_heading_held_turns_both_propellers_alike) {
   const VehicleStep out = usv.controller.step(state);
   CHECK(solved(out.status));
   CHECK(out.command.input.at(0) == out.command.input.at(1));
-  CHECK(finite(out.command.input) && within(out.command.input, usv.config.input_bounds));
+  CHECK(finite(out.command.input) && within(out.command.input, usv.config.bounds.u));
 }
 
 TEST(reduced_usv_state_is_x_y_psi_u_v_r_and_the_propellers) {
@@ -241,7 +244,7 @@ TEST(a_state_must_be_newer_than_the_last_and_at_most_the_lead_after_the_clock) {
 
 TEST(a_peer_goal_outside_the_area_is_rejected_in_the_components_of_the_receivers_goal) {
   Uav uav;  // its goal is x, y, z: the USV goal's z (the deck height) is checked too
-  const BlockBounds& area = uav.config.goal_bounds;
+  const BlockBounds& area = uav.config.bounds.goal;
   int64_t sequence = 1;
   for (int axis = 0; axis < 3; ++axis) {
     for (double outside : {area.lower[axis] - 1e-9, area.upper[axis] + 1e-9, 1e300}) {
@@ -256,7 +259,7 @@ TEST(a_peer_goal_outside_the_area_is_rejected_in_the_components_of_the_receivers
 
   Usv usv;  // its goal is x, y: a multirotor goal's z is not its concern
   CHECK(usv.controller.on_peer_goal(peer_goal(Sender::Uav, 1, {20, 0, area.upper[2] + 1})));
-  CHECK(!usv.controller.on_peer_goal(peer_goal(Sender::Uav, 2, {20, usv.config.goal_bounds.upper[1] + 1, 0})));
+  CHECK(!usv.controller.on_peer_goal(peer_goal(Sender::Uav, 2, {20, usv.config.bounds.goal.upper[1] + 1, 0})));
   CHECK(rejected(usv.controller.ready_status(0), Rejection::area) == 1);
 }
 
@@ -305,19 +308,17 @@ TEST(a_controller_starting_mid_run_takes_its_goals_from_its_first_state) {
 
 TEST(a_params_file_for_the_other_vehicle_is_rejected) {
   ParamsFile usv_file = params("usv");
-  CHECK(contains(params_error([&] { read_controller_config(usv_file, uav_ocp()); }), "vehicle"));
+  CHECK(contains(params_error([&] { read_uav_settings(usv_file, uav_ocp()); }), "vehicle"));
   ParamsFile uav_file = params("uav");
-  CHECK(contains(params_error([&] { read_controller_config(uav_file, usv_ocp()); }), "vehicle"));
-  ParamsFile usv_again = params("usv");
-  CHECK(contains(params_error([&] { UavController controller(uav_ocp(), usv_again); }), "vehicle"));
+  CHECK(contains(params_error([&] { read_usv_settings(uav_file, usv_ocp()); }), "vehicle"));
 }
 
 TEST(a_params_file_with_an_unknown_key_is_rejected) {
   for (const std::string vehicle : {"uav", "usv"}) {
     ParamsFile file = with_line(vehicle, "landing.eps4 = 0.1");
     const std::string message = params_error([&] {
-      if (vehicle == "uav") UavController controller(uav_ocp(), file);
-      else UsvController controller(usv_ocp(), file);
+      if (vehicle == "uav") read_uav_settings(file, uav_ocp());
+      else read_usv_settings(file, usv_ocp());
     });
     CHECK(contains(message, params_paths().at(vehicle)) && contains(message, "landing.eps4"));
   }
@@ -328,8 +329,27 @@ TEST(a_params_file_missing_a_key_is_rejected) {
                                      {"usv", "deck_height"}, {"usv", "param.wave"}, {"uav", "bounds.u_upper"}}) {
     ParamsFile file = without_key(vehicle, key);
     const std::string message = params_error([&] {
-      if (vehicle == "uav") UavController controller(uav_ocp(), file);
-      else UsvController controller(usv_ocp(), file);
+      if (vehicle == "uav") read_uav_settings(file, uav_ocp());
+      else read_usv_settings(file, usv_ocp());
+    });
+    CHECK(contains(message, params_paths().at(vehicle)) && contains(message, key));
+  }
+}
+
+// Each row is read with its table's range and kind (python/landing/run/settings.py).
+TEST(a_params_file_with_a_value_outside_its_row_is_rejected) {
+  const std::vector<std::array<std::string, 3>> cases = {{"uav", "landing.goal_z_rate", "0.0"},
+                                                         {"uav", "check_inertia", "2"},
+                                                         {"uav", "param.dt", "0.0"},
+                                                         {"usv", "strategy", "fastest"},
+                                                         {"usv", "tilt.samples", "0"},
+                                                         {"usv", "horizon_steps", "20.5"}};
+  for (const auto& [vehicle, key, value] : cases) {
+    ParamsFile file = ParamsFile::parse(params_text_without(vehicle, key) + key + " = " + value + "\n",
+                                        params_paths().at(vehicle));
+    const std::string message = params_error([&] {
+      if (vehicle == "uav") read_uav_settings(file, uav_ocp());
+      else read_usv_settings(file, usv_ocp());
     });
     CHECK(contains(message, params_paths().at(vehicle)) && contains(message, key));
   }

@@ -37,7 +37,7 @@ MultirotorState too_fast(int64_t utime) {
 // One success at t = 0, kMaxHeldSolves + 2 failures at the midpoints of the
 // plan's stages (so the stage to replay is unambiguous), one success, one failure.
 struct FailureRun {
-  ControllerConfig config;
+  ControllerSettings config;
   std::vector<std::vector<double>> plan;  // the inputs of the first (successful) solve
   std::vector<VehicleStep> steps;
 };
@@ -45,9 +45,9 @@ struct FailureRun {
 const FailureRun& failure_run() {
   static const FailureRun run = [] {
     FailureRun r;
-    r.config = config("uav", uav_ocp());
-    ParamsFile file = params("uav");
-    UavController uav(uav_ocp(), file);
+    const UavSettings settings = uav_settings("uav", uav_ocp());
+    r.config = settings.controller;
+    UavController uav(uav_ocp(), settings);
     r.steps.push_back(uav.step(uav_start()));
     r.plan = r.steps[0].status.predicted_inputs;
     int64_t utime = kDtUs / 2;
@@ -68,19 +68,19 @@ TEST(every_solve_failing_from_the_start_gives_the_failsafe_input) {
                                                                                        {"usv", &usv_ocp()}};
   for (const auto& [vehicle, ocp] : vehicles) {
     const std::string name = vehicle + "_max_iter_1";
-    const ControllerConfig cfg = config(name, *ocp);
+    const ControllerSettings cfg =
+        vehicle == "uav" ? uav_settings(name, *ocp).controller : usv_settings(name, *ocp).controller;
     CHECK(cfg.ipopt.at("max_iter") == IpoptOption(1));
-    ParamsFile file = params(name);
     std::vector<VehicleStep> steps;
     if (vehicle == "uav") {
-      UavController uav(*ocp, file);
+      UavController uav(*ocp, uav_settings(name, *ocp));
       for (int k = 0; k < kMaxHeldSolves + 3; ++k) {
         MultirotorState s = uav_start();
         s.utime = k * 20000;
         steps.push_back(uav.step(s));
       }
     } else {
-      UsvController usv(*ocp, file);
+      UsvController usv(*ocp, usv_settings(name, *ocp));
       for (int k = 0; k < kMaxHeldSolves + 3; ++k) {
         UsvState s = usv_start();
         s.utime = k * kDtUs;
@@ -94,7 +94,7 @@ TEST(every_solve_failing_from_the_start_gives_the_failsafe_input) {
       CHECK(s.mode == Mode::Failsafe);  // no plan yet to replay
       CHECK(s.failures == static_cast<int>(k) + 1);
       CHECK(steps[k].command.input == cfg.input_guess);
-      CHECK(finite(steps[k].command.input) && within(steps[k].command.input, cfg.input_bounds));
+      CHECK(finite(steps[k].command.input) && within(steps[k].command.input, cfg.bounds.u));
     }
     // Before any success the goal sent is the initial one.
     CHECK(steps.back().goal.position[0] == cfg.initial_goal[0] && steps.back().goal.position[1] == cfg.initial_goal[1]);
@@ -116,7 +116,7 @@ TEST(failures_after_a_success_replay_the_plan_then_fail_safe) {
     } else {
       // the failsafe law: hold where the failsafe began, so brake the 30 m/s towards +x
       CHECK(out.status.mode == Mode::Failsafe);
-      CHECK(finite(out.command.input) && within(out.command.input, run.config.input_bounds));
+      CHECK(finite(out.command.input) && within(out.command.input, run.config.bounds.u));
       CHECK(out.command.input[2] < 0.0);  // pitch rate: tilt the thrust towards -x
     }
   }
@@ -135,7 +135,7 @@ TEST(every_command_is_finite_and_within_the_input_bounds) {
   const FailureRun& run = failure_run();
   for (std::size_t k = 0; k < run.steps.size(); ++k) {
     const VehicleStep& out = run.steps[k];
-    const bool ok = finite(out.command.input) && within(out.command.input, run.config.input_bounds);
+    const bool ok = finite(out.command.input) && within(out.command.input, run.config.bounds.u);
     if (!ok) std::printf("  step %zu, mode %d\n", k, static_cast<int>(out.status.mode));
     CHECK(ok);
   }

@@ -12,7 +12,7 @@ namespace {
 
 // The cooperative scenario's [landing] values, with a non-zero tilt weight so
 // that the switch of tilt_weight() shows.
-const UavLandingConfig kConfig{/*h_d=*/1.0, /*touchdown_hold_height=*/0.0, /*eps2=*/0.1,
+const UavSettings::Landing kConfig{/*h_d=*/1.0, /*touchdown_hold_height=*/0.0, /*eps2=*/0.1,
                                /*eps3=*/0.2, /*hold_time=*/1.5, /*lambda_m=*/50.0, /*clear_heave=*/true,
                                /*goal_z_rate=*/1.0, /*abort_deck_speed=*/0.15};
 constexpr double kPeriod = 0.02;  // s, the multirotor's 50 Hz control period
@@ -195,7 +195,7 @@ TEST(with_clear_heave_the_holding_point_rises_by_the_heave_at_the_usv_goal) {
   CHECK_NEAR(clearing.hold_height(heaving), kConfig.touchdown_hold_height - 0.5, 1e-12);
   CHECK_NEAR(clearing.goal_floor(heaving), 0.5, 1e-12);
 
-  UavLandingConfig literal = kConfig;
+  UavSettings::Landing literal = kConfig;
   literal.clear_heave = false;  // the paper's holding point, h_d above the still-water goal
   UavLanding paper(literal);
   CHECK(paper.hold_height(heaving) == kConfig.h_d);

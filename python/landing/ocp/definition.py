@@ -210,6 +210,11 @@ _MAP_DOCS = {
     "map_prior": ("m^2/s^2", "learned wave map: prior mean"),
     "map_hyper": ("see landing.wavemap.kernel", "learned wave map: kernel hyperparameters"),
 }
+# The co-operation cost (15), (19) is of the goals alone, the same at every stage: counted N times
+# (ocp.goal_costs_per_stage) it weighs as if each stage had it, counted once as the paper writes it.
+GOAL_COST_STAGES = ParamBlock("goal_cost_stages", 1, unit="-",
+                              doc="how many times the goal-only costs count: N per stage, or 1")
+
 WAVE_MAP_BLOCKS = tuple(ParamBlock(name, size, live=True, unit=_MAP_DOCS[name][0], doc=_MAP_DOCS[name][1])
                         for name, size in kernel.MAP_BLOCKS)
 

@@ -27,6 +27,7 @@ from landing.models import wave
 from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
+    GOAL_COST_STAGES,
     WAVE_MAP_BLOCKS,
     OcpDefinition,
     ParamBlock,
@@ -46,6 +47,7 @@ PARAMS = (
     ParamBlock("R", 4, unit="1/input^2", doc="diagonal of R_m (thrust, wx, wy, wz)"),
     ParamBlock("u_ref", 4, unit="m/s^2, rad/s", doc="input the cost R_m is taken about"),
     ParamBlock("W", 3, unit="1/m^2", doc="diagonal of W_m (x, y, z)"),
+    GOAL_COST_STAGES,
     ParamBlock("h_d", 1, live=True, unit="m", doc="holding height h_d in the landing function (25), from landing.h_d"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
     ParamBlock("deck", 3, live=True, unit="m, rad/s, rad",
@@ -75,7 +77,8 @@ def definition() -> OcpDefinition:
     sym = symbols(nx, nu, ng, PARAMS, STAGE_PARAMS)
     x, u, goal, p, s, t, blocks = sym.x, sym.u, sym.goal, sym.p, sym.s, sym.t, sym.blocks
     peer, h_hold, dt = blocks["peer_goal"], blocks["h_hold"], blocks["dt"]
-    Q, R, u_ref, W = blocks["Q"], blocks["R"], blocks["u_ref"], blocks["W"]
+    Q, R, u_ref = blocks["Q"], blocks["R"], blocks["u_ref"]
+    W = blocks["W"] * blocks["goal_cost_stages"]
 
     def tracking(xk):
         e = xk[0:3] - goal

@@ -20,6 +20,7 @@ from landing.models import wave
 from landing.models import failsafe, otter
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
+    GOAL_COST_STAGES,
     WAVE_MAP_BLOCKS,
     OcpDefinition,
     ParamBlock,
@@ -36,6 +37,7 @@ PARAMS = (
     ParamBlock("R", 2, unit="s^2/rad^2", doc="diagonal of R_s on the propeller speeds"),
     ParamBlock("R_thrust", 2, unit="1/N^2", doc="diagonal of R_s on the propeller thrusts"),
     ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
+    GOAL_COST_STAGES,
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
     *WAVE_MAP_BLOCKS,
 )
@@ -51,7 +53,8 @@ def definition() -> OcpDefinition:
     nx, nu, ng = otter.NX_REDUCED, otter.NU, 2
     sym = symbols(nx, nu, ng, PARAMS, STAGE_PARAMS)
     x, u, goal, p, s, t, blocks = sym.x, sym.u, sym.goal, sym.p, sym.s, sym.t, sym.blocks
-    peer, dt, Q, R, W = blocks["peer_goal"], blocks["dt"], blocks["Q"], blocks["R"], blocks["W"]
+    peer, dt, Q, R = blocks["peer_goal"], blocks["dt"], blocks["Q"], blocks["R"]
+    W = blocks["W"] * blocks["goal_cost_stages"]
     thrust = otter.propeller_thrust(u, smoothing=otter.THRUST_SMOOTHING)  # N, as the prediction has it
     input_cost = ca.dot(R, u**2) + ca.dot(blocks["R_thrust"], thrust**2)
 
