@@ -51,7 +51,7 @@ def usv_problem():
         ocp_problem_t,
         utime=1_500_000, vehicle=artificial_goal_t.SENDER_USV, horizon=10, nx=8, x_init=[12.3, 0.05, 0.0, 1.5, 0.0, 0.0, 60.0, 60.0],
         np=3, p=[20.0, 0.0, 0.1], n_stage_values=10, stage_params=[0.0] + [1.0] * 9,
-        n_samples=2, sample_times=[0.0, 5.0], sample_weights=[500.0, 500.0], sample_group="sample_learned_envelope",
+        n_samples=2, sample_times=[0.0, 5.0], sample_weights=[500.0, 500.0], sample_group="tilt_learned_period_mean",
         n_w=n_w, w_lower=[-1e19] * n_w, w_upper=[1e19] * n_w, warm=True,
         w_start=[0.5] * n_w, z_lower_start=[0.0] * n_w, z_upper_start=[0.0] * n_w, n_g=n_g, lambda_start=[-1.0] * n_g,
     )

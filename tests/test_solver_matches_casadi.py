@@ -117,18 +117,18 @@ CASES = {
     # USV's dynamics without the variable they define (block_ldl pairs them with another).
     "uav_planar": dataclasses.replace(UAV, bounds={"input": ([2.0, 0.0, -6.0, 0.0], [20.0, 0.0, 6.0, 0.0])}),
     "usv_heading_held": USV_HELD,
-    # The tilt terms with f_W from a learned map (the sample_learned group), the USV with its
+    # The tilt terms with f_W from a learned map (the tilt_learned group), the USV with its
     # heading held. (Free, its optimum here brakes the propellers through 0, where the Otter's
     # thrust n|n| has a kink that stalls Ipopt short of tol 1e-10.)
     "uav_tilt_learned": dataclasses.replace(
         UAV, params={**UAV.params, **LEARNED_MAP, "peer_goal": [30.0, 0.0, 0.0]}, cold_goal=[30.0, 0.0, 1.0],
-        samples=[(31.0 + 0.1 * k, 1e4) for k in range(1, N + 1)], sample_group="sample_learned"),
+        samples=[(31.0 + 0.1 * k, 1e4) for k in range(1, N + 1)], sample_group="tilt_learned"),
     "usv_calm_learned": dataclasses.replace(
         USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.5 * j, 1e5 / 11) for j in range(11)],
-        sample_group="sample_learned"),
+        sample_group="tilt_learned"),
     # Calm with the learned map as the controller has it: one term, its envelope.
     "usv_calm_learned_mean": dataclasses.replace(
-        USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="sample_learned_envelope"),
+        USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="tilt_learned_period_mean"),
 }
 
 

@@ -69,6 +69,10 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   instance.set_stage_param("after_start", after_start);
   solver_.set_cold_start(settings.input_guess, settings.initial_goal);
   solver_.check_inertia_against_mumps(settings.check_inertia);
+  if (settings.wave_map != WaveMapKind::none && tilt_group(false) < 0) {
+    throw std::invalid_argument(std::string(ocp.vehicle) + " OCP has no tilt term for wave_map " +
+                                to_string(settings.wave_map));
+  }
   init_wave_map();
 }
 
@@ -137,18 +141,24 @@ bool MpcController::on_wave_map(const WaveMap& map) {
   return true;
 }
 
+int MpcController::tilt_group(bool period_mean) const {
+  const std::string name = std::string("tilt_") + to_string(settings_.wave_map) + (period_mean ? "_period_mean" : "");
+  return solver_.problem().find_group(name);
+}
+
 void MpcController::set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights) {
-  if (settings_.wave_map == WaveMapKind::none) {
+  const int group = tilt_group(false);
+  if (group < 0) {
     solver_.instance().set_samples({}, {});
   } else {
-    const bool learned = settings_.wave_map == WaveMapKind::learned;
-    solver_.instance().set_samples(times, weights, learned ? LANDING_OCP_SAMPLE_LEARNED : LANDING_OCP_SAMPLE);
+    solver_.instance().set_samples(times, weights, group);
   }
 }
 
 void MpcController::set_tilt_period_mean(double weight, double period, int n_w) {
-  if (settings_.wave_map == WaveMapKind::learned) {
-    solver_.instance().set_samples({0.0}, {weight}, LANDING_OCP_SAMPLE_LEARNED_ENVELOPE);
+  const int mean = tilt_group(true);
+  if (mean >= 0) {
+    solver_.instance().set_samples({0.0}, {weight}, mean);
     return;
   }
   std::vector<double> times;

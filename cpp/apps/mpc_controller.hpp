@@ -72,12 +72,12 @@ class MpcController {
   // With wave_map = learned it goes into the OCP's map blocks at once; with
   // known or none it is counted and ignored.
   bool on_wave_map(const WaveMap& map);
-  // The tilt terms' samples as the wave map kind has them: none has no tilt
-  // terms, learned takes f_W from the map blocks, known from the wave.
+  // The tilt terms' samples with f_W as the wave map has it: the OCP's group
+  // tilt_<wave_map> (none has no tilt terms).
   void set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights);
-  // The tilt term `weight` times f_W's mean over one wave period: N_W + 1
-  // samples over `period` (s) of the known wave (eq. (20)); of the learned
-  // map, its envelope (one term, kernel.envelope); none: no term.
+  // The tilt term `weight` times f_W's mean over one wave period: one sample of
+  // the OCP's tilt_<wave_map>_period_mean where it has one (the learned map's
+  // envelope), else N_W + 1 samples over `period` (s) (eq. (20)).
   void set_tilt_period_mean(double weight, double period, int n_w);
   // The tilt term at the prediction times t + k dt, k = 1..N, `weight` each (J_M^tilt of (24),
   // Ride the Wave); a weight of 0: no term.
@@ -118,6 +118,8 @@ class MpcController {
   void fill_prediction(Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);
   void init_wave_map();
+  // The sample group tilt_<wave_map>[_period_mean] of the OCP (landing.ocp.definition), -1 if none.
+  int tilt_group(bool period_mean) const;
   void write_wave_map(const WaveMap& map);
 
   ControllerSettings settings_;

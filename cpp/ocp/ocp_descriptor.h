@@ -46,7 +46,7 @@ typedef struct {
 
 /* One function group: decision variables z, own parameter q, constraints c. */
 typedef struct {
-  const char* name;      /* "stage", "terminal", "goal", "sample", "sample_learned", "sample_learned_envelope" */
+  const char* name;      /* "stage", "terminal", "goal", then one "tilt_<wave map>[_period_mean]" per tilt term */
   const char* cost_name; /* the cost its objective counts towards: "track", "coop", "tilt" */
   int nz;                /* stage: nx + nu + ngoal, terminal: nx + ngoal, goal and samples: ngoal */
   int nq;                /* stage: ns (s_k), samples: 1 (t_j), otherwise 0 */
@@ -57,18 +57,11 @@ typedef struct {
   landing_ocp_function hessian;     /* (z, p, q, sigma, lam) -> tril of d2(sigma l + lam'c)/dz2 */
 } landing_ocp_group;
 
-/* Three sample groups, one tilt cost with f_W from the analytic wave, from the
- * learned map at t_j, or the learned map's envelope, its slow spatial part
- * (t_j unused): an instance's samples all use one of them. */
-enum {
-  LANDING_OCP_STAGE = 0,
-  LANDING_OCP_TERMINAL,
-  LANDING_OCP_GOAL,
-  LANDING_OCP_SAMPLE,
-  LANDING_OCP_SAMPLE_LEARNED,
-  LANDING_OCP_SAMPLE_LEARNED_ENVELOPE,
-  LANDING_OCP_N_GROUPS
-};
+/* The three fixed groups, then the sample groups from LANDING_OCP_FIRST_SAMPLE
+ * on: one per tilt term of the definition, f_W as one wave map has it, at t_j or
+ * as its mean over a period (t_j unused); an instance's samples all use one of
+ * them (landing.ocp.definition names them). */
+enum { LANDING_OCP_STAGE = 0, LANDING_OCP_TERMINAL, LANDING_OCP_GOAL, LANDING_OCP_FIRST_SAMPLE };
 
 typedef struct {
   const char* vehicle;
@@ -78,7 +71,8 @@ typedef struct {
   const char* const* stage_param_names; /* ns entries, NULL when ns = 0 */
   const char* const* state_names;       /* nx entries or NULL */
   const char* const* input_names;       /* nu entries or NULL */
-  landing_ocp_group groups[LANDING_OCP_N_GROUPS];
+  int n_groups;
+  const landing_ocp_group* groups; /* n_groups entries */
   /* Auxiliary (goal, p, t) -> scalar functions, evaluated by the controller at a
    * solution (not part of the NLP): n_aux names and functions. */
   int n_aux;

@@ -45,7 +45,7 @@ void OcpInstance::set_stage_param(const std::string& name, const std::vector<dou
 
 void OcpInstance::set_samples(const std::vector<double>& times, const std::vector<double>& weights, int group) {
   expect_size("sample weights", weights, static_cast<int>(times.size()));
-  if (!is_sample_group(group)) throw std::invalid_argument("group " + std::to_string(group) + " is not a sample group");
+  if (!problem_.is_sample_group(group)) throw std::invalid_argument("group " + std::to_string(group) + " is not a sample group");
   sample_times_ = times;
   sample_weights_ = weights;
   sample_group_ = group;

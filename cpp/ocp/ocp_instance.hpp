@@ -25,9 +25,9 @@ class OcpInstance {
   // One stage parameter for every stage k = 0..N-1 (N values).
   void set_stage_param(const std::string& name, const std::vector<double>& per_stage);
   // Sampled cost sum_j weight_j * sample.l(goal, p, t_j), with one of the
-  // sample groups of ocp_descriptor.h (LANDING_OCP_SAMPLE: f_W of the wave).
+  // sample groups of ocp_descriptor.h (default: the first, f_W of the known wave).
   void set_samples(const std::vector<double>& times, const std::vector<double>& weights,
-                   int group = LANDING_OCP_SAMPLE);
+                   int group = LANDING_OCP_FIRST_SAMPLE);
   void set_bounds(Block block, const std::vector<double>& lower, const std::vector<double>& upper);
   void set_initial_state(const std::vector<double>& x_init);
   // Throws std::invalid_argument naming what was never set.
@@ -52,7 +52,7 @@ class OcpInstance {
   std::vector<double> stage_params_;  // row k: s_k
   std::vector<bool> stage_param_set_;
   std::vector<double> sample_times_, sample_weights_;
-  int sample_group_ = LANDING_OCP_SAMPLE;
+  int sample_group_ = LANDING_OCP_FIRST_SAMPLE;
   Bounds bounds_[3];
   std::vector<double> x_init_;
 };

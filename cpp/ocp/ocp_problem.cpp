@@ -33,7 +33,7 @@ int expected_nz(const landing_ocp_descriptor& d, int which) {
 int expected_nq(const landing_ocp_descriptor& d, int which) {
   switch (which) {
     case LANDING_OCP_STAGE: return d.ns;
-    default: return is_sample_group(which) ? 1 : 0;
+    default: return which >= LANDING_OCP_FIRST_SAMPLE ? 1 : 0;
   }
 }
 
@@ -43,8 +43,9 @@ OcpGroup::OcpGroup(const landing_ocp_group& group)
     : info(group), value(group.value), derivatives(group.derivatives), hessian(group.hessian) {}
 
 OcpProblem::OcpProblem(const landing_ocp_descriptor& descriptor) : d_(descriptor), failsafe_(descriptor.failsafe) {
-  groups_.reserve(LANDING_OCP_N_GROUPS);
-  for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
+  if (d_.n_groups < LANDING_OCP_FIRST_SAMPLE) fail(std::string(d_.vehicle) + " OCP lacks its stage, terminal or goal group");
+  groups_.reserve(d_.n_groups);
+  for (int which = 0; which < d_.n_groups; ++which) {
     groups_.emplace_back(d_.groups[which]);
     const std::string cost = d_.groups[which].cost_name;
     auto it = std::find(cost_names_.begin(), cost_names_.end(), cost);
@@ -90,7 +91,7 @@ void OcpProblem::check() const {
     expect_column(f, true, 2, 1);
     expect_column(f, false, 0, 1);
   }
-  for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
+  for (int which = 0; which < d_.n_groups; ++which) {
     const OcpGroup& g = groups_[which];
     const landing_ocp_group& info = g.info;
     const std::string name = std::string(d_.vehicle) + " group " + info.name;
@@ -126,11 +127,17 @@ const landing_ocp_param_block& OcpProblem::param_block(const std::string& name) 
   fail(std::string(d_.vehicle) + " OCP has no parameter block '" + name + "' (known: " + known + ")");
 }
 
-int OcpProblem::group_index(const std::string& name) const {
-  for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
+int OcpProblem::find_group(const std::string& name) const {
+  for (int which = 0; which < d_.n_groups; ++which) {
     if (name == d_.groups[which].name) return which;
   }
-  fail(std::string(d_.vehicle) + " OCP has no function group '" + name + "'");
+  return -1;
+}
+
+int OcpProblem::group_index(const std::string& name) const {
+  const int which = find_group(name);
+  if (which < 0) fail(std::string(d_.vehicle) + " OCP has no function group '" + name + "'");
+  return which;
 }
 
 int OcpProblem::stage_param_index(const std::string& name) const {

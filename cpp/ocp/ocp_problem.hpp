@@ -9,11 +9,6 @@
 
 namespace landing {
 
-// The groups of (goal, p, t_j) -> l that samples may use.
-constexpr bool is_sample_group(int which) {
-  return which >= LANDING_OCP_SAMPLE && which < LANDING_OCP_N_GROUPS;
-}
-
 // The functions of one group (see ocp_descriptor.h for their signatures).
 struct OcpGroup {
   explicit OcpGroup(const landing_ocp_group& group);
@@ -39,12 +34,17 @@ class OcpProblem {
   int ngoal() const { return d_.ngoal; }
   int np() const { return d_.np; }
   int ns() const { return d_.ns; }
+  int n_groups() const { return d_.n_groups; }
+  // The groups of (goal, p, t_j) -> l that samples may use.
+  bool is_sample_group(int which) const { return which >= LANDING_OCP_FIRST_SAMPLE && which < d_.n_groups; }
   OcpGroup& group(int which) { return groups_.at(which); }
   const OcpGroup& group(int which) const { return groups_.at(which); }
   // Rows of c that are path constraints h >= 0, per group.
   int nh(int which) const { return group(which).info.nc - group(which).info.n_dynamics; }
   // The index of the group named `name` (ocp_descriptor.h); throws std::invalid_argument if none is.
   int group_index(const std::string& name) const;
+  // The same, or -1 if there is none.
+  int find_group(const std::string& name) const;
 
   // Throws std::invalid_argument naming the known blocks if `name` is unknown.
   const landing_ocp_param_block& param_block(const std::string& name) const;

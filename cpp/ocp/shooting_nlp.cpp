@@ -26,9 +26,9 @@ std::vector<int> concat(std::vector<int> a, const std::vector<int>& b) {
 
 ShootingNlp::ShootingNlp(OcpProblem& problem, const OcpInstance& instance, double infinity)
     : problem_(problem), instance_(instance), infinity_(infinity), layout_(problem, instance.horizon()) {
-  for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
-    z_[which].resize(problem.group(which).info.nz);
-    grad_[which].resize(problem.group(which).info.nz);
+  for (int which = 0; which < problem.n_groups(); ++which) {
+    z_.emplace_back(problem.group(which).info.nz);
+    grad_.emplace_back(problem.group(which).info.nz);
   }
   g_.resize(layout_.n_g());
   grad_f_.resize(layout_.n_w());
@@ -106,7 +106,7 @@ void ShootingNlp::add_term(int group, int index, std::vector<int> z_index, int r
 void ShootingNlp::refresh_term_parameters() {
   for (Term& t : terms_) {
     if (t.group == LANDING_OCP_STAGE) t.q = instance_.stage_params(t.index);
-    if (is_sample_group(t.group)) {
+    if (problem_.is_sample_group(t.group)) {
       t.q = &instance_.sample_times()[t.index];
       t.weight = &instance_.sample_weights()[t.index];
     }

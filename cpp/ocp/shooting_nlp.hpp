@@ -88,8 +88,8 @@ class ShootingNlp : public Ipopt::TNLP {
   std::vector<Term> terms_;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
 
-  std::vector<double> z_[LANDING_OCP_N_GROUPS];     // gathered z per group
-  std::vector<double> grad_[LANDING_OCP_N_GROUPS];  // dl/dz per group
+  std::vector<std::vector<double>> z_;     // gathered z per group
+  std::vector<std::vector<double>> grad_;  // dl/dz per group
   bool values_valid_ = false, derivatives_valid_ = false;
   double f_ = 0.0;
   std::vector<double> g_, grad_f_, jac_values_, costs_;

@@ -37,10 +37,11 @@ TEST(every_vehicle_descriptor_fits_the_contract) {
     CHECK(problem.group(LANDING_OCP_STAGE).info.nz == d.nx + d.nu + d.ngoal);
     CHECK(problem.group(LANDING_OCP_STAGE).info.n_dynamics == d.nx);
     CHECK(problem.group(LANDING_OCP_TERMINAL).info.nz == d.nx + d.ngoal);
-    CHECK(problem.group(LANDING_OCP_SAMPLE).info.nc == 0);
+    CHECK(problem.n_groups() > LANDING_OCP_FIRST_SAMPLE);
+    CHECK(problem.group(LANDING_OCP_FIRST_SAMPLE).info.nc == 0);
     CHECK((problem.cost_names() == std::vector<std::string>{"track", "coop", "tilt"}));
     CHECK(problem.cost_index(LANDING_OCP_TERMINAL) == problem.cost_index(LANDING_OCP_STAGE));
-    for (int which = 0; which < LANDING_OCP_N_GROUPS; ++which) {
+    for (int which = 0; which < problem.n_groups(); ++which) {
       const OcpGroup& g = problem.group(which);
       CHECK(g.jacobian_sparsity().nrow == g.info.nc);
       CHECK(g.hessian_sparsity().is_lower_triangular());
@@ -61,12 +62,19 @@ TEST(path_constraints_may_be_empty) {
 
 TEST(a_descriptor_that_breaks_the_contract_is_rejected) {
   const landing_ocp_descriptor& good = ocp_descriptor("uav");
+  std::vector<landing_ocp_group> groups(good.groups, good.groups + good.n_groups);
   landing_ocp_descriptor wrong_nz = good;
-  wrong_nz.groups[LANDING_OCP_STAGE].nz += 1;
+  groups[LANDING_OCP_STAGE].nz += 1;
+  wrong_nz.groups = groups.data();
   CHECK_THROWS(OcpProblem{wrong_nz});
+  groups.assign(good.groups, good.groups + good.n_groups);
   landing_ocp_descriptor swapped = good;
-  swapped.groups[LANDING_OCP_STAGE].hessian = good.groups[LANDING_OCP_TERMINAL].hessian;
+  groups[LANDING_OCP_STAGE].hessian = good.groups[LANDING_OCP_TERMINAL].hessian;
+  swapped.groups = groups.data();
   CHECK_THROWS(OcpProblem{swapped});
+  landing_ocp_descriptor no_goal = good;
+  no_goal.n_groups = LANDING_OCP_GOAL;
+  CHECK_THROWS(OcpProblem{no_goal});
   landing_ocp_descriptor wrong_np = good;
   wrong_np.np += 1;
   CHECK_THROWS(OcpProblem{wrong_np});

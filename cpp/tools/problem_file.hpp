@@ -5,7 +5,7 @@
 //   vehicle NAME                      horizon N
 //   param BLOCK v...                  stage_param NAME v_0 ... v_{N-1}
 //   sample T WEIGHT                   (once per sample, in order)
-//   sample_group NAME                 (the samples' group: sample, sample_learned, sample_learned_envelope)
+//   sample_group NAME                 (the samples' group: tilt_known, tilt_learned, tilt_learned_period_mean)
 //   x_init v...                       lower|upper state|input|goal v...
 //   option NAME VALUE                 warm_option NAME VALUE   (Ipopt)
 //   cold_input v...                   cold_goal v...
@@ -27,7 +27,7 @@ struct ProblemFile {
   int horizon = 0;
   std::vector<std::pair<std::string, std::vector<double>>> params, stage_params;
   std::vector<double> sample_times, sample_weights;
-  std::string sample_group = "sample";
+  std::string sample_group = "tilt_known";
   std::vector<double> x_init;
   std::vector<std::pair<Block, Bounds>> bounds;
   IpoptOptions options, warm_options;

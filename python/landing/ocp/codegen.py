@@ -2,9 +2,8 @@
 
     python -m landing.ocp.codegen --vehicle uav --out DIR
 
-Each function group of `definition` (stage, terminal, goal and the three
-sample groups) becomes
-three C functions of the group's own decision variables z (stage: [x; u; goal],
+Each function group of `definition` (stage, terminal, goal, then a sample group
+per tilt term) becomes three C functions of the group's own decision variables z (stage: [x; u; goal],
 terminal: [x; goal], goal and the samples: [goal]), its parameter vector p and its
 own per-instance parameter q (stage: s_k, samples: t_j, otherwise empty):
 
@@ -35,8 +34,7 @@ import casadi as ca
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.definition import OcpDefinition
 
-SAMPLE_GROUPS = ("sample", "sample_learned", "sample_learned_envelope")  # the definition's functions of (goal, p, t)
-COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop", **{name: "tilt" for name in SAMPLE_GROUPS}}
+COST_NAMES = {"stage": "track", "terminal": "track", "goal": "coop"}  # the sample groups' cost is "tilt"
 KINDS = ("value", "derivatives", "hessian")
 FUNCTION_OPTIONS = {"cse": True}
 
@@ -55,7 +53,7 @@ class GroupExpressions:
 
 
 def group_expressions(d: OcpDefinition) -> list[GroupExpressions]:
-    """The four groups of `d` with their decision variables stacked into z."""
+    """The groups of `d` with their decision variables stacked into z: the fixed three, then the tilt terms."""
     x, u = ca.SX.sym("x", d.nx), ca.SX.sym("u", d.nu)
     goal, p = ca.SX.sym("goal", d.ngoal), ca.SX.sym("p", d.np)
     s, t, none = ca.SX.sym("s", d.ns), ca.SX.sym("t"), ca.SX.sym("none", 0)
@@ -66,7 +64,7 @@ def group_expressions(d: OcpDefinition) -> list[GroupExpressions]:
         GroupExpressions("stage", ca.vertcat(x, u, goal), p, s, l_stage, ca.vertcat(f, h_stage), d.nx),
         GroupExpressions("terminal", ca.vertcat(x, goal), p, none, l_terminal, h_terminal, 0),
         GroupExpressions("goal", goal, p, none, l_goal, h_goal, 0),
-        *(GroupExpressions(name, goal, p, t, getattr(d, name)(goal, p, t), ca.SX(0, 1), 0) for name in SAMPLE_GROUPS),
+        *(GroupExpressions(name, goal, p, t, fn(goal, p, t), ca.SX(0, 1), 0) for name, fn in d.tilt),
     ]
 
 
@@ -147,7 +145,7 @@ def descriptor_source(d: OcpDefinition, groups: list[GroupExpressions]) -> str:
     for g in groups:
         fns = ", ".join(f"LANDING_OCP_FUNCTION({v}_{g.name}_{kind})" for kind in KINDS)
         group_entries.append(
-            f"    {{{_c_string(g.name)}, {_c_string(COST_NAMES[g.name])}, "
+            f"    {{{_c_string(g.name)}, {_c_string(COST_NAMES.get(g.name, 'tilt'))}, "
             f"{g.z.numel()}, {g.q.numel()}, {g.c.numel()}, {g.n_dynamics}, {fns}}},"
         )
     aux_names, aux_ref = _c_string_array(f"{v}_aux_names", [name for name, _ in d.aux])
@@ -169,10 +167,11 @@ def descriptor_source(d: OcpDefinition, groups: list[GroupExpressions]) -> str:
         + "".join(definition for definition, _ in arrays)
         + aux_names
         + aux_table
+        + f"static const landing_ocp_group {v}_groups[] = {{\n" + "\n".join(group_entries) + "\n};\n"
         + f"\nstatic const landing_ocp_descriptor {v}_descriptor = {{\n"
         f"  {_c_string(v)}, {d.nx}, {d.nu}, {d.ngoal}, {d.np}, {d.ns},\n"
         f"  {len(d.params)}, {v}_params, {stage_names}, {state_names}, {input_names},\n"
-        "  {\n" + "\n".join(group_entries) + "\n  },\n"
+        f"  {len(groups)}, {v}_groups,\n"
         f"  {len(d.aux)}, {aux_ref}, {f'{v}_aux' if d.aux else 'NULL'},\n"
         f"  LANDING_OCP_FUNCTION({failsafe_symbol(v)}), {d.failsafe.size1_in(1)}\n}};\n\n"
         f"const landing_ocp_descriptor* {v}_ocp_descriptor(void) {{ return &{v}_descriptor; }}\n"

@@ -16,14 +16,15 @@ Objective:
     J = sum_{k=0}^{N-1} stage.l(x_k, u_k, goal, p, s_k)
       + terminal.l(x_N, goal, p)
       + goal.l(goal, p)
-      + sum_j weight_j * sample.l(goal, p, t_j)
+      + sum_j weight_j * tilt.l(goal, p, t_j)
 
-`sample` takes f_W from the analytic wave (block `wave`), `sample_learned`
-from the learned map (blocks `map_*`, landing.wavemap) at t_j, and
-`sample_learned_envelope` the learned map's slow spatial part (t_j unused:
+`tilt` is one function per wave map (`tilt_group` names them): `tilt_known`
+takes f_W from the analytic wave (block `wave`), `tilt_learned` from the
+learned map (blocks `map_*`, landing.wavemap) at t_j, and
+`tilt_learned_period_mean` the learned map's slow spatial part (t_j unused:
 one sample stands for the Calm strategy's mean over a period, its N_W + 1
 samples). The controller picks one for all its samples (scenario key
-wave_map), so none costs the others.
+wave_map), so none costs the others; a new wave map is one more entry.
 
 Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
 
@@ -38,7 +39,7 @@ or derived from its landing settings), every other block comes from the
 scenario as `param.<block>` in the controller's parameter file. `s_k` are per-stage
 values set by the controller (for example a 0/1 flag on the tracking term).
 The cost of each function group is reported under its own name: stage and
-terminal form the tracking cost, goal the co-operation cost, sample the tilt.
+terminal form the tracking cost, goal the co-operation cost, the tilt terms the tilt.
 """
 from __future__ import annotations
 
@@ -74,9 +75,9 @@ class OcpDefinition:
     stage: ca.Function  # (x, u, goal, p, s) -> (l, f, h)
     terminal: ca.Function  # (x, goal, p) -> (l, h)
     goal: ca.Function  # (goal, p) -> (l, h)
-    sample: ca.Function  # (goal, p, t) -> (l), with the analytic wave map (wave_map = known)
-    sample_learned: ca.Function  # (goal, p, t) -> (l), with the learned map's blocks (wave_map = learned)
-    sample_learned_envelope: ca.Function  # (goal, p, t) -> (l), the learned map's envelope (t unused)
+    # The tilt terms (goal, p, t) -> (l), the sample groups, by name (`tilt_group`): f_W at t as each
+    # wave map has it, and where a map has one, its mean over a period (t unused)
+    tilt: tuple[tuple[str, ca.Function], ...]
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
     # where each OCP state is in the plant's state (the USV's OCP predicts a reduction of its hull)
@@ -117,6 +118,13 @@ class OcpDefinition:
             offset += block.size
         raise KeyError(f"{self.name} OCP has no parameter block '{name}'")
 
+    def tilt_function(self, group: str) -> ca.Function:
+        """The tilt term of sample group `group`."""
+        for name, fn in self.tilt:
+            if name == group:
+                return fn
+        raise KeyError(f"{self.name} OCP has no tilt term '{group}' (known: {[name for name, _ in self.tilt]})")
+
     def param_block(self, name: str) -> ParamBlock:
         for block in self.params:
             if block.name == name:
@@ -129,9 +137,7 @@ class OcpDefinition:
             "stage": (self.stage, [self.nx, self.nu, self.ngoal, self.np, self.ns]),
             "terminal": (self.terminal, [self.nx, self.ngoal, self.np]),
             "goal": (self.goal, [self.ngoal, self.np]),
-            "sample": (self.sample, [self.ngoal, self.np, 1]),
-            "sample_learned": (self.sample_learned, [self.ngoal, self.np, 1]),
-            "sample_learned_envelope": (self.sample_learned_envelope, [self.ngoal, self.np, 1]),
+            **{name: (fn, [self.ngoal, self.np, 1]) for name, fn in self.tilt},
         }
         for label, (fn, sizes) in expect_in.items():
             got = [fn.size1_in(i) for i in range(fn.n_in())]
@@ -190,6 +196,22 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
     )
 
 
+def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX, blocks: dict[str, ca.SX],
+               weight: ca.SX | None = None) -> tuple[tuple[str, ca.Function], ...]:
+    """The tilt terms of every wave map: f_W at (x, y), times `weight` if given.
+
+    The one place where a wave map's f_W enters the OCPs: a new map is one more entry here
+    (and its name among the scenario's wave_map choices).
+    """
+    f_w = {
+        tilt_group("known"): wave.wave_map(x, y, t, blocks["wave"]),
+        tilt_group("learned"): learned_wave_map(x, y, t, blocks),
+        tilt_group("learned", period_mean=True): learned_envelope(x, y, blocks),
+    }
+    return tuple((name, ca.Function(f"{vehicle}_{name}", [goal, p, t], [f if weight is None else weight * f]))
+                 for name, f in f_w.items())
+
+
 def heave_aux(goal: ca.SX, p: ca.SX, t: ca.SX, wave_params: ca.SX) -> tuple[tuple[str, ca.Function], ...]:
     """The auxes of the analytic wave's heave at the point (goal[0], goal[1]) at time t: its
     `heave_amplitude` (how far it lifts the water), `heave_frequency` and `heave_phase`
@@ -210,6 +232,15 @@ _MAP_DOCS = {
     "map_prior": ("m^2/s^2", "learned wave map: prior mean"),
     "map_hyper": ("see landing.wavemap.kernel", "learned wave map: kernel hyperparameters"),
 }
+def tilt_group(wave_map: str, period_mean: bool = False) -> str:
+    """The name of the sample group with f_W as `wave_map` has it: at t, or its mean over a period.
+
+    The controllers pick their group by this name (MpcController::tilt_group); a wave map
+    without a period-mean group has its mean sampled at N_W + 1 times instead.
+    """
+    return f"tilt_{wave_map}" + ("_period_mean" if period_mean else "")
+
+
 # The co-operation cost (15), (19) is of the goals alone, the same at every stage: counted N times
 # (ocp.goal_costs_per_stage) it weighs as if each stage had it, counted once as the paper writes it.
 GOAL_COST_STAGES = ParamBlock("goal_cost_stages", 1, unit="-",

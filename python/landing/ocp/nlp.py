@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from landing import paths
-from landing.ocp.definition import OcpDefinition
+from landing.ocp.definition import OcpDefinition, tilt_group
 
 
 @dataclass
@@ -36,8 +36,8 @@ class Instance:
     cold_input: list[float]
     cold_goal: list[float]
     samples: list[tuple[float, float]] = field(default_factory=list)  # (t_j, weight_j)
-    # the definition's function the samples use: sample (the wave), sample_learned, sample_learned_envelope
-    sample_group: str = "sample"
+    # the definition's tilt term the samples use (definition.tilt_group)
+    sample_group: str = tilt_group("known")
     bounds: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
     options: dict[str, object] = field(default_factory=dict)
 
@@ -121,9 +121,9 @@ class ShootingNlp:
         return np.concatenate([inst.cold_goal, *stages, inst.x_init])
 
 
-def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str = "sample") -> ShootingNlp:
+def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str = tilt_group("known")) -> ShootingNlp:
     """Stack the stage functions of `d` into the NLP of definition.py; the
-    samples use the definition's function `sample_group`."""
+    samples use the definition's tilt term `sample_group`."""
     goal = ca.SX.sym("goal", d.ngoal)
     xs = [ca.SX.sym(f"x_{k}", d.nx) for k in range(horizon + 1)]
     us = [ca.SX.sym(f"u_{k}", d.nu) for k in range(horizon)]
@@ -141,7 +141,7 @@ def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str 
     coop, h_goal = d.goal(goal, p)
     g += [h_terminal, h_goal]
     equality += [False] * (d.nh_terminal + d.nh_goal)
-    sample = getattr(d, sample_group)
+    sample = d.tilt_function(sample_group)
     tilt = sum((weights[j] * sample(goal, p, times[j]) for j in range(n_samples)), ca.SX(0))
     costs = {"track": track + l_terminal, "coop": coop, "tilt": tilt}
 

@@ -32,9 +32,8 @@ from landing.ocp.definition import (
     OcpDefinition,
     ParamBlock,
     heave_aux,
-    learned_envelope,
-    learned_wave_map,
     symbols,
+    tilt_terms,
 )
 
 PARAMS = (
@@ -97,9 +96,6 @@ def definition() -> OcpDefinition:
     e_coop = goal - peer - ca.vertcat(0, 0, h_hold)
     e_gz = goal[2] - peer[2]
     landing_weight = landing_function(e_gz, blocks["h_d"])
-    tilt = landing_weight * wave.wave_map(peer[0], peer[1], t, blocks["wave"])
-    tilt_learned = landing_weight * learned_wave_map(peer[0], peer[1], t, blocks)
-    tilt_learned_envelope = landing_weight * learned_envelope(peer[0], peer[1], blocks)
 
     return OcpDefinition(
         name="uav",
@@ -113,9 +109,8 @@ def definition() -> OcpDefinition:
         terminal=ca.Function("uav_terminal", [x, goal, p],
                              [tracking(x), ca.vertcat(x[2] - goal[2], flare(x, blocks["horizon_time"]))]),
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
-        sample=ca.Function("uav_sample", [goal, p, t], [tilt]),
-        sample_learned=ca.Function("uav_sample_learned", [goal, p, t], [tilt_learned]),
-        sample_learned_envelope=ca.Function("uav_sample_learned_envelope", [goal, p, t], [tilt_learned_envelope]),
+        # f_W at the USV goal, weighted by the landing function (24)-(25)
+        tilt=tilt_terms("uav", goal, p, t, peer[0], peer[1], blocks, landing_weight),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
         plant_state_indices=tuple(range(multirotor.NX)),

@@ -25,9 +25,8 @@ from landing.ocp.definition import (
     OcpDefinition,
     ParamBlock,
     heave_aux,
-    learned_envelope,
-    learned_wave_map,
     symbols,
+    tilt_terms,
 )
 
 PARAMS = (
@@ -73,10 +72,7 @@ def definition() -> OcpDefinition:
         stage=ca.Function("usv_stage", [x, u, goal, p, s], [s[0] * tracking(x) + input_cost, x_next, none]),
         terminal=ca.Function("usv_terminal", [x, goal, p], [tracking(x), none]),
         goal=ca.Function("usv_goal", [goal, p], [ca.dot(W, (goal - peer[0:2]) ** 2), none]),
-        sample=ca.Function("usv_sample", [goal, p, t], [wave.wave_map(goal[0], goal[1], t, blocks["wave"])]),
-        sample_learned=ca.Function("usv_sample_learned", [goal, p, t], [learned_wave_map(goal[0], goal[1], t, blocks)]),
-        sample_learned_envelope=ca.Function("usv_sample_learned_envelope", [goal, p, t],
-                                        [learned_envelope(goal[0], goal[1], blocks)]),
+        tilt=tilt_terms("usv", goal, p, t, goal[0], goal[1], blocks),  # f_W at the USV goal
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
         plant_state_indices=otter.REDUCED_INDICES,

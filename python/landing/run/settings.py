@@ -297,7 +297,12 @@ def _members(rows: tuple[Setting, ...], indent: str) -> list[str]:
 
 def _enums() -> list[str]:
     rows = {s.enum: s for v in TABLES for s in table(v) if s.kind == "choice"}
-    return [f"enum class {name} {{ {', '.join(s.choices)} }};  // {s.source}" for name, s in rows.items()]
+    lines = []
+    for name, s in rows.items():
+        cases = " ".join(f'case {name}::{c}: return "{c}";' for c in s.choices)
+        lines += [f"enum class {name} {{ {', '.join(s.choices)} }};  // {s.source}",
+                  f"inline const char* to_string({name} v) {{", f"  switch (v) {{ {cases} }}", '  return "";', "}"]
+    return lines
 
 
 def _reads(rows: tuple[Setting, ...]) -> list[str]:
