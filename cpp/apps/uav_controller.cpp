@@ -28,8 +28,7 @@ VehicleHooks UavController::hooks() {
     reference[LANDING_UAV_FAILSAFE_START_Z] = x[LANDING_UAV_STATE_PZ];
     reference[LANDING_UAV_FAILSAFE_CREST] = crest;
     reference[LANDING_UAV_FAILSAFE_CLEARANCE] = failsafe_.height;
-    // uav.speed_bounds[2]: it climbs as gently as it descends
-    reference[LANDING_UAV_FAILSAFE_CLIMB_SPEED] = mpc_.settings().bounds.x.upper[LANDING_UAV_STATE_VZ];
+    reference[LANDING_UAV_FAILSAFE_CLIMB_SPEED] = failsafe_.climb_speed;
     return reference;
   };
   // Joining mid-run: the goal where the multirotor is, the USV's under it until its goal arrives.
@@ -67,8 +66,8 @@ void UavController::set_tilt_samples(double t) { mpc_.set_tilt_over_horizon(t, l
 // committed: a deck rising at up to 1.2 m/s (the paper's wave at x = 7 m) would
 // catch it climbing at its 1 m/s.
 void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
-  const double climb = mpc_.settings().bounds.x.upper[LANDING_UAV_STATE_VZ];
-  const bool can_climb_away = z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < climb;
+  const bool can_climb_away =
+      z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < failsafe_.climb_speed;
   if (!landing_.active() || !can_climb_away) return;
   const std::optional<double> speed =
       planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2],

@@ -222,6 +222,8 @@ UAV = VehicleTable(controller=(
     scenario("landing.goal_z_rate"),
     scenario("landing.abort_deck_speed"),
     scenario("failsafe.height"),
+    derived("failsafe.climb_speed", "number", "m/s", "uav.speed_bounds[2]: it climbs as gently as it descends",
+            lambda cfg: cfg["uav"]["speed_bounds"][2], lo=0, lo_open=True),
 ))
 
 USV = VehicleTable(controller=(
