@@ -10,15 +10,21 @@ wavemap  Calm with the wave map known, learned online (landing.wavemap) and none
          map against the true f_W at a few times
 touchdown  how each run meets the deck, judged by [touchdown]: the strategies, Calm with
          each wave map, and Calm through the link faults (Fig. 4's losses, drops, delay)
+rougher  Calm at half its lambda_s, landing in rougher water: lambda_m = 0 and 1e4 without the
+         abort, lambda_m = 0 with it
 readings the three strategies under each reading of the paper's costs (which terms count per
          stage, what R_s weighs, the Ride-the-Wave weight, eps_1), against the paper's four
-         numbers; its table is readings.md
+         numbers
 
 Every run is an ordinary `landing run` in its own folder, on its own LCM port,
 named by a hash of its resolved scenario and of the code; a folder whose
 summary is complete is reused when the command is repeated with the same
-settings and code (--fresh reruns everything). The command writes one PNG per figure, results.json and
-results.md into --out.
+settings and code (--fresh reruns everything). The command writes one PNG per figure, results.json
+(each experiment's rows and the stamp of the commit and machine that measured them), results.md
+(every run's figures) and one page per experiment (NAME.md, landing.analysis.results_pages) into
+--out. With --docs DIR it also writes the pages and their rows (experiments.json) into DIR, the
+committed results pages (docs/results); `python -m landing.analysis.results_pages` rewrites them
+from those rows without running anything.
 """
 from __future__ import annotations
 
@@ -38,7 +44,7 @@ import numpy as np
 
 from landing import config, paths, provenance  # plots selects the Agg backend before pyplot loads
 from landing.bus import logs
-from landing.analysis import plots
+from landing.analysis import plots, results_pages
 import matplotlib.pyplot as plt  # noqa: E402,I001
 
 LOSS = 10.0  # s, the link outage of Fig. 4
@@ -128,12 +134,17 @@ READINGS: dict[str, tuple[tuple[str, ...], dict[str, tuple[str, ...]]]] = {
         ((), {"ride_the_wave": ("usv.lambda_s=101.0",)}),
     "per stage, R_s on the speeds in (rev/s)^2": (("usv.R=[0.002533,0.002533]", "usv.R_thrust=[0.0,0.0]"), {}),
 }
-STRATEGIES = ("cooperative", "calm", "ride_the_wave")
 
 
 def _reading_runs() -> list[Run]:
     return [Run(f"{name} | {scenario}", scenario, (*common, *only.get(scenario, ())))
-            for name, (common, only) in READINGS.items() for scenario in STRATEGIES]
+            for name, (common, only) in READINGS.items() for scenario in results_pages.STRATEGIES]
+
+
+# Calm with half its lambda_s lands in rougher water, where the moment of contact matters;
+# without the abort (a deck speed no wave reaches), J_M^tilt alone times it, as in the paper.
+ROUGHER = ("usv.lambda_s=5e4",)
+NO_ABORT = ("landing.abort_deck_speed=100.0",)
 
 
 EXPERIMENTS: dict[str, list[Run]] = {
@@ -156,6 +167,12 @@ EXPERIMENTS: dict[str, list[Run]] = {
         Run("Calm, loss from 5 s", "calm", (f"link.loss_windows=[[5.0, {LOSS}]]",)),
         Run("Calm, 50 % of goals dropped", "calm", ("link.drop_probability=0.5",)),
         Run("Calm, 200 ms delay, 50 ms jitter", "calm", ("link.delay=0.2", "link.jitter=0.05")),
+        Run("Ride the Wave, learned map (seed 1)", "ride_the_wave", ("wave_map=learned",)),
+    ],
+    "rougher": [
+        Run("lambda_m=0, no abort", "calm", (*ROUGHER, *NO_ABORT, "landing.lambda_m=0.0")),
+        Run("lambda_m=10000 (the default), no abort", "calm", (*ROUGHER, *NO_ABORT)),
+        Run("lambda_m=0, abort on", "calm", (*ROUGHER, "landing.lambda_m=0.0")),
     ],
     "readings": _reading_runs(),
 }
@@ -332,39 +349,8 @@ FIGURES = {
     "fig6": lambda res, out: _lambda_m_tradeoff(res, out / "fig6_lambda_m.png"),
     "wavemap": _wave_map_figures,
     "touchdown": lambda res, out: _touchdown_figure(res, out / "touchdown.png"),
-    "readings": lambda res, out: (out / "readings.md").write_text(_readings_table(res)),
-}
-
-# The paper's four numbers (Section V), against which the readings are measured.
-PAPER = {"cooperative consensus": "~5 s", "calm converges": "~36 m", "J_M^tilt on": "~15 s",
-         "ride the wave consensus": "~4.9 m"}
-
-
-def _readings_table(results) -> str:
-    """One row per reading: the paper's four numbers as its three runs give them."""
-    by_reading: dict[str, dict[str, dict]] = {}
-    for run, _, s in results:
-        reading, scenario = run.label.split(" | ")
-        by_reading.setdefault(reading, {})[scenario] = s
-
-    def num(v, unit):
-        return "-" if v is None else f"{v:.1f} {unit}"
-
-    header = ("| reading | Cooperative: goals agree / vehicles arrived | Calm: lands at (x, t) | J_M^tilt on "
-              "| Ride the Wave: goals agree at | failed solves |")
-    lines = [provenance.stamp("landing experiments"), "", header, "|---|---|---|---|---|---|",
-             f"| the paper | {PAPER['cooperative consensus']} | {PAPER['calm converges']} | {PAPER['J_M^tilt on']} "
-             f"| {PAPER['ride the wave consensus']} | |"]
-    for reading, s in by_reading.items():
-        coop, calm, ride = (s[name] for name in STRATEGIES)
-        td = calm["touchdown"]
-        landed = f"{td['x']:.1f} m, {calm['t_touchdown']:.1f} s ({calm['outcome']})" if td else calm["outcome"]
-        failures = sum(x["controllers"][v]["failures"] for x in (coop, calm, ride) for v in ("uav", "usv"))
-        lines.append(f"| {reading} | {num(coop['consensus_time'], 's')} / {num(coop['arrival_time'], 's')} "
-                     f"| {landed} | {num(calm['tilt_active_time'], 's')} | {num(ride['consensus_x'], 'm')} "
-                     f"| {failures} |")
-    return "\n".join(lines) + "\n"
-
+    "rougher": lambda res, out: _touchdown_figure(res, out / "rougher.png"),
+}  # readings: a table only, its page
 
 def _touchdown_figure(results, path: Path) -> None:
     """Each run's touchdown against the limits: vertical speed relative to the deck and the
@@ -388,46 +374,22 @@ def _touchdown_figure(results, path: Path) -> None:
     plots.save(fig, path)
 
 
-# summary figures reported per run in results.json / results.md
-COLUMNS = ("outcome", "t_touchdown", "x", "v_rel_z", "v_rel_xy", "deck_tilt_deg", "landing_attempts", "aborts",
-           "f_w", "usv_distance", "consensus_time", "consensus_x", "arrival_time", "tilt_active_time",
-           "time_to_land", "mean_f_w_at_touchdown")
-
-
 def _row(s: dict) -> dict:
+    """A run's figures in results.json, as its summary.json gives them."""
     td = s.get("touchdown") or {}
     return {
         "outcome": s["outcome"],
+        "violations": s["violations"],
         "landed": s["landed"],
         "t_touchdown": s["t_touchdown"],
-        "x": td.get("x"),
-        "v_rel_z": td.get("v_rel_z"),
-        "v_rel_xy": td.get("v_rel_xy"),
-        "deck_tilt_deg": td.get("deck_tilt_deg"),
-        "landing_attempts": s["landing_attempts"],
-        "aborts": s["aborts"],
-        "f_w": td.get("f_w"),
-        "usv_distance": s["usv_distance"],
-        "consensus_time": s["consensus_time"],
-        "consensus_x": s.get("consensus_x"),
-        "arrival_time": s.get("arrival_time"),
-        "tilt_active_time": s.get("tilt_active_time"),
-        "time_to_land": s.get("time_to_land"),
-        "mean_f_w_at_touchdown": s.get("mean_f_w_at_touchdown"),
-        "complete": s["complete"],
+        **{k: td.get(k) for k in ("x", "v_rel_z", "v_rel_xy", "deck_v_z", "deck_tilt_deg", "f_w")},
+        **{k: s.get(k) for k in ("landing_attempts", "aborts", "usv_distance", "mean_f_w_at_touchdown",
+                                 "consensus_time", "consensus_x", "arrival_time", "tilt_active_time",
+                                 "time_to_land", "sim_time", "wall_time", "complete")},
+        "controllers": {v: {"median_ms": c["solve_ms"]["median"], "p99_ms": c["solve_ms"]["p99"],
+                            "iterations_median": c["iterations_median"], "failures": c["failures"]}
+                        for v, c in s["controllers"].items()},
     }
-
-
-def _markdown(results: dict) -> str:
-    def cell(v):
-        return "-" if v is None else f"{v:.3g}" if isinstance(v, float) else str(v)
-
-    lines = [provenance.stamp("landing experiments"), ""]
-    for name, rows in results.items():
-        lines += [f"### {name}", "", "| run | " + " | ".join(COLUMNS) + " |", "|---" * (len(COLUMNS) + 1) + "|"]
-        lines += ["| " + r["run"] + " | " + " | ".join(cell(r[c]) for c in COLUMNS) + " |" for r in rows]
-        lines.append("")
-    return "\n".join(lines)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -436,26 +398,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs in parallel (default: cores)")
     parser.add_argument("--out", type=Path, default=paths.REPO_ROOT / "runs" / "experiments", help="output folder")
     parser.add_argument("--fresh", action="store_true", help="rerun even where a complete run exists")
+    parser.add_argument("--docs", type=Path, nargs="?", const=results_pages.DEFAULT_DOCS, metavar="DIR",
+                        help="also write the results pages and their rows into DIR (default: docs/results)")
+
+
+def _merged(path: Path, fresh: dict) -> dict:
+    """The experiments in the results file `path`, those measured now replacing theirs, in EXPERIMENTS' order.
+    An older file's bare lists of rows (no stamp) are dropped."""
+    results = json.loads(path.read_text()) if path.exists() else {}
+    results = {name: entry for name, entry in results.items() if isinstance(entry, dict)} | fresh
+    return {name: results[name] for name in EXPERIMENTS if name in results}
 
 
 def main(args: argparse.Namespace) -> int:
-    names = args.only or list(EXPERIMENTS)
+    names, jobs = args.only or list(EXPERIMENTS), max(1, args.jobs)
     args.out.mkdir(parents=True, exist_ok=True)
     try:
-        done = run_all(names, args.out, max(1, args.jobs), args.fresh)
+        done = run_all(names, args.out, jobs, args.fresh)
     except (config.ConfigError, RuntimeError) as exc:
         print(f"landing experiments: {exc}", file=sys.stderr)
         return 1
-    results_path = args.out / "results.json"
-    # earlier --only runs keep their rows; the experiments rerun now replace theirs
-    results = json.loads(results_path.read_text()) if results_path.exists() else {}
+    fresh = {}
     for name in names:
-        FIGURES[name](done[name], args.out)
-        results[name] = [{"run": r.label, "scenario": r.scenario, "overrides": list(r.overrides), "folder": str(d),
-                          **_row(s)} for r, d, s in done[name]]
-    results = {name: results[name] for name in EXPERIMENTS if name in results}
-    results_path.write_text(json.dumps(results, indent=2) + "\n")
-    (args.out / "results.md").write_text(_markdown(results))
-    print(_markdown(results))
-    print(f"figures and results in {args.out}")
+        if name in FIGURES:
+            FIGURES[name](done[name], args.out)
+        runs = [{"run": r.label, "scenario": r.scenario, "overrides": list(r.overrides),
+                 "folder": str(d.relative_to(args.out)), **_row(s)} for r, d, s in done[name]]
+        fresh[name] = {"stamp": provenance.stamp(f"landing experiments --only {name}"), "jobs": jobs, "runs": runs}
+    # earlier --only runs keep their rows; the experiments measured now replace theirs
+    results = _merged(args.out / "results.json", fresh)
+    (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    (args.out / "results.md").write_text(results_pages.all_runs_page(results))
+    results_pages.write(results, args.out)
+    print(results_pages.all_runs_page(results))
+    print(f"figures, results and pages in {args.out}")
+    if args.docs:
+        rows = _merged(args.docs / results_pages.ROWS_FILE, results_pages.docs_rows(fresh))
+        args.docs.mkdir(parents=True, exist_ok=True)
+        (args.docs / results_pages.ROWS_FILE).write_text(json.dumps(rows, indent=1) + "\n")
+        results_pages.write(rows, args.docs)
+        print(f"results pages in {args.docs}")
     return 0
