@@ -352,6 +352,7 @@ FIGURES = {
     "rougher": lambda res, out: _touchdown_figure(res, out / "rougher.png"),
 }  # readings: a table only, its page
 
+
 def _touchdown_figure(results, path: Path) -> None:
     """Each run's touchdown against the limits: vertical speed relative to the deck and the
     deck's tilt, one marker per outcome, the [touchdown] limits as lines."""
