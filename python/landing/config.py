@@ -95,6 +95,8 @@ SCHEMA: dict[str, Any] = {
     "wave_map": S("f_W of the tilt terms: known (the analytic wave of [wave]), learned (a Gaussian process "
                   "fitted online to the USV's tilt observations, see [learning]) or none (no tilt terms)",
                   ("known", "learned", "none")),
+    "wave_model": S("the water the run is on: paper (the analytic A_W of [wave], the paper's scenarios) or sea "
+                    "(the irregular sea of [sea], landing.models.sea)", ("paper", "sea")),
     "sim": {
         "duration": F("s", "simulated time", 0, 3600, lo_open=True),
         "step": F("s", "plant integration step (RK4)", 1e-5, 0.02),
@@ -126,6 +128,23 @@ SCHEMA: dict[str, Any] = {
         "amplitude_slope": F("m/m", "amplitude growth per metre away from the calm line (1/20)", 0, 10),
         "omega": F("rad/s", "temporal frequency of A_W (pi/5)", 0, 100),
         "wavenumber": F("rad/m", "spatial frequency of A_W along x (2 pi/5)", -100, 100),
+    },
+    "sea": {
+        "spectrum": S("wave_model sea: its spectrum (pierson_moskowitz is jonswap with gamma = 1)",
+                      ("jonswap", "pierson_moskowitz")),
+        "hs": F("m", "significant wave height 4 sqrt(m0) in open water", 0, 20, lo_open=True),
+        "tp": F("s", "peak period", 0.5, 30),
+        "gamma": F("-", "JONSWAP peak enhancement factor (3.3 typical; unused by pierson_moskowitz)", 1, 10),
+        "direction": F("deg", "mean direction the waves travel towards, world frame, counter-clockwise from +x: "
+                       "0 towards +x (north), 90 towards +y (west; the USV's NED y is -y)", -360, 360),
+        "spreading": F("-", "s of the cos-2s spreading D = cos^2s((theta - direction)/2) (0: all directions "
+                       "alike; larger: narrower)", 0, 1000),
+        "components": I("-", "M wave components: equal-energy frequency bins, each frequency, direction and phase "
+                        "drawn from sim.seed", 1, 10000),
+        "calm_x": F("m", "x of the sheltered line where the sea is calmest (the paper's calm line)", -AREA, AREA),
+        "calm_hs": F("m", "significant wave height on that line (at most hs)", 0, 20),
+        "calm_width": F("m", "the local Hs rises from calm_hs to hs away from the line as "
+                        "1 - exp(-((x - calm_x)/calm_width)^2)", 0, AREA, lo_open=True),
     },
     "learning": {
         "sensor_noise": F("rad", "standard deviation of the USV's measured roll and pitch (seeded by sim.seed)", 0, 1),
@@ -320,6 +339,8 @@ def _cross_checks(cfg: dict) -> list[str]:
     rates = cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"]
     if abs(rates - round(rates)) > 1e-9 or round(rates) < 1:
         errors.append("uav.control_rate: must be an integer multiple of usv.control_rate (the simulator's tick)")
+    if cfg["sea"]["calm_hs"] > cfg["sea"]["hs"]:
+        errors.append(f"sea.calm_hs: {cfg['sea']['calm_hs']} m must be at most sea.hs {cfg['sea']['hs']} m")
     lo, hi = cfg["learning"]["period_bounds"]
     if lo >= hi:
         errors.append(f"learning.period_bounds: min {lo} must be below max {hi}")
@@ -431,7 +452,7 @@ def describe(schema: dict = SCHEMA, prefix: str = "") -> list[str]:
     return lines
 
 
-SCENARIOS = ("cooperative", "calm", "ride_the_wave")  # the shipped scenarios, in the page's columns
+SCENARIOS = ("cooperative", "calm", "ride_the_wave", "sea")  # the shipped scenarios, in the page's columns
 
 
 def _value_text(value: Any) -> str:
