@@ -11,9 +11,11 @@ from landing import touchdown as judge
 from landing.bus import channels, logs, rules
 from landing.bus.run_end import RunEnd, VehicleEnd
 from landing.bus.messages import controller_status_t, sim_event_t
+from landing.models.sea import Sea
 from landing.wavemap import kernel
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
+SEA_SAMPLE_STEP = 0.05  # s between the samples of the surface that hs_measured is taken from
 
 
 def _latest_at(t_query: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -213,9 +215,23 @@ def summarize(run: logs.RunLog) -> dict:
         **log_figures(run, end),
         "link": link_figures(end),
         "wave_map": wave_map_figures(run, end),
+        "sea": sea_figures(run.scenario, td, usv_xy, end.sim_time if end else None),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end),
     }
+
+
+def sea_figures(scenario: dict, td: dict | None, usv_xy: np.ndarray, sim_time: float | None) -> dict | None:
+    """On a real sea: the Hs and Tp asked for, the Hs the shelter field gives at the touchdown spot
+    (the USV's last position without a touchdown), and the Hs measured there: 4 standard
+    deviations of the simulated surface over the run. None on the paper's wave."""
+    if scenario.get("wave_model") != "sea" or not sim_time:
+        return None
+    sea = Sea.from_config(scenario)
+    x, y = (td["x"], td["y"]) if td else (usv_xy[-1] if len(usv_xy) else (0.0, 0.0))
+    eta = sea.elevation(x, y, np.arange(0.0, sim_time, SEA_SAMPLE_STEP))
+    return {"hs": scenario["sea"]["hs"], "tp": scenario["sea"]["tp"], "hs_local": float(sea.local_hs(x, y)),
+            "hs_measured": 4.0 * float(np.std(eta)), "at": [float(x), float(y)]}
 
 
 def sent_by_controller(statuses: list, status_channel: str) -> dict[str, int]:
