@@ -28,8 +28,9 @@ import numpy as np
 GRAVITY = 9.81  # m/s^2, as the vehicle models
 STREAM = 2  # this sea's random stream under the run's seed (tilt sensor: 1; the relay: the bare seed)
 SIGMA_BELOW, SIGMA_ABOVE = 0.07, 0.09  # JONSWAP peak widths below and above the peak frequency
-CUTOFF = 3.0  # highest component frequency / peak frequency: shorter waves hold ~1 % of the energy and
-#               are shorter than the Otter's 2 m hull (at Tp = 3.5 s); their energy goes to the others
+CUTOFF = 3.0  # highest component frequency / peak frequency: the shorter waves hold 0.6-1.5 % of the
+#               energy (gamma 10-1) and are shorter than the Otter's 2 m hull at Tp = 3.5 s; the
+#               components carry their energy, so the sea's Hs is the one asked
 _GRID = 20001  # points of the quadratures and inverse CDFs
 
 
@@ -45,7 +46,7 @@ def _peak_shape(nu: np.ndarray, gamma: float) -> np.ndarray:
 
 def _peak_normaliser(gamma: float) -> float:
     """Integral of _peak_shape over (0, inf): 1 plus the peak's excess, which gamma^r - 1
-    confines to 0.5 < nu < 2 (it is below 1e-30 beyond)."""
+    confines to 0.5 < nu < 2 (it is below 1e-17 beyond)."""
     nu = np.linspace(0.5, 2.0, _GRID)
     excess = _peak_shape(nu, gamma) - _peak_shape(nu, 1.0)
     return 1.0 + float(np.trapezoid(excess, nu))
