@@ -143,3 +143,13 @@ def test_a_sea_is_frozen(sea_cfg):
     sea = Sea.from_config(sea_cfg)
     with pytest.raises(ValueError):
         sea.phase[0] = 0.0
+
+
+def test_the_papers_scenarios_stay_on_the_papers_wave():
+    for name in ("cooperative", "calm", "ride_the_wave"):
+        assert config.load(name)["wave_model"] == "paper"
+
+
+def test_calm_water_rougher_than_open_water_is_refused():
+    with pytest.raises(config.ConfigError, match="sea.calm_hs"):
+        config.load("sea", ["sea.calm_hs=1.5"])
