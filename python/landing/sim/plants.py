@@ -1,11 +1,13 @@
 """Both simulated plants, integrated together one simulator tick at a time.
 
 The multirotor follows eq. (3); the Otter is simulated in 6 DOF (Fossen's
-model) and its deck rides the wave: deck height = deck offset - z_NED (the
-hull's own heave) + A_W at the hull. Commands are held over the tick (zero-order
-hold); the integrator is RK4 at `sim.step` and every substep's state is kept so
-contact with the deck is detected at that resolution. A contact is measured, not
-judged (landing.touchdown judges it against the scenario's limits).
+model) on the scenario's water (landing.sim.waters): on the paper's wave its
+deck rides A_W (deck height = deck offset - z_NED, the hull's own heave, + A_W
+at the hull); on a sea the hull feels the waves and the deck is the pad on the
+hull. Commands are held over the tick (zero-order hold); the integrator is RK4
+at `sim.step` and every substep's state is kept so contact with the deck is
+detected at that resolution. A contact is measured, not judged
+(landing.touchdown judges it against the scenario's limits).
 """
 from __future__ import annotations
 
@@ -16,33 +18,26 @@ import numpy as np
 
 from landing.models import wave
 from landing.models import multirotor, otter
-from landing.models.integrators import rk4
-from landing.sim.tilt_sensor import TRUE_ATTITUDE
+from landing.models.integrators import substep_function
+from landing.sim import waters
 
 
-def _substep_function(f: ca.Function, name: str, step: float, substeps: int) -> ca.Function:
-    """x_{k+1} = RK4 step, accumulated: returns the state after each of `substeps` steps."""
-    x, u = ca.SX.sym("x", f.size1_in(0)), ca.SX.sym("u", f.size1_in(1))
-    one = ca.Function(name + "_step", [x, u], [rk4(f, x, u, step)])
-    return one.mapaccum(name + "_tick", substeps)
-
-
-def _tick_function(step: float, substeps: int) -> ca.Function:
+def _tick_function(water, step: float, substeps: int) -> ca.Function:
     """One tick of both plants in one call and one output matrix (a call from
     Python, and each output's conversion to NumPy, cost more than the
     arithmetic): per substep (column), the multirotor's state, the USV's state,
-    and A_W under the hull and under the multirotor at that substep's time."""
-    uav_tick = _substep_function(multirotor.dynamics(), "uav", step, substeps)
-    usv_tick = _substep_function(otter.full_dynamics(), "usv", step, substeps)
-    surface = wave.ELEVATION.map(substeps)
+    what the deck's height is made of (the water's at_hull) and the water's height
+    under the multirotor at that substep's time."""
+    uav_tick = substep_function(multirotor.dynamics(), "uav", step, substeps)
+    usv_tick = water.usv_tick(step, substeps)
     uav, uav_u = ca.MX.sym("uav", uav_tick.size1_in(0)), ca.MX.sym("uav_u", uav_tick.size1_in(1))
-    usv, usv_u = ca.MX.sym("usv", usv_tick.size1_in(0)), ca.MX.sym("usv_u", usv_tick.size1_in(1))
+    usv, usv_u = ca.MX.sym("usv", otter.NX), ca.MX.sym("usv_u", otter.NU)
     t0, w = ca.MX.sym("t0"), ca.MX.sym("wave", len(wave.WAVE_PARAM_NAMES))
-    uav_traj, usv_traj = uav_tick(uav, uav_u), usv_tick(usv, usv_u)
     times = t0 + step * ca.DM(range(1, substeps + 1)).T
-    under_hull = surface(usv_traj[0, :], -usv_traj[1, :], times, w)
-    under_uav = surface(uav_traj[0, :], uav_traj[1, :], times, w)
-    out = ca.vertcat(uav_traj, usv_traj, under_hull, under_uav)
+    uav_traj, usv_traj = uav_tick(uav, uav_u), usv_tick(usv, usv_u, t0)
+    at_hull = water.at_hull.map(substeps)(usv_traj, times, w)
+    under_uav = water.elevation.map(substeps)(uav_traj[0, :], uav_traj[1, :], times, w)
+    out = ca.vertcat(uav_traj, usv_traj, at_hull, under_uav)
     tick = ca.Function("plants_tick", [uav, uav_u, usv, usv_u, t0, w], [out])
     return tick.expand()  # SX evaluates in 120 us, MX in 160 us, with the same result
 
@@ -66,10 +61,11 @@ class Plants:
         self.step = cfg["sim"]["step"]
         self.tick = 1.0 / cfg["uav"]["control_rate"]
         self.substeps = round(self.tick / self.step)
+        self.water = waters.water(cfg)
         self.wave = np.array(wave.params(cfg))
         self.deck_offset = cfg["usv"]["deck_height"]
         self.touchdown_height = cfg["sim"]["touchdown_height"]
-        self._tick = _tick_function(self.step, self.substeps)
+        self._tick = _tick_function(self.water, self.step, self.substeps)
         u = cfg["uav"]
         self.uav = np.array([*u["initial_position"], *u["initial_velocity"], *u["initial_attitude"]])
         self.usv = np.zeros(otter.NX)
@@ -78,9 +74,8 @@ class Plants:
         self.deck = self.deck_height(self.usv, self.t)  # m, world z of the deck now
 
     def deck_height(self, usv: np.ndarray, t: float) -> float:
-        """World z of the deck (m): offset above the hull, hull heave, wave elevation."""
-        x, y = usv[0], -usv[1]
-        return self.deck_offset - usv[2] + float(wave.ELEVATION(x, y, t, self.wave))
+        """World z of the deck (m), as the water has it (landing.sim.waters)."""
+        return float(self.water.deck(usv, float(self.water.at_hull(usv, t, self.wave))))
 
     def usv_world_xy(self, usv: np.ndarray) -> np.ndarray:
         return np.array([usv[0], -usv[1]])
@@ -99,9 +94,13 @@ class Plants:
         starboard = -np.sin(psi) * dn + np.cos(psi) * de
         return np.minimum(otter.PARAMS.L / 2 - np.abs(forward), otter.PARAMS.B / 2 - np.abs(starboard))
 
+    def attitude(self, eta: np.ndarray, t: float) -> np.ndarray:
+        """[roll, pitch] (rad) of the hull at t as its IMU reads it, noise-free."""
+        return self.water.attitude(eta, t)
+
     def deck_tilt(self, usv: np.ndarray, t: float) -> float:
-        """The hull's tilt (deg) at t: of the attitude its IMU reads (landing.sim.tilt_sensor), noise-free."""
-        roll, pitch = np.ravel(TRUE_ATTITUDE(usv[0:6], t, self.wave))
+        """The hull's tilt (deg) at t: of the attitude its IMU reads, noise-free."""
+        roll, pitch = self.attitude(usv[0:6], t)
         return float(np.degrees(np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))))
 
     def advance(self, uav_input: np.ndarray, usv_input: np.ndarray, stop_at_water: bool = True,
@@ -110,13 +109,13 @@ class Plants:
         and the first water contact if `stop_at_water`."""
         out = self._tick(self.uav, uav_input, self.usv, usv_input, self.t, self.wave).full()
         nu, ns = self.uav.size, self.usv.size
-        uav_traj, usv_traj, under_hull, water = out[:nu], out[nu:nu + ns], out[nu + ns], out[nu + ns + 1]
+        uav_traj, usv_traj, at_hull, under_uav = out[:nu], out[nu:nu + ns], out[nu + ns], out[nu + ns + 1]
         times = self.t + self.step * np.arange(1, self.substeps + 1)
-        deck = self.deck_offset - usv_traj[2] + under_hull
+        deck = self.water.deck(usv_traj, at_hull)
         margin = self.edge_margin(uav_traj, usv_traj)
         on_deck = margin >= 0  # the deck shields the water beneath it
         hits_deck = on_deck & (uav_traj[2] - deck <= self.touchdown_height) & stop_at_deck
-        hits_water = ~on_deck & (uav_traj[2] <= water) & stop_at_water
+        hits_water = ~on_deck & (uav_traj[2] <= under_uav) & stop_at_water
         contacts = np.flatnonzero(hits_deck | hits_water)
         if not contacts.size:
             self._set(uav_traj[:, -1], usv_traj[:, -1], self.t + self.tick, deck[-1])

@@ -92,7 +92,7 @@ class Simulator:
         self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
                                cfg["sim"]["seed"])
         self.tick = self.plants.tick
-        self.tilt_sensor = TiltSensor(cfg["learning"]["sensor_noise"], cfg["sim"]["seed"])
+        self.tilt_sensor = TiltSensor(cfg["learning"]["sensor_noise"], cfg["sim"]["seed"], self.plants.attitude)
         self.wave_mapper = (WaveMapper(cfg["learning"], 1.0 / cfg["usv"]["control_rate"])
                             if cfg["wave_map"] == "learned" else None)
         self.wet = False  # the multirotor has touched the water
@@ -156,7 +156,7 @@ class Simulator:
             msg = usv_state_t()
             msg.eta, msg.nu, msg.propeller_speed = list(p.usv[0:6]), list(p.usv[6:12]), list(p.usv[12:14])
             msg.deck_height = p.deck
-            msg.measured_attitude = list(self.tilt_sensor.measure(p.usv[0:6], p.t, p.wave))
+            msg.measured_attitude = list(self.tilt_sensor.measure(p.usv[0:6], p.t))
             if self.wave_mapper is not None:
                 self.wave_mapper.on_usv_state(self._publish, p.usv[0:6], msg.measured_attitude, p.t)
         msg.utime = utime

@@ -1,9 +1,12 @@
-"""The USV's attitude sensor: roll and pitch of a hull that the wave tilts, with seeded noise.
+"""The USV's attitude sensor: roll and pitch of the hull, with seeded noise.
 
-The wave tilts the hull by `landing.models.wave.hull_tilt` about the world y axis, on
-top of the hull's own roll, pitch and yaw (Fossen's 6-DOF state). The sensor
-reports the ZYX Euler roll and pitch of that attitude, each with Gaussian
-noise, so that arccos(cos(roll) cos(pitch)) (eq. (5)) is the total tilt.
+The sensor reports the ZYX Euler roll and pitch of the hull's attitude as the
+water has it (landing.sim.waters), each with Gaussian noise, so that
+arccos(cos(roll) cos(pitch)) (eq. (5)) is the total tilt. On the paper's wave
+the hull never feels A_W, so its attitude is the proxy TRUE_ATTITUDE: the wave
+tilts the hull by `landing.models.wave.hull_tilt` about the world y axis, on
+top of the hull's own roll, pitch and yaw (Fossen's 6-DOF state). On a sea it is
+the hull's own roll and pitch.
 """
 from __future__ import annotations
 
@@ -30,9 +33,11 @@ class TiltSensor:
 
     STREAM = 1  # this sensor's random stream under the run's seed (the relay has its own)
 
-    def __init__(self, noise: float, seed: int):
+    def __init__(self, noise: float, seed: int, attitude):
+        """`attitude(eta, t)`: the true [roll, pitch] (rad) of the hull at the NED pose eta at t (s)."""
         self.noise = noise
         self.rng = np.random.default_rng([seed, self.STREAM])
+        self.attitude = attitude
 
-    def measure(self, eta: np.ndarray, t: float, wave_params: np.ndarray) -> np.ndarray:
-        return np.ravel(TRUE_ATTITUDE(eta, t, wave_params)) + self.rng.normal(0.0, self.noise, 2)
+    def measure(self, eta: np.ndarray, t: float) -> np.ndarray:
+        return self.attitude(eta, t) + self.rng.normal(0.0, self.noise, 2)

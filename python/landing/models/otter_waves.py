@@ -1,0 +1,132 @@
+"""Wave loads on the Otter: hydrostatic and Froude-Krylov forcing over its two pontoons.
+
+Each pontoon's waterplane is a row of points along its length. At each point
+the relative immersion zeta_i is how far the surface stands above the hull's
+local waterline: the surface elevation there plus the hull's downward
+displacement at that point, z + y_i phi - x_i theta (NED, small angles). The
+water pushes the point up by rho g w_i zeta_i (w_i the waterplane area the point
+stands for), so the heave force and the roll and pitch moments about CO are
+
+    tau = -rho g sum_i w_i zeta_i a_i,    a_i = [1, y_i, -x_i] (heave, roll, pitch).
+
+The weights and the points' lateral position make the still-water part of this
+sum exactly Fossen's restoring matrix G (`waterplane`), which the 6-DOF model
+already applies as -G eta. What the surface adds, -rho g sum_i w_i eta_i a_i
+(the incident wave's hydrostatic, Froude-Krylov, pressure on the waterplane),
+is G q_s: q_s is the surface's pose over the waterplane (heave, roll, pitch),
+the hull pose that would be in still-water equilibrium on that surface. The
+damping too acts on the motion relative to the water (the relative-motion
+hypothesis of strip theory), so
+
+    tau_wave = G q_s + D q_s',
+
+q_s' from the surface's vertical velocity at the points. Without D q_s' the
+hull would lag a long wave's heave by D33 / G33 of a period, and G35 (the centre
+of flotation lies aft of CO) would turn that lag into a pitch larger than the
+wave's slope. In waves much longer than the hull the points see a plane and
+the hull rides it: heave follows the surface, pitch and roll its slope. Waves
+much shorter than the hull cancel along it and the load falls towards zero.
+
+Assumptions: linear hydrostatics, as G is; the pressure is taken at the
+waterline (no decay exp(-k T) over the 0.2 m draft, no diffraction); the added
+mass acts on the hull's own acceleration; surge, sway and yaw feel no wave
+force. The points move with the hull's position and yaw; roll and pitch are too
+small to move them. STATIONS points per pontoon sample a wave at least four
+times per wavelength down to 0.8 m; the sea's shortest component
+(landing.models.sea.CUTOFF) is about as long as the hull.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import casadi as ca
+import numpy as np
+
+from landing.models import otter
+
+STATIONS = 10  # points along each pontoon, at the midpoints of equal lengths
+HEAVE_ROLL_PITCH = slice(2, 5)  # within eta and nu
+
+
+class Waterplane(NamedTuple):
+    """The points of both pontoons in body axes (x forward, y starboard, from CO)."""
+
+    x: np.ndarray  # m
+    y: np.ndarray  # m
+    area: np.ndarray  # m^2, waterplane area each point stands for
+
+
+def waterplane(p: otter.OtterParams = otter.PARAMS, restoring: np.ndarray = otter.MATRICES.G,
+               stations: int = STATIONS) -> Waterplane:
+    """Points whose hydrostatic stiffness rho g sum w a a^T is the restoring matrix G.
+
+    The area varies along the pontoon as a quadratic in x, fitted so that its sum,
+    first and second moments give G's heave, heave-pitch and pitch terms (its
+    centroid is the centre of flotation); the points stand at y = +-sqrt(G44 / G33),
+    the waterplane's radius of roll stiffness (within the pontoon's beam)."""
+    rho_g = p.rho * p.g
+    x = -p.L / 2 + (np.arange(stations) + 0.5) * p.L / stations
+    powers = np.vander(x, 3, increasing=True)  # columns 1, x, x^2
+    # one pontoon's share of sum w, sum w x, sum w x^2 (K33, -K35, K55 over rho g)
+    moments = np.array([restoring[2, 2], -restoring[2, 4], restoring[4, 4]]) / (2 * rho_g)
+    area = powers @ np.linalg.solve(powers.T @ powers, moments)
+    y_roll = np.sqrt(restoring[3, 3] / restoring[2, 2])
+    return Waterplane(np.tile(x, 2), np.repeat([-y_roll, y_roll], stations), np.tile(area, 2))
+
+
+WATERPLANE = waterplane()
+
+
+def lever_arms(plane: Waterplane) -> np.ndarray:
+    """a_i (3, points): how a point's immersion acts on heave, roll and pitch."""
+    return np.vstack([np.ones_like(plane.x), plane.y, -plane.x])
+
+
+def stiffness(plane: Waterplane, p: otter.OtterParams = otter.PARAMS) -> np.ndarray:
+    """rho g sum w a a^T (3 x 3, heave, roll, pitch): the still-water restoring of the points."""
+    arms = lever_arms(plane)
+    return p.rho * p.g * (arms * plane.area) @ arms.T
+
+
+def points_world(eta, plane: Waterplane = WATERPLANE):
+    """World (x north, y west) of each point (rows of 1 x points) at the NED pose eta."""
+    c, s = ca.cos(eta[5]), ca.sin(eta[5])
+    bx, by = ca.DM(plane.x).T, ca.DM(plane.y).T
+    north, east = eta[0] + c * bx - s * by, eta[1] + s * bx + c * by
+    return north, -east
+
+
+def surface_pose(surface: ca.Function, eta, t, plane: Waterplane = WATERPLANE,
+                 p: otter.OtterParams = otter.PARAMS, restoring: np.ndarray = otter.MATRICES.G):
+    """q_s and q_s' (3 each: heave m NED, roll, pitch rad; and their rates) of the surface under the
+    hull at the NED pose eta and time t (s). `surface`: (x, y, t) -> [eta, eta_x, eta_y, eta_t] (world)."""
+    x, y = points_world(eta, plane)
+    at_points = surface.map(plane.x.size)(x, y, t)
+    # G q_s = -rho g sum w eta a: the points' immersion balanced by the pose
+    fit = ca.DM(np.linalg.solve(restoring[HEAVE_ROLL_PITCH, HEAVE_ROLL_PITCH],
+                                -p.rho * p.g * lever_arms(plane) * plane.area))
+    return ca.mtimes(fit, at_points[0, :].T), ca.mtimes(fit, at_points[3, :].T)
+
+
+def wave_load(surface: ca.Function, eta, t, mats: otter.OtterMatrices = otter.MATRICES):
+    """tau_wave (6, body axes, N and N m) = G q_s + D q_s' at the NED pose eta and time t (s)."""
+    pose, rate = surface_pose(surface, eta, t)
+    hrp = HEAVE_ROLL_PITCH
+    load = ca.mtimes(ca.DM(mats.G[hrp, hrp]), pose) + ca.mtimes(ca.DM(mats.D[hrp, hrp]), rate)
+    return ca.vertcat(ca.DM.zeros(2), load, ca.DM.zeros(1))
+
+
+def load_function(surface: ca.Function) -> ca.Function:
+    """'otter_wave_load': tau_wave(eta, t) of the sea `surface` (landing.models.sea.Sea.casadi_surface)."""
+    eta, t = ca.SX.sym("eta", 6), ca.SX.sym("t")
+    return ca.Function("otter_wave_load", [eta, t], [wave_load(surface, eta, t)], ["eta", "t"], ["tau_wave"])
+
+
+def loaded_dynamics() -> ca.Function:
+    """'otter6dof_loaded': xdot(x, u) for u = [n_cmd, tau_wave] (2 + 6): the 6-DOF Otter
+    (otter.full_dynamics) with tau_wave added to its generalised forces."""
+    still = otter.full_dynamics()
+    x, n_cmd, load = ca.SX.sym("x", otter.NX), ca.SX.sym("n_cmd", otter.NU), ca.SX.sym("tau_wave", 6)
+    nu_dot = ca.mtimes(ca.DM(np.linalg.inv(otter.MATRICES.M)), load)
+    xdot = still(x, n_cmd) + ca.vertcat(ca.SX.zeros(6), nu_dot, ca.SX.zeros(otter.NU))
+    return ca.Function("otter6dof_loaded", [x, ca.vertcat(n_cmd, load)], [xdot], ["x", "u"], ["xdot"])
