@@ -14,7 +14,7 @@ from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
 # (vehicle, horizon, samples, sample group)
 TOLERANCE = 1e-14  # entrywise, relative (absolute below 1); measured at most 6.3e-16 (pytest -s prints each)
 CASES = [(v, n, s, "tilt_known") for v in VEHICLES for n in (1, 2, 6) for s in (0, 3)] + [
-    (v, 2, 3, group) for v in VEHICLES for group in ("tilt_learned", "tilt_learned_period_mean")]
+    (v, 2, 3, group) for v in VEHICLES for group in ("tilt_learned", "tilt_learned_period_mean", "tilt_known_sea")]
 
 
 def random_instance(d, horizon, n_samples, sample_group, rng) -> Instance:

@@ -153,3 +153,33 @@ def test_the_papers_scenarios_stay_on_the_papers_wave():
 def test_calm_water_rougher_than_open_water_is_refused():
     with pytest.raises(config.ConfigError, match="sea.calm_hs"):
         config.load("sea", ["sea.calm_hs=1.5"])
+
+
+def _footprint_tilt_variance(sea: Sea, x: float, length: float, beam: float, record: float, sample: float) -> float:
+    """E[|mean grad eta|^2] under a length x beam footprint centred at (x, 0), heading +x, over the
+    record: the slope a rigid hull lying on the surface under it would take, averaged numerically."""
+    along, across = np.meshgrid(np.linspace(-length / 2, length / 2, 11), np.linspace(-beam / 2, beam / 2, 7))
+    squares = []
+    for t in np.array_split(np.arange(0.0, record, sample), 100):  # chunks: points x times x components
+        eta_x, eta_y = sea.slope(x + along.ravel()[None, :], across.ravel()[None, :], t[:, None])
+        squares.append(eta_x.mean(axis=1) ** 2 + eta_y.mean(axis=1) ** 2)
+    return float(np.mean(np.concatenate(squares)))
+
+
+@pytest.mark.parametrize("tp", [20.0, 3.5])
+def test_the_hull_tilt_the_ocps_know_is_the_slope_under_its_footprint(sea_cfg, tp):
+    # Over waves far longer than the 2 m x 1.08 m Otter as over waves about as long as it
+    # (landing.models.sea.Sea.hull_tilt_variance, the sinc of each axis, against a grid 0.2 m apart:
+    # at Tp = 3.5 s the shortest component is 2.1 m long)
+    sea = Sea.from_config({**sea_cfg, "sea": {**sea_cfg["sea"], "tp": tp}})
+    x = sea.calm_x - 8 * sea.calm_width  # open water
+    scale = tp / 3.5  # the same number of waves and of samples a wave
+    measured = _footprint_tilt_variance(sea, x, 2.0, 1.08, RECORD * scale, SAMPLE * scale)
+    # a record of N waves gives a variance to ~ sqrt(2 / N) (components beat): 4-8 % here
+    assert abs(sea.hull_tilt_variance(2.0, 1.08) / measured - 1) < 0.12
+
+
+def test_waves_shorter_than_the_hull_tilt_it_less_than_the_slope_at_a_point(sea_cfg):
+    sea = Sea.from_config({**sea_cfg, "sea": {**sea_cfg["sea"], "tp": 1.2}})  # 2.2 m at the peak
+    eta_x, eta_y = sea.slope(sea.calm_x - 8 * sea.calm_width, 0.0, np.arange(0.0, RECORD, SAMPLE))
+    assert sea.hull_tilt_variance(2.0, 1.08) < 0.5 * float(np.mean(eta_x**2 + eta_y**2))

@@ -20,6 +20,7 @@ from landing.wavemap import gp, kernel
 
 N = 20
 WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]
+SEA = [0.0149, 40.0, 0.2, 20.0]  # the sea scenario's block: open water's E[tilt^2], its calm line
 AFTER_START = [0.0] + [1.0] * (N - 1)
 ELAPSED = [0.1 * k for k in range(N)]  # s, k dt
 OPTIONS = {"tol": 1e-10, "max_iter": 3000, "linear_solver": "mumps"}
@@ -59,6 +60,7 @@ UAV = Instance(
         "goal_cost_stages": [1.0],
         "h_d": [1.0],
         "wave": WAVE,
+        "sea": SEA,
         "deck": [1.0, math.pi / 5, 0.3],  # the paper's wave at the USV goal x = 20 m
         "horizon_time": [N * 0.1],
         "flare": [0.25, 1.0],
@@ -83,6 +85,7 @@ USV = Instance(
         "W": [1000.0, 0.0],
         "goal_cost_stages": [1.0],
         "wave": WAVE,
+        "sea": SEA,
         **NO_MAP,
     },
     stage_params={"after_start": AFTER_START},
@@ -129,6 +132,11 @@ CASES = {
     # Calm with the learned map as the controller has it: one term, its envelope.
     "usv_calm_learned_mean": dataclasses.replace(
         USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="tilt_learned_period_mean"),
+    # Calm on the real sea as the controller has it: one term, the hull's expected squared tilt.
+    "usv_calm_sea": dataclasses.replace(USV_HELD, samples=[(0.0, 1e5)], sample_group="tilt_known_sea_period_mean"),
+    # J_M^tilt on the real sea.
+    "uav_tilt_sea": dataclasses.replace(
+        UAV, cold_goal=[20.0, 0.0, 1.0], samples=[(0.1 * k, 1e4) for k in range(1, N + 1)], sample_group="tilt_known_sea"),
 }
 
 

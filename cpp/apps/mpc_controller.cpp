@@ -142,8 +142,10 @@ bool MpcController::on_wave_map(const WaveMap& map) {
 }
 
 int MpcController::tilt_group(bool period_mean) const {
-  const std::string name = std::string("tilt_") + to_string(settings_.wave_map) + (period_mean ? "_period_mean" : "");
-  return solver_.problem().find_group(name);
+  const std::string map = std::string("tilt_") + to_string(settings_.wave_map);
+  const std::string mean = period_mean ? "_period_mean" : "";
+  const int own = solver_.problem().find_group(map + "_" + to_string(settings_.wave_model) + mean);
+  return own >= 0 ? own : solver_.problem().find_group(map + mean);
 }
 
 void MpcController::set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights) {

@@ -44,6 +44,10 @@ class MpcController {
   // Vehicle code sets live parameters, stage parameters and samples here.
   OcpInstance& instance() { return solver_.instance(); }
   const ControllerSettings& settings() const { return settings_; }
+  // The deck's heave is the paper's analytic wave's, known ahead (wave_map known on the paper's wave).
+  bool analytic_wave() const {
+    return settings_.wave_map == WaveMapKind::known && settings_.wave_model == WaveModel::paper;
+  }
   double dt() const { return dt_; }  // s, the prediction step (the OCP's static block dt)
 
   // The receiver's rules for what crosses the bus (python/landing/bus/rules.py
@@ -118,7 +122,8 @@ class MpcController {
   void fill_prediction(Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);
   void init_wave_map();
-  // The sample group tilt_<wave_map>[_period_mean] of the OCP (landing.ocp.definition), -1 if none.
+  // The sample group tilt_<wave_map>_<wave_model>[_period_mean] of the OCP (landing.ocp.definition),
+  // else tilt_<wave_map>[_period_mean]; -1 if neither.
   int tilt_group(bool period_mean) const;
   void write_wave_map(const WaveMap& map);
 

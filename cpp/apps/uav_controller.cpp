@@ -18,9 +18,9 @@ VehicleHooks UavController::hooks() {
   // The failsafe law's facts (python/landing/models/failsafe.py derives the hold point):
   // where it begins, the deck's crest there, the clearance and the climb speed.
   h.failsafe_reference = [this](const std::vector<double>& x) {
-    // the heave here from the wave where it is known, else the USV's measured heave
-    const bool known = mpc_.settings().wave_map == WaveMapKind::known;
-    const double heave = known ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
+    // the heave here from the paper's wave where it is known, else the USV's measured heave
+    const double heave =
+        mpc_.analytic_wave() ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
     const double crest = mpc_.peer().position[2] + heave;
     std::vector<double> reference(LANDING_UAV_NFAILSAFE);
     reference[LANDING_UAV_FAILSAFE_START_X] = x[LANDING_UAV_STATE_PX];

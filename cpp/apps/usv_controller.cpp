@@ -39,7 +39,7 @@ void UsvController::set_tilt_samples(double t) {
 
 Harmonic UsvController::deck_heave(const UsvState& state) {
   const double t = state.utime * kSecondsPerMicro;
-  if (mpc_.settings().wave_map == WaveMapKind::known) {
+  if (mpc_.analytic_wave()) {
     const std::vector<double> here{state.eta[0], -state.eta[1]};  // world: NED y flipped
     return {mpc_.eval_aux("heave_amplitude", here, t), mpc_.eval_aux("heave_frequency", here, t),
             mpc_.eval_aux("heave_phase", here, t)};

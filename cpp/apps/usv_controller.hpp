@@ -46,7 +46,7 @@ class UsvController {
   bool heading_held() const;
   // The deck's heave as a harmonic from the state's time on, where the USV is (its
   // goal may lie half a metre ahead of it, half a radian of the paper's wave): from
-  // the analytic wave with the known map; without it, fitted to the deck heights
+  // the analytic wave with the known map on the paper's wave; else fitted to the deck heights
   // measured over the last heave_window s, at periods from 1 s to twice the window;
   // where they make no harmonic, the deck standing still at its highest rise.
   Harmonic deck_heave(const UsvState& state);

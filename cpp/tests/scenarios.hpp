@@ -30,6 +30,9 @@ inline void set_empty_wave_map(OcpInstance& instance) {
 }
 
 // Multirotor hovering at [30, 0, 5], goal guess [35, 0, 0], USV goal [20, 0, 0].
+// The sea block (landing.ocp.definition.SEA_BLOCK) of the sea scenario: unused by the tilt_known group.
+inline const std::vector<double> kSea = {0.0149, 40.0, 0.2, 20.0};
+
 inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("peer_goal", {20, 0, 0});
   instance.set_param("h_hold", {1});
@@ -42,6 +45,7 @@ inline Start configure_uav(OcpInstance& instance) {
   instance.set_param("goal_cost_stages", {1});
   instance.set_param("h_d", {1});
   instance.set_param("wave", kWave);
+  instance.set_param("sea", kSea);
   instance.set_param("deck", {1.0, M_PI / 5, 0.3});  // the wave's heave at the USV goal
   instance.set_param("horizon_time", {instance.horizon() * 0.1});
   instance.set_param("flare", {0.25, 1.0});
@@ -64,6 +68,7 @@ inline Start configure_usv(OcpInstance& instance) {
   instance.set_param("W", {1000, 0});
   instance.set_param("goal_cost_stages", {1});
   instance.set_param("wave", kWave);
+  instance.set_param("sea", kSea);
   set_empty_wave_map(instance);
   instance.set_stage_param("after_start", after_start_flags(instance.horizon()));
   instance.set_bounds(Block::input, {-101.74, -101.74}, {103.93, 103.93});

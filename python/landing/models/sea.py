@@ -72,6 +72,14 @@ def _inverse_cdf(density: np.ndarray, grid: np.ndarray, quantiles: np.ndarray) -
     return np.interp(quantiles * cdf[-1], cdf, grid)
 
 
+def shelter(x, calm_x, calm_ratio, calm_width, exp=np.exp):
+    """s = local Hs / hs and ds/dx at x: a Gaussian dip to calm_ratio on the calm line.
+    Written once for the plant's sea and for what the OCPs know of it (`exp`: numpy's or CasADi's)."""
+    d = (x - calm_x) / calm_width
+    dip = (1.0 - calm_ratio) * exp(-d * d)
+    return 1.0 - dip, dip * 2.0 * d / calm_width
+
+
 _NUMPY = SimpleNamespace(cos=np.cos, sin=np.sin, exp=np.exp, const=np.asarray,
                          along=lambda v: np.asarray(v, dtype=float)[..., None],  # a trailing component axis
                          total=lambda v: np.sum(v, axis=-1))
@@ -127,10 +135,15 @@ class Sea:
                             calm_x=sea["calm_x"], calm_hs=sea["calm_hs"], calm_width=sea["calm_width"])
 
     def _shelter(self, x, lib):
-        """s = local Hs / hs and ds/dx: a Gaussian dip to calm_ratio on the calm line."""
-        d = (x - self.calm_x) / self.calm_width
-        dip = (1.0 - self.calm_ratio) * lib.exp(-d * d)
-        return 1.0 - dip, dip * 2.0 * d / self.calm_width
+        return shelter(x, self.calm_x, self.calm_ratio, self.calm_width, lib.exp)
+
+    def hull_tilt_variance(self, length: float, beam: float) -> float:
+        """E[tilt^2] (rad^2) of a hull heading +x in open water that lies on the mean slope under its
+        length x beam footprint: each component's slope a k, averaged over the footprint (sinc in
+        each axis), small angles (tilt^2 = roll^2 + pitch^2). What the OCPs know of the sea."""
+        along, across = self.k * np.cos(self.direction), self.k * np.sin(self.direction)
+        footprint = np.sinc(along * length / (2 * math.pi)) * np.sinc(across * beam / (2 * math.pi))
+        return float(np.sum(self.amplitude**2 / 2 * self.k**2 * footprint**2))
 
     def _surface(self, x, y, t, lib):
         """[eta, eta_x, eta_y, eta_t] in either backend (the shelter varies along x only)."""

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from landing.models import wave
+from landing.models import sea, wave
 from landing.wavemap import kernel
 
 
@@ -203,8 +203,11 @@ def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX
     The one place where a wave map's f_W enters the OCPs: a new map is one more entry here
     (and its name among the scenario's wave_map choices).
     """
+    on_sea = expected_sea_tilt(x, blocks["sea"])  # the same at any t: its own period mean
     f_w = {
         tilt_group("known"): wave.wave_map(x, y, t, blocks["wave"]),
+        tilt_group("known", wave_model="sea"): on_sea,
+        tilt_group("known", period_mean=True, wave_model="sea"): on_sea,
         tilt_group("learned"): learned_wave_map(x, y, t, blocks),
         tilt_group("learned", period_mean=True): learned_envelope(x, y, blocks),
     }
@@ -232,13 +235,27 @@ _MAP_DOCS = {
     "map_prior": ("m^2/s^2", "learned wave map: prior mean"),
     "map_hyper": ("see landing.wavemap.kernel", "learned wave map: kernel hyperparameters"),
 }
-def tilt_group(wave_map: str, period_mean: bool = False) -> str:
-    """The name of the sample group with f_W as `wave_map` has it: at t, or its mean over a period.
+def tilt_group(wave_map: str, period_mean: bool = False, wave_model: str | None = None) -> str:
+    """The name of the sample group with f_W as `wave_map` has it: at t, or its mean over a period;
+    a term that holds on one wave model only (scenario key wave_model) carries its name.
 
-    The controllers pick their group by this name (MpcController::tilt_group); a wave map
-    without a period-mean group has its mean sampled at N_W + 1 times instead.
+    The controllers pick their group by this name (MpcController::tilt_group): the wave model's
+    own if there is one, else the map's; a wave map without a period-mean group has its mean
+    sampled at N_W + 1 times instead.
     """
-    return f"tilt_{wave_map}" + ("_period_mean" if period_mean else "")
+    return f"tilt_{wave_map}" + (f"_{wave_model}" if wave_model else "") + ("_period_mean" if period_mean else "")
+
+
+# What the OCPs know of a real sea (wave_model = sea, wave_map = known): its f_W is the hull's
+# expected squared tilt, the open water's times the shelter field squared (landing.models.sea).
+SEA_BLOCK = ParamBlock("sea", 4, unit="rad^2, m, -, m",
+                       doc="the real sea: open water's E[tilt^2] of the hull, calm_x, calm_hs / hs, calm_width")
+
+
+def expected_sea_tilt(x, sea_block):
+    """E[tilt^2] (rad^2) of the hull at world x on the real sea."""
+    ratio, _ = sea.shelter(x, sea_block[1], sea_block[2], sea_block[3], ca.exp)
+    return sea_block[0] * ratio**2
 
 
 # The co-operation cost (15), (19) is of the goals alone, the same at every stage: counted N times

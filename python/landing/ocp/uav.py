@@ -28,6 +28,7 @@ from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
     GOAL_COST_STAGES,
+    SEA_BLOCK,
     WAVE_MAP_BLOCKS,
     OcpDefinition,
     ParamBlock,
@@ -49,6 +50,7 @@ PARAMS = (
     GOAL_COST_STAGES,
     ParamBlock("h_d", 1, live=True, unit="m", doc="holding height h_d in the landing function (25), from landing.h_d"),
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
+    SEA_BLOCK,
     ParamBlock("deck", 3, live=True, unit="m, rad/s, rad",
                doc="the deck's heave about the USV goal's z, as the USV sends it: amplitude, frequency, and its "
                    "phase at this solve's state"),

@@ -21,6 +21,7 @@ from landing.models import failsafe, otter
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
     GOAL_COST_STAGES,
+    SEA_BLOCK,
     WAVE_MAP_BLOCKS,
     OcpDefinition,
     ParamBlock,
@@ -38,6 +39,7 @@ PARAMS = (
     ParamBlock("W", 2, unit="1/m^2", doc="diagonal of W_s (x, y)"),
     GOAL_COST_STAGES,
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
+    SEA_BLOCK,
     *WAVE_MAP_BLOCKS,
 )
 STAGE_PARAMS = ("after_start",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1

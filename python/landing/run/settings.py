@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from landing import config
-from landing.models import otter, wave
+from landing.models import otter, sea, wave
 from landing.ocp import get_definition
 
 INF = math.inf
@@ -125,6 +125,7 @@ def common(vehicle: str) -> tuple[Setting, ...]:
         scenario("record_problems", "ocp.record_problems"),
         scenario("check_inertia", "ocp.check_inertia"),
         scenario("wave_map", enum="WaveMapKind"),
+        scenario("wave_model", enum="WaveModel"),
         derived("initial_goal", "numbers", "m", f"{vehicle}.initial_goal", lambda cfg: _initial_goal(cfg, vehicle),
                 size="ngoal"),
         derived("peer_initial_goal", "numbers", "m", f"{peer}.initial_goal, usv.deck_height",
@@ -151,7 +152,13 @@ def _static(cfg: dict, vehicle: str) -> dict[str, Any]:
     """The static blocks both OCPs have."""
     v = cfg[vehicle]
     return {"dt": v["horizon"] / v["horizon_steps"], "Q": v["Q"], "R": v["R"], "W": v["W"],
-            "goal_cost_stages": goal_cost_stages(cfg, vehicle), "wave": wave.params(cfg)}
+            "goal_cost_stages": goal_cost_stages(cfg, vehicle), "wave": wave.params(cfg), "sea": _sea_block(cfg)}
+
+
+def _sea_block(cfg: dict) -> list[float]:
+    """What the OCPs know of the real sea (definition.SEA_BLOCK), whichever wave the run is on."""
+    s = sea.Sea.from_config(cfg)
+    return [s.hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B), s.calm_x, s.calm_ratio, s.calm_width]
 
 
 def _uav_static(cfg: dict) -> dict[str, Any]:
