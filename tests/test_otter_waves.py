@@ -9,8 +9,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from landing import config
 from landing.models import otter, otter_waves
 from landing.models.sea import GRAVITY, Sea
+from landing.sim.plants import Plants
 from landing.sim.waters import SeaWater
 
 P, MATS = otter.PARAMS, otter.MATRICES
@@ -136,7 +138,9 @@ def test_in_long_waves_heave_follows_the_surface_and_pitch_its_slope():
 def test_in_waves_shorter_than_the_hull_the_response_falls_towards_zero():
     """Head waves of 1, 1/2 and 1/4 hull length: crests and troughs share the waterplane and their
     loads cancel along it, so heave (over the wave's amplitude) and pitch (over its slope) fall;
-    at a quarter of the hull's length both are a small fraction of the long-wave response of 1."""
+    at a quarter of the hull's length both are a small fraction of the long-wave response of 1.
+    (There the stations sample the wave 2.5 times per wavelength and the load they sum is about
+    4/3 of the continuous waterplane's: small either way.)"""
     ratios = [response(regular_wave(0.01, period_for_wavelength(P.L * f), 0.0), periods_settled=20,
                        periods_measured=10) for f in (1.0, 0.5, 0.25)]
     heave, pitch = [r["heave"] for r in ratios], [r["pitch"] for r in ratios]
@@ -193,3 +197,29 @@ def test_free_decay_gives_the_natural_periods_of_G_and_the_mass_matrix():
         measured = _prony(x[dof] - rest[dof], TICK)
         assert 2 * math.pi / measured.imag == pytest.approx(2 * math.pi / value.imag, rel=0.01)
         assert measured.real == pytest.approx(value.real, rel=0.01)
+
+
+def test_on_a_sea_the_deck_is_the_pad_on_the_hull_and_the_imu_reads_the_hull():
+    """The sea's plants: the deck's height is the pad's, deck_height above CO on the heaving,
+    rolling, pitching hull, its vertical speed at contact the pad's, and the tilt (touchdown and
+    IMU) the hull's own roll and pitch, with no proxy."""
+    cfg = config.load("sea", ["usv.deck_height=0.3", "sim.stop_at_touchdown=false"])
+    plants = Plants(cfg)
+    idle_uav, idle_usv = np.array(cfg["uav"]["input_reference"]), np.zeros(otter.NU)
+    for _ in range(100):  # 2 s in open water: the hull heaves, rolls and pitches
+        plants.advance(idle_uav, idle_usv, stop_at_water=False, stop_at_deck=False)
+    usv = plants.usv
+    z, roll, pitch = usv[2], usv[3], usv[4]
+    assert min(abs(roll), abs(pitch)) > 1e-3
+    assert plants.deck == pytest.approx(-z + 0.3 * math.cos(roll) * math.cos(pitch), abs=1e-12)
+    np.testing.assert_array_equal(plants.attitude(usv[0:6], plants.t), [roll, pitch])
+    assert plants.deck_tilt(usv, plants.t) == pytest.approx(math.degrees(math.acos(math.cos(roll) * math.cos(pitch))))
+
+    plants.uav[0:3] = [usv[0], -usv[1], plants.deck + 0.06]  # just above the pad, falling onto it
+    plants.uav[3:6] = [0.0, 0.0, -1.0]
+    contact = plants.advance(idle_uav, idle_usv, stop_at_water=False)
+    assert contact is not None and contact.kind == "deck"
+    pad = np.array([0.0, 0.0, -0.3])
+    velocity_ned = otter.rotation(*plants.usv[3:6]).full() @ (plants.usv[6:9] + np.cross(plants.usv[9:12], pad))
+    assert contact.deck_v_z == pytest.approx(-velocity_ned[2], abs=0.01)  # one substep's difference
+    assert contact.deck_tilt == pytest.approx(plants.deck_tilt(plants.usv, contact.t))
