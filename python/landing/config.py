@@ -163,6 +163,22 @@ SCHEMA: dict[str, Any] = {
                         "USV state; a fit needs 100-200, so it runs over several states instead of stalling the "
                         "simulation", 1, 100000),
     },
+    "wind": {
+        "speed": F("m/s", "mean wind on the multirotor (landing.models.wind; its MPC does not know it)", 0, 40),
+        "direction": F("deg", "where the mean wind blows towards, counter-clockwise from world +x (north) "
+                              "towards +y (west)", -360, 360),
+        "gust_intensity": F("m/s", "standard deviation of the horizontal gusts, a first-order Gauss-Markov "
+                                   "process per axis (the vertical at half of it; seeded by sim.seed)", 0, 20),
+        "gust_time": F("s", "correlation time of the gusts", 0.01, 600, lo_open=False),
+        "drag": F("1/m", "the airframe's mass-normalised quadratic drag d: a = d |w - v| (w - v); "
+                         "0: the plant of eq. (3), no air at all", 0, 10),
+    },
+    "current": {
+        "speed": F("m/s", "a uniform water current on the Otter, which Fossen's model takes as a relative "
+                          "velocity (its MPC does not know it)", 0, 5),
+        "direction": F("deg", "where the current flows towards, counter-clockwise from world +x towards +y",
+                       -360, 360),
+    },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
         "jitter": F("s", "each goal's delay is max(0, delay + u), u uniform on [-jitter, jitter] (seeded by sim.seed)",

@@ -34,6 +34,12 @@ class Wind:
     gust_time: float  # s, tau
     drag: float  # 1/m, d of the drag law
 
+    @classmethod
+    def from_config(cls, cfg: dict) -> Wind:
+        """The wind of a resolved scenario (its [wind] table)."""
+        w = cfg["wind"]
+        return cls(w["speed"], np.radians(w["direction"]), w["gust_intensity"], w["gust_time"], w["drag"])
+
     @property
     def mean(self) -> np.ndarray:
         """The mean wind's world velocity (m/s)."""
