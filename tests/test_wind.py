@@ -34,10 +34,8 @@ def test_gusts_are_seeded():
 
 
 def test_a_level_multirotor_at_hover_thrust_is_carried_off_as_quadratic_drag_has_it():
-    f = dynamics_in_wind(WIND.drag)
     x, uw = ca.SX.sym("x", multirotor.NX), ca.SX.sym("uw", multirotor.NU + 3)  # input and wind, held
-    held = ca.Function("f", [x, uw], [f(x, uw[:multirotor.NU], uw[multirotor.NU:])])
-    step = ca.Function("step", [x, uw], [rk4(held, x, uw, 0.01)])
+    step = ca.Function("step", [x, uw], [rk4(dynamics_in_wind(WIND.drag), x, uw, 0.01)])
     state = np.array([0, 0, 5, 0, 0, 0, 1, 0, 0, 0], dtype=float)
     hover_in_wind = np.array([multirotor.GRAVITY, 0, 0, 0, *WIND.mean])
     for _ in range(2_000):
@@ -55,8 +53,8 @@ def test_the_tilt_that_holds_station_against_the_wind_balances_the_drag():
     # pitched about body y by -theta: the body z axis leans towards -x, against the wind along +x
     q = [math.cos(theta / 2), 0.0, -math.sin(theta / 2), 0.0]
     state = np.array([0, 0, 5, 0, 0, 0, *q])
-    xdot = np.ravel(dynamics_in_wind(WIND.drag)(state, [thrust, 0, 0, 0], WIND.mean))
+    xdot = np.ravel(dynamics_in_wind(WIND.drag)(state, [thrust, 0, 0, 0, *WIND.mean]))
     assert np.allclose(xdot[3:6], 0.0, atol=1e-9)
     # the same vehicle without wind accelerates against it
-    still = np.ravel(dynamics_in_wind(WIND.drag)(state, [thrust, 0, 0, 0], [0, 0, 0]))
+    still = np.ravel(dynamics_in_wind(WIND.drag)(state, [thrust, 0, 0, 0, 0, 0, 0]))
     assert still[3] < -drag_acc * 0.99

@@ -63,9 +63,11 @@ class Gusts:
 
 
 def dynamics_in_wind(drag: float) -> ca.Function:
-    """x' = f_M(x, u) of eq. (3) plus the drag of the wind w (world, m/s): (x, u, w) -> x'."""
-    x, u, w = ca.SX.sym("x", multirotor.NX), ca.SX.sym("u", multirotor.NU), ca.SX.sym("w", 3)
+    """x' = f_M(x, u) of eq. (3) plus the drag of the wind w (world, m/s): (x, [u; w]) -> x', the
+    input and the wind held together over a step (as landing.models.integrators holds an input)."""
+    x, uw = ca.SX.sym("x", multirotor.NX), ca.SX.sym("uw", multirotor.NU + 3)
+    u, w = uw[:multirotor.NU], uw[multirotor.NU:]
     relative = w - x[3:6]
     speed = ca.sqrt(ca.sumsqr(relative) + 1e-12)  # smooth at zero relative wind
     xdot = multirotor.dynamics()(x, u) + ca.vertcat(ca.DM.zeros(3), drag * speed * relative, ca.DM.zeros(4))
-    return ca.Function("multirotor_in_wind", [x, u, w], [xdot], ["x", "u", "w"], ["xdot"])
+    return ca.Function("multirotor_in_wind", [x, uw], [xdot], ["x", "uw"], ["xdot"])

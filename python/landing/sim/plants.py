@@ -17,18 +17,24 @@ import casadi as ca
 import numpy as np
 
 from landing.models import wave
-from landing.models import multirotor, otter
+from landing.models import multirotor, otter, wind
 from landing.models.integrators import substep_function
 from landing.sim import waters
 
 
-def _tick_function(water, step: float, substeps: int) -> ca.Function:
+def _multirotor_dynamics(cfg: dict) -> ca.Function:
+    """Eq. (3) in still air (drag 0: the paper's plant), else with the wind's drag, (x, [u; w])."""
+    drag = cfg["wind"]["drag"]
+    return wind.dynamics_in_wind(drag) if drag > 0 else multirotor.dynamics()
+
+
+def _tick_function(multirotor_dynamics: ca.Function, water, step: float, substeps: int) -> ca.Function:
     """One tick of both plants in one call and one output matrix (a call from
     Python, and each output's conversion to NumPy, cost more than the
     arithmetic): per substep (column), the multirotor's state, the USV's state,
     what the deck's height is made of (the water's at_hull) and the water's height
     under the multirotor at that substep's time."""
-    uav_tick = substep_function(multirotor.dynamics(), "uav", step, substeps)
+    uav_tick = substep_function(multirotor_dynamics, "uav", step, substeps)
     usv_tick = water.usv_tick(step, substeps)
     uav, uav_u = ca.MX.sym("uav", uav_tick.size1_in(0)), ca.MX.sym("uav_u", uav_tick.size1_in(1))
     usv, usv_u = ca.MX.sym("usv", otter.NX), ca.MX.sym("usv_u", otter.NU)
@@ -65,7 +71,10 @@ class Plants:
         self.wave = np.array(wave.params(cfg))
         self.deck_offset = cfg["usv"]["deck_height"]
         self.touchdown_height = cfg["sim"]["touchdown_height"]
-        self._tick = _tick_function(self.water, self.step, self.substeps)
+        self._tick = _tick_function(_multirotor_dynamics(cfg), self.water, self.step, self.substeps)
+        # the wind on the multirotor, a gust sample a tick (none in still air)
+        air = cfg["wind"]["drag"] > 0
+        self.gusts = wind.Gusts(wind.Wind.from_config(cfg), self.tick, cfg["sim"]["seed"]) if air else None
         u = cfg["uav"]
         self.uav = np.array([*u["initial_position"], *u["initial_velocity"], *u["initial_attitude"]])
         self.usv = np.zeros(otter.NX)
@@ -81,8 +90,9 @@ class Plants:
         return np.array([usv[0], -usv[1]])
 
     def f_w(self, usv: np.ndarray, t: float) -> float:
+        """f_W (the water's: m^2/s^2 on the paper's wave, rad^2 on a sea) at the USV at t."""
         x, y = self.usv_world_xy(usv)
-        return float(wave.WAVE_MAP(x, y, t, self.wave))
+        return self.water.f_w(x, y, t)
 
     @staticmethod
     def edge_margin(uav: np.ndarray, usv: np.ndarray) -> np.ndarray:
@@ -107,7 +117,8 @@ class Plants:
                 stop_at_deck: bool = True) -> Contact | None:
         """Integrate one tick; stop at (and report) the first deck contact if `stop_at_deck`,
         and the first water contact if `stop_at_water`."""
-        out = self._tick(self.uav, uav_input, self.usv, usv_input, self.t, self.wave).full()
+        held = uav_input if self.gusts is None else np.concatenate([uav_input, self.gusts.next()])
+        out = self._tick(self.uav, held, self.usv, usv_input, self.t, self.wave).full()
         nu, ns = self.uav.size, self.usv.size
         uav_traj, usv_traj, at_hull, under_uav = out[:nu], out[nu:nu + ns], out[nu + ns], out[nu + ns + 1]
         times = self.t + self.step * np.arange(1, self.substeps + 1)

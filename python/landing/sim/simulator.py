@@ -33,7 +33,6 @@ import numpy as np
 
 from landing import touchdown
 from landing.bus import channels, rules
-from landing.models import wave
 from landing.models import failsafe
 from landing.bus.messages import (
     multirotor_command_t,
@@ -188,7 +187,7 @@ class Simulator:
         v.losses += 1
         if v is self.uav:
             p = self.plants.uav[0:3]
-            crest = self.plants.deck_offset + float(wave.heave_amplitude(p[0], p[1], self.plants.wave))
+            crest = self.plants.deck_offset + self.plants.water.crest(p[0], p[1])
             v.hold = np.array(failsafe.hold_reference(p, crest, self.cfg["failsafe"]["height"],
                                                       self.cfg["uav"]["speed_bounds"][2]))
         self._publish_event(sim_event_t.CONTROLLER_LOST, f"{v.name}_mpc lost at t = {self.plants.t:.3f} s: {why}",
@@ -284,7 +283,7 @@ class Simulator:
                 # deck (every later tick would otherwise stop at its first substep)
                 self.touched = True
                 x, y = self.plants.usv_world_xy(self.plants.usv)
-                measured = dict(zip(touchdown.CONTACT_FIGURES, (wave.mean_wave_map(x, y, self.plants.wave),
+                measured = dict(zip(touchdown.CONTACT_FIGURES, (self.plants.water.mean_f_w(x, y),
                                                                 contact.deck_v_z, contact.deck_tilt,
                                                                 contact.edge_margin)))
                 self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, measured)

@@ -57,6 +57,18 @@ class PaperWater:
         """[roll, pitch] (rad) the IMU reads, noise-free."""
         return np.ravel(TRUE_ATTITUDE(eta, t, self.params))
 
+    def f_w(self, x: float, y: float, t: float) -> float:
+        """The paper's f_W (m^2/s^2) at (x, y) and t."""
+        return float(wave.WAVE_MAP(x, y, t, self.params))
+
+    def mean_f_w(self, x: float, y: float) -> float:
+        """f_W at (x, y) over one of its periods."""
+        return wave.mean_wave_map(x, y, self.params)
+
+    def crest(self, x: float, y: float) -> float:
+        """How high (m) the water rises above still water at (x, y): A_W's amplitude there."""
+        return float(wave.heave_amplitude(x, y, self.params))
+
 
 class SeaWater:
     """A sea (landing.models.sea) that the hull feels (landing.models.otter_waves), with the deck
@@ -65,6 +77,8 @@ class SeaWater:
     and pitch, and the IMU reads the hull's own roll and pitch."""
 
     def __init__(self, sea: Sea, deck_height: float):
+        self.sea = sea
+        self.tilt_variance = sea.hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B)
         self.surface = sea.casadi_surface()
         usv, t, w = _deck_symbols()
         pad = ca.DM([0, 0, -deck_height])  # body axes, from CO
@@ -99,6 +113,20 @@ class SeaWater:
         """[roll, pitch] (rad) the IMU reads, noise-free: the hull's own (zyx Euler)."""
         del t
         return np.array(eta[3:5], dtype=float)
+
+    def f_w(self, x: float, y: float, t: float) -> float:
+        """f_W as the OCPs know it on this sea (rad^2): the hull's expected squared tilt at (x, y)
+        (landing.ocp.definition.expected_sea_tilt), the same at every t."""
+        del t
+        return self.tilt_variance * float(self.sea.local_hs(x, y) / self.sea.hs) ** 2
+
+    def mean_f_w(self, x: float, y: float) -> float:
+        return self.f_w(x, y, 0.0)
+
+    def crest(self, x: float, y: float) -> float:
+        """How high (m) the water rises above still water at (x, y): the local Hs, which a
+        Rayleigh sea's crests exceed once in some 3000 waves (exp(-8))."""
+        return float(self.sea.local_hs(x, y))
 
 
 def water(cfg: dict) -> PaperWater | SeaWater:
