@@ -13,7 +13,8 @@ Frames and units
     n = [n1, n2]: actual speeds of the left and right propellers (rad/s);
     n_cmd: their commanded speeds (rad/s).
 
-Full model (`full_dynamics`, 14 states), no current and no waves:
+Full model (`full_dynamics`, 14 states), no waves (a current, if given, enters through the
+velocity relative to the water: see full_dynamics):
     eta' = J(eta) nu
     M nu' = tau(n) - (C_RB(nu) + C_A(nu)) nu - D nu + tau_nl(nu) - G eta + g_0(eta)
     n' = (sat(n_cmd) - n) / T_n
@@ -307,18 +308,29 @@ def _euler_kinematics(eta, nu, rot):
     return ca.vertcat(ca.mtimes(rot, nu[0:3]), ca.mtimes(t_euler, nu[3:6]))
 
 
-def full_dynamics(p: OtterParams = PARAMS) -> ca.Function:
-    """'otter6dof': xdot(x, n_cmd) for x = [eta, nu, n] (14), n_cmd (2, rad/s)."""
+def full_dynamics(p: OtterParams = PARAMS, current: tuple[float, float] | None = None) -> ca.Function:
+    """'otter6dof': xdot(x, n_cmd) for x = [eta, nu, n] (14), n_cmd (2, rad/s).
+
+    `current`: a uniform, constant current (north, east; m/s). Fossen's model then takes the
+    hydrodynamic terms (added-mass Coriolis, damping, cross-flow) on the velocity relative to the
+    water, nu_r = nu - nu_c with nu_c the current in body axes; the rigid body's on nu. The
+    added mass acts on the hull's own acceleration (nu_c' = -S(w) nu_c is left out: the hull
+    yaws slowly)."""
     mats = _matrices(p)
     x, n_cmd = ca.SX.sym("x", NX), ca.SX.sym("n_cmd", NU)
     eta, nu, n = x[0:6], x[6:12], x[12:14]
     rot = rotation(eta[3], eta[4], eta[5])
+    nu_r = nu if current is None else nu - ca.vertcat(rot.T @ ca.DM([current[0], current[1], 0.0]), ca.DM.zeros(3))
 
     tau = ca.SX.zeros(6)
-    tau[list(PLANAR_DOF)] = _thrust_forces(n, p) + _planar_nonlinear_damping(nu[1], nu[5], p, mats)
-    coriolis = _coriolis_rb(nu, p, mats) + _coriolis_kirchhoff(mats.M_A, nu)
-    forces = (tau - ca.mtimes(coriolis, nu) - ca.mtimes(ca.DM(mats.D), nu)
-              - ca.mtimes(ca.DM(mats.G), eta) + _payload_load(rot, p))
+    tau[list(PLANAR_DOF)] = _thrust_forces(n, p) + _planar_nonlinear_damping(nu_r[1], nu_r[5], p, mats)
+    if current is None:  # one Coriolis matrix on nu, as ever: the paper's runs keep their bits
+        coriolis = _coriolis_rb(nu, p, mats) + _coriolis_kirchhoff(mats.M_A, nu)
+        forces = (tau - ca.mtimes(coriolis, nu) - ca.mtimes(ca.DM(mats.D), nu)
+                  - ca.mtimes(ca.DM(mats.G), eta) + _payload_load(rot, p))
+    else:
+        forces = (tau - ca.mtimes(_coriolis_rb(nu, p, mats), nu) - ca.mtimes(_coriolis_kirchhoff(mats.M_A, nu_r), nu_r)
+                  - ca.mtimes(ca.DM(mats.D), nu_r) - ca.mtimes(ca.DM(mats.G), eta) + _payload_load(rot, p))
     nu_dot = ca.mtimes(ca.DM(np.linalg.inv(mats.M)), forces)
 
     xdot = ca.vertcat(_euler_kinematics(eta, nu, rot), nu_dot, _propeller_lag(n, n_cmd, p))

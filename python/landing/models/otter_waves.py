@@ -122,10 +122,10 @@ def load_function(surface: ca.Function) -> ca.Function:
     return ca.Function("otter_wave_load", [eta, t], [wave_load(surface, eta, t)], ["eta", "t"], ["tau_wave"])
 
 
-def loaded_dynamics() -> ca.Function:
+def loaded_dynamics(current: tuple[float, float] | None = None) -> ca.Function:
     """'otter6dof_loaded': xdot(x, u) for u = [n_cmd, tau_wave] (2 + 6): the 6-DOF Otter
-    (otter.full_dynamics) with tau_wave added to its generalised forces."""
-    still = otter.full_dynamics()
+    (otter.full_dynamics, in `current` if given) with tau_wave added to its generalised forces."""
+    still = otter.full_dynamics(current=current)
     x, n_cmd, load = ca.SX.sym("x", otter.NX), ca.SX.sym("n_cmd", otter.NU), ca.SX.sym("tau_wave", 6)
     nu_dot = ca.mtimes(ca.DM(np.linalg.inv(otter.MATRICES.M)), load)
     xdot = still(x, n_cmd) + ca.vertcat(ca.SX.zeros(6), nu_dot, ca.SX.zeros(otter.NU))

@@ -30,12 +30,22 @@ def _deck_symbols():
     return ca.SX.sym("usv", otter.NX), ca.SX.sym("t"), ca.SX.sym("wave", len(wave.WAVE_PARAM_NAMES))
 
 
+def current(cfg: dict) -> tuple[float, float] | None:
+    """The scenario's current (north, east; m/s) for otter.full_dynamics; None if there is none."""
+    c = cfg["current"]
+    if c["speed"] == 0:
+        return None
+    direction = np.radians(c["direction"])  # from world +x (north) towards +y (west)
+    return c["speed"] * float(np.cos(direction)), -c["speed"] * float(np.sin(direction))
+
+
 class PaperWater:
     """The paper's A_W: the hull never feels it. The deck rides it kinematically (deck height =
     offset - the hull's heave + A_W at the hull) and the IMU reads the hull's attitude tilted by
     wave.hull_tilt (landing.sim.tilt_sensor.TRUE_ATTITUDE)."""
 
     def __init__(self, cfg: dict):
+        self.current = current(cfg)
         self.params = np.array(wave.params(cfg))
         self.offset = cfg["usv"]["deck_height"]
         usv, t, w = _deck_symbols()
@@ -46,10 +56,9 @@ class PaperWater:
         """World z of the deck (m, per column of usv): offset - the hull's heave + A_W at the hull."""
         return self.offset - usv[2] + at_hull
 
-    @staticmethod
-    def usv_tick(step: float, substeps: int) -> ca.Function:
+    def usv_tick(self, step: float, substeps: int) -> ca.Function:
         """(usv, n_cmd, t0) -> the USV's state after each substep."""
-        tick = substep_function(otter.full_dynamics(), "usv", step, substeps)
+        tick = substep_function(otter.full_dynamics(current=self.current), "usv", step, substeps)
         usv, usv_u, t0 = _tick_symbols()
         return ca.Function("usv_tick", [usv, usv_u, t0], [tick(usv, usv_u)])
 
@@ -76,8 +85,9 @@ class SeaWater:
     touchdown's L x B footprint is centred on CO), so its height follows the hull's heave, roll
     and pitch, and the IMU reads the hull's own roll and pitch."""
 
-    def __init__(self, sea: Sea, deck_height: float):
+    def __init__(self, sea: Sea, deck_height: float, water_current: tuple[float, float] | None = None):
         self.sea = sea
+        self.current = water_current
         self.tilt_variance = sea.hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B)
         self.surface = sea.casadi_surface()
         usv, t, w = _deck_symbols()
@@ -93,7 +103,7 @@ class SeaWater:
         The load is sampled once per substep, at its middle time and the hull's pose at its
         start: the four samples RK4 would take cost four times as much, and within a substep
         (sim.step, 2 ms) the hull moves the points by millimetres against waves of metres."""
-        load, f = otter_waves.load_function(self.surface), otter_waves.loaded_dynamics()
+        load, f = otter_waves.load_function(self.surface), otter_waves.loaded_dynamics(self.current)
         x, u, t = ca.SX.sym("x", otter.NX), ca.SX.sym("u", otter.NU), ca.SX.sym("t")
         held = ca.vertcat(u, load(x[0:6], t + step / 2))
         timed = ca.vertcat(x, t)
@@ -132,5 +142,5 @@ class SeaWater:
 def water(cfg: dict) -> PaperWater | SeaWater:
     """The water of a resolved scenario."""
     if cfg["wave_model"] == "sea":
-        return SeaWater(Sea.from_config(cfg), cfg["usv"]["deck_height"])
+        return SeaWater(Sea.from_config(cfg), cfg["usv"]["deck_height"], current(cfg))
     return PaperWater(cfg)
