@@ -25,3 +25,10 @@ def test_calm_on_the_sea_in_wind_and_current_lands_in_the_lee(tmp_path):
     assert json.loads((out / "scenario.json").read_text())["wave_model"] == "sea"
     open_water = Sea.from_config(cfg).hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B)
     assert 0 < s["touchdown"]["f_w"] < 0.25 * open_water
+    # the deck's motion the multirotor held over the last second, scored against the deck (the
+    # figures are reported, not bounded: on an irregular sea the USV's one-harmonic fit need not
+    # beat a standing deck; the still deck's error is the deck's own rms motion there)
+    prediction = s["deck_prediction"]
+    assert prediction["samples"] >= 5
+    assert 0 < prediction["rmse_height_still"] < s["sea"]["hs_local"], prediction
+    assert all(0 <= prediction[k] < 2.0 for k in ("rmse_height", "rmse_v_z", "rmse_v_z_still")), prediction

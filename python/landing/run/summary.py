@@ -16,6 +16,7 @@ from landing.wavemap import kernel
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
 SEA_SAMPLE_STEP = 0.05  # s between the samples of the surface that hs_measured is taken from
+DECK_PREDICTION_WINDOW = 1.0  # s before contact over which the deck's predicted motion is scored
 
 
 def _latest_at(t_query: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -216,9 +217,39 @@ def summarize(run: logs.RunLog) -> dict:
         "link": link_figures(end),
         "wave_map": wave_map_figures(run, end),
         "sea": sea_figures(run.scenario, td, usv_xy, end.sim_time if end else None),
+        "deck_prediction": deck_prediction_figures(run, t_touchdown),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end),
     }
+
+
+def deck_prediction_figures(run: logs.RunLog, t_contact: float | None) -> dict | None:
+    """How well the deck's motion the multirotor held (the USV's heave harmonic, as relayed to it,
+    carried on to each time) matched the deck over the last DECK_PREDICTION_WINDOW s before
+    contact: RMSE of height (m) and of vertical velocity (m/s, the measured one by differences
+    of the USV's states), beside those of a deck standing still at its still-water height. None
+    without a contact or a goal in the window."""
+    usv, goals = run["USV_STATE"], run["USV_GOAL_RELAYED"]
+    if t_contact is None or not len(usv) or not len(goals):
+        return None
+    inside = (usv.t >= t_contact - DECK_PREDICTION_WINDOW) & (usv.t <= t_contact)
+    t, height = usv.t[inside], usv["deck_height"][inside]
+    latest = np.searchsorted(goals.t, t, side="right") - 1
+    if t.size < 2 or latest.min() < 0:
+        return None
+    ahead = t - goals.t[latest]
+    amplitude, frequency, phase = (goals[k][latest] for k in ("heave_amplitude", "heave_frequency", "heave_phase"))
+    angle = frequency * ahead + phase
+    predicted = goals["position"][latest, 2] + amplitude * np.sin(angle)
+    predicted_v = amplitude * frequency * np.cos(angle)
+    measured_v = np.gradient(height, t)
+    def rmse(a, b):
+        return float(np.sqrt(np.mean((a - b) ** 2)))
+
+    still = goals["position"][latest, 2]  # the baseline: a deck standing at its still-water height
+    return {"window": DECK_PREDICTION_WINDOW, "samples": int(t.size),
+            "rmse_height": rmse(predicted, height), "rmse_v_z": rmse(predicted_v, measured_v),
+            "rmse_height_still": rmse(still, height), "rmse_v_z_still": rmse(0.0, measured_v)}
 
 
 def sea_figures(scenario: dict, td: dict | None, usv_xy: np.ndarray, sim_time: float | None) -> dict | None:
