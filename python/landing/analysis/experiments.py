@@ -147,6 +147,13 @@ ROUGHER = ("usv.lambda_s=5e4",)
 NO_ABORT = ("landing.abort_deck_speed=100.0",)
 
 
+# The strategies on the real sea (issue 15), each over seeds: the sea, its gusts and the IMU's
+# noise all follow sim.seed.
+SEA_SEEDS = tuple(range(1, 11))
+SEA_CASES = {"Calm, known": (), "Calm, learned": ("wave_map=learned",), "Cooperative": ("usv.strategy=cooperative",),
+             "Ride the Wave, known": ("usv.strategy=ride_the_wave",)}
+
+
 EXPERIMENTS: dict[str, list[Run]] = {
     "fig2": [Run("Cooperative", "cooperative"), Run("Calm", "calm"), Run("Ride the Wave", "ride_the_wave")],
     "fig3": _sweep("calm", "usv.lambda_s", LAMBDA_S, "lambda_s"),
@@ -175,6 +182,8 @@ EXPERIMENTS: dict[str, list[Run]] = {
         Run("lambda_m=0, abort on", "calm", (*ROUGHER, "landing.lambda_m=0.0")),
     ],
     "readings": _reading_runs(),
+    "sea": [Run(f"{case} | seed {seed}", "sea", (*overrides, f"sim.seed={seed}"))
+            for case, overrides in SEA_CASES.items() for seed in SEA_SEEDS],
 }
 
 
@@ -350,6 +359,7 @@ FIGURES = {
     "wavemap": _wave_map_figures,
     "touchdown": lambda res, out: _touchdown_figure(res, out / "touchdown.png"),
     "rougher": lambda res, out: _touchdown_figure(res, out / "rougher.png"),
+    "sea": lambda res, out: _touchdown_figure(res, out / "sea.png"),
 }  # readings: a table only, its page
 
 

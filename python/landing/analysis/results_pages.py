@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
+from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 
@@ -202,6 +204,29 @@ def _readings(rows: list[dict]) -> list[str]:
     return _table(header, [paper, *(line(reading, runs) for reading, runs in by_reading.items())])
 
 
+def _over_seeds(rows: list[dict]) -> list[str]:
+    """One line per case (the label before " | "): its outcomes counted over its seeds, and the
+    median and worst of its touchdowns."""
+    cases: dict[str, list[dict]] = {}
+    for r in rows:
+        cases.setdefault(r["run"].split(" | ")[0], []).append(r)
+
+    def spread(runs: list[dict], key: str, scale=abs) -> str:
+        values = [scale(r[key]) for r in runs if r.get(key) is not None]
+        return f"{statistics.median(values):.2f} ({max(values):.2f})" if values else "-"
+
+    header = ["case", "runs", "outcomes", "\\|v_rel,z\\| (m/s): median (worst)", "deck tilt (deg): median (worst)",
+              "time to land (s): median (longest)", "touchdown x (m): median"]
+    body = []
+    for case, runs in cases.items():
+        outcomes = Counter(r["outcome"] for r in runs)
+        xs = [r["x"] for r in runs if r.get("x") is not None]
+        body.append([case, str(len(runs)), ", ".join(f"{k} {n}" for k, n in outcomes.most_common()),
+                     spread(runs, "v_rel_z"), spread(runs, "deck_tilt_deg"), spread(runs, "time_to_land", float),
+                     f"{statistics.median(xs):.1f}" if xs else "-"])
+    return _table(header, body)
+
+
 # experiment -> (title, what its table shows, the table from its rows)
 PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
     "fig2": ("The three strategies (paper Fig. 2)", "Each strategy's run in full.",
@@ -224,6 +249,10 @@ PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
                 "none, on the paper's wave and on a second one.", _wave_maps),
     "touchdown": ("Touchdown in each run", "How each run met the deck, judged by the `[touchdown]` limits; "
                   "attempts and aborts of the landing law.", lambda rows: _per_run(rows, TOUCHDOWN)),
+    "sea": ("The strategies on the real sea", "Each strategy on the scenario `sea` (an irregular JONSWAP sea the hull "
+            "feels, Hs 1 m falling to 0.2 m along the calm line x = 40 m, gusts on the multirotor), over seeds "
+            "1-10 (`sim.seed`: the sea, the gusts, the IMU's noise), judged by the `[touchdown]` limits.",
+            _over_seeds),
     "readings": ("The readings of the paper's costs", "The three strategies under each reading of the paper's costs, "
                  "against the paper's four numbers.", _readings),
 }
