@@ -89,6 +89,18 @@ def test_the_readings_page_gives_the_paper_s_four_numbers_per_reading():
     assert lines[3] == "| the default | 2.6 s / 4.7 s | 37.0 m, 32.5 s (landed) | 30.3 s | 6.6 m | 4 |"
 
 
+def test_the_sea_page_counts_each_case_s_outcomes_over_its_seeds():
+    runs = [row("Calm, known | seed 1", "sea", v_rel_z=-0.1, deck_tilt_deg=1.0, x=37.0),
+            row("Calm, known | seed 2", "sea", v_rel_z=-0.3, deck_tilt_deg=3.0, x=39.0),
+            row("Calm, known | seed 3", "sea", outcome="hard_landing", landed=False, v_rel_z=-0.6, deck_tilt_deg=2.0,
+                x=38.0, time_to_land=4.0),
+            row("Cooperative | seed 1", "sea", outcome="no_touchdown", landed=False, v_rel_z=None, deck_tilt_deg=None,
+                x=None, time_to_land=None)]
+    lines = table(results_pages.page("sea", entry(*runs)))
+    assert lines[2] == ("| Calm, known | 3 | landed 2, hard_landing 1 | 0.30 (0.60) | 2.00 (3.00) | 2.00 (4.00) | 38.0 |")
+    assert lines[3] == "| Cooperative | 1 | no_touchdown 1 | - | - | - | - |"
+
+
 def test_the_committed_rows_keep_no_run_folder():
     rows = json.loads((REPO_ROOT / "docs" / "results" / results_pages.ROWS_FILE).read_text())
     assert not [r for e in rows.values() for r in e["runs"] if "folder" in r]
