@@ -154,6 +154,11 @@ SEA_CASES = {"Calm, known": (), "Calm, learned": ("wave_map=learned",), "Coopera
              "Ride the Wave, known": ("usv.strategy=ride_the_wave",)}
 
 
+# Calm on the real sea in a mean wind (issue 15 §3), over seeds: the gusts stay the sea scenario's.
+WIND_SPEEDS = (0.0, 5.0, 10.0)  # m/s
+WIND_SEEDS = (1, 2, 3)
+
+
 EXPERIMENTS: dict[str, list[Run]] = {
     "fig2": [Run("Cooperative", "cooperative"), Run("Calm", "calm"), Run("Ride the Wave", "ride_the_wave")],
     "fig3": _sweep("calm", "usv.lambda_s", LAMBDA_S, "lambda_s"),
@@ -184,6 +189,8 @@ EXPERIMENTS: dict[str, list[Run]] = {
     "readings": _reading_runs(),
     "sea": [Run(f"{case} | seed {seed}", "sea", (*overrides, f"sim.seed={seed}"))
             for case, overrides in SEA_CASES.items() for seed in SEA_SEEDS],
+    "wind": [Run(f"wind {speed:g} m/s | seed {seed}", "sea", (f"wind.speed={speed}", f"sim.seed={seed}"))
+             for speed in WIND_SPEEDS for seed in WIND_SEEDS],
 }
 
 
@@ -360,6 +367,7 @@ FIGURES = {
     "touchdown": lambda res, out: _touchdown_figure(res, out / "touchdown.png"),
     "rougher": lambda res, out: _touchdown_figure(res, out / "rougher.png"),
     "sea": lambda res, out: _touchdown_figure(res, out / "sea.png"),
+    "wind": lambda res, out: _touchdown_figure(res, out / "wind.png"),
 }  # readings: a table only, its page
 
 
@@ -397,6 +405,7 @@ def _row(s: dict) -> dict:
         **{k: s.get(k) for k in ("landing_attempts", "aborts", "usv_distance", "mean_f_w_at_touchdown",
                                  "consensus_time", "consensus_x", "arrival_time", "tilt_active_time",
                                  "time_to_land", "sim_time", "wall_time", "complete")},
+        "uav_prediction_rms_m": (s.get("uav_prediction_error") or {}).get("rms_m"),
         "controllers": {v: {"median_ms": c["solve_ms"]["median"], "p99_ms": c["solve_ms"]["p99"],
                             "iterations_median": c["iterations_median"], "failures": c["failures"]}
                         for v, c in s["controllers"].items()},

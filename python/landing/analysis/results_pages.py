@@ -204,26 +204,29 @@ def _readings(rows: list[dict]) -> list[str]:
     return _table(header, [paper, *(line(reading, runs) for reading, runs in by_reading.items())])
 
 
-def _over_seeds(rows: list[dict]) -> list[str]:
-    """One line per case (the label before " | "): its outcomes counted over its seeds, and the
-    median and worst of its touchdowns."""
+def _median_worst(runs: list[dict], key: str, scale: Callable[[float], float] = abs, fmt: str = ".2f") -> str:
+    """The median of a figure over runs, and its largest in brackets; - if no run has it."""
+    values = [scale(r[key]) for r in runs if r.get(key) is not None]
+    return f"{statistics.median(values):{fmt}} ({max(values):{fmt}})" if values else "-"
+
+
+def _over_seeds(rows: list[dict], extra: dict[str, Callable[[list[dict]], str]] | None = None) -> list[str]:
+    """One line per case (the label before " | "): its outcomes counted over its seeds, the median
+    and worst of its touchdowns, and any `extra` columns of its runs."""
     cases: dict[str, list[dict]] = {}
     for r in rows:
         cases.setdefault(r["run"].split(" | ")[0], []).append(r)
-
-    def spread(runs: list[dict], key: str, scale=abs) -> str:
-        values = [scale(r[key]) for r in runs if r.get(key) is not None]
-        return f"{statistics.median(values):.2f} ({max(values):.2f})" if values else "-"
-
+    extra = extra or {}
     header = ["case", "runs", "outcomes", "\\|v_rel,z\\| (m/s): median (worst)", "deck tilt (deg): median (worst)",
-              "time to land (s): median (longest)", "touchdown x (m): median"]
+              "time to land (s): median (longest)", "touchdown x (m): median", *extra]
     body = []
     for case, runs in cases.items():
         outcomes = Counter(r["outcome"] for r in runs)
         xs = [r["x"] for r in runs if r.get("x") is not None]
         body.append([case, str(len(runs)), ", ".join(f"{k} {n}" for k, n in outcomes.most_common()),
-                     spread(runs, "v_rel_z"), spread(runs, "deck_tilt_deg"), spread(runs, "time_to_land", float),
-                     f"{statistics.median(xs):.1f}" if xs else "-"])
+                     _median_worst(runs, "v_rel_z"), _median_worst(runs, "deck_tilt_deg"),
+                     _median_worst(runs, "time_to_land", float), f"{statistics.median(xs):.1f}" if xs else "-",
+                     *(column(runs) for column in extra.values())])
     return _table(header, body)
 
 
@@ -253,6 +256,12 @@ PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
             "feels, Hs 1 m falling to 0.2 m along the calm line x = 40 m, gusts on the multirotor), over seeds "
             "1-10 (`sim.seed`: the sea, the gusts, the IMU's noise), judged by the `[touchdown]` limits.",
             _over_seeds),
+    "wind": ("Calm on the real sea in wind", "Calm on the scenario `sea` in a mean wind (`wind.speed`) on top of its "
+             "gusts, over seeds 1-3, judged by the `[touchdown]` limits; the multirotor's tracking error is how far "
+             "it was from each solve's plan one prediction step on (`uav_prediction_error`: its still-air value is "
+             "the re-planning within a prediction step, the rest is the wind its MPC does not know).",
+             lambda rows: _over_seeds(rows, {"tracking error rms (mm): median (worst)": lambda runs: _median_worst(
+                 runs, "uav_prediction_rms_m", lambda v: 1000 * v, ".1f")})),
     "readings": ("The readings of the paper's costs", "The three strategies under each reading of the paper's costs, "
                  "against the paper's four numbers.", _readings),
 }

@@ -218,9 +218,29 @@ def summarize(run: logs.RunLog) -> dict:
         "wave_map": wave_map_figures(run, end),
         "sea": sea_figures(run.scenario, td, usv_xy, end.sim_time if end else None),
         "deck_prediction": deck_prediction_figures(run, t_touchdown),
+        "uav_prediction_error": prediction_error_figures(run, t_touchdown),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end),
     }
+
+
+def prediction_error_figures(run: logs.RunLog, t_end: float | None) -> dict | None:
+    """How far (m) the multirotor was from where each successful solve predicted it one prediction
+    step on (x_1 of the plan against the state the simulator sent at that time): what the model the
+    MPC predicts with does not know (a wind, above all). Up to t_end (the touchdown) if given."""
+    states = run["UAV_STATE"]
+    position = {round(t * 1e6): p for t, p in zip(states.t, states["position"])}
+    errors = []
+    for msg in run["UAV_STATUS"].messages:
+        if msg.mode != controller_status_t.MODE_RUNNING or msg.return_status not in (0, 1) or msg.n_predicted < 2:
+            continue
+        at = msg.state_utime + round(msg.prediction_dt * 1e6)
+        if (t_end is None or at * logs.SECONDS_PER_US <= t_end) and at in position:
+            errors.append(np.linalg.norm(np.asarray(msg.predicted_states[1][0:3]) - position[at]))
+    if not errors:
+        return None
+    errors = np.array(errors)
+    return {"samples": int(errors.size), "rms_m": float(np.sqrt(np.mean(errors**2))), "max_m": float(errors.max())}
 
 
 def deck_prediction_figures(run: logs.RunLog, t_contact: float | None) -> dict | None:
