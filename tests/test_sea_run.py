@@ -28,6 +28,8 @@ def test_calm_on_the_sea_in_wind_and_current_lands_in_the_lee(tmp_path):
     # the deck's motion the multirotor held over the last second, scored against the deck (the
     # figures are reported, not bounded: on an irregular sea the USV's one-harmonic fit need not
     # beat a standing deck; the still deck's error is the deck's own rms motion there)
+    # the wind the multirotor's MPC does not know shows as its tracking error
+    assert s["uav_prediction_error"]["samples"] > 100 and 0 < s["uav_prediction_error"]["rms_m"] < 0.2
     prediction = s["deck_prediction"]
     assert prediction["samples"] >= 5
     assert 0 < prediction["rmse_height_still"] < s["sea"]["hs_local"], prediction
