@@ -69,7 +69,9 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   instance.set_stage_param("after_start", after_start);
   solver_.set_cold_start(settings.input_guess, settings.initial_goal);
   solver_.check_inertia_against_mumps(settings.check_inertia);
-  if (settings.wave_map != WaveMapKind::none && tilt_group(false) < 0) {
+  tilt_at_times_ = tilt_group(false);
+  tilt_period_mean_ = tilt_group(true);
+  if (settings.wave_map != WaveMapKind::none && tilt_at_times_ < 0) {
     throw std::invalid_argument(std::string(ocp.vehicle) + " OCP has no tilt term for wave_map " +
                                 to_string(settings.wave_map));
   }
@@ -149,18 +151,16 @@ int MpcController::tilt_group(bool period_mean) const {
 }
 
 void MpcController::set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights) {
-  const int group = tilt_group(false);
-  if (group < 0) {
+  if (tilt_at_times_ < 0) {
     solver_.instance().set_samples({}, {});
   } else {
-    solver_.instance().set_samples(times, weights, group);
+    solver_.instance().set_samples(times, weights, tilt_at_times_);
   }
 }
 
 void MpcController::set_tilt_period_mean(double weight, double period, int n_w) {
-  const int mean = tilt_group(true);
-  if (mean >= 0) {
-    solver_.instance().set_samples({0.0}, {weight}, mean);
+  if (tilt_period_mean_ >= 0) {
+    solver_.instance().set_samples({0.0}, {weight}, tilt_period_mean_);
     return;
   }
   std::vector<double> times;

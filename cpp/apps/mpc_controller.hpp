@@ -150,6 +150,9 @@ class MpcController {
   int64_t steps_ = 0;
   int64_t peak_rss_kb_ = 0;  // as last read
   std::optional<int64_t> wave_map_utime_;  // us, of the last map accepted
+  // The OCP's sample groups of the tilt term (tilt_group), found once: the wave map is the run's.
+  int tilt_at_times_ = -1;
+  int tilt_period_mean_ = -1;
 };
 
 }  // namespace landing
