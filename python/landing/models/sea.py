@@ -80,6 +80,14 @@ def shelter(x, calm_x, calm_ratio, calm_width, exp=np.exp):
     return 1.0 - dip, dip * 2.0 * d / calm_width
 
 
+def expected_tilt(x, block, exp=np.exp):
+    """E[tilt^2] (rad^2) of the hull at world x from a tilt block (Sea.tilt_block): the open
+    water's times the shelter field squared. What the OCPs know of the sea (`exp`: CasADi's),
+    and what the plant reports as f_W (numpy's)."""
+    ratio, _ = shelter(x, block[1], block[2], block[3], exp)
+    return block[0] * ratio**2
+
+
 _NUMPY = SimpleNamespace(cos=np.cos, sin=np.sin, exp=np.exp, const=np.asarray,
                          along=lambda v: np.asarray(v, dtype=float)[..., None],  # a trailing component axis
                          total=lambda v: np.sum(v, axis=-1))
@@ -136,6 +144,11 @@ class Sea:
 
     def _shelter(self, x, lib):
         return shelter(x, self.calm_x, self.calm_ratio, self.calm_width, lib.exp)
+
+    def tilt_block(self, length: float, beam: float) -> list[float]:
+        """[open water's E[tilt^2] (rad^2), calm_x (m), calm_ratio (-), calm_width (m)]: the OCPs'
+        block `sea` (landing.ocp.definition.SEA_BLOCK) and the argument of expected_tilt."""
+        return [self.hull_tilt_variance(length, beam), self.calm_x, self.calm_ratio, self.calm_width]
 
     def hull_tilt_variance(self, length: float, beam: float) -> float:
         """E[tilt^2] (rad^2) of a hull heading +x in open water that lies on the mean slope under its

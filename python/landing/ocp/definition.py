@@ -254,8 +254,7 @@ SEA_BLOCK = ParamBlock("sea", 4, unit="rad^2, m, -, m",
 
 def expected_sea_tilt(x, sea_block):
     """E[tilt^2] (rad^2) of the hull at world x on the real sea."""
-    ratio, _ = sea.shelter(x, sea_block[1], sea_block[2], sea_block[3], ca.exp)
-    return sea_block[0] * ratio**2
+    return sea.expected_tilt(x, sea_block, ca.exp)
 
 
 # The co-operation cost (15), (19) is of the goals alone, the same at every stage: counted N times

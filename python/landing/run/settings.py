@@ -157,8 +157,7 @@ def _static(cfg: dict, vehicle: str) -> dict[str, Any]:
 
 def _sea_block(cfg: dict) -> list[float]:
     """What the OCPs know of the real sea (definition.SEA_BLOCK), whichever wave the run is on."""
-    s = sea.Sea.from_config(cfg)
-    return [s.hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B), s.calm_x, s.calm_ratio, s.calm_width]
+    return sea.Sea.from_config(cfg).tilt_block(otter.PARAMS.L, otter.PARAMS.B)
 
 
 def _uav_static(cfg: dict) -> dict[str, Any]:

@@ -16,7 +16,7 @@ import numpy as np
 
 from landing.models import otter, otter_waves, wave
 from landing.models.integrators import rk4, substep_function
-from landing.models.sea import Sea
+from landing.models.sea import Sea, expected_tilt
 from landing.sim.tilt_sensor import TRUE_ATTITUDE
 
 
@@ -88,7 +88,7 @@ class SeaWater:
     def __init__(self, sea: Sea, deck_height: float, water_current: tuple[float, float] | None = None):
         self.sea = sea
         self.current = water_current
-        self.tilt_variance = sea.hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B)
+        self.tilt_block = sea.tilt_block(otter.PARAMS.L, otter.PARAMS.B)
         self.surface = sea.casadi_surface()
         usv, t, w = _deck_symbols()
         pad = ca.DM([0, 0, -deck_height])  # body axes, from CO
@@ -127,8 +127,8 @@ class SeaWater:
     def f_w(self, x: float, y: float, t: float) -> float:
         """f_W as the OCPs know it on this sea (rad^2): the hull's expected squared tilt at (x, y)
         (landing.ocp.definition.expected_sea_tilt), the same at every t."""
-        del t
-        return self.tilt_variance * float(self.sea.local_hs(x, y) / self.sea.hs) ** 2
+        del t, y  # the shelter varies along x only
+        return float(expected_tilt(x, self.tilt_block))
 
     def mean_f_w(self, x: float, y: float) -> float:
         return self.f_w(x, y, 0.0)
