@@ -253,11 +253,11 @@ PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
     "touchdown": ("Touchdown in each run", "How each run met the deck, judged by the `[touchdown]` limits; "
                   "attempts and aborts of the landing law.", lambda rows: _per_run(rows, TOUCHDOWN)),
     "sea": ("The strategies on the real sea", "Each strategy on the scenario `sea` (an irregular JONSWAP sea the hull "
-            "feels, Hs 1 m falling to 0.2 m along the calm line x = 40 m, gusts on the multirotor), over seeds "
-            "1-10 (`sim.seed`: the sea, the gusts, the IMU's noise), judged by the `[touchdown]` limits.",
+            "feels, calmer towards its calm line, gusts on the multirotor), over the seeds each label names "
+            "(`sim.seed`: the sea, the gusts, the IMU's noise), judged by the `[touchdown]` limits.",
             _over_seeds),
     "wind": ("Calm on the real sea in wind", "Calm on the scenario `sea` in a mean wind (`wind.speed`) on top of its "
-             "gusts, over seeds 1-3, judged by the `[touchdown]` limits; the multirotor's tracking error is how far "
+             "gusts, over the seeds each label names, judged by the `[touchdown]` limits; the multirotor's tracking error is how far "
              "it was from each solve's plan one prediction step on (`uav_prediction_error`: its still-air value is "
              "the re-planning within a prediction step, the rest is the wind its MPC does not know).",
              lambda rows: _over_seeds(rows, {"tracking error rms (mm): median (worst)": lambda runs: _median_worst(
