@@ -34,3 +34,29 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_agrees_with_the_contro
     assert (tmp_path / "horizon.png").exists()
     page = (tmp_path / "bench.md").read_text()
     assert page.startswith("Measured by `landing bench --scenario cooperative` at commit ") and "| uav_mpc |" in page
+
+
+def test_the_simulator_bench_times_both_waters_and_pairs_the_runs(tmp_path):
+    """`landing sim-bench`: the tick costs of both waters, and the lockstep runs in pairs, the
+    ratio repeat by repeat from the runs' own wall times (short runs; figures only)."""
+    done = subprocess.run([sys.executable, "-m", "landing.cli", "sim-bench", "--ticks", "20", "--duration", "2",
+                           "--repeats", "2", "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    results = json.loads((tmp_path / "sim_bench.json").read_text())
+    assert [results["ticks"][s]["wave_model"] for s in ("calm", "sea")] == ["paper", "sea"]
+    for s in ("calm", "sea"):
+        us = results["ticks"][s]["us"]
+        assert results["ticks"][s]["ticks"] == 20 and 0 < us["median"] <= us["p99"] <= us["max"]
+    runs = results["runs"]
+    for r in range(2):
+        walls = [json.loads((tmp_path / f"{s}_{r + 1}" / "summary.json").read_text())["wall_time"] for s in ("calm", "sea")]
+        assert [runs["wall_s"]["calm"][r], runs["wall_s"]["sea"][r]] == walls
+        assert runs["ratio"][r] == walls[1] / walls[0]
+    assert (tmp_path / "sim_bench.md").read_text().startswith("Measured by `landing sim-bench --paper calm --sea sea")
+
+
+def test_the_simulator_bench_refuses_nonsense_counts():
+    done = subprocess.run([sys.executable, "-m", "landing.cli", "sim-bench", "--repeats", "0"], cwd=REPO_ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "--repeats" in done.stderr

@@ -223,3 +223,26 @@ def test_on_a_sea_the_deck_is_the_pad_on_the_hull_and_the_imu_reads_the_hull():
     velocity_ned = otter.rotation(*plants.usv[3:6]).full() @ (plants.usv[6:9] + np.cross(plants.usv[9:12], pad))
     assert contact.deck_v_z == pytest.approx(-velocity_ned[2], abs=0.01)  # one substep's difference
     assert contact.deck_tilt == pytest.approx(plants.deck_tilt(plants.usv, contact.t))
+
+
+def test_the_plants_load_by_component_is_the_load_over_the_points():
+    """The plant sums the sea's load by component (otter_waves.spectral_load), from the components'
+    transfer over the waterplane made once a tick. At the pose the transfer was made at it is the
+    load over the points (load_function) of the same sea, shelter and all; 20 ms later, with the
+    hull moving at 2 m/s and turning at the USV's bound (0.5 rad/s), it is within 1 % of the load's
+    own size."""
+    cfg = config.load("sea")
+    sea = Sea.from_config(cfg)
+    over_points = otter_waves.load_function(sea.casadi_surface())
+    transfer, by_component = otter_waves.component_transfer(sea), otter_waves.spectral_load(sea)
+    rng = np.random.default_rng(7)
+    for x in (0.0, 20.0, 40.0, 60.0):  # open water, the shelter's flank, the calm line, beyond
+        eta = np.array([x, rng.uniform(-5, 5), 0.05, 0.02, -0.03, rng.uniform(-math.pi, math.pi)])
+        t = rng.uniform(0, 100)
+        exact = np.ravel(over_points(eta, t))
+        np.testing.assert_allclose(np.ravel(by_component(eta, t, transfer(eta))), exact,
+                                   rtol=1e-9, atol=1e-9 * np.abs(exact).max())
+        later = eta + [2 * 0.02 * math.cos(eta[5]), 2 * 0.02 * math.sin(eta[5]), 0, 0, 0, 0.5 * 0.02]
+        moved = np.ravel(by_component(later, t + 0.02, transfer(eta)))
+        reference = np.ravel(over_points(later, t + 0.02))
+        assert np.abs(moved - reference).max() < 0.01 * np.abs(reference).max()

@@ -12,6 +12,7 @@ SUBCOMMANDS = {
     "plot": ("landing.analysis.plots", "redraw a run's figures from its log"),
     "experiments": ("landing.analysis.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
     "bench": ("landing.analysis.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),
+    "sim-bench": ("landing.analysis.sim_bench", "the simulator's cost per tick and a lockstep run's wall time, paper's wave against the sea"),
     "realtime": ("landing.analysis.realtime", "the real-time runs one after another, and their page of control periods"),
     "spy": ("landing.bus.spy", "watch the live LCM traffic in lcm-spy with the project's types"),
 }

@@ -248,14 +248,10 @@ def main(args: argparse.Namespace) -> int:
         print("landing bench: --horizon-steps must be positive", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
-    try:
-        results = run_bench(args.scenario, args.horizon_steps, args.out, not args.no_baseline)
-    except config.ConfigError as exc:
-        print(f"landing bench: invalid scenario: {exc}", file=sys.stderr)
-        return 2
-    except launch.LaunchError as exc:
-        print(f"landing bench: {exc}", file=sys.stderr)
-        return 1
+    results, status = launch.guarded("bench", lambda: run_bench(args.scenario, args.horizon_steps, args.out,
+                                                                not args.no_baseline))
+    if results is None:
+        return status
     (args.out / "bench.json").write_text(json.dumps(results, indent=2) + "\n")
     horizon_plot(results, args.out / "horizon.png")
     page = tables(results)

@@ -27,6 +27,14 @@ wave's slope. In waves much longer than the hull the points see a plane and
 the hull rides it: heave follows the surface, pitch and roll its slope. Waves
 much shorter than the hull cancel along it and the load falls towards zero.
 
+On a sea of M components the plant sums the same load by component
+(`component_transfer`, `spectral_load`): the points' share of each component,
+C_i = a_i (G - i omega_i D) sum_j fit_j s(x_j) e^{i k_i . d_j} (d_j a point's
+offset from CO, s the shelter field), depends on the hull's heading alone and
+is made once per simulator tick; each substep then needs one cosine and sine per
+component at the hull's centre, tau = Re sum_i C_i e^{i theta_i(CO, t)}, instead
+of one per component and point (20 times as many).
+
 Assumptions: linear hydrostatics, as G is; the pressure is taken at the
 waterline (no decay exp(-k T) over the 0.2 m draft, no diffraction); the added
 mass acts on the hull's own acceleration; surge, sway and yaw feel no wave
@@ -43,6 +51,7 @@ import casadi as ca
 import numpy as np
 
 from landing.models import otter
+from landing.models.sea import Sea, shelter
 
 STATIONS = 10  # points along each pontoon, at the midpoints of equal lengths
 HEAVE_ROLL_PITCH = slice(2, 5)  # within eta and nu
@@ -102,9 +111,7 @@ def surface_pose(surface: ca.Function, eta, t, plane: Waterplane = WATERPLANE,
     hull at the NED pose eta and time t (s). `surface`: (x, y, t) -> [eta, eta_x, eta_y, eta_t] (world)."""
     x, y = points_world(eta, plane)
     at_points = surface.map(plane.x.size)(x, y, t)
-    # G q_s = -rho g sum w eta a: the points' immersion balanced by the pose
-    fit = ca.DM(np.linalg.solve(restoring[HEAVE_ROLL_PITCH, HEAVE_ROLL_PITCH],
-                                -p.rho * p.g * lever_arms(plane) * plane.area))
+    fit = ca.DM(_fit(plane, p, restoring))
     return ca.mtimes(fit, at_points[0, :].T), ca.mtimes(fit, at_points[3, :].T)
 
 
@@ -114,6 +121,13 @@ def wave_load(surface: ca.Function, eta, t, mats: otter.OtterMatrices = otter.MA
     hrp = HEAVE_ROLL_PITCH
     load = ca.mtimes(ca.DM(mats.G[hrp, hrp]), pose) + ca.mtimes(ca.DM(mats.D[hrp, hrp]), rate)
     return ca.vertcat(ca.DM.zeros(2), load, ca.DM.zeros(1))
+
+
+def _fit(plane: Waterplane = WATERPLANE, p: otter.OtterParams = otter.PARAMS,
+         restoring: np.ndarray = otter.MATRICES.G) -> np.ndarray:
+    """(3, points): q_s from the surface's elevation at the points, G q_s = -rho g sum w eta a."""
+    return np.linalg.solve(restoring[HEAVE_ROLL_PITCH, HEAVE_ROLL_PITCH],
+                           -p.rho * p.g * lever_arms(plane) * plane.area)
 
 
 def load_function(surface: ca.Function) -> ca.Function:
@@ -130,3 +144,43 @@ def loaded_dynamics(current: tuple[float, float] | None = None) -> ca.Function:
     nu_dot = ca.mtimes(ca.DM(np.linalg.inv(otter.MATRICES.M)), load)
     xdot = still(x, n_cmd) + ca.vertcat(ca.SX.zeros(6), nu_dot, ca.SX.zeros(otter.NU))
     return ca.Function("otter6dof_loaded", [x, ca.vertcat(n_cmd, load)], [xdot], ["x", "u"], ["xdot"])
+
+
+def _components(sea: Sea):
+    """The sea's wavenumbers along world x and y, as CasADi columns (M)."""
+    return ca.DM(sea.k * np.cos(sea.direction)), ca.DM(sea.k * np.sin(sea.direction))
+
+
+def component_transfer(sea: Sea, mats: otter.OtterMatrices = otter.MATRICES) -> ca.Function:
+    """'otter_wave_transfer': eta (NED pose) -> C (6 M: Re C_i by rows of 3, then Im C_i), the
+    load tau = Re sum_i C_i e^{i theta_i} of the sea's components on the waterplane's points
+    about the hull at eta, theta_i the components' phases at its CO (`spectral_load`)."""
+    eta = ca.SX.sym("eta", 6)
+    x, y = points_world(eta)
+    kx, ky = _components(sea)
+    phase = ca.mtimes(kx, x - eta[0]) + ca.mtimes(ky, y + eta[1])  # (M, points): k_i . d_j
+    ratio, _ = shelter(x, sea.calm_x, sea.calm_ratio, sea.calm_width, ca.exp)
+    weights = ca.DM(_fit()) * ca.repmat(ratio, 3, 1)  # (3, points)
+    f_re, f_im = ca.mtimes(ca.cos(phase), weights.T), ca.mtimes(ca.sin(phase), weights.T)  # (M, 3)
+    hrp = HEAVE_ROLL_PITCH
+    stiffness, damping = ca.DM(mats.G[hrp, hrp].T), ca.DM(mats.D[hrp, hrp].T)
+    a, omega = ca.repmat(ca.DM(sea.amplitude), 1, 3), ca.repmat(ca.DM(sea.omega), 1, 3)
+    c_re = a * (ca.mtimes(f_re, stiffness) + omega * ca.mtimes(f_im, damping))  # G F - i omega D F
+    c_im = a * (ca.mtimes(f_im, stiffness) - omega * ca.mtimes(f_re, damping))
+    return ca.Function("otter_wave_transfer", [eta], [ca.vertcat(ca.vec(c_re.T), ca.vec(c_im.T))],
+                       ["eta"], ["transfer"])
+
+
+def spectral_load(sea: Sea) -> ca.Function:
+    """'otter_wave_load': tau_wave (6, body axes) at the NED pose eta and time t (s) from the
+    components' transfer (component_transfer) at a nearby pose: exactly load_function's at that
+    pose, and the hull's motion since then moves each component's phase at CO."""
+    eta, t = ca.SX.sym("eta", 6), ca.SX.sym("t")
+    m = sea.amplitude.size
+    transfer = ca.SX.sym("transfer", 6 * m)
+    kx, ky = _components(sea)
+    theta = kx * eta[0] - ky * eta[1] - ca.DM(sea.omega) * t + ca.DM(sea.phase)  # world (x, y) = (N, -E)
+    c_re, c_im = ca.reshape(transfer[:3 * m], 3, m), ca.reshape(transfer[3 * m:], 3, m)
+    load = ca.mtimes(c_re, ca.cos(theta)) - ca.mtimes(c_im, ca.sin(theta))
+    return ca.Function("otter_wave_load", [eta, t, transfer], [ca.vertcat(ca.SX.zeros(2), load, 0)],
+                       ["eta", "t", "transfer"], ["tau_wave"])

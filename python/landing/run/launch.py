@@ -21,11 +21,14 @@ import sys
 import time
 from datetime import datetime
 from pathlib import Path
+from typing import Callable, TypeVar
 
 from landing import config, paths
 from landing.run import controller_params, summary
 from landing.bus import logs
 from landing.analysis import plots
+
+T = TypeVar("T")
 
 LCM_GROUP = "239.255.76.67"
 # Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a
@@ -260,18 +263,31 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="restart a controller that exits up to N times (default 0: its exit ends the run)")
 
 
+def guarded(command: str, work: Callable[[], T]) -> tuple[T | None, int]:
+    """work()'s result and 0, or None and the exit status of `landing <command>` when it fails:
+    2 for an invalid scenario, 1 for a run that could not be made, with the reason printed."""
+    try:
+        return work(), 0
+    except config.ConfigError as exc:
+        print(f"landing {command}: invalid scenario: {exc}", file=sys.stderr)
+        return None, 2
+    except LaunchError as exc:
+        print(f"landing {command}: {exc}", file=sys.stderr)
+        return None, 1
+
+
 def main(args: argparse.Namespace) -> int:
     overrides = list(args.set) + ([f"sim.seed={args.seed}"] if args.seed is not None else [])
-    try:
+
+    def start():
         if args.restarts < 0:
             raise LaunchError("--restarts must be 0 or more")
-        result, out_dir, _ = run(args.scenario, overrides, args.out, args.realtime, args.restarts)
-    except config.ConfigError as exc:
-        print(f"landing run: invalid scenario: {exc}", file=sys.stderr)
-        return 2
-    except LaunchError as exc:
-        print(f"landing run: {exc}", file=sys.stderr)
-        return 1
+        return run(args.scenario, overrides, args.out, args.realtime, args.restarts)
+
+    done, status = guarded("run", start)
+    if done is None:
+        return status
+    result, out_dir, _ = done
     print(summary.format_text(result))
     print(f"run folder: {out_dir}")
     return 0

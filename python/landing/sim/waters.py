@@ -102,15 +102,21 @@ class SeaWater:
 
         The load is sampled once per substep, at its middle time and the hull's pose at its
         start: the four samples RK4 would take cost four times as much, and within a substep
-        (sim.step, 2 ms) the hull moves the points by millimetres against waves of metres."""
-        load, f = otter_waves.load_function(self.surface), otter_waves.loaded_dynamics(self.current)
+        (sim.step, 2 ms) the hull moves the points by millimetres against waves of metres. Its
+        components' transfer over the waterplane (otter_waves.component_transfer) is made at
+        the tick's start: over a tick (20 ms) the hull turns by a hundredth of a radian at most
+        (usv.yaw_rate_bound), which moves the points by a centimetre."""
+        transfer, load = otter_waves.component_transfer(self.sea), otter_waves.spectral_load(self.sea)
+        f = otter_waves.loaded_dynamics(self.current)
         x, u, t = ca.SX.sym("x", otter.NX), ca.SX.sym("u", otter.NU), ca.SX.sym("t")
-        held = ca.vertcat(u, load(x[0:6], t + step / 2))
-        timed = ca.vertcat(x, t)
-        one = ca.Function("usv_sea_step", [timed, u], [ca.vertcat(rk4(f, x, held, step), t + step)])
+        c = ca.SX.sym("transfer", transfer.size1_out(0))
+        held = ca.vertcat(u, load(x[0:6], t + step / 2, c))
+        one = ca.Function("usv_sea_step", [ca.vertcat(x, t), ca.vertcat(u, c)],
+                          [ca.vertcat(rk4(f, x, held, step), t + step)])
         tick = one.mapaccum("usv_sea_tick", substeps)
         usv, usv_u, t0 = _tick_symbols()
-        return ca.Function("usv_tick", [usv, usv_u, t0], [tick(ca.vertcat(usv, t0), usv_u)[:otter.NX, :]])
+        held_over_tick = ca.vertcat(usv_u, transfer(usv[0:6]))
+        return ca.Function("usv_tick", [usv, usv_u, t0], [tick(ca.vertcat(usv, t0), held_over_tick)[:otter.NX, :]])
 
     @staticmethod
     def deck(usv: np.ndarray, at_hull):
