@@ -48,10 +48,16 @@ Harmonic UsvController::deck_heave(const UsvState& state) {
   const int64_t oldest = state.utime - static_cast<int64_t>(settings_.heave_window / kSecondsPerMicro);
   while (deck_heights_.front().first < oldest) deck_heights_.pop_front();
   constexpr double kShortestPeriod = 1.0;  // s
-  const std::optional<Harmonic> fit =
-      fit_harmonic(deck_heights_, M_PI / settings_.heave_window, 2 * M_PI / kShortestPeriod, settings_.heave_window / 4);
-  if (fit) return *fit;
-  // No harmonic to trust: the deck at its highest rise of the window, standing still.
+  const std::optional<HeaveFit> fit =
+      fit_heave(deck_heights_, M_PI / settings_.heave_window, 2 * M_PI / kShortestPeriod, settings_.heave_window / 4);
+  if (fit && fit->trusted) return fit->harmonic;
+  // An irregular heave: the harmonic nearest its forecast, at the frequency that fits it best.
+  if (fit) {
+    const std::optional<Harmonic> forecast = forecast_harmonic(deck_heights_, settings_.deck_forecast.order,
+                                                               settings_.deck_forecast.span, fit->harmonic.frequency);
+    if (forecast) return *forecast;
+  }
+  // Too little history: the deck at its highest rise of the window, standing still.
   double highest = 0.0;
   for (const auto& sample : deck_heights_) highest = std::max(highest, sample.second);
   return {highest, 0.0, M_PI / 2};

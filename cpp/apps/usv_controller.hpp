@@ -48,7 +48,9 @@ class UsvController {
   // goal may lie half a metre ahead of it, half a radian of the paper's wave): from
   // the analytic wave with the known map on the paper's wave; else fitted to the deck heights
   // measured over the last heave_window s, at periods from 1 s to twice the window;
-  // where they make no harmonic, the deck standing still at its highest rise.
+  // where they make no harmonic (an irregular sea), the harmonic nearest their
+  // autoregressive forecast over the next deck_forecast.span s; with too little
+  // history for either, the deck standing still at its highest rise.
   Harmonic deck_heave(const UsvState& state);
 
   MpcController mpc_;

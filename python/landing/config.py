@@ -156,9 +156,14 @@ SCHEMA: dict[str, Any] = {
         "recent_observations": I("-", "of the map's 32 observations, how many are the newest; the rest remember the "
                                  "water crossed (landing.wavemap.gp.WaveMapLearner)", 1, 32),
         "memory_spacing": F("m", "an older observation is remembered if this far from every one remembered", 0, 1e3),
-        "heave_window": F("s", "wave_map learned or none: the USV fits the harmonic of its deck's heave that it sends "
-                          "with its goal to the deck heights it measured over this long (known: the analytic A_W's)",
-                          0.1, 600),
+        "heave_window": F("s", "wave_map learned or none, and on a sea: the USV fits the harmonic of its deck's heave "
+                          "that it sends with its goal to the deck heights it measured over this long (known on the "
+                          "paper's wave: the analytic A_W's)", 0.1, 600),
+        "deck_forecast_order": I("-", "where the heave is no one harmonic (an irregular sea): order of the "
+                                 "autoregressive model of the measured heave that forecasts the deck; the harmonic "
+                                 "sent is the one nearest that forecast", 1, 50),
+        "deck_forecast_span": F("s", "... over how long ahead the forecast is made and the harmonic fitted to it",
+                                0, 10, lo_open=True),
         "fit_budget": I("evaluations", "likelihood evaluations (0.1-0.3 ms each) a hyperparameter fit may take per "
                         "USV state; a fit needs 100-200, so it runs over several states instead of stalling the "
                         "simulation", 1, 100000),

@@ -33,6 +33,7 @@ import functools
 import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
 import threading
@@ -344,15 +345,20 @@ def _wave_map_comparison(results, path: Path) -> None:
     plots.save(fig, path)
 
 
-def _learned_against_true(results, path: Path) -> None:
-    """The paper wave's first learned run drawn as `landing plot` draws a learned run."""
-    _, run_dir, _ = next(r for r in results if r[0].label.startswith(f"{next(iter(WAVES))}, learned"))
+def _learned_against_true(results, path: Path, label: str) -> None:
+    """The first run whose label starts with `label` drawn as `landing plot` draws a learned run."""
+    _, run_dir, _ = next(r for r in results if r[0].label.startswith(label))
     plots.plot_wave_map(logs.read(run_dir), path)
 
 
 def _wave_map_figures(results, out: Path) -> None:
     _wave_map_comparison(results, out / "wavemap_comparison.png")
-    _learned_against_true(results, out / "wavemap_learned.png")
+    _learned_against_true(results, out / "wavemap_learned.png", f"{next(iter(WAVES))}, learned")
+
+
+def _sea_figures(results, out: Path) -> None:
+    _touchdown_figure(results, out / "sea.png")
+    _learned_against_true(results, out / "sea_wave_map.png", f"Calm, learned | seed {SEA_SEEDS[0]}")
 
 
 FIGURES = {
@@ -366,7 +372,7 @@ FIGURES = {
     "wavemap": _wave_map_figures,
     "touchdown": lambda res, out: _touchdown_figure(res, out / "touchdown.png"),
     "rougher": lambda res, out: _touchdown_figure(res, out / "rougher.png"),
-    "sea": lambda res, out: _touchdown_figure(res, out / "sea.png"),
+    "sea": _sea_figures,
     "wind": lambda res, out: _touchdown_figure(res, out / "wind.png"),
 }  # readings: a table only, its page
 
@@ -406,6 +412,8 @@ def _row(s: dict) -> dict:
                                  "consensus_time", "consensus_x", "arrival_time", "tilt_active_time",
                                  "time_to_land", "sim_time", "wall_time", "complete")},
         "uav_prediction_rms_m": (s.get("uav_prediction_error") or {}).get("rms_m"),
+        **{f"deck_{k}": (s.get("deck_prediction") or {}).get(k)
+           for k in ("rmse_height", "rmse_v_z", "rmse_height_still", "rmse_v_z_still")},
         "controllers": {v: {"median_ms": c["solve_ms"]["median"], "p99_ms": c["solve_ms"]["p99"],
                             "iterations_median": c["iterations_median"], "failures": c["failures"]}
                         for v, c in s["controllers"].items()},
@@ -457,5 +465,8 @@ def main(args: argparse.Namespace) -> int:
         args.docs.mkdir(parents=True, exist_ok=True)
         (args.docs / results_pages.ROWS_FILE).write_text(json.dumps(rows, indent=1) + "\n")
         results_pages.write(rows, args.docs)
+        for name in fresh:
+            for figure, _ in results_pages.PAGE_FIGURES.get(name, ()):
+                shutil.copyfile(args.out / figure, args.docs / figure)
         print(f"results pages in {args.docs}")
     return 0

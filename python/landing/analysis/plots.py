@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from landing.bus import logs  # noqa: E402
-from landing.models import wave
+from landing.sim import waters  # noqa: E402
 from landing.bus.messages import sim_event_t  # noqa: E402
 from landing.wavemap.message import from_message  # noqa: E402
 
@@ -86,23 +86,28 @@ MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run's maps drawn
 
 def plot_wave_map(run: logs.RunLog, path: Path) -> None:
     """The learned map along y = 0 at a few times: its envelope (what Calm minimises) and the
-    map at that instant, with the observations it rests on, against the truth if known."""
-    maps, truth = run.messages("WAVE_MAP"), wave.params(run.scenario) if run.scenario else None
+    map at that instant, with the observations it rests on, against the water's f_W if the
+    scenario is known (on the paper's wave its period mean and its value then; on a sea the
+    hull's expected squared tilt, the same at every time)."""
+    maps = run.messages("WAVE_MAP")
+    water = waters.water(run.scenario) if run.scenario else None
     x = np.linspace(-5.0, 55.0, 241)
     fig, axes = plt.subplots(len(MAP_SNAPSHOTS), 1, figsize=(7, 2.6 * len(MAP_SNAPSHOTS)), sharex=True)
     for ax, fraction in zip(axes, MAP_SNAPSHOTS):
         msg = maps[min(len(maps) - 1, round(fraction * (len(maps) - 1)))]
         estimate, t = from_message(msg), msg.utime * logs.SECONDS_PER_US
         now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
-        if truth is not None:
-            ax.plot(x, [wave.mean_wave_map(v, 0.0, truth) for v in x], color="k", label="true, period mean")
-            ax.plot(x, np.asarray(wave.WAVE_MAP(x[None], 0.0, t, truth)).ravel(), color="k", lw=0.6, alpha=0.5,
-                    label="true at that time")
+        if isinstance(water, waters.PaperWater):
+            ax.plot(x, [water.mean_f_w(v, 0.0) for v in x], color="k", label="true, period mean")
+            ax.plot(x, [water.f_w(v, 0.0, t) for v in x], color="k", lw=0.6, alpha=0.5, label="true at that time")
+        elif water is not None:
+            ax.plot(x, [water.mean_f_w(v, 0.0) for v in x], color="k", label="true expected tilt^2 of the hull")
         ax.plot(x, estimate.envelope(now[:, :2]), color="tab:blue", label="learned envelope (Calm's cost)")
         ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label="learned at that time")
         used = estimate.support[: estimate.n_observations]
         ax.plot(used[:, 0], np.zeros(len(used)), "|", color="tab:orange", ms=10, label="observations kept")
-        ax.set(ylabel="f_W (m^2/s^2)", ylim=(-0.1, 1.0), title=f"t = {t:.1f} s, {estimate.n_observations} observations")
+        unit = water.F_W_UNIT if water is not None else "m^2/s^2"
+        ax.set(ylabel=f"f_W ({unit})", title=f"t = {t:.1f} s, {estimate.n_observations} observations")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("x (m), y = 0")

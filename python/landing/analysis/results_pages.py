@@ -230,6 +230,22 @@ def _over_seeds(rows: list[dict], extra: dict[str, Callable[[list[dict]], str]] 
     return _table(header, body)
 
 
+# How well the deck's motion the multirotor held predicted the deck over the last second before
+# contact (summary.json deck_prediction), beside a deck standing at its still-water height.
+DECK_FORECAST = {
+    "deck forecast RMSE, height (m): median (worst)": lambda runs: _median_worst(runs, "deck_rmse_height", float, ".3f"),
+    "standing deck, height (m)": lambda runs: _median_worst(runs, "deck_rmse_height_still", float, ".3f"),
+    "deck forecast RMSE, v_z (m/s): median (worst)": lambda runs: _median_worst(runs, "deck_rmse_v_z", float, ".3f"),
+    "standing deck, v_z (m/s)": lambda runs: _median_worst(runs, "deck_rmse_v_z_still", float, ".3f"),
+}
+
+# experiment -> the figures its page shows: (file, caption); `landing experiments --docs` copies them
+PAGE_FIGURES: dict[str, tuple[tuple[str, str], ...]] = {
+    "sea": (("sea_wave_map.png", "The learned tilt map of the first Calm, learned run (its envelope, what Calm "
+             "minimises, and its value at that time, along y = 0) against the hull's true expected squared tilt "
+             "on the sea, at a quarter, half and the whole of the run"),),
+}
+
 # experiment -> (title, what its table shows, the table from its rows)
 PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
     "fig2": ("The three strategies (paper Fig. 2)", "Each strategy's run in full.",
@@ -255,7 +271,7 @@ PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
     "sea": ("The strategies on the real sea", "Each strategy on the scenario `sea` (an irregular JONSWAP sea the hull "
             "feels, calmer towards its calm line, gusts on the multirotor), over the seeds each label names "
             "(`sim.seed`: the sea, the gusts, the IMU's noise), judged by the `[touchdown]` limits.",
-            _over_seeds),
+            lambda rows: _over_seeds(rows, DECK_FORECAST)),
     "wind": ("Calm on the real sea in wind", "Calm on the scenario `sea` in a mean wind (`wind.speed`) on top of its "
              "gusts, over the seeds each label names, judged by the `[touchdown]` limits; the multirotor's tracking error is how far "
              "it was from each solve's plan one prediction step on (`uav_prediction_error`: its still-air value is "
@@ -272,6 +288,8 @@ def page(name: str, entry: dict) -> str:
     title, what, table = PAGES[name]
     lines = [f"# {title}", "", f"{entry['stamp']} Lockstep runs, {entry['jobs']} at a time on these cores, so the "
              "solve and wall times are those of a shared machine.", "", what, "", *table(entry["runs"])]
+    for figure, caption in PAGE_FIGURES.get(name, ()):
+        lines += ["", f"![{caption}]({figure})", "", caption + "."]
     return "\n".join(lines) + "\n"
 
 

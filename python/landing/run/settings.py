@@ -246,6 +246,8 @@ USV = VehicleTable(controller=(
             lo_open=True),
     scenario("tilt.samples", "usv.calm_samples"),
     scenario("heave_window", "learning.heave_window"),
+    scenario("deck_forecast.order", "learning.deck_forecast_order"),
+    scenario("deck_forecast.span", "learning.deck_forecast_span"),
 ))
 
 TABLES = {"uav": UAV, "usv": USV}

@@ -44,6 +44,8 @@ class PaperWater:
     offset - the hull's heave + A_W at the hull) and the IMU reads the hull's attitude tilted by
     wave.hull_tilt (landing.sim.tilt_sensor.TRUE_ATTITUDE)."""
 
+    F_W_UNIT = "m^2/s^2"  # f_W: the heave rate squared
+
     def __init__(self, cfg: dict):
         self.current = current(cfg)
         self.params = np.array(wave.params(cfg))
@@ -84,6 +86,8 @@ class SeaWater:
     the landing pad on the hull. The pad is the deck's centre, `deck_height` (m) above CO (the
     touchdown's L x B footprint is centred on CO), so its height follows the hull's heave, roll
     and pitch, and the IMU reads the hull's own roll and pitch."""
+
+    F_W_UNIT = "rad^2"  # f_W: the hull's expected squared tilt
 
     def __init__(self, sea: Sea, deck_height: float, water_current: tuple[float, float] | None = None):
         self.sea = sea
