@@ -11,6 +11,7 @@ SUBCOMMANDS = {
     "run": ("landing.run.launch", "run one scenario: logger, both controllers and the simulator"),
     "plot": ("landing.analysis.plots", "redraw a run's figures from its log"),
     "experiments": ("landing.analysis.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
+    "campaign": ("landing.campaign.cli", "many seeded runs over a grid of overrides on Dask: success rates with intervals"),
     "bench": ("landing.analysis.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),
     "sim-bench": ("landing.analysis.sim_bench", "the simulator's cost per tick and a lockstep run's wall time, paper's wave against the sea"),
     "realtime": ("landing.analysis.realtime", "the real-time runs one after another, and their page of control periods"),

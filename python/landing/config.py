@@ -386,6 +386,11 @@ def _lookup(schema: dict, dotted: str) -> Field:
     return node
 
 
+def field(dotted: str) -> Field:
+    """The schema's field of a dotted key (`usv.lambda_s`); ConfigError if the schema has none."""
+    return _lookup(SCHEMA, dotted)
+
+
 def parse_override(text: str) -> tuple[str, Any]:
     """'KEY=VALUE' with VALUE in TOML syntax (strings may go unquoted)."""
     if "=" not in text:

@@ -1,6 +1,8 @@
 """Which code on which machine measured a result: the stamp on every results page."""
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
 import platform
 import subprocess
@@ -33,3 +35,14 @@ def stamp(command: str) -> str:
     """One line for a results page measured by `command`."""
     m = machine()
     return f"Measured by `{command}` at commit {commit()}, on {m['cores']} x {m['cpu']}."
+
+
+@functools.cache
+def code_fingerprint() -> str:
+    """A hash of the sources a run depends on, so that a code change never reuses an old run."""
+    digest = hashlib.sha256()
+    for folder in ("python/landing", "cpp", "lcmtypes"):
+        for path in sorted((paths.REPO_ROOT / folder).rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts:
+                digest.update(str(path.relative_to(paths.REPO_ROOT)).encode() + path.read_bytes())
+    return digest.hexdigest()

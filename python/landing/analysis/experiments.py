@@ -29,7 +29,6 @@ from those rows without running anything.
 from __future__ import annotations
 
 import argparse
-import functools
 import hashlib
 import json
 import os
@@ -61,19 +60,8 @@ class Run:
         return config.load(self.scenario, list(self.overrides))
 
     def key(self) -> str:
-        text = json.dumps(self.resolved(), sort_keys=True) + code_fingerprint()
+        text = json.dumps(self.resolved(), sort_keys=True) + provenance.code_fingerprint()
         return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-@functools.cache
-def code_fingerprint() -> str:
-    """A hash of the sources a run depends on, so a code change never reuses an old run."""
-    digest = hashlib.sha256()
-    for folder in ("python/landing", "cpp", "lcmtypes"):
-        for path in sorted((paths.REPO_ROOT / folder).rglob("*")):
-            if path.is_file() and "__pycache__" not in path.parts:
-                digest.update(str(path.relative_to(paths.REPO_ROOT)).encode() + path.read_bytes())
-    return digest.hexdigest()
 
 
 def _sweep(scenario: str, key: str, values, label: str) -> list[Run]:

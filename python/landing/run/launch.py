@@ -219,9 +219,12 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
                                               str(out_dir / f"{vehicle}.params"), "--lcm-url", url], single_thread)
         sim = [*niced, sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
         children.start("simulator", sim + (["--realtime"] if realtime else []), {"PYTHONPATH": str(paths.REPO_ROOT / "python")})
+        parent = os.getppid()
         while True:
             while (ended := children.first_exit()) is None:
                 time.sleep(POLL)
+                if os.getppid() != parent:  # e.g. a campaign's Dask worker that died: nobody waits for this run
+                    raise _Interrupted("the death of its parent process")
             name, code = ended
             if name in CONTROLLERS and restarted.get(name, 0) < restarts:
                 restarted[name] = restarted.get(name, 0) + 1

@@ -1,0 +1,115 @@
+"""Many seeded runs over a grid of scenario overrides, on Dask, with success rates and their intervals.
+
+    landing campaign SPEC.toml [--out DIR] [--workers N] [--scheduler ADDRESS] [--fresh]
+
+The spec (landing.campaign.spec) names base scenarios, a grid of overrides and the
+seeds; the campaign is their product. Each run is a normal `landing run` on a Dask
+worker (a LocalCluster of --workers processes, or the cluster at --scheduler),
+cached by the hash of its resolved scenario and the code: a run finished in --out,
+or in an earlier campaign folder of the same name beside it, is reused, so an
+interrupted campaign resumes where it stopped (--fresh reruns everything). Writes
+runs.csv (one row per run: its grid values, seed, folder, status and every figure
+of its summary.json), report.md and its figures into --out (default
+campaigns/<name>-<time>/). A malformed spec exits 2 before any run starts; a run
+that fails is a row with its failure.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from tqdm import tqdm
+
+from landing import config, paths, provenance
+from landing.campaign import engine, report, spec as campaign_spec, table
+
+CAMPAIGNS = paths.REPO_ROOT / "campaigns"
+
+
+def default_workers() -> int:
+    return max(1, (os.cpu_count() or 1) // 2)
+
+
+def reuse_finder(out: Path, name: str, fresh: bool):
+    """PlannedRun -> the folder of its finished run in --out or an earlier campaign `name`-* beside it."""
+    def find(p: campaign_spec.PlannedRun) -> Path | None:
+        if fresh:
+            return None
+        for folder in (out / "runs" / p.key, *sorted(out.parent.glob(f"{name}-*/runs/{p.key}"))):
+            if engine.complete(folder):
+                return folder
+        return None
+    return find
+
+
+class Progress:
+    """tqdm over the distinct runs, with the failed ones counted beside."""
+
+    def __init__(self, total: int):
+        self.bar = tqdm(total=total, unit="run", desc="campaign", dynamic_ncols=True)
+        self.failed = 0
+
+    def __call__(self, record: engine.RunRecord) -> None:
+        self.failed += record.status != "ok"
+        self.bar.set_postfix(failed=self.failed, refresh=False)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("spec", type=Path, help="the campaign's spec (TOML)")
+    parser.add_argument("--out", type=Path, help="campaign folder (default: campaigns/<name>-<time>)")
+    parser.add_argument("--workers", type=int, default=default_workers(),
+                        help=f"LocalCluster worker processes, one run each at a time (default: cores / 2 = "
+                             f"{default_workers()})")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://host:8786, "
+                                                               "instead of a LocalCluster")
+    parser.add_argument("--fresh", action="store_true", help="rerun every run, finished or not")
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.workers < 1:
+        print("landing campaign: --workers must be at least 1", file=sys.stderr)
+        return 2
+    try:
+        spec = campaign_spec.load(args.spec)
+        planned = spec.runs(provenance.code_fingerprint())
+    except campaign_spec.SpecError as exc:
+        print(f"landing campaign: invalid spec: {exc}", file=sys.stderr)
+        return 2
+    out = args.out or CAMPAIGNS / f"{spec.name}-{datetime.now():%Y%m%d-%H%M%S}"
+    out.mkdir(parents=True, exist_ok=True)
+    distinct = len({p.key for p in planned})
+    print(f"landing campaign: {spec.name}: {len(planned)} runs ({distinct} distinct) into {out}", file=sys.stderr)
+    start = time.monotonic()
+    client = engine.open_client(args.workers, args.scheduler)
+    try:
+        workers = len(client.scheduler_info()["workers"])
+        print(f"landing campaign: Dask dashboard at {client.dashboard_link} ({workers} workers)", file=sys.stderr)
+        progress = Progress(distinct)
+        try:
+            records = engine.run_all(client, planned, out / "runs", reuse_finder(out, spec.name, args.fresh), progress)
+        finally:
+            progress.close()
+    finally:
+        cluster = client.cluster
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    rows = table.write_csv(records, out / "runs.csv")
+    cells = table.cells(records)
+    limits = config.load(planned[0].scenario, list(planned[0].overrides))["touchdown"]
+    reused = len({r.planned.key for r in records if r.reused})
+    throughput = {"wall_s": time.monotonic() - start, "workers": workers, "ran": distinct - reused, "reused": reused}
+    command = f"landing campaign {args.spec}" + (f" --scheduler {args.scheduler}" if args.scheduler else
+                                                 f" --workers {args.workers}")
+    path = report.write(spec, cells, limits, provenance.stamp(command), rows, throughput, out)
+    failed = sum(r.status != "ok" for r in records)
+    print(f"landing campaign: {len(records)} runs, {failed} failed; {out / 'runs.csv'}, {path}")
+    return 0

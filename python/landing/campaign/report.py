@@ -1,0 +1,108 @@
+"""A campaign's report: report.md and its figures, from the cells' figures (landing.campaign.table).
+
+success_rate.png: each cell's success rate (outcome landed) with its Wilson 95 % interval;
+touchdown_cdf.png: per cell, the CDFs of |v_rel,z| and of the deck tilt at touchdown, with the
+touchdown limits; distributions.png: box plots of the time to land, the USV's travel and each
+controller's solve p99 per cell.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from landing.analysis import plots  # selects the Agg backend
+from landing.campaign.table import DISTRIBUTIONS
+
+CDFS = ("|v_rel,z| at touchdown (m/s)", "deck tilt at touchdown (deg)")
+LIMIT_OF = {"|v_rel,z| at touchdown (m/s)": "max_v_rel_z", "deck tilt at touchdown (deg)": "max_deck_tilt"}
+BOXES = ("time to land (s)", "USV travel (m)", "uav_mpc solve p99 (ms)", "usv_mpc solve p99 (ms)")
+
+
+def success_rate_figure(cells: dict, path: Path) -> None:
+    names = list(cells)
+    rate = np.array([cells[c]["rate"] for c in names])
+    low, high = np.array([cells[c]["interval"] for c in names]).T
+    fig, ax = plt.subplots(figsize=(7, 0.5 * len(names) + 1.5))
+    y = np.arange(len(names))
+    ax.barh(y, rate, color="tab:green", alpha=0.7)
+    ax.errorbar(rate, y, xerr=[rate - low, high - rate], fmt="none", ecolor="k", capsize=4)
+    for i, c in enumerate(names):
+        ax.annotate(f"{cells[c]['landed']}/{cells[c]['runs']}", (1.01, i), va="center", fontsize=8,
+                    xycoords=("axes fraction", "data"))
+    ax.set(yticks=y, yticklabels=names, xlim=(0, 1), xlabel="landed within the limits (Wilson 95 % interval)",
+           title="Success rate per cell")
+    ax.invert_yaxis()
+    ax.grid(alpha=0.3, axis="x")
+    plots.save(fig, path)
+
+
+def touchdown_cdf_figure(cells: dict, limits: dict, path: Path) -> None:
+    fig, axes = plt.subplots(1, len(CDFS), figsize=(6 * len(CDFS), 4))
+    for ax, name in zip(axes, CDFS):
+        for c, colour in zip(cells, plt.cm.tab10(np.arange(len(cells)) % 10)):
+            v = np.sort(cells[c]["values"][name])
+            if v.size:
+                ax.step(v, np.arange(1, v.size + 1) / v.size, where="post", color=colour, label=c)
+        if limits.get(LIMIT_OF[name]) is not None:
+            ax.axvline(limits[LIMIT_OF[name]], color="k", ls="--", lw=0.8, label=f"touchdown.{LIMIT_OF[name]}")
+        ax.set(xlabel=name, ylabel="fraction of touchdowns", ylim=(0, 1.02))
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Touchdowns per cell (every contact with the deck, landed or not)")
+    plots.save(fig, path)
+
+
+def distributions_figure(cells: dict, path: Path) -> None:
+    fig, axes = plt.subplots(len(BOXES), 1, figsize=(7, 2.4 * len(BOXES)), sharex=True)
+    names = list(cells)
+    for ax, name in zip(axes, BOXES):
+        data = [cells[c]["values"][name] for c in names]
+        present = [i for i, d in enumerate(data) if d]
+        if present:
+            ax.boxplot([data[i] for i in present], positions=present, vert=True, widths=0.5)
+        ax.set(ylabel=name)
+        ax.grid(alpha=0.3, axis="y")
+    axes[-1].set_xticks(range(len(names)), names, rotation=20, ha="right", fontsize=7)
+    plots.save(fig, path)
+
+
+def _fmt(stats: dict | None, digits: int) -> str:
+    return "-" if stats is None else f"{stats['median']:.{digits}f} / {stats['p90']:.{digits}f} / {stats['max']:.{digits}f}"
+
+
+def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict) -> str:
+    """report.md: what was run, the success rates, the distributions and the runs that did not land."""
+    failed = sum(1 for r in rows if r["status"] != "ok")
+    lines = [f"# Campaign `{spec.name}`", "", spec.description, "", stamp, "",
+             f"{len(rows)} runs ({len({r['key'] for r in rows})} distinct), {failed} failed to run; "
+             f"{throughput['ran']} run now and {throughput['reused']} reused, in {throughput['wall_s']:.0f} s "
+             f"on {throughput['workers']} workers. Every run's figures: `runs.csv`.", "",
+             "## Success rate", "", "![success rate](success_rate.png)", "",
+             "| cell | runs | landed | rate | Wilson 95 % |", "|---|---|---|---|---|"]
+    for c, v in cells.items():
+        low, high = v["interval"]
+        lines.append(f"| {c} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] |")
+    lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the figure.", "",
+              "![touchdown CDFs](touchdown_cdf.png)", "", "![distributions](distributions.png)", "",
+              "| cell | " + " | ".join(DISTRIBUTIONS) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]
+    for c, v in cells.items():
+        lines.append(f"| {c} | " + " | ".join(_fmt(v["stats"][name], 2) for name in DISTRIBUTIONS) + " |")
+    lines += ["", "## Runs that did not land", ""]
+    misses = [(c, m) for c, v in cells.items() for m in v["not_landed"]]
+    if misses:
+        lines += ["| cell | seed | outcome | failure | folder |", "|---|---|---|---|---|"]
+        lines += [f"| {c} | {m['seed']} | {m['outcome']} | {m['failure'] or '-'} | {m['folder']} |" for c, m in misses]
+    else:
+        lines.append("None.")
+    return "\n".join(lines) + "\n"
+
+
+def write(spec, cells: dict, limits: dict, stamp: str, rows: list[dict], throughput: dict, out: Path) -> Path:
+    success_rate_figure(cells, out / "success_rate.png")
+    touchdown_cdf_figure(cells, limits, out / "touchdown_cdf.png")
+    distributions_figure(cells, out / "distributions.png")
+    path = out / "report.md"
+    path.write_text(markdown(spec, cells, stamp, rows, throughput))
+    return path
