@@ -107,6 +107,17 @@ def _check_type(path: Path, where: str, value: Any, kind) -> None:
         raise SpecError(f"{path}: {where}: expected a {want}, got {value!r}")
 
 
+def _check_table(path: Path, prefix: str, table: dict, known: dict, required: tuple[str, ...]) -> None:
+    """Every key of `table` known (its type right), every required one there."""
+    for key, value in table.items():
+        if key not in known:
+            raise SpecError(f"{path}: {prefix}{key}: unknown key (known: {', '.join(known)})")
+        _check_type(path, prefix + key, value, known[key])
+    for key in required:
+        if key not in table:
+            raise SpecError(f"{path}: {prefix}{key}: missing")
+
+
 def _strings(path: Path, where: str, values: list, allow_empty: bool) -> tuple[str, ...]:
     if not values and not allow_empty:
         raise SpecError(f"{path}: {where}: empty; give at least one")
@@ -171,13 +182,7 @@ def _cases(path: Path, tables: list) -> tuple[tuple[str, tuple[str, ...]], ...]:
     for i, table in enumerate(tables):
         where = f"case[{i}]"
         _check_type(path, where, table, dict)
-        for key in table:
-            if key not in CASE_KEYS:
-                raise SpecError(f"{path}: {where}.{key}: unknown key (known: {', '.join(CASE_KEYS)})")
-        for key in CASE_KEYS:
-            if key not in table:
-                raise SpecError(f"{path}: {where}.{key}: missing")
-            _check_type(path, f"{where}.{key}", table[key], CASE_KEYS[key])
+        _check_table(path, f"{where}.", table, CASE_KEYS, tuple(CASE_KEYS))
         if not table["label"]:
             raise SpecError(f"{path}: {where}.label: empty")
         cases.append((table["label"], _overrides(path, f"{where}.set", table["set"])))
@@ -197,14 +202,7 @@ def load(path: Path | str) -> CampaignSpec:
         raise SpecError(f"{path}: no such campaign spec") from None
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{path}: not TOML: {exc}") from None
-    for key in data:
-        if key not in TOP_KEYS:
-            raise SpecError(f"{path}: {key}: unknown key (known: {', '.join(TOP_KEYS)})")
-    for key in REQUIRED:
-        if key not in data:
-            raise SpecError(f"{path}: {key}: missing")
-    for key, value in data.items():
-        _check_type(path, key, value, TOP_KEYS[key])
+    _check_table(path, "", data, TOP_KEYS, REQUIRED)
     if not data["name"] or "/" in data["name"]:
         raise SpecError(f"{path}: name: {data['name']!r} must be a non-empty name without '/'")
     return CampaignSpec(
