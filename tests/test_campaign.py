@@ -112,7 +112,8 @@ def _check_against_summaries(out: Path, rows: list[dict]) -> None:
         assert summary["overrides"][-1] == f"sim.seed={r['seed']}"
         by_cell.setdefault(r["cell"], []).append(summary["outcome"] == "landed")
     for cell, landed in by_cell.items():
-        assert f"| {cell} | {len(landed)} | {sum(landed)} | {sum(landed) / len(landed):.2f} |" in report
+        name = cell.replace("|", "\\|")  # a markdown table cell
+        assert f"| {name} | {len(landed)} | {sum(landed)} | {sum(landed) / len(landed):.2f} |" in report
     assert {sum(v) for v in by_cell.values()} == {0, 2}  # the tilt limit of 0.01 deg lands none, 90 deg both
     for png in ("success_rate.png", "touchdown_cdf.png", "distributions.png"):
         assert (out / png).stat().st_size > 0

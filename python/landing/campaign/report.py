@@ -68,6 +68,11 @@ def distributions_figure(cells: dict, path: Path) -> None:
     plots.save(fig, path)
 
 
+def _md(text) -> str:
+    """Text for a markdown table cell: a cell's name holds '|'."""
+    return str(text).replace("|", "\\|")
+
+
 def _fmt(stats: dict | None, digits: int) -> str:
     return "-" if stats is None else f"{stats['median']:.{digits}f} / {stats['p90']:.{digits}f} / {stats['max']:.{digits}f}"
 
@@ -83,17 +88,18 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict) 
              "| cell | runs | landed | rate | Wilson 95 % |", "|---|---|---|---|---|"]
     for c, v in cells.items():
         low, high = v["interval"]
-        lines.append(f"| {c} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] |")
+        lines.append(f"| {_md(c)} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] |")
     lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the figure.", "",
               "![touchdown CDFs](touchdown_cdf.png)", "", "![distributions](distributions.png)", "",
               "| cell | " + " | ".join(DISTRIBUTIONS) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]
     for c, v in cells.items():
-        lines.append(f"| {c} | " + " | ".join(_fmt(v["stats"][name], 2) for name in DISTRIBUTIONS) + " |")
+        lines.append(f"| {_md(c)} | " + " | ".join(_fmt(v["stats"][name], 2) for name in DISTRIBUTIONS) + " |")
     lines += ["", "## Runs that did not land", ""]
     misses = [(c, m) for c, v in cells.items() for m in v["not_landed"]]
     if misses:
         lines += ["| cell | seed | outcome | failure | folder |", "|---|---|---|---|---|"]
-        lines += [f"| {c} | {m['seed']} | {m['outcome']} | {m['failure'] or '-'} | {m['folder']} |" for c, m in misses]
+        lines += [f"| {_md(c)} | {m['seed']} | {m['outcome']} | {_md(m['failure'] or '-')} | {m['folder']} |"
+                  for c, m in misses]
     else:
         lines.append("None.")
     return "\n".join(lines) + "\n"
