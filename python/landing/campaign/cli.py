@@ -28,6 +28,13 @@ from landing import config, paths, provenance
 from landing.campaign import engine, report, spec as campaign_spec, table
 
 CAMPAIGNS = paths.REPO_ROOT / "campaigns"
+SPEC_DIR = Path(__file__).parent / "specs"  # the shipped specs, by name
+
+
+def spec_path(arg: Path) -> Path:
+    """A spec file, or the name of a shipped one (`maps`: landing/campaign/specs/maps.toml)."""
+    shipped = SPEC_DIR / f"{arg}.toml"
+    return shipped if not arg.exists() and shipped.is_file() else arg
 
 
 def default_workers() -> int:
@@ -63,7 +70,8 @@ class Progress:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("spec", type=Path, help="the campaign's spec (TOML)")
+    parser.add_argument("spec", type=Path, help="the campaign's spec (TOML), or the name of a shipped one: "
+                                                + ", ".join(sorted(p.stem for p in SPEC_DIR.glob("*.toml"))))
     parser.add_argument("--out", type=Path, help="campaign folder (default: campaigns/<name>-<time>)")
     parser.add_argument("--workers", type=int, default=default_workers(),
                         help=f"LocalCluster worker processes, one run each at a time (default: cores / 2 = "
@@ -78,7 +86,7 @@ def main(args: argparse.Namespace) -> int:
         print("landing campaign: --workers must be at least 1", file=sys.stderr)
         return 2
     try:
-        spec = campaign_spec.load(args.spec)
+        spec = campaign_spec.load(spec_path(args.spec))
         planned = spec.runs(provenance.code_fingerprint())
     except campaign_spec.SpecError as exc:
         print(f"landing campaign: invalid spec: {exc}", file=sys.stderr)
