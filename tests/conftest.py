@@ -1,17 +1,38 @@
 """Helpers shared by the tests that drive `landing run` as a user would."""
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 
 import lcm
 
 from landing.bus import channels, logs
-from landing.analysis.experiments import Run, execute
 from landing.bus.messages import multirotor_state_t
 from landing.paths import REPO_ROOT
+
+
+@dataclass(frozen=True)
+class Run:
+    """A `landing run` a test makes: what it is, its scenario and its overrides."""
+
+    label: str
+    scenario: str
+    overrides: tuple[str, ...] = ()
+
+
+def execute(run: Run, out) -> dict:
+    """The summary of `run`, made by `landing run` into the folder `out` (its output beside it)."""
+    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", run.scenario, "--out", str(out)]
+    for override in run.overrides:
+        cmd += ["--set", override]
+    with open(out.parent / f"{out.name}.out", "w") as printed:
+        subprocess.run(cmd, stdout=printed, stderr=subprocess.STDOUT, cwd=REPO_ROOT, check=False)
+    assert (out / "summary.json").exists(), f"run {run.label} left no summary; see {out}.out"
+    return json.loads((out / "summary.json").read_text())
 
 
 def execute_runs(runs: dict[str, Run], root) -> dict:
@@ -21,7 +42,7 @@ def execute_runs(runs: dict[str, Run], root) -> dict:
         name, run = item
         out = root / name
         out.mkdir()
-        return name, (execute(run, out, fresh=True), logs.read(out))
+        return name, (execute(run, out), logs.read(out))
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         return dict(pool.map(one, runs.items()))

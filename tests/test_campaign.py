@@ -83,10 +83,36 @@ def test_the_product_of_scenarios_grid_cases_and_seeds(tmp_path):
     runs = campaign_spec.load(_spec(tmp_path, text)).runs("code")
     assert len(runs) == 2 * 2 * 2 * 2 and len({r.key for r in runs}) == 16
     assert runs[0].cell == "cooperative | touchdown.max_deck_tilt=0.01 | ideal link"
+    assert runs[0].label == "ideal link | seed 1"
     assert runs[0].overrides[-2:] == ("touchdown.max_deck_tilt=0.01", "sim.seed=1")
-    assert runs[3].overrides[-2:] == ("link.drop_probability=0.5", "sim.seed=2")
+    assert runs[3].overrides[-2:] == ("touchdown.max_deck_tilt=90.0", "sim.seed=2")  # cases outermost, seeds inner
+    assert runs[8].cell == "cooperative | touchdown.max_deck_tilt=0.01 | lossy link"
+    assert runs[8].overrides[-2:] == ("link.drop_probability=0.5", "sim.seed=1")
     # the key is the resolved scenario's and the code's: another code, other keys
     assert {r.key for r in campaign_spec.load(_spec(tmp_path, text)).runs("other")}.isdisjoint({r.key for r in runs})
+
+
+def test_cases_of_their_own_scenario_and_no_seeds_keep_each_scenario_s_seed(tmp_path):
+    """How `landing experiments` names its studies' runs: a case per run on its own scenario."""
+    text = textwrap.dedent("""\
+        name = "own"
+        description = "cases on their own scenarios, no seeds"
+        [[case]]
+        label = "Calm"
+        scenario = "calm"
+        set = []
+        [[case]]
+        label = "Cooperative, lossy"
+        scenario = "cooperative"
+        set = ["link.drop_probability=0.5"]
+        """)
+    runs = campaign_spec.load(_spec(tmp_path, text)).runs("code")
+    assert [(r.label, r.scenario, r.overrides) for r in runs] == [
+        ("Calm", "calm", ()), ("Cooperative, lossy", "cooperative", ("link.drop_probability=0.5",))]
+    assert runs[0].seed == runs[0].resolved()["sim"]["seed"]
+    no_scenario = text.replace('scenario = "calm"\n', "")
+    with pytest.raises(campaign_spec.SpecError, match="scenarios: missing"):
+        campaign_spec.load(_spec(tmp_path, no_scenario, "other.toml"))
 
 
 def test_the_wilson_interval_is_scipys():

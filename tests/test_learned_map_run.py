@@ -4,10 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import assert_soft_touchdown, completed, execute_runs
+from conftest import Run, assert_soft_touchdown, completed, execute_runs
+from landing.analysis.experiments import EXPERIMENTS
 from landing.models import wave
-from landing.analysis.experiments import OTHER_WAVE, Run
 from landing.wavemap.message import from_message
+
+# the wave-map study's second wave (landing/campaign/specs/wavemap.toml): its calm line and period
+OTHER_WAVE = next(tuple(o for o in c.overrides if not o.startswith("wave_map="))
+                  for c in EXPERIMENTS["wavemap"].cases if c.label == "calm at 15 m, 3.9 s, none")
 
 RUNS = {
     "learned": Run("calm, learned map", "calm", ("wave_map=learned",)),

@@ -6,9 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from conftest import execute_runs
+from conftest import Run, execute_runs
 from landing.bus import logs
-from landing.analysis.experiments import Run
 from landing.bus.run_end import LinkEnd
 from landing.sim.relay import GoalRelay
 

@@ -4,9 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import assert_soft_touchdown, completed, execute_runs
+from conftest import Run, assert_soft_touchdown, completed, execute_runs
 from landing import config
-from landing.analysis.experiments import Run
 from landing.run import summary
 
 # Calm with half its lambda_s lands in rougher water (x = 33 m), where the moment of contact

@@ -16,10 +16,12 @@ readings the three strategies under each reading of the paper's costs (which ter
          stage, what R_s weighs, the Ride-the-Wave weight, eps_1), against the paper's four
          numbers
 
-Every run is an ordinary `landing run` in its own folder, on its own LCM port,
-named by a hash of its resolved scenario and of the code; a folder whose
-summary is complete is reused when the command is repeated with the same
-settings and code (--fresh reruns everything). The command writes one PNG per figure, results.json
+Each study is a campaign spec shipped with the package (landing/campaign/specs/<name>.toml,
+a case per run) and runs through the campaign engine (landing.campaign.engine: a
+LocalCluster of --jobs workers), as `landing campaign` runs it: every run an ordinary
+`landing run` in its own folder, on its own LCM port, named by a hash of its resolved
+scenario and of the code; a folder whose summary is complete is reused when the command
+is repeated with the same settings and code (--fresh reruns everything). The command writes one PNG per figure, results.json
 (each experiment's rows and the stamp of the commit and machine that measured them), results.md
 (every run's figures) and one page per experiment (NAME.md, landing.analysis.results_pages) into
 --out. With --docs DIR it also writes the pages and their rows (experiments.json) into DIR, the
@@ -29,217 +31,54 @@ from those rows without running anything.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import shutil
-import subprocess
 import sys
-import threading
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from landing import config, paths, provenance  # plots selects the Agg backend before pyplot loads
+from landing import paths, provenance  # plots selects the Agg backend before pyplot loads
 from landing.bus import logs
 from landing.analysis import plots, results_pages
+from landing.campaign import cli as campaign_cli, engine, spec as campaign_spec
+from landing.campaign.spec import PlannedRun
 import matplotlib.pyplot as plt  # noqa: E402,I001
 
-LOSS = 10.0  # s, the link outage of Fig. 4
-
-
-@dataclass(frozen=True)
-class Run:
-    label: str
-    scenario: str
-    overrides: tuple[str, ...] = ()
-
-    def resolved(self) -> dict:
-        return config.load(self.scenario, list(self.overrides))
-
-    def key(self) -> str:
-        text = json.dumps(self.resolved(), sort_keys=True) + provenance.code_fingerprint()
-        return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-def _sweep(scenario: str, key: str, values, label: str) -> list[Run]:
-    return [Run(f"{label}={v:g}", scenario, (f"{key}={v!r}",)) for v in values]
-
-
-LAMBDA_S = (0.0, 1e2, 1e3, 1e4, 1e5, 1e6)
-LAMBDA_M_ALTITUDE = (0.0, 3e3, 1e4, 2e4)
-LAMBDA_M_SWEEP = (0.0, 1e3, 3e3, 6e3, 1e4, 1.3e4, 2e4, 3e4)
-# s, landing.hold_time: when J_M^tilt switches on relative to the wave. What
-# lambda_m changes is the wait from that moment, so Fig. 6 samples three
-# phases of f_W's 5 s period; Fig. 5 shows the middle one.
-LATCH_HOLD_TIMES = (1.5, 3.0, 4.5)
-
-
-# The second wave of the wave-map study: the calm line at x = 15 m, between the USV's start
-# and the multirotor's (the paper's is beyond both), and f_W's period 3.9 s instead of 5 s.
-OTHER_WAVE = ("wave.calm_x=15.0", "wave.omega=0.8", "wave.wavenumber=1.0")
-WAVES = {"paper wave": (), "calm at 15 m, 3.9 s": OTHER_WAVE}
+SPEC_DIR = Path(__file__).resolve().parent.parent / "campaign" / "specs"
+# The studies, in the order they run and are tabulated: each is the campaign spec of its name.
+STUDIES = ("fig2", "fig3", "fig4", "fig5", "fig6", "wavemap", "touchdown", "rougher", "readings", "sea", "wind")
+EXPERIMENTS = {name: campaign_spec.load(SPEC_DIR / f"{name}.toml") for name in STUDIES}
 WAVE_MAPS = ("known", "learned", "none")
-# The learned map depends on the tilt sensor's noise: it runs once per seed (the other two
-# do not use the sensor, and the link is ideal: their runs are the same for any seed).
-LEARNED_SEEDS = (1, 2, 3, 4)
 
 
-def _wave_map_runs() -> list[Run]:
-    runs = []
-    for name, overrides in WAVES.items():
-        for kind in WAVE_MAPS:
-            seeds = LEARNED_SEEDS if kind == "learned" else (None,)
-            runs += [Run(f"{name}, {kind}" + (f", seed {seed}" if seed else ""), "calm",
-                         (*overrides, f"wave_map={kind}", *((f"sim.seed={seed}",) if seed else ()))) for seed in seeds]
-    return runs
+def run_all(names: list[str], out: Path, jobs: int, fresh: bool) -> dict[str, list[tuple[PlannedRun, Path, dict]]]:
+    """The studies' runs on a LocalCluster of `jobs` workers, as `landing campaign` runs them; a run
+    two studies share runs once, and one whose folder out/runs/<key> holds a complete summary is
+    reused (unless `fresh`)."""
+    fingerprint = provenance.code_fingerprint()
+    planned = {name: EXPERIMENTS[name].runs(fingerprint) for name in names}
+    every = [p for runs in planned.values() for p in runs]
 
+    def reusable(p: PlannedRun) -> Path | None:
+        folder = out / "runs" / p.key
+        return folder if not fresh and engine.complete(folder) else None
 
-def _lambda_m_runs(values, hold_times) -> list[Run]:
-    return [Run(f"lambda_m={v:g}, latch +{h:g} s", "calm", (f"landing.lambda_m={v!r}", f"landing.hold_time={h!r}"))
-            for h in hold_times for v in values]
-
-
-# Readings of the paper's costs: overrides for all three strategies, and for one of them only.
-# Scaled goal terms stand for the tracking sums' integral (each stage cost times dt = 0.1 s):
-# only the costs' ratios matter. A Ride-the-Wave weight per sample is lambda_s / (N_W + 1).
-ONCE = ("ocp.goal_costs_per_stage=false",)
-ON_SPEEDS = ("usv.R=[0.1,0.1]", "usv.R_thrust=[0.0,0.0]")
-INTEGRAL = (*ONCE, "uav.W=[10000.0,10000.0,1000.0]", "usv.W=[10000.0,0.0]")
-READINGS: dict[str, tuple[tuple[str, ...], dict[str, tuple[str, ...]]]] = {
-    "as written: goal terms once, R_s on the propeller speeds": ((*ONCE, *ON_SPEEDS), {}),
-    "goal terms per stage, R_s on the speeds (the default before)": (ON_SPEEDS, {}),
-    "integral: goal terms x 1/dt, R_s on the speeds": ((*INTEGRAL, *ON_SPEEDS), {"calm": ("usv.lambda_s=1e6",)}),
-    "multirotor at 50 Hz (N = 100), goal terms once, R_s on the speeds":
-        ((*ONCE, *ON_SPEEDS, "uav.horizon_steps=100"), {}),
-    "goal terms once, R_s on the thrusts": (ONCE, {}),
-    "goal terms per stage, R_s on the thrusts (the default)": ((), {}),
-    "integral, R_s on the thrusts": (INTEGRAL, {"calm": ("usv.lambda_s=1e6",)}),
-    "the default with eps_1 = 0.1 m": (("landing.eps1=0.1",), {}),
-    "the default, Ride the Wave at lambda_s per sample": ((), {"ride_the_wave": ("usv.lambda_s=1.01e7",)}),
-    "the default, Ride the Wave at weight 1 per sample (the sum as written)":
-        ((), {"ride_the_wave": ("usv.lambda_s=101.0",)}),
-    "per stage, R_s on the speeds in (rev/s)^2": (("usv.R=[0.002533,0.002533]", "usv.R_thrust=[0.0,0.0]"), {}),
-}
-
-
-def _reading_runs() -> list[Run]:
-    return [Run(f"{name} | {scenario}", scenario, (*common, *only.get(scenario, ())))
-            for name, (common, only) in READINGS.items() for scenario in results_pages.STRATEGIES]
-
-
-# Calm with half its lambda_s lands in rougher water, where the moment of contact matters;
-# without the abort (a deck speed no wave reaches), J_M^tilt alone times it, as in the paper.
-ROUGHER = ("usv.lambda_s=5e4",)
-NO_ABORT = ("landing.abort_deck_speed=100.0",)
-
-
-# The strategies on the real sea (issue 15), each over seeds: the sea, its gusts and the IMU's
-# noise all follow sim.seed.
-SEA_SEEDS = tuple(range(1, 11))
-SEA_CASES = {"Calm, known": (), "Calm, learned": ("wave_map=learned",), "Cooperative": ("usv.strategy=cooperative",),
-             "Ride the Wave, known": ("usv.strategy=ride_the_wave",)}
-
-
-# Calm on the real sea in a mean wind (issue 15 §3), over seeds: the gusts stay the sea scenario's.
-WIND_SPEEDS = (0.0, 5.0, 10.0)  # m/s
-WIND_SEEDS = (1, 2, 3)
-
-
-EXPERIMENTS: dict[str, list[Run]] = {
-    "fig2": [Run("Cooperative", "cooperative"), Run("Calm", "calm"), Run("Ride the Wave", "ride_the_wave")],
-    "fig3": _sweep("calm", "usv.lambda_s", LAMBDA_S, "lambda_s"),
-    "fig4": [
-        Run("loss from 0.02 s", "calm", (f"link.loss_windows=[[0.02, {LOSS}]]",)),
-        Run("loss from 5 s", "calm", (f"link.loss_windows=[[5.0, {LOSS}]]",)),
-    ],
-    "fig5": _lambda_m_runs(LAMBDA_M_ALTITUDE, LATCH_HOLD_TIMES[1:2]),
-    "fig6": _lambda_m_runs(LAMBDA_M_SWEEP, LATCH_HOLD_TIMES),
-    "wavemap": _wave_map_runs(),
-    "touchdown": [
-        Run("Cooperative", "cooperative"),
-        Run("Calm", "calm"),
-        Run("Calm, learned map (seed 1)", "calm", ("wave_map=learned",)),
-        Run("Calm, no map", "calm", ("wave_map=none",)),
-        Run("Ride the Wave", "ride_the_wave"),
-        Run("Calm, loss from 0.02 s", "calm", (f"link.loss_windows=[[0.02, {LOSS}]]",)),
-        Run("Calm, loss from 5 s", "calm", (f"link.loss_windows=[[5.0, {LOSS}]]",)),
-        Run("Calm, 50 % of goals dropped", "calm", ("link.drop_probability=0.5",)),
-        Run("Calm, 200 ms delay, 50 ms jitter", "calm", ("link.delay=0.2", "link.jitter=0.05")),
-        Run("Ride the Wave, learned map (seed 1)", "ride_the_wave", ("wave_map=learned",)),
-    ],
-    "rougher": [
-        Run("lambda_m=0, no abort", "calm", (*ROUGHER, *NO_ABORT, "landing.lambda_m=0.0")),
-        Run("lambda_m=10000 (the default), no abort", "calm", (*ROUGHER, *NO_ABORT)),
-        Run("lambda_m=0, abort on", "calm", (*ROUGHER, "landing.lambda_m=0.0")),
-    ],
-    "readings": _reading_runs(),
-    "sea": [Run(f"{case} | seed {seed}", "sea", (*overrides, f"sim.seed={seed}"))
-            for case, overrides in SEA_CASES.items() for seed in SEA_SEEDS],
-    "wind": [Run(f"wind {speed:g} m/s | seed {seed}", "sea", (f"wind.speed={speed}", f"sim.seed={seed}"))
-             for speed in WIND_SPEEDS for seed in WIND_SEEDS],
-}
-
-
-# --- running ------------------------------------------------------------------
-class Progress:
-    """A one-line progress bar on stderr."""
-
-    def __init__(self, total: int):
-        self.total, self.done, self._lock = total, 0, threading.Lock()
-        self._draw()
-
-    def step(self, note: str) -> None:
-        with self._lock:
-            self.done += 1
-            self._draw(note)
-
-    def _draw(self, note: str = "") -> None:
-        width = 30
-        filled = width * self.done // max(self.total, 1)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} runs {note[:50]:<50}")
-        if self.done == self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
-def _complete(run_dir: Path) -> bool:
-    path = run_dir / "summary.json"
-    return path.exists() and json.loads(path.read_text()).get("complete") is True
-
-
-def execute(run: Run, run_dir: Path, fresh: bool) -> dict:
-    """The summary of `run`, from its folder if already complete there."""
-    if fresh or not _complete(run_dir):
-        cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", run.scenario, "--out", str(run_dir)]
-        for override in run.overrides:
-            cmd += ["--set", override]
-        env = {**os.environ, "PYTHONPATH": str(paths.REPO_ROOT / "python")}
-        with open(run_dir.parent / f"{run_dir.name}.out", "w") as out:
-            subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, check=False)
-    if not (run_dir / "summary.json").exists():
-        raise RuntimeError(f"run {run.label} ({run_dir}) left no summary; see {run_dir}.out")
-    return json.loads((run_dir / "summary.json").read_text())
-
-
-def run_all(names: list[str], out: Path, jobs: int, fresh: bool) -> dict[str, list[tuple[Run, Path, dict]]]:
-    runs = {name: [(r, out / "runs" / r.key()) for r in EXPERIMENTS[name]] for name in names}  # shared runs once
-    unique = {d: r for pairs in runs.values() for r, d in pairs}
-    for d in unique:
-        d.mkdir(parents=True, exist_ok=True)
-    progress = Progress(len(unique))
-
-    def job(item):
-        run_dir, run = item
-        summary = execute(run, run_dir, fresh)
-        progress.step(run.label)
-        return run_dir, summary
-
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        summaries = dict(pool.map(job, unique.items()))
-    return {name: [(r, d, summaries[d]) for r, d in pairs] for name, pairs in runs.items()}
+    client = engine.open_client(jobs, None)
+    progress = campaign_cli.Progress(len({p.key for p in every}))
+    try:
+        records = {r.planned.key: r for r in engine.run_all(client, every, out / "runs", reusable, progress)}
+    finally:
+        progress.close()
+        cluster = client.cluster
+        client.close()
+        cluster.close()
+    missing = [r for r in records.values() if r.summary is None]
+    if missing:
+        r = missing[0]
+        raise RuntimeError(f"run {r.planned.label} ({r.folder}) left no summary: {r.failure}")
+    return {name: [(p, records[p.key].folder, records[p.key].summary) for p in runs] for name, runs in planned.items()}
 
 
 # --- figures -----------------------------------------------------------------
@@ -316,9 +155,10 @@ def _wave_map_comparison(results, path: Path) -> None:
     """The mean f_W over a period at the touchdown spot (how calm the water is where it
     lands) against the time to touchdown, per wave (panel) and wave map (marker), with the
     USV's distance travelled beside each point."""
-    fig, axes = plt.subplots(1, len(WAVES), figsize=(5 * len(WAVES), 4), squeeze=False)
+    waves = _waves(results)
+    fig, axes = plt.subplots(1, len(waves), figsize=(5 * len(waves), 4), squeeze=False)
     markers = dict(zip(WAVE_MAPS, ("o", "s", "^")))  # learned: one point per seed
-    for ax, name in zip(axes[0], WAVES):
+    for ax, name in zip(axes[0], waves):
         for kind, colour in zip(WAVE_MAPS, ("tab:blue", "tab:orange", "tab:green")):
             for i, (run, _, s) in enumerate(r for r in results if r[0].label.startswith(f"{name}, {kind}")):
                 if s["touchdown"] is None:
@@ -333,6 +173,11 @@ def _wave_map_comparison(results, path: Path) -> None:
     plots.save(fig, path)
 
 
+def _waves(results) -> list[str]:
+    """The waves of the wave-map study, in its order: what its labels hold before ", <wave map>"."""
+    return list(dict.fromkeys(run.label.split(", ")[0] for run, _, _ in results))
+
+
 def _learned_against_true(results, path: Path, label: str) -> None:
     """The first run whose label starts with `label` drawn as `landing plot` draws a learned run."""
     _, run_dir, _ = next(r for r in results if r[0].label.startswith(label))
@@ -341,12 +186,17 @@ def _learned_against_true(results, path: Path, label: str) -> None:
 
 def _wave_map_figures(results, out: Path) -> None:
     _wave_map_comparison(results, out / "wavemap_comparison.png")
-    _learned_against_true(results, out / "wavemap_learned.png", f"{next(iter(WAVES))}, learned")
+    _learned_against_true(results, out / "wavemap_learned.png", f"{_waves(results)[0]}, learned")
 
 
 def _sea_figures(results, out: Path) -> None:
     _touchdown_figure(results, out / "sea.png")
-    _learned_against_true(results, out / "sea_wave_map.png", f"Calm, learned | seed {SEA_SEEDS[0]}")
+    _learned_against_true(results, out / "sea_wave_map.png", "Calm, learned | seed")
+
+
+def _loss(results) -> float:
+    """How long (s) Fig. 4's goal link is lost: its first run's loss window."""
+    return results[0][0].resolved()["link"]["loss_windows"][0][1]
 
 
 FIGURES = {
@@ -354,7 +204,8 @@ FIGURES = {
     "fig3": lambda res, out: _scatter(res, lambda s: s["usv_distance"], lambda s: s["mean_f_w_at_touchdown"],
                                       "USV distance travelled (m)", "mean f_W at the touchdown spot (m^2/s^2)",
                                       out / "fig3_lambda_s.png", "lambda_s trade-off (paper Fig. 3)", log_y=True),
-    "fig4": lambda res, out: _panels(res, out / "fig4_link_loss.png", f"Calm with a {LOSS:g} s goal-link loss (paper Fig. 4)"),
+    "fig4": lambda res, out: _panels(res, out / "fig4_link_loss.png",
+                                     f"Calm with a {_loss(res):g} s goal-link loss (paper Fig. 4)"),
     "fig5": lambda res, out: _altitudes(res, out / "fig5_altitude.png"),
     "fig6": lambda res, out: _lambda_m_tradeoff(res, out / "fig6_lambda_m.png"),
     "wavemap": _wave_map_figures,
@@ -431,7 +282,7 @@ def main(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     try:
         done = run_all(names, args.out, jobs, args.fresh)
-    except (config.ConfigError, RuntimeError) as exc:
+    except (campaign_spec.SpecError, RuntimeError) as exc:
         print(f"landing experiments: {exc}", file=sys.stderr)
         return 1
     fresh = {}

@@ -3,7 +3,7 @@
     name = "maps"                          # the campaign's name (its default folder: campaigns/<name>-<time>)
     description = "Calm and Cooperative with the known and the learned map"
     scenarios = ["calm", "cooperative"]    # base scenarios: names in landing/scenarios or files
-    seeds = 20                             # a count (seeds 1..20) or a list ([1, 5, 9]): sim.seed
+    seeds = 20                             # optional: a count (seeds 1..20) or a list ([1, 5, 9]): sim.seed
     set = ["sim.duration=60"]              # optional: overrides every run takes
     [grid]                                 # optional: each a scenario key and the values it takes
     wave_map = ["known", "learned"]
@@ -12,8 +12,12 @@
     [[case]]                               # optional: named sets of overrides, one axis of the product
     label = "50 % of goals dropped"
     set = ["link.drop_probability=0.5"]
+    scenario = "calm"                      # optional: this case on this scenario only
 
-The campaign is the product scenarios x grid x cases x seeds. Every run's scenario
+The campaign is the product cases x scenarios x grid x seeds (without seeds, each run
+keeps its scenario's sim.seed; `scenarios` may be left out when every case names
+its own). A run's label is its case's (else its cell's), with " | seed N" when the
+spec has seeds: the names the studies of `landing experiments` go by. Every run's scenario
 is resolved here, before any run starts, so that a key the schema does not know or
 a value out of its range is refused by name (SpecError: exit 2).
 """
@@ -31,8 +35,9 @@ from landing import config
 
 TOP_KEYS = {"name": str, "description": str, "scenarios": list, "seeds": (int, list), "set": list, "grid": dict,
             "case": list}
-REQUIRED = ("name", "description", "scenarios", "seeds")
-CASE_KEYS = {"label": str, "set": list}
+REQUIRED = ("name", "description")
+CASE_KEYS = {"label": str, "set": list, "scenario": str}
+CASE_REQUIRED = ("label", "set")
 MAX_SEED = 2147483647  # sim.seed's range
 
 
@@ -45,12 +50,23 @@ class PlannedRun:
     """One run of the campaign: its cell, its seed and the `landing run` that makes it."""
 
     cell: str  # "scenario | key=value | ... | case": the runs a success rate is counted over
+    label: str  # the case's label (else the cell), with " | seed N" when the spec has seeds
     scenario: str
     grid: tuple[tuple[str, Any], ...]  # (key, value) of each grid key, in the spec's order
     case: str  # the case's label, "" without cases
-    seed: int
-    overrides: tuple[str, ...]  # --set texts, the seed's last
+    seed: int  # sim.seed of the resolved scenario
+    overrides: tuple[str, ...]  # --set texts, the spec's seed last
     key: str  # hash of the resolved scenario and the code: the run's cache key and folder name
+
+    def resolved(self) -> dict:
+        return config.load(self.scenario, list(self.overrides))
+
+
+@dataclass(frozen=True)
+class Case:
+    label: str  # "" for the one case of a spec without cases
+    overrides: tuple[str, ...]
+    scenario: str | None  # None: the spec's scenarios
 
 
 @dataclass(frozen=True)
@@ -59,26 +75,29 @@ class CampaignSpec:
     name: str
     description: str
     scenarios: tuple[str, ...]
-    seeds: tuple[int, ...]
+    seeds: tuple[int, ...] | None  # None: each scenario's own sim.seed
     fixed: tuple[str, ...]
     grid: tuple[tuple[str, tuple[Any, ...]], ...]
-    cases: tuple[tuple[str, tuple[str, ...]], ...] = field(default=(("", ()),))
+    cases: tuple[Case, ...] = field(default=(Case("", (), None),))
 
     def runs(self, fingerprint: str) -> list[PlannedRun]:
-        """Every run, cells in the order scenario, grid (last key fastest), case; seeds innermost."""
+        """Every run, in the order case, scenario, grid (last key fastest), seed."""
         keys = [k for k, _ in self.grid]
         planned = []
-        for scenario in self.scenarios:
-            for values in itertools.product(*(v for _, v in self.grid)):
-                grid = tuple(zip(keys, values))
-                for label, case_set in self.cases:
-                    cell = " | ".join([scenario, *(f"{k}={_text(v)}" for k, v in grid), *([label] if label else [])])
-                    base = (*self.fixed, *(f"{k}={_text(v)}" for k, v in grid), *case_set)
-                    for seed in self.seeds:
-                        overrides = (*base, f"sim.seed={seed}")
+        for case in self.cases:
+            for scenario in (case.scenario,) if case.scenario else self.scenarios:
+                for values in itertools.product(*(v for _, v in self.grid)):
+                    grid = tuple(zip(keys, values))
+                    cell = " | ".join([scenario, *(f"{k}={_text(v)}" for k, v in grid),
+                                       *([case.label] if case.label else [])])
+                    base = (*self.fixed, *(f"{k}={_text(v)}" for k, v in grid), *case.overrides)
+                    for seed in self.seeds or (None,):
+                        overrides = (*base, f"sim.seed={seed}") if seed is not None else base
                         cfg = _resolve(self.path, scenario, overrides)
+                        label = case.label or cell
                         text = json.dumps(cfg, sort_keys=True) + fingerprint
-                        planned.append(PlannedRun(cell, scenario, grid, label, seed, overrides,
+                        planned.append(PlannedRun(cell, f"{label} | seed {seed}" if seed is not None else label,
+                                                  scenario, grid, case.label, cfg["sim"]["seed"], overrides,
                                                   hashlib.sha256(text.encode()).hexdigest()[:12]))
         return planned
 
@@ -175,20 +194,20 @@ def _grid(path: Path, table: dict) -> tuple[tuple[str, tuple[Any, ...]], ...]:
     return tuple(grid)
 
 
-def _cases(path: Path, tables: list) -> tuple[tuple[str, tuple[str, ...]], ...]:
+def _cases(path: Path, tables: list) -> tuple[Case, ...]:
     if not tables:
         raise SpecError(f"{path}: case: empty; give at least one [[case]] or leave it out")
     cases = []
     for i, table in enumerate(tables):
         where = f"case[{i}]"
         _check_type(path, where, table, dict)
-        _check_table(path, f"{where}.", table, CASE_KEYS, tuple(CASE_KEYS))
+        _check_table(path, f"{where}.", table, CASE_KEYS, CASE_REQUIRED)
         if not table["label"]:
             raise SpecError(f"{path}: {where}.label: empty")
-        cases.append((table["label"], _overrides(path, f"{where}.set", table["set"])))
-    labels = [label for label, _ in cases]
+        cases.append(Case(table["label"], _overrides(path, f"{where}.set", table["set"]), table.get("scenario")))
+    labels = [(c.label, c.scenario) for c in cases]
     if len(set(labels)) != len(labels):
-        raise SpecError(f"{path}: case: labels repeat: {labels}")
+        raise SpecError(f"{path}: case: a label repeats on one scenario: {[c.label for c in cases]}")
     return tuple(cases)
 
 
@@ -205,9 +224,12 @@ def load(path: Path | str) -> CampaignSpec:
     _check_table(path, "", data, TOP_KEYS, REQUIRED)
     if not data["name"] or "/" in data["name"]:
         raise SpecError(f"{path}: name: {data['name']!r} must be a non-empty name without '/'")
+    cases = _cases(path, data["case"]) if "case" in data else (Case("", (), None),)
+    if "scenarios" not in data and any(c.scenario is None for c in cases):
+        raise SpecError(f"{path}: scenarios: missing (a case names no scenario of its own)")
     return CampaignSpec(
         path=path, name=data["name"], description=data["description"],
-        scenarios=_strings(path, "scenarios", data["scenarios"], allow_empty=False),
-        seeds=_seeds(path, data["seeds"]), fixed=_overrides(path, "set", data.get("set", [])),
-        grid=_grid(path, data["grid"]) if "grid" in data else (),
-        cases=_cases(path, data["case"]) if "case" in data else (("", ()),))
+        scenarios=_strings(path, "scenarios", data["scenarios"], allow_empty=False) if "scenarios" in data else (),
+        seeds=_seeds(path, data["seeds"]) if "seeds" in data else None,
+        fixed=_overrides(path, "set", data.get("set", [])),
+        grid=_grid(path, data["grid"]) if "grid" in data else (), cases=cases)
