@@ -161,7 +161,8 @@ SCHEMA: dict[str, Any] = {
                           "paper's wave: the analytic A_W's)", 0.1, 600),
         "deck_forecast_order": I("-", "where the heave is no one harmonic (an irregular sea): order of the "
                                  "autoregressive model of the measured heave that forecasts the deck; the harmonic "
-                                 "sent is the one nearest that forecast", 1, 50),
+                                 "sent is the one nearest that forecast (0: no forecast, the deck standing at the "
+                                 "window's highest rise)", 0, 50),
         "deck_forecast_span": F("s", "... over how long ahead the forecast is made and the harmonic fitted to it",
                                 0, 10, lo_open=True),
         "fit_budget": I("evaluations", "likelihood evaluations (0.1-0.3 ms each) a hyperparameter fit may take per "

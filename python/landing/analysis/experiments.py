@@ -15,6 +15,9 @@ rougher  Calm at half its lambda_s, landing in rougher water: lambda_m = 0 and 1
 readings the three strategies under each reading of the paper's costs (which terms count per
          stage, what R_s weighs, the Ride-the-Wave weight, eps_1), against the paper's four
          numbers
+sea      each strategy on the real sea (scenario sea) over 10 seeds, and the learned map
+         against the hull's true expected tilt
+wind     Calm on the real sea in a mean wind of 0, 5 and 10 m/s over 3 seeds
 
 Each study is a campaign spec shipped with the package (landing/campaign/specs/<name>.toml,
 a case per run) and runs through the campaign engine (landing.campaign.engine: a
