@@ -111,7 +111,7 @@ def main(args: argparse.Namespace) -> int:
         if cluster is not None:
             cluster.close()
     rows = table.write_csv(records, out / "runs.csv")
-    cells = table.cells(records)
+    cells = table.cells(records, out)
     limits = config.load(planned[0].scenario, list(planned[0].overrides))["touchdown"]
     reused = len({r.planned.key for r in records if r.reused})
     throughput = {"wall_s": time.monotonic() - start, "workers": workers, "ran": distinct - reused, "reused": reused}

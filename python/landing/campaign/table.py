@@ -34,11 +34,15 @@ def _flat(prefix: str, value, out: dict) -> None:
         out[prefix] = json.dumps(value) if isinstance(value, list) else value
 
 
+def _folder(record: RunRecord, base: Path) -> str:
+    """The run's folder, relative to the campaign's when inside it."""
+    return str(record.folder.relative_to(base)) if record.folder.is_relative_to(base) else str(record.folder)
+
+
 def row(record: RunRecord, base: Path) -> dict:
     """One run's row: who it is, how it went, its grid values and every figure of its summary."""
     p = record.planned
-    out = {"cell": p.cell, "scenario": p.scenario, "case": p.case, "seed": p.seed,
-           "folder": str(record.folder.relative_to(base)) if record.folder.is_relative_to(base) else str(record.folder),
+    out = {"cell": p.cell, "scenario": p.scenario, "case": p.case, "seed": p.seed, "folder": _folder(record, base),
            "key": p.key, "status": record.status, "failure": record.failure, "attempts": record.attempts,
            "reused": record.reused}
     for key, value in p.grid:
@@ -80,9 +84,9 @@ DISTRIBUTIONS = {
 }
 
 
-def cells(records: list[RunRecord]) -> dict[str, dict]:
+def cells(records: list[RunRecord], base: Path) -> dict[str, dict]:
     """Per cell, in the plan's order: its runs, how many landed, the rate and its Wilson interval,
-    each distribution's values, and the runs that did not land."""
+    each distribution's values, and the runs that did not land (folders relative to `base`)."""
     out: dict[str, dict] = {}
     for r in records:
         c = out.setdefault(r.planned.cell, {"runs": 0, "landed": 0, "values": {k: [] for k in DISTRIBUTIONS},
@@ -94,7 +98,7 @@ def cells(records: list[RunRecord]) -> dict[str, dict]:
         else:
             outcome = s.get("outcome") if s else "failed"
             c["not_landed"].append({"seed": r.planned.seed, "outcome": outcome, "failure": r.failure,
-                                    "folder": str(r.folder)})
+                                    "folder": _folder(r, base)})
         for name, read in DISTRIBUTIONS.items():
             value = read(s) if s else None
             if value is not None:
