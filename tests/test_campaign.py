@@ -211,3 +211,15 @@ def test_a_scheduler_and_two_workers_finish_the_campaign_when_one_worker_is_kill
                 os.killpg(p.pid, signal.SIGTERM)
                 p.wait(timeout=30)
 
+
+
+def test_every_shipped_spec_resolves_and_names_its_runs_once():
+    """The shipped specs (the studies of `landing experiments` among them) resolve run by run,
+    each study's labels are distinct (its page's rows), and the studies are the experiments'."""
+    from landing.analysis.experiments import EXPERIMENTS, STUDIES
+    from landing.campaign.cli import SPEC_DIR
+
+    for path in sorted(SPEC_DIR.glob("*.toml")):
+        runs = campaign_spec.load(path).runs("code")
+        assert runs and len({r.label for r in runs}) == len(runs), path
+    assert set(EXPERIMENTS) == set(STUDIES) and all((SPEC_DIR / f"{s}.toml").is_file() for s in STUDIES)
