@@ -91,7 +91,7 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict) 
         lines.append(f"| {_md(c)} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] |")
     lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the figure.", "",
               "![touchdown CDFs](touchdown_cdf.png)", "", "![distributions](distributions.png)", "",
-              "| cell | " + " | ".join(DISTRIBUTIONS) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]
+              "| cell | " + " | ".join(map(_md, DISTRIBUTIONS)) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]
     for c, v in cells.items():
         lines.append(f"| {_md(c)} | " + " | ".join(_fmt(v["stats"][name], 2) for name in DISTRIBUTIONS) + " |")
     lines += ["", "## Runs that did not land", ""]

@@ -88,7 +88,7 @@ class CampaignSpec:
             for scenario in (case.scenario,) if case.scenario else self.scenarios:
                 for values in itertools.product(*(v for _, v in self.grid)):
                     grid = tuple(zip(keys, values))
-                    cell = " | ".join([scenario, *(f"{k}={_text(v)}" for k, v in grid),
+                    cell = " | ".join([scenario, *(f"{k}={_shown(v)}" for k, v in grid),
                                        *([case.label] if case.label else [])])
                     base = (*self.fixed, *(f"{k}={_text(v)}" for k, v in grid), *case.overrides)
                     for seed in self.seeds or (None,):
@@ -111,6 +111,11 @@ def _text(value: Any) -> str:
     if isinstance(value, list):
         return "[" + ", ".join(_text(v) for v in value) + "]"
     return repr(value)
+
+
+def _shown(value: Any) -> str:
+    """A value as a cell's name shows it: strings bare."""
+    return value if isinstance(value, str) else _text(value)
 
 
 def _resolve(path: Path, scenario: str, overrides: tuple[str, ...]) -> dict:
