@@ -154,6 +154,12 @@ def test_a_local_cluster_runs_the_campaign_and_a_repeat_reuses_it(tmp_path):
     assert len(rows) == 4 and {r["attempts"] for r in rows} == {"1"} and {r["reused"] for r in rows} == {"False"}
     _check_against_summaries(out, rows)
     assert sorted(p.name for p in (out / "runs").iterdir()) == sorted(r["key"] for r in rows)  # no partial left
+    # tabulated again without running: the same rows and rates
+    before = (out / "report.md").read_text()
+    again = _campaign(path, "--out", out, "--report-only", timeout=120)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert _rows(out) == rows and "Tabulated by `landing campaign" in (out / "report.md").read_text()
+    assert before.split("## Success rate")[1] == (out / "report.md").read_text().split("## Success rate")[1]
     # a new campaign folder of the same name beside it: every run found finished, none run again
     again = _campaign(path, "--out", tmp_path / "short-2", "--workers", 1)
     assert again.returncode == 0, again.stdout + again.stderr

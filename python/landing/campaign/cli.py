@@ -79,6 +79,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://host:8786, "
                                                                "instead of a LocalCluster")
     parser.add_argument("--fresh", action="store_true", help="rerun every run, finished or not")
+    parser.add_argument("--report-only", action="store_true",
+                        help="run nothing: tabulate the campaign folder --out again from its runs.csv and run folders "
+                             "(after a change to the report)")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -91,6 +94,8 @@ def main(args: argparse.Namespace) -> int:
     except campaign_spec.SpecError as exc:
         print(f"landing campaign: invalid spec: {exc}", file=sys.stderr)
         return 2
+    if args.report_only:
+        return report_only(args, spec, planned)
     out = args.out or CAMPAIGNS / f"{spec.name}-{datetime.now():%Y%m%d-%H%M%S}"
     out.mkdir(parents=True, exist_ok=True)
     distinct = len({p.key for p in planned})
@@ -110,14 +115,33 @@ def main(args: argparse.Namespace) -> int:
         client.close()
         if cluster is not None:
             cluster.close()
-    rows = table.write_csv(records, out / "runs.csv")
-    cells = table.cells(records, out)
-    limits = config.load(planned[0].scenario, list(planned[0].overrides))["touchdown"]
     reused = len({r.planned.key for r in records if r.reused})
     throughput = {"wall_s": time.monotonic() - start, "workers": workers, "ran": distinct - reused, "reused": reused}
     command = f"landing campaign {args.spec}" + (f" --scheduler {args.scheduler}" if args.scheduler else
                                                  f" --workers {args.workers}")
-    path = report.write(spec, cells, limits, provenance.stamp(command), rows, throughput, out)
+    return tabulate(spec, planned, records, out, provenance.stamp(command), throughput)
+
+
+def tabulate(spec, planned, records, out: Path, stamp: str, throughput: dict | None) -> int:
+    """runs.csv, report.md and its figures into `out`."""
+    rows = table.write_csv(records, out / "runs.csv")
+    cells = table.cells(records, out)
+    limits = config.load(planned[0].scenario, list(planned[0].overrides))["touchdown"]
+    path = report.write(spec, cells, limits, stamp, rows, throughput, out)
     failed = sum(r.status != "ok" for r in records)
     print(f"landing campaign: {len(records)} runs, {failed} failed; {out / 'runs.csv'}, {path}")
     return 0
+
+
+def report_only(args: argparse.Namespace, spec, planned) -> int:
+    if args.out is None:
+        print("landing campaign: --report-only needs the campaign folder as --out", file=sys.stderr)
+        return 2
+    try:
+        records = table.read_csv(planned, args.out)
+    except ValueError as exc:
+        print(f"landing campaign: {exc}", file=sys.stderr)
+        return 2
+    stamp = provenance.stamp(f"landing campaign {args.spec} --out {args.out} --report-only").replace(
+        "Measured by", "Tabulated by") + " The runs are those runs.csv lists, each as its summary.json has it."
+    return tabulate(spec, planned, records, args.out, stamp, None)

@@ -77,13 +77,14 @@ def _fmt(stats: dict | None, digits: int) -> str:
     return "-" if stats is None else f"{stats['median']:.{digits}f} / {stats['p90']:.{digits}f} / {stats['max']:.{digits}f}"
 
 
-def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict) -> str:
+def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict | None) -> str:
     """report.md: what was run, the success rates, the distributions and the runs that did not land."""
     failed = sum(1 for r in rows if r["status"] != "ok")
+    how = (f"{throughput['ran']} run now and {throughput['reused']} reused, in {throughput['wall_s']:.0f} s "
+           f"on {throughput['workers']} workers" if throughput else "tabulated again from the runs runs.csv lists")
     lines = [f"# Campaign `{spec.name}`", "", spec.description, "", stamp, "",
-             f"{len(rows)} runs ({len({r['key'] for r in rows})} distinct), {failed} failed to run; "
-             f"{throughput['ran']} run now and {throughput['reused']} reused, in {throughput['wall_s']:.0f} s "
-             f"on {throughput['workers']} workers. Every run's figures: `runs.csv`.", "",
+             f"{len(rows)} runs ({len({r['key'] for r in rows})} distinct), {failed} failed to run; {how}. "
+             "Every run's figures: `runs.csv`.", "",
              "## Success rate", "", "![success rate](success_rate.png)", "",
              "| cell | runs | landed | rate | Wilson 95 % |", "|---|---|---|---|---|"]
     for c, v in cells.items():
@@ -105,7 +106,8 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict) 
     return "\n".join(lines) + "\n"
 
 
-def write(spec, cells: dict, limits: dict, stamp: str, rows: list[dict], throughput: dict, out: Path) -> Path:
+def write(spec, cells: dict, limits: dict, stamp: str, rows: list[dict], throughput: dict | None,
+          out: Path) -> Path:
     success_rate_figure(cells, out / "success_rate.png")
     touchdown_cdf_figure(cells, limits, out / "touchdown_cdf.png")
     distributions_figure(cells, out / "distributions.png")

@@ -4,12 +4,14 @@ from __future__ import annotations
 import csv
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 from statistics import NormalDist
 
 import numpy as np
 
 from landing.campaign.engine import RunRecord
+from landing.campaign.spec import PlannedRun
 
 Z95 = NormalDist().inv_cdf(0.975)  # 1.96: the two-sided 95 % normal quantile
 LEAD = ("cell", "scenario", "case", "seed", "folder", "key", "status", "failure", "attempts", "reused")
@@ -51,6 +53,29 @@ def row(record: RunRecord, base: Path) -> dict:
     summary.pop("overrides", None)  # the row's own columns say them
     _flat("", summary, out)
     return out
+
+
+def read_csv(planned: list[PlannedRun], out: Path) -> list[RunRecord]:
+    """The records of a finished campaign folder, from its runs.csv (in the plan's order) and the
+    run folders it lists, for the plan of the same spec: each row must be its planned run's
+    (scenario, case, seed). The row's key is kept: it is the key the run was made under."""
+    path = out / "runs.csv"
+    if not path.exists():
+        raise ValueError(f"{out}: no runs.csv to tabulate")
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    if len(rows) != len(planned):
+        raise ValueError(f"{path}: {len(rows)} rows, the spec plans {len(planned)} runs")
+    records = []
+    for p, r in zip(planned, rows):
+        if (r["scenario"], r["case"], int(r["seed"])) != (p.scenario, p.case, p.seed):
+            raise ValueError(f"{path}: row {r['cell']} seed {r['seed']} is not the spec's run {p.cell} seed {p.seed}")
+        folder = Path(r["folder"]) if Path(r["folder"]).is_absolute() else out / r["folder"]
+        summary_path = folder / "summary.json"
+        summary = json.loads(summary_path.read_text()) if summary_path.exists() else None
+        records.append(RunRecord(replace(p, key=r["key"]), folder, r["status"], r["failure"], int(r["attempts"]),
+                                 r["reused"] == "True", summary))
+    return records
 
 
 def write_csv(records: list[RunRecord], path: Path) -> list[dict]:
