@@ -158,7 +158,9 @@ def test_a_local_cluster_runs_the_campaign_and_a_repeat_reuses_it(tmp_path):
     before = (out / "report.md").read_text()
     again = _campaign(path, "--out", out, "--report-only", timeout=120)
     assert again.returncode == 0, again.stdout + again.stderr
-    assert _rows(out) == rows and "Tabulated by `landing campaign" in (out / "report.md").read_text()
+    tabulated = (out / "report.md").read_text()
+    assert _rows(out) == rows and "Tabulated again by `landing campaign" in tabulated
+    assert "Measured by `landing campaign" in tabulated and "4 run now and 0 reused" in tabulated  # kept
     assert before.split("## Success rate")[1] == (out / "report.md").read_text().split("## Success rate")[1]
     # a new campaign folder of the same name beside it: every run found finished, none run again
     again = _campaign(path, "--out", tmp_path / "short-2", "--workers", 1)

@@ -143,5 +143,15 @@ def report_only(args: argparse.Namespace, spec, planned) -> int:
         print(f"landing campaign: {exc}", file=sys.stderr)
         return 2
     stamp = provenance.stamp(f"landing campaign {args.spec} --out {args.out} --report-only").replace(
-        "Measured by", "Tabulated by") + " The runs are those runs.csv lists, each as its summary.json has it."
-    return tabulate(spec, planned, records, args.out, stamp, None)
+        "Measured by", "Tabulated again by") + " The runs are those runs.csv lists, each as its summary.json has it."
+    return tabulate(spec, planned, records, args.out, " ".join([*measured_by(args.out / "report.md"), stamp]), None)
+
+
+def measured_by(report_path: Path) -> list[str]:
+    """What the folder's report said of the campaign that made its runs: its stamp and how the runs ran."""
+    if not report_path.exists():
+        return []
+    lines = report_path.read_text().splitlines()
+    kept = [line for line in lines if line.startswith("Measured by")]
+    kept += [line.split("; ", 1)[1].split(". Every run")[0] + "." for line in lines if " run now and " in line]
+    return kept
