@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import lcm
 
+from landing import config
 from landing.bus import channels, logs
 from landing.bus.messages import multirotor_state_t
 from landing.paths import REPO_ROOT
@@ -22,6 +23,9 @@ class Run:
     label: str
     scenario: str
     overrides: tuple[str, ...] = ()
+
+    def resolved(self) -> dict:
+        return config.load(self.scenario, list(self.overrides))
 
 
 def execute(run: Run, out) -> dict:

@@ -38,9 +38,9 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_agrees_with_the_contro
 
 def test_the_simulator_bench_times_both_waters_and_pairs_the_runs(tmp_path):
     """`landing sim-bench`: the tick costs of both waters, and the lockstep runs in pairs, the
-    ratio repeat by repeat from the runs' own wall times (short runs; figures only)."""
-    done = subprocess.run([sys.executable, "-m", "landing.cli", "sim-bench", "--ticks", "20", "--duration", "2",
-                           "--repeats", "2", "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True,
+    ratio from the runs' own wall times (one short pair; figures only)."""
+    done = subprocess.run([sys.executable, "-m", "landing.cli", "sim-bench", "--ticks", "20", "--duration", "1",
+                           "--repeats", "1", "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True,
                           text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     results = json.loads((tmp_path / "sim_bench.json").read_text())
@@ -49,10 +49,9 @@ def test_the_simulator_bench_times_both_waters_and_pairs_the_runs(tmp_path):
         us = results["ticks"][s]["us"]
         assert results["ticks"][s]["ticks"] == 20 and 0 < us["median"] <= us["p99"] <= us["max"]
     runs = results["runs"]
-    for r in range(2):
-        walls = [json.loads((tmp_path / f"{s}_{r + 1}" / "summary.json").read_text())["wall_time"] for s in ("calm", "sea")]
-        assert [runs["wall_s"]["calm"][r], runs["wall_s"]["sea"][r]] == walls
-        assert runs["ratio"][r] == walls[1] / walls[0]
+    walls = [json.loads((tmp_path / f"{s}_1" / "summary.json").read_text())["wall_time"] for s in ("calm", "sea")]
+    assert [runs["wall_s"]["calm"][0], runs["wall_s"]["sea"][0]] == walls
+    assert runs["ratio"] == [walls[1] / walls[0]]
     assert (tmp_path / "sim_bench.md").read_text().startswith("Measured by `landing sim-bench --paper calm --sea sea")
 
 

@@ -90,15 +90,19 @@ def test_the_readings_page_gives_the_paper_s_four_numbers_per_reading():
 
 
 def test_the_sea_page_counts_each_case_s_outcomes_over_its_seeds():
-    runs = [row("Calm, known | seed 1", "sea", v_rel_z=-0.1, deck_tilt_deg=1.0, x=37.0),
-            row("Calm, known | seed 2", "sea", v_rel_z=-0.3, deck_tilt_deg=3.0, x=39.0),
+    """...and beside each case's touchdowns, how well the deck forecast did against a standing deck."""
+    deck = [dict(deck_rmse_height=h, deck_rmse_height_still=3 * h, deck_rmse_v_z=2 * h, deck_rmse_v_z_still=4 * h)
+            for h in (0.01, 0.03, 0.02)]
+    runs = [row("Calm, known | seed 1", "sea", v_rel_z=-0.1, deck_tilt_deg=1.0, x=37.0, **deck[0]),
+            row("Calm, known | seed 2", "sea", v_rel_z=-0.3, deck_tilt_deg=3.0, x=39.0, **deck[1]),
             row("Calm, known | seed 3", "sea", outcome="hard_landing", landed=False, v_rel_z=-0.6, deck_tilt_deg=2.0,
-                x=38.0, time_to_land=4.0),
+                x=38.0, time_to_land=4.0, **deck[2]),
             row("Cooperative | seed 1", "sea", outcome="no_touchdown", landed=False, v_rel_z=None, deck_tilt_deg=None,
                 x=None, time_to_land=None)]
     lines = table(results_pages.page("sea", entry(*runs)))
-    assert lines[2] == ("| Calm, known | 3 | landed 2, hard_landing 1 | 0.30 (0.60) | 2.00 (3.00) | 2.00 (4.00) | 38.0 |")
-    assert lines[3] == "| Cooperative | 1 | no_touchdown 1 | - | - | - | - |"
+    assert lines[2] == ("| Calm, known | 3 | landed 2, hard_landing 1 | 0.30 (0.60) | 2.00 (3.00) | 2.00 (4.00) | 38.0 "
+                        "| 0.020 (0.030) | 0.060 (0.090) | 0.040 (0.060) | 0.080 (0.120) |")
+    assert lines[3] == "| Cooperative | 1 | no_touchdown 1 | - | - | - | - | - | - | - | - |"
 
 
 def test_the_committed_rows_keep_no_run_folder():
