@@ -59,7 +59,7 @@ def speed_figures(status: logs.Series, period_s: float) -> dict:
     ms = status["solve_time_us"][solving] / 1000.0
     iterations = status["iterations"][solving]
     eval_ms = np.array([m.eval_time_us for m, s in zip(status.messages, solving) if s]) / 1000.0
-    peak = max((m.peak_rss_kb for m in status.messages), default=0)
+    peak = float(status["peak_rss_kb"].max()) if len(status) else 0.0
     return {
         "solves": int(solving.sum()),
         "cold_ms": float(ms[0]) if ms.size else None,

@@ -33,6 +33,11 @@ class Series:
         return len(self.t)
 
 
+# a controller's status (controller_status_t), either vehicle's
+STATUS_FIELDS = ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
+                 "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
+                 "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches",
+                 "peak_rss_kb")
 # channel key -> fields extracted as arrays
 FIELDS = {
     "UAV_STATE": ("position", "velocity", "quaternion"),
@@ -43,12 +48,8 @@ FIELDS = {
     "USV_GOAL": ("sequence", "position", "heave_amplitude", "heave_frequency", "heave_phase", "landing_possible"),
     "UAV_GOAL_RELAYED": ("sequence", "position", "heave_amplitude", "heave_frequency", "heave_phase", "landing_possible"),
     "USV_GOAL_RELAYED": ("sequence", "position", "heave_amplitude", "heave_frequency", "heave_phase", "landing_possible"),
-    "UAV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
-                   "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
-                   "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches"),
-    "USV_STATUS": ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "failures",
-                   "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
-                   "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches"),
+    "UAV_STATUS": STATUS_FIELDS,
+    "USV_STATUS": STATUS_FIELDS,
     "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "n_observations", "fitted_utime"),
 }
 

@@ -89,6 +89,8 @@ def controller_figures(status: logs.Series, periods: VehicleEnd | None) -> dict:
         **{k: int(status[k][solving][-1]) if solving.any() else 0
            for k in ("linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches")},
         "peer_goal_age_max": float(ages.max()) if ages.size else None,
+        # the process's peak resident memory, as its last status has it (a restarted one: the largest)
+        "peak_rss_mb": float(status["peak_rss_kb"].max()) / 1024.0 if len(status) else None,
     }
 
 
