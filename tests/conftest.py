@@ -13,6 +13,7 @@ import lcm
 from landing import config
 from landing.bus import channels, logs
 from landing.bus.messages import multirotor_state_t
+from landing.campaign.engine import run_command
 from landing.paths import REPO_ROOT
 
 
@@ -30,9 +31,7 @@ class Run:
 
 def execute(run: Run, out) -> dict:
     """The summary of `run`, made by `landing run` into the folder `out` (its output beside it)."""
-    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", run.scenario, "--out", str(out)]
-    for override in run.overrides:
-        cmd += ["--set", override]
+    cmd = run_command(run.scenario, out, run.overrides)
     with open(out.parent / f"{out.name}.out", "w") as printed:
         subprocess.run(cmd, stdout=printed, stderr=subprocess.STDOUT, cwd=REPO_ROOT, check=False)
     assert (out / "summary.json").exists(), f"run {run.label} left no summary; see {out}.out"

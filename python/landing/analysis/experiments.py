@@ -68,15 +68,12 @@ def run_all(names: list[str], out: Path, jobs: int, fresh: bool) -> dict[str, li
         folder = out / "runs" / p.key
         return folder if not fresh and engine.complete(folder) else None
 
-    client = engine.open_client(jobs, None)
     progress = campaign_cli.Progress(len({p.key for p in every}))
     try:
-        records = {r.planned.key: r for r in engine.run_all(client, every, out / "runs", reusable, progress)}
+        with engine.client(jobs, None) as client:
+            records = {r.planned.key: r for r in engine.run_all(client, every, out / "runs", reusable, progress)}
     finally:
         progress.close()
-        cluster = client.cluster
-        client.close()
-        cluster.close()
     missing = [r for r in records.values() if r.summary is None]
     if missing:
         r = missing[0]

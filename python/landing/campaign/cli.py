@@ -101,8 +101,7 @@ def main(args: argparse.Namespace) -> int:
     distinct = len({p.key for p in planned})
     print(f"landing campaign: {spec.name}: {len(planned)} runs ({distinct} distinct) into {out}", file=sys.stderr)
     start = time.monotonic()
-    client = engine.open_client(args.workers, args.scheduler)
-    try:
+    with engine.client(args.workers, args.scheduler) as client:
         workers = len(client.scheduler_info()["workers"])
         print(f"landing campaign: Dask dashboard at {client.dashboard_link} ({workers} workers)", file=sys.stderr)
         progress = Progress(distinct)
@@ -110,11 +109,6 @@ def main(args: argparse.Namespace) -> int:
             records = engine.run_all(client, planned, out / "runs", reuse_finder(out, spec.name, args.fresh), progress)
         finally:
             progress.close()
-    finally:
-        cluster = client.cluster
-        client.close()
-        if cluster is not None:
-            cluster.close()
     reused = len({r.planned.key for r in records if r.reused})
     throughput = {"wall_s": time.monotonic() - start, "workers": workers, "ran": distinct - reused, "reused": reused}
     command = f"landing campaign {args.spec}" + (f" --scheduler {args.scheduler}" if args.scheduler else

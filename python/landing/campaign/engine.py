@@ -18,7 +18,8 @@ import shutil
 import subprocess
 import sys
 import uuid
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -72,9 +73,7 @@ def execute_run(scenario: str, overrides: tuple[str, ...], key: str, runs_dir: s
     earlier = sorted(runs.glob(f"{key}.*{PARTIAL}"))  # what attempts on dead workers left
     partial = runs / f"{key}.{uuid.uuid4().hex[:8]}{PARTIAL}"
     partial.mkdir(parents=True)
-    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", scenario, "--out", str(partial)]
-    for override in overrides:
-        cmd += ["--set", override]
+    cmd = run_command(scenario, partial, overrides)
     env = {**os.environ, "PYTHONPATH": str(paths.REPO_ROOT / "python")}
     with open(partial / RUN_LOG, "w") as log:
         code = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, check=False).returncode
@@ -89,13 +88,26 @@ def execute_run(scenario: str, overrides: tuple[str, ...], key: str, runs_dir: s
             "attempts": len(earlier) + 1}
 
 
-def open_client(workers: int, scheduler: str | None) -> Client:
-    """A client of the cluster at `scheduler`, or of a LocalCluster of `workers` one-thread processes."""
+@contextmanager
+def client(workers: int, scheduler: str | None) -> Iterator[Client]:
+    """A client of the cluster at `scheduler`, or of a LocalCluster of `workers` one-thread
+    processes that closes with it."""
     if scheduler:
-        return Client(scheduler)
+        with Client(scheduler) as c:
+            yield c
+        return
     with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
-    return Client(cluster)
+    with cluster, Client(cluster) as c:
+        yield c
+
+
+def run_command(scenario: str, out: Path, overrides: Iterable[str]) -> list[str]:
+    """The `landing run` of one run into the folder `out`."""
+    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", scenario, "--out", str(out)]
+    for override in overrides:
+        cmd += ["--set", override]
+    return cmd
 
 
 def _read(planned: PlannedRun, folder: Path, result: dict, reused: bool) -> RunRecord:

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from landing import paths, provenance
-from landing.campaign import spec as campaign_spec
+from landing.campaign import engine, spec as campaign_spec
 from landing.campaign.cli import spec_path
 
 
@@ -34,10 +34,8 @@ def one_after_another(planned: list[campaign_spec.PlannedRun], out: Path) -> flo
     """Wall time (s) of the runs as plain `landing run` processes, one after another."""
     start = time.monotonic()
     for p in planned:
-        cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", p.scenario, "--out", str(out / p.key)]
-        for override in p.overrides:
-            cmd += ["--set", override]
-        subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run(engine.run_command(p.scenario, out / p.key, p.overrides), check=False,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.monotonic() - start
 
 
