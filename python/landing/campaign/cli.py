@@ -16,6 +16,7 @@ that fails is a row with its failure.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -28,6 +29,7 @@ from landing import config, paths, provenance
 from landing.campaign import engine, report, spec as campaign_spec, table
 
 CAMPAIGNS = paths.REPO_ROOT / "campaigns"
+MEASURED = "campaign.json"  # in the campaign folder: the stamp and the timing of the campaign that made its runs
 SPEC_DIR = Path(__file__).parent / "specs"  # the shipped specs, by name
 
 
@@ -113,7 +115,9 @@ def main(args: argparse.Namespace) -> int:
     throughput = {"wall_s": time.monotonic() - start, "workers": workers, "ran": distinct - reused, "reused": reused}
     command = f"landing campaign {args.spec}" + (f" --scheduler {args.scheduler}" if args.scheduler else
                                                  f" --workers {args.workers}")
-    return tabulate(spec, planned, records, out, provenance.stamp(command), throughput)
+    stamp = provenance.stamp(command)
+    (out / MEASURED).write_text(json.dumps({"stamp": stamp, "throughput": throughput}, indent=2) + "\n")
+    return tabulate(spec, planned, records, out, stamp, throughput)
 
 
 def tabulate(spec, planned, records, out: Path, stamp: str, throughput: dict | None) -> int:
@@ -138,14 +142,7 @@ def report_only(args: argparse.Namespace, spec, planned) -> int:
         return 2
     stamp = provenance.stamp(f"landing campaign {args.spec} --out {args.out} --report-only").replace(
         "Measured by", "Tabulated again by") + " The runs are those runs.csv lists, each as its summary.json has it."
-    return tabulate(spec, planned, records, args.out, " ".join([*measured_by(args.out / "report.md"), stamp]), None)
+    measured = json.loads((args.out / MEASURED).read_text()) if (args.out / MEASURED).exists() else {}
+    return tabulate(spec, planned, records, args.out, " ".join(filter(None, [measured.get("stamp"), stamp])),
+                    measured.get("throughput"))
 
-
-def measured_by(report_path: Path) -> list[str]:
-    """What the folder's report said of the campaign that made its runs: its stamp and how the runs ran."""
-    if not report_path.exists():
-        return []
-    lines = report_path.read_text().splitlines()
-    kept = [line for line in lines if line.startswith("Measured by")]
-    kept += [line.split("; ", 1)[1].split(". Every run")[0] + "." for line in lines if " run now and " in line]
-    return kept
