@@ -3,8 +3,11 @@
 
 set(LANDING_VEHICLES uav usv)
 
-# Executables find libipopt (and its MUMPS, BLAS) in the casadi wheel without LD_LIBRARY_PATH.
-set(CMAKE_BUILD_RPATH "${CASADI_DIR}")
+add_subdirectory(blas)
+
+# Executables find libipopt (and its MUMPS) in the casadi wheel without LD_LIBRARY_PATH, and
+# the reference BLAS's stand-in (blas/CMakeLists.txt) before the wheel's OpenBLAS.
+set(CMAKE_BUILD_RPATH "${LANDING_BLAS_DIR};${CASADI_DIR}")
 
 add_library(landing_ipopt SHARED IMPORTED)
 set_target_properties(landing_ipopt PROPERTIES
@@ -52,7 +55,9 @@ add_library(landing_ocp STATIC
   ocp/shooting_nlp.cpp
   ocp/sparsity.cpp)
 target_include_directories(landing_ocp PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/ocp")
-target_link_libraries(landing_ocp PUBLIC landing_ipopt)
+# The stand-in first, kept though no symbol of it is used (blas/CMakeLists.txt).
+target_link_libraries(landing_ocp PUBLIC "-Wl,--push-state,--no-as-needed" landing_reference_blas
+                      "-Wl,--pop-state" landing_ipopt)
 target_compile_options(landing_ocp PRIVATE -Wall -Wextra)
 
 # Every vehicle by name, for the tools and tests.

@@ -30,6 +30,8 @@ need python3-venv python3 -c 'import ensurepip'                     # make venv
 need cmake command -v cmake
 need g++ command -v g++
 need make command -v make
+need libblas3 sh -c 'ldconfig -p | grep -q libblas.so.3'              # the controllers' BLAS (cpp/blas)
+need liblapack3 sh -c 'ldconfig -p | grep -q liblapack.so.3'
 
 if ((${#missing[@]})); then
   echo "setup-system: missing Debian packages: ${missing[*]}"

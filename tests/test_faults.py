@@ -144,6 +144,8 @@ def test_real_time_caps_every_solve_below_its_period_and_reports_deadline_misses
         capped = status["return_status"] == summary.MAX_WALL_TIME_EXCEEDED
         assert c["capped"] == capped.sum()
         assert c["peak_rss_mb"] == status["peak_rss_kb"].max() / 1024 and c["peak_rss_mb"] > 0
+        # the reference BLAS stands in for OpenBLAS, whose warm-up alone made 130 MB (cpp/blas)
+        assert c["peak_rss_mb"] <= 40
         assert (status["solve_time_us"][capped] >= 0.99e6 * cap).all()
         # an answer is on time only if it came within its period: never more of them than solves that short
         assert c["on_time"] <= (np.isin(status["mode"], summary.SOLVING) & (status["solve_time_us"] < 1e6 * period)).sum()
