@@ -16,6 +16,7 @@ from landing.bus.messages import controller_status_t, sim_event_t
 
 # the Cooperative multirotor is descending onto the deck from t = 5.4 s
 DESCENDING = 5.8  # s
+MAX_WALL_TIME_EXCEEDED = -5  # Ipopt's ApplicationReturnStatus Maximum_WallTime_Exceeded (IpReturnCodes_inc.h)
 
 
 def _summary(out):
@@ -139,10 +140,10 @@ def test_real_time_caps_every_solve_below_its_period_and_reports_deadline_misses
         _periods_add_up(c)
         states = len(log[f"{vehicle.upper()}_STATE"])
         assert c["periods"] in (states - 1, states)  # one period per state sent; the last may be open
-        # a capped solve is one Ipopt stopped at its wall-time cap: it ran at least that long
+        # with no iteration budget, a capped solve is one Ipopt stopped at its wall-time cap: it ran at least that long
         status = log[f"{vehicle.upper()}_STATUS"]
-        capped = status["return_status"] == summary.MAX_WALL_TIME_EXCEEDED
-        assert c["capped"] == capped.sum()
+        capped = status["capped"].astype(bool)
+        assert c["capped"] == capped.sum() and (status["return_status"][capped] == MAX_WALL_TIME_EXCEEDED).all()
         assert c["peak_rss_mb"] == status["peak_rss_kb"].max() / 1024 and c["peak_rss_mb"] > 0
         # the reference BLAS stands in for OpenBLAS, whose warm-up alone made 130 MB (cpp/blas)
         assert c["peak_rss_mb"] <= 40

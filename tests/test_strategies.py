@@ -6,7 +6,7 @@ import pytest
 
 from conftest import Run, assert_soft_touchdown, completed, execute_runs
 from landing import config
-from landing.run import summary
+from landing.run import settings, summary
 
 # Calm with half its lambda_s lands in rougher water (x = 33 m), where the moment of contact
 # matters; without the abort, J_M^tilt alone times it, as in the paper.
@@ -27,6 +27,9 @@ RUNS = {
     # Fig. 6 in Calm's own water: lambda_m <= 1.3e4 lands at once (the window is calm), larger waits
     "calm_lambda_m_2e4": Run("calm, lambda_m = 2e4", "calm", ("landing.lambda_m=2e4",)),
     "calm_lambda_m_3e4": Run("calm, lambda_m = 3e4", "calm", ("landing.lambda_m=3e4",)),
+    # the real-time budget: two Ipopt iterations a warm solve, for both controllers
+    "calm_budget_2": Run("calm, 2 iterations a period", "calm",
+                         ("uav.realtime.max_iterations=2", "usv.realtime.max_iterations=2")),
 }
 
 
@@ -142,3 +145,25 @@ def test_an_untimed_landing_gives_up_rough_contacts_climbs_back_and_lands_within
         after = (uav.t >= t) & (uav.t <= t + 2.5)
         z = uav["position"][after, 2]
         assert z.max() > z[0] + 0.5 and z.max() > hold
+
+
+def test_with_two_iterations_a_period_calm_still_meets_and_lands_where_it_did(runs):
+    capped, full = completed(runs, "calm_budget_2"), completed(runs, "calm")
+    assert capped["outcome"] == "landed"  # within every [touchdown] limit
+    assert capped["consensus_time"] is not None and capped["consensus_time"] < full["consensus_time"] + 1.0
+    assert abs(capped["touchdown"]["x"] - full["touchdown"]["x"]) < 0.5
+    cfg = config.load("calm", list(RUNS["calm_budget_2"].overrides))
+    log = runs["calm_budget_2"][1]
+    for vehicle in ("uav", "usv"):
+        lower, upper = next(row for row in settings.table(vehicle) if row.key == "bounds.u").value(cfg)
+        c = capped["controllers"][vehicle]
+        assert c["capped_applied"] > 0 and c["capped_applied"] <= c["capped"]
+        status = log[f"{vehicle.upper()}_STATUS"]
+        applied = [m for m in status.messages if m.capped and m.mode == summary.controller_status_t.MODE_RUNNING]
+        assert len(applied) == c["capped_applied"]
+        assert all(m.iterations == 2 for m in status.messages if m.capped)
+        assert max(m.constraint_violation for m in applied) <= cfg[vehicle]["realtime"]["max_violation"]
+        # a capped iterate is an interior point: its inputs keep their bounds (to Ipopt's relaxation)
+        inputs = np.array([m.predicted_inputs for m in applied])
+        slack = 1e-6 * (1 + np.abs(np.array([lower, upper])))
+        assert (inputs >= np.array(lower) - slack[0]).all() and (inputs <= np.array(upper) + slack[1]).all()

@@ -152,6 +152,8 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.solve_time_us = s.solve_time_us;
   msg.iterations = s.iterations;
   msg.return_status = s.return_status;
+  msg.capped = s.capped;
+  msg.constraint_violation = s.constraint_violation;
   msg.failures = s.failures;
   msg.rejected_messages = std::accumulate(s.rejections.begin(), s.rejections.end(), int32_t{0});
   msg.n_rejection_reasons = bus::kRejectionCount;

@@ -38,6 +38,18 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
 // bench's Python, 580 MB after its baselines).
 constexpr int kPeakRssEvery = 50;  // steps between readings of the peak RSS (1 s at 50 Hz)
 
+// The warm solves' options: the scenario's, with max_iter at the per-period budget if there is one.
+IpoptOptions warm_ipopt_options(const ControllerSettings& settings) {
+  IpoptOptions options = settings.ipopt;
+  const int budget = settings.realtime.max_iterations;
+  if (budget > 0) {
+    const auto it = options.find("max_iter");
+    const int* max_iter = it == options.end() ? nullptr : std::get_if<int>(&it->second);
+    options["max_iter"] = max_iter ? std::min(*max_iter, budget) : budget;
+  }
+  return options;
+}
+
 long peak_rss_kb() {
   std::ifstream status("/proc/self/status");
   std::string line;
@@ -55,7 +67,7 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
       dt_(static_param(settings.param, "dt").at(0)),
       self_(self),
       hooks_(std::move(hooks)),
-      solver_(ocp, settings.horizon_steps, settings.ipopt, settings.ipopt),
+      solver_(ocp, settings.horizon_steps, settings.ipopt, warm_ipopt_options(settings)),
       goal_(settings.initial_goal) {
   OcpInstance& instance = solver_.instance();
   for (const auto& [name, values] : settings.param) instance.set_param(name, values);
@@ -254,6 +266,8 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   if (settings_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
   s.return_status = static_cast<int32_t>(r.status);
+  s.capped = r.capped();
+  s.constraint_violation = r.constraint_violation;
   const LinearSolverCounts linear = solver_.linear_solver_counts();
   s.linear_solver_fallbacks = static_cast<int32_t>(linear.fallbacks);
   s.inertia_checks = static_cast<int32_t>(linear.inertias_compared + linear.singular_mismatches);
@@ -262,7 +276,13 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   s.peer_goal_age = peer_goal_age(utime);
 
   std::vector<double> u0 = r.u0;
-  if (r.success() && clamp_usable(u0, settings_.bounds.u)) {
+  // A capped warm iterate, once a solve has converged (there is a plan), is the best this period can
+  // give: applied if it is close enough to feasible. A capped solve that never descended from a
+  // converged one (a cold start, or warm starts from it) fails.
+  const bool continues_a_plan = r.warm && !plan_inputs_.empty();
+  const bool usable = r.success() || (r.capped() && continues_a_plan &&
+                                      r.constraint_violation <= settings_.realtime.max_violation);
+  if (usable && clamp_usable(u0, settings_.bounds.u)) {
     consecutive_failures_ = 0;
     failsafe_reference_.reset();
     goal_ = r.goal;

@@ -81,6 +81,8 @@ struct Status {
   int32_t solve_time_us = 0;
   int32_t iterations = 0;
   int32_t return_status = 0;
+  bool capped = false;              // stopped at its iteration or wall-time cap
+  double constraint_violation = 0;  // the largest, at the solution or iterate (the constraints' units)
   int32_t failures = 0;
   Rejections rejections{};
   bool tilt_active = false;

@@ -147,6 +147,7 @@ void OcpSolver::fill_result(Ipopt::ApplicationReturnStatus status, bool warm,
   result_.eval_time_us = static_cast<long long>(nlp_->eval_seconds() * 1e6);
   result_.solve_time_us = std::chrono::duration_cast<std::chrono::microseconds>(elapsed).count();
   result_.objective = nlp_->objective();
+  result_.constraint_violation = nlp_->constraint_violation();
   result_.w = w;
   copy_block(w, l.goal(), l.ngoal, result_.goal.data());
   copy_block(w, l.u(0), l.nu, result_.u0.data());

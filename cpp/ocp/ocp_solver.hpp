@@ -57,6 +57,7 @@ struct SolveResult {
   long long solve_time_us = 0;  // wall time of the Ipopt call
   long long eval_time_us = 0;   // of which in the generated functions (the rest is Ipopt's own work)
   double objective = 0.0;
+  double constraint_violation = 0.0;  // the largest at w (ShootingNlp::constraint_violation)
   std::vector<double> w;       // the primal solution, NlpLayout order
   std::vector<double> goal;    // ngoal
   std::vector<double> u0;      // nu: the input to apply
@@ -65,6 +66,11 @@ struct SolveResult {
   std::vector<CostValue> costs;
 
   bool success() const { return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level; }
+  // Stopped at max_iter, max_cpu_time or max_wall_time: w is Ipopt's last iterate.
+  bool capped() const {
+    return status == Ipopt::Maximum_Iterations_Exceeded || status == Ipopt::Maximum_CpuTime_Exceeded ||
+           status == Ipopt::Maximum_WallTime_Exceeded;
+  }
 };
 
 class OcpSolver {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 #include <utility>
 
@@ -288,7 +289,19 @@ void ShootingNlp::finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, 
   std::copy(z_U, z_U + n, solution_.z_upper.begin());
   std::copy(lambda, lambda + m, solution_.lambda.begin());
   values_valid_ = derivatives_valid_ = false;
-  evaluate_values(x);  // the cost of each group at the solution
+  evaluate_values(x);  // the cost of each group (and g) at the solution
+  constraint_violation_ = violation_of_g();
+}
+
+double ShootingNlp::violation_of_g() const {
+  double v = 0.0;
+  for (double g : g_) v = std::max(v, -g);  // every row is h >= 0 or an equality
+  const auto equalities = [&](int row) {
+    for (int i = row; i < row + layout_.nx; ++i) v = std::max(v, std::fabs(g_[i]));
+  };
+  equalities(layout_.init_rows());
+  for (int k = 0; k < layout_.horizon; ++k) equalities(layout_.stage_rows(k));
+  return v;
 }
 
 }  // namespace landing

@@ -32,6 +32,8 @@ class ShootingNlp : public Ipopt::TNLP {
   int iterations() const { return iterations_; }
   double objective() const { return objective_; }
   const std::vector<double>& costs() const { return costs_; }
+  // The largest violation of the constraints there: |g| of the equalities, max(0, -h) of h >= 0.
+  double constraint_violation() const { return constraint_violation_; }
   // Wall time spent in the generated functions since the last prepare(), s.
   double eval_seconds() const { return eval_seconds_; }
   // The bounds on w that get_bounds_info hands to Ipopt.
@@ -76,6 +78,7 @@ class ShootingNlp : public Ipopt::TNLP {
   const double* gather(const Term& term, const double* w);
   bool evaluate_values(const double* w);
   bool evaluate_derivatives(const double* w);
+  double violation_of_g() const;
   void invalidate_if(bool new_x);
   double weight(const Term& term) const { return term.weight ? *term.weight : 1.0; }
 
@@ -100,6 +103,7 @@ class ShootingNlp : public Ipopt::TNLP {
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   int iterations_ = 0;
   double objective_ = 0.0;
+  double constraint_violation_ = 0.0;
 };
 
 }  // namespace landing

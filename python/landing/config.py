@@ -88,6 +88,19 @@ def _horizon_schema() -> dict:
     }
 
 
+def _realtime_schema() -> dict:
+    return {
+        "max_iterations": I("iterations", "the work of one control period: Ipopt iterations of a warm solve at most "
+                            "(its max_iter; the primal-dual iterate is carried into the next period's warm start, "
+                            "as real-time-iteration schemes do). A cold solve keeps ipopt.max_iter. 0: no budget",
+                            0, 10000),
+        "max_violation": F("m, m/s, rad", "a solve stopped at a cap (max_iterations, or ipopt.max_wall_time in real "
+                           "time) applies its iterate if no constraint is violated by more than this (the dynamics' "
+                           "defects, in the states' units); otherwise it is a failed solve and the plan is held",
+                           0, 1e3),
+    }
+
+
 AREA = 1e4  # m, bound of any coordinate anywhere
 
 SCHEMA: dict[str, Any] = {
@@ -241,6 +254,7 @@ SCHEMA: dict[str, Any] = {
         "body_rate_bounds": V(3, "rad/s", "bounds on |wx|, |wy|, |wz| (0 holds the heading)", 0, 100),
         "speed_bounds": V(3, "m/s", "bounds on |vx|, |vy|, |vz| in the prediction (vz: how fast it may descend)",
                           0, 100),
+        "realtime": _realtime_schema(),
         "ipopt": _ipopt_schema(),
     },
     "usv": {
@@ -259,6 +273,7 @@ SCHEMA: dict[str, Any] = {
                       ("cooperative", "calm", "ride_the_wave")),
         "lambda_s": F("-", "weight of the USV tilt term (calm and ride_the_wave)", 0, 1e12),
         "calm_samples": I("-", "N_W of (20): f_W samples over one wave period (N_W + 1 points)", 1, 10000),
+        "realtime": _realtime_schema(),
         "ipopt": _ipopt_schema(),
     },
 }

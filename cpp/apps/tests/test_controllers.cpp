@@ -3,6 +3,7 @@
 #include <array>
 #include <string>
 
+#include "IpReturnCodes.hpp"
 #include "controller_fixtures.hpp"
 #include "ocp_problem.hpp"
 #include "landing_conditions.hpp"
@@ -64,6 +65,38 @@ Goal peer_goal(Sender sender, int64_t sequence, const Vec3& position, bool landi
   g.position = position;
   g.landing_possible = landing_possible;
   return g;
+}
+
+// Every warm solve gets one iteration (realtime.max_iterations) while the goals travel to meet,
+// so each stops at its budget; capped iterates are applied if within max_violation of feasible.
+struct BudgetRun {
+  ControllerSettings config;
+  std::vector<VehicleStep> steps;
+};
+
+BudgetRun budget_run(double max_violation) {
+  UavSettings settings = uav_settings("uav", uav_ocp());
+  settings.controller.realtime.max_iterations = 1;
+  settings.controller.realtime.max_violation = max_violation;
+  UavController uav(uav_ocp(), settings);
+  BudgetRun run{settings.controller, {}};
+  MultirotorState state = uav_start();
+  run.steps.push_back(uav.step(state));
+  CHECK(uav.on_peer_goal(peer_goal(Sender::Usv, 1, {45.0, 0.0, 0.0})));
+  for (int k = 1; k <= 5; ++k) {  // at the stages' midpoints: a held plan's stage k is unambiguous
+    state = uav_state(run.steps.back().status.predicted_states[1], k * kDtUs + kDtUs / 2);
+    run.steps.push_back(uav.step(state));
+  }
+  return run;
+}
+
+// Ipopt may end a little outside a bound (bound_relax_factor); the controller clamps that much.
+bool within_relaxed(const std::vector<double>& u, const BlockBounds& b) {
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const double slack_lo = 1e-6 * (1 + std::fabs(b.lower[i])), slack_hi = 1e-6 * (1 + std::fabs(b.upper[i]));
+    if (!(b.lower[i] - slack_lo <= u[i] && u[i] <= b.upper[i] + slack_hi)) return false;
+  }
+  return true;
 }
 
 bool solved(const Status& s) { return s.mode == Mode::Running && (s.return_status == 0 || s.return_status == 1); }
@@ -144,6 +177,43 @@ TEST(uav_goal_moves_toward_a_fixed_usv_goal) {
     std::printf("  step %d: goal %.3f %.3f %.3f, %.3f m from the holding point (%.3f m before)\n", k,
                 out.goal.position[0], out.goal.position[1], out.goal.position[2], now, before);
     CHECK(now < before - 1.0);
+  }
+}
+
+TEST(a_warm_solve_at_its_iteration_budget_applies_its_iterate_within_the_input_bounds) {
+  const BudgetRun run = budget_run(1e3);
+  const double h_d = uav_settings("uav", uav_ocp()).landing.h_d;
+  const Vec3 holding_point{45.0, 0.0, h_d};
+  CHECK(solved(run.steps[0].status) && run.steps[0].status.iterations > 1);  // the cold solve has no budget
+  double before = distance(run.steps[0].goal.position, holding_point);
+  for (std::size_t k = 1; k < run.steps.size(); ++k) {
+    const VehicleStep& out = run.steps[k];
+    const Status& s = out.status;
+    CHECK(s.capped && s.iterations == 1 && s.return_status == Ipopt::Maximum_Iterations_Exceeded);
+    CHECK(s.mode == Mode::Running && s.failures == 0);
+    for (const std::vector<double>& u : s.predicted_inputs) CHECK(within_relaxed(u, run.config.bounds.u));
+    CHECK(within(out.command.input, run.config.bounds.u));
+    for (std::size_t i = 0; i < out.command.input.size(); ++i) {
+      CHECK_NEAR(out.command.input[i], s.predicted_inputs[0][i], 1e-5);
+    }
+    // one iteration a period, each from the last: the goal keeps travelling to meet the peer's
+    const double now = distance(out.goal.position, holding_point);
+    std::printf("  step %zu: violation %.2e, goal %.3f m from the holding point (%.3f m before)\n", k,
+                s.constraint_violation, now, before);
+    CHECK(now < before);
+    before = now;
+  }
+}
+
+TEST(a_capped_iterate_further_from_feasible_than_max_violation_is_a_failed_solve) {
+  const BudgetRun run = budget_run(0.0);
+  const std::vector<std::vector<double>>& plan = run.steps[0].status.predicted_inputs;
+  for (std::size_t k = 1; k < run.steps.size(); ++k) {
+    const VehicleStep& out = run.steps[k];
+    CHECK(out.status.capped && out.status.constraint_violation > 0.0);
+    CHECK(out.status.mode == Mode::HoldPrevious && out.status.failures == static_cast<int>(k));
+    for (std::size_t i = 0; i < out.command.input.size(); ++i) CHECK_NEAR(out.command.input[i], plan[k][i], 1e-6);
+    CHECK(out.goal.position == run.steps[0].goal.position);  // the last success's goal stays in force
   }
 }
 

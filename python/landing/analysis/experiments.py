@@ -51,7 +51,8 @@ import matplotlib.pyplot as plt  # noqa: E402,I001
 
 SPEC_DIR = Path(__file__).resolve().parent.parent / "campaign" / "specs"
 # The studies, in the order they run and are tabulated: each is the campaign spec of its name.
-STUDIES = ("fig2", "fig3", "fig4", "fig5", "fig6", "wavemap", "touchdown", "rougher", "readings", "sea", "wind")
+STUDIES = ("fig2", "fig3", "fig4", "fig5", "fig6", "wavemap", "touchdown", "rougher", "readings", "sea", "wind",
+           "iteration_budget")
 EXPERIMENTS = {name: campaign_spec.load(SPEC_DIR / f"{name}.toml") for name in STUDIES}
 WAVE_MAPS = ("known", "learned", "none")
 
@@ -254,7 +255,9 @@ def _row(s: dict) -> dict:
         **{f"deck_{k}": (s.get("deck_prediction") or {}).get(k)
            for k in ("rmse_height", "rmse_v_z", "rmse_height_still", "rmse_v_z_still")},
         "controllers": {v: {"median_ms": c["solve_ms"]["median"], "p99_ms": c["solve_ms"]["p99"],
-                            "iterations_median": c["iterations_median"], "failures": c["failures"]}
+                            "max_ms": c["solve_ms"]["max"], "solves": c["solves"],
+                            "iterations_median": c["iterations_median"], "failures": c["failures"],
+                            "capped": c["capped"], "capped_applied": c["capped_applied"]}
                         for v, c in s["controllers"].items()},
     }
 

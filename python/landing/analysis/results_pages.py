@@ -54,12 +54,15 @@ def _consensus(r: dict) -> str:
     return "-" if r["consensus_time"] is None else f"t = {r['consensus_time']:.2f} s, x = {r['consensus_x']:.1f} m"
 
 
+def _of_controller(vehicle: str, text: Callable[[dict], str]) -> Cell:
+    """A cell of one controller's figures in a row."""
+    return lambda r: text(r["controllers"][vehicle])
+
+
 def _solves(vehicle: str) -> Cell:
-    def cell(r: dict) -> str:
-        c = r["controllers"][vehicle]
-        return (f"median {_num(c['median_ms'], '.2f', ' ms')}, p99 {_num(c['p99_ms'], '.1f', ' ms')}; "
-                f"{_num(c['iterations_median'], 'g')} iterations (median); {c['failures']} failures")
-    return cell
+    return _of_controller(vehicle, lambda c: f"median {_num(c['median_ms'], '.2f', ' ms')}, "
+                          f"p99 {_num(c['p99_ms'], '.1f', ' ms')}; {_num(c['iterations_median'], 'g')} iterations "
+                          f"(median); {c['failures']} failures")
 
 
 def _wall(r: dict) -> str:
@@ -122,6 +125,22 @@ LAMBDA_S_TRADE: dict[str, Cell] = {
     "deck tilt (deg)": DECK_TILT,
     "attempts (aborts)": _attempts,
     "touchdown": _touchdown_at,
+}
+
+def _budget(vehicle: str) -> Cell:
+    return _of_controller(vehicle, lambda c: f"{c['capped']} ({c['capped_applied']}) of {c['solves']}; "
+                          f"{c['failures']} failures; p99 {_num(c['p99_ms'], '.1f', ' ms')}, "
+                          f"max {_num(c['max_ms'], '.1f', ' ms')}")
+
+
+BUDGET: dict[str, Cell] = {
+    "outcome": _outcome,
+    "goals agree (x within 0.1 m)": _consensus,
+    "touchdown": _touchdown_at,
+    "v_rel,z (m/s)": _field("v_rel_z", ".2f"),
+    "deck tilt (deg)": DECK_TILT,
+    "`uav_mpc` capped (applied) of solves": _budget("uav"),
+    "`usv_mpc` capped (applied) of solves": _budget("usv"),
 }
 
 LAMBDA_M_WAIT: dict[str, Cell] = {
@@ -278,6 +297,12 @@ PAGES: dict[str, tuple[str, str, Callable[[list[dict]], list[str]]]] = {
              "the re-planning within a prediction step, the rest is the wind its MPC does not know).",
              lambda rows: _over_seeds(rows, {"tracking error rms (mm): median (worst)": lambda runs: _median_worst(
                  runs, "uav_prediction_rms_m", lambda v: 1000 * v, ".1f")})),
+    "iteration_budget": ("The real-time iteration budget", "Calm and Cooperative with at most that many Ipopt "
+                         "iterations a warm solve (`uav.realtime.max_iterations`, `usv.realtime.max_iterations`), "
+                         "each capped iterate carried into the next period's warm start and applied if within "
+                         "`realtime.max_violation` of feasible: where the goals agreed, where and how the multirotor "
+                         "touched down, and how many solves stopped at the budget (applied). The solve times are a "
+                         "shared machine's; the bench measures them alone.", lambda rows: _per_run(rows, BUDGET)),
     "readings": ("The readings of the paper's costs", "The three strategies under each reading of the paper's costs, "
                  "against the paper's four numbers.", _readings),
 }

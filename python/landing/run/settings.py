@@ -122,6 +122,8 @@ def common(vehicle: str) -> tuple[Setting, ...]:
         derived("control_period", "number", "s", f"{vehicle}.control_rate",
                 lambda cfg: 1.0 / cfg[vehicle]["control_rate"], lo=0, lo_open=True),
         scenario("step_delay", f"{vehicle}.step_delay"),
+        scenario("realtime.max_iterations", f"{vehicle}.realtime.max_iterations"),
+        scenario("realtime.max_violation", f"{vehicle}.realtime.max_violation"),
         scenario("record_problems", "ocp.record_problems"),
         scenario("check_inertia", "ocp.check_inertia"),
         scenario("wave_map", enum="WaveMapKind"),

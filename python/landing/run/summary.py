@@ -68,7 +68,6 @@ def percentiles(values: np.ndarray, which: dict[str, float] = PERCENTILES) -> di
 SOLVING = (controller_status_t.MODE_RUNNING, controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE)
 VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in rules.SENDERS.items()}
 PERIODS = ("periods", "on_time", "late", "deadline_misses")  # how the simulator saw each state answered
-MAX_WALL_TIME_EXCEEDED = -5  # Ipopt's ApplicationReturnStatus of a solve stopped at max_wall_time (IpReturnCodes_inc.h)
 
 
 def controller_figures(status: logs.Series, periods: VehicleEnd | None) -> dict:
@@ -84,7 +83,10 @@ def controller_figures(status: logs.Series, periods: VehicleEnd | None) -> dict:
         "iterations_median": float(np.median(iterations)) if iterations.size else None,
         **{k: getattr(periods, k) if periods else None for k in PERIODS},
         "failures": int(status["failures"][solving][-1]) if solving.any() else 0,
-        "capped": int((status["return_status"][solving] == MAX_WALL_TIME_EXCEEDED).sum()) if len(status) else 0,
+        # stopped at the iteration budget or the wall-time cap; of those, the ones whose iterate was applied
+        "capped": int(status["capped"][solving].sum()) if len(status) else 0,
+        "capped_applied": int((status["capped"] & (status["mode"] == controller_status_t.MODE_RUNNING)).sum())
+        if len(status) else 0,
         # block_ldl's counts so far, in its last solve's status
         **{k: int(status[k][solving][-1]) if solving.any() else 0
            for k in ("linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches")},
@@ -360,7 +362,8 @@ def format_text(summary: dict) -> str:
             continue
         lines.append(f"{v}_mpc: {c['solves']} solves, median {ms['median']:.2f} ms, p99 {ms['p99']:.2f} ms, "
                      f"max {ms['max']:.2f} ms, iterations {c['iterations_median']:.0f}, "
-                     f"failures {c['failures']}, capped {c['capped']}; periods {c['periods']}: {c['on_time']} on time, "
+                     f"failures {c['failures']}, capped {c['capped']} ({c['capped_applied']} applied); "
+                     f"periods {c['periods']}: {c['on_time']} on time, "
                      f"{c['late']} late, {c['deadline_misses']} missed")
     link = summary["link"]
     if link is not None:
