@@ -6,6 +6,9 @@ parameter vector
 
     P = [p, x_init, s_0, ..., s_{N-1}, t_0, ..., t_{S-1}, weight_0, ..., weight_{S-1}]
 
+`build_stagewise_nlp` gives the same NLP, from the same terms and with the same P, in the
+stage-wise form that FATROP (nlpsol('fatrop')) needs (`StagewiseNlp` says how and why).
+
 `Instance` describes one problem (parameters by block, stage parameters,
 samples, bounds, cold start, Ipopt options); it fills P, the bounds and the
 cold initial guess here, and writes the text file that the C++ tool
@@ -61,23 +64,29 @@ class Instance:
 
 
 @dataclass
-class ShootingNlp:
-    """The NLP of `definition` for a horizon and a number of samples."""
+class _Nlp:
+    """An NLP of `definition` over a horizon: decision vector w, parameters P, objective f, rows g."""
 
     definition: OcpDefinition
     horizon: int
-    n_samples: int
-    sample_group: str
     w: ca.SX
     P: ca.SX
     f: ca.SX
     g: ca.SX
     lbg: np.ndarray
     ubg: np.ndarray
-    costs: dict[str, ca.SX]  # track, coop, tilt
 
     def nlp(self) -> dict:
         return {"x": self.w, "p": self.P, "f": self.f, "g": self.g}
+
+
+@dataclass
+class ShootingNlp(_Nlp):
+    """The NLP of `definition` for a horizon and a number of samples."""
+
+    n_samples: int
+    sample_group: str
+    costs: dict[str, ca.SX]  # track, coop, tilt
 
     def state_slice(self, k: int) -> slice:
         return _state_slice(self.definition, k)
@@ -207,7 +216,7 @@ def build_nlp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str 
 
 
 @dataclass
-class StagewiseNlp:
+class StagewiseNlp(_Nlp):
     """The NLP of `build_nlp` in the stage-wise form a structure-exploiting solver (FATROP) needs.
 
     Each stage k holds z_k = (x_k, goal_k) and u_k (none at N), in the order
@@ -223,20 +232,9 @@ class StagewiseNlp:
     (with the terminal term, which takes the goal too), so no bound or row is repeated.
     """
 
-    definition: OcpDefinition
-    horizon: int
-    w: ca.SX
-    P: ca.SX
-    f: ca.SX
-    g: ca.SX
-    lbg: np.ndarray
-    ubg: np.ndarray
     origin: np.ndarray  # where each variable is in build_nlp's w (a goal copy: the goal)
     bounded: np.ndarray  # the variables that take build_nlp's bounds (the goal only on its last copy)
     structure: dict[str, object]  # FATROP's N, nx, nu, ng (structure_detection = manual)
-
-    def nlp(self) -> dict:
-        return {"x": self.w, "p": self.P, "f": self.f, "g": self.g}
 
     def from_shooting(self, values: np.ndarray) -> np.ndarray:
         """A vector in build_nlp's layout (a start point) in this one's."""
