@@ -1,15 +1,17 @@
-"""Closed-loop speed of the controllers against CasADi's own Ipopt interface.
+"""Closed-loop speed of the controllers against CasADi's own Ipopt and FATROP, and issue 17's targets.
 
-    landing bench [--scenario calm] [--horizon-steps 20 50 100] [--out DIR] [--no-baseline]
+    landing bench [--scenarios calm cooperative | --scenario NAME] [--horizon-steps 20 50 100] [--out DIR]
+                  [--no-baseline] [--no-fatrop] [--no-realtime]
 
-Each horizon N (over the scenario's fixed look-ahead, both vehicles) is one
-ordinary lockstep `landing run`, and the first N runs once more with the wave
-map learned online (wave_map = learned), reported as its own row. For each controller the bench reports its
-solves, the cold first solve, the median, p95, p99 and max of the warm solves,
-Ipopt's iterations, the share of the solve time spent in the generated
-functions (the rest is Ipopt's own work, the linear solver above all), the
-solves longer than the control period (what real time would miss), the peak
-resident memory of the process, and the run's wall time.
+Each horizon N (over the scenario's fixed look-ahead, both vehicles) of the
+first scenario is one ordinary lockstep `landing run`, and the first N runs once
+more with the wave map learned online (wave_map = learned), reported as its own
+row; every other scenario runs the first N only. For each controller the bench
+reports its solves, the cold first solve, the median, p95, p99 and max of the
+warm solves, Ipopt's iterations, the share of the solve time spent in the
+generated functions (the rest is Ipopt's own work, the linear solver above
+all), the solves longer than the control period (what real time would miss),
+the peak resident memory of the process, and the run's wall time.
 
 The baseline is the same OCP solved by CasADi's Python `nlpsol('ipopt')`: in
 the first horizon's run the controllers record every problem they solve with
@@ -22,17 +24,47 @@ z_U = max(0, lam_x0)), so a warm start passes z_U - z_L, and a variable bounded
 on both sides starts with one of its two multipliers; the controller's Ipopt
 gets both. The first horizon runs once more with MUMPS in the controllers
 (`linear_solver = mumps`, the very problems to rounding), so that the ratios
-show the C++ port's share and the linear solver's apart. The ratio baseline /
-controller is printed for the median and the p99, and the difference of the
-first inputs (median and max) shows both solve the same problem. Figures
-only: nothing here asserts a time.
+show the C++ port's share and the linear solver's apart.
+
+The FATROP reference solves the same recorded problems with `nlpsol('fatrop')`,
+the structure-exploiting interior-point solver in the casadi wheel, timed the
+same way. FATROP needs the stage-wise form of the OCP, which
+`landing.ocp.nlp.build_stagewise_nlp` makes from the same definition (the
+shared goal carried as states; see there why). It gets the scenario's tol,
+acceptable_tol, acceptable_iter, max_iter and mu_init. Its warm start is the
+recorded primal point with FATROP's warm_start_init_point: casadi's FATROP
+interface passes no multipliers (lam_g0 and lam_x0 change nothing), so it
+starts without the controller's duals. FATROP's iterations are its Hessian
+evaluations (casadi 3.7.2 reports 0 iterations when it stops at max_iter).
+Its failed solves are counted in its row; its first inputs are compared with
+the controller's over its successful solves only.
+
+For each replay the ratio replay / controller is printed for the median and
+the p99, and the difference of the first inputs (median and max) and of the
+objectives (relative to the controller's: min, median, max) shows both solve
+the same problem. The baseline takes Ipopt's very iterates; FATROP takes its own
+path and its own convergence test (Ipopt tests the problem it scales by its
+gradients, which casadi's FATROP interface offers not), so at the same tol it
+stops at another point near the solution, its objective above or below; on the
+non-convex OCP it may also end at another local optimum.
+
+The targets table sets the figures against issue 17's targets (speed at N = 20
+and N = 100 in each scenario, lockstep; peak resident memory over the
+lockstep runs; deadline misses in one `landing run --scenario calm --realtime`
+with every process pinned to core 0 by `taskset -c 0`, run as a subprocess
+after the rest): met, missed, or not run. Figures only: nothing here asserts a
+time.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import subprocess
 import sys
 import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
@@ -42,9 +74,9 @@ from landing import config, paths, provenance  # plots selects the Agg backend
 from landing.run import launch
 from landing.bus import logs
 from landing.analysis import plots
-from landing.run.summary import SOLVING, percentiles
+from landing.run.summary import PERIODS, SOLVING, percentiles
 from landing.ocp import get_definition
-from landing.ocp.nlp import build_nlp
+from landing.ocp.nlp import build_nlp, build_stagewise_nlp
 import matplotlib.pyplot as plt  # noqa: E402,I001
 
 VEHICLES = ("uav", "usv")
@@ -74,8 +106,24 @@ def speed_figures(status: logs.Series, period_s: float) -> dict:
     }
 
 
-class _Baseline:
-    """nlpsol('ipopt') of one vehicle's OCP, one solver per number of samples, sample group and start (cold, warm)."""
+@dataclass
+class _Replayed:
+    """One recorded problem solved again."""
+
+    wall_ms: float
+    iterations: int
+    u0: np.ndarray
+    objective: float
+    success: bool
+
+
+def _parameters(m) -> np.ndarray:
+    return np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
+
+
+class _Replay(ABC):
+    """An nlpsol of one vehicle's OCP that solves its recorded problems again: one solver per
+    number of samples, sample group and start (cold, warm), each called once untimed when new."""
 
     def __init__(self, vehicle: str, horizon: int, options: dict):
         self.definition = get_definition(vehicle)
@@ -83,65 +131,120 @@ class _Baseline:
         self.options = {k: v for k, v in options.items() if k != "max_wall_time"}  # lockstep: no wall cap
         self._solvers: dict[tuple[int, str, bool], tuple] = {}
 
-    def _solver(self, n_samples: int, sample_group: str, warm: bool) -> tuple:
-        """(solver, nlp, new): `new` the first time this solver is asked for."""
-        key = (n_samples, sample_group, warm)
+    @abstractmethod
+    def _build(self, n_samples: int, sample_group: str, warm: bool) -> tuple[ca.Function, object]:
+        """(solver, its NLP) for one key."""
+
+    @abstractmethod
+    def _arguments(self, m, nlp) -> dict:
+        """The solver's arguments for recorded problem `m`."""
+
+    def _iterations(self, solver: ca.Function) -> int:
+        return int(solver.stats()["iter_count"])
+
+    def solve(self, m) -> _Replayed:
+        key = (m.n_samples, m.sample_group, bool(m.warm))
         new = key not in self._solvers
         if new:
-            nlp = build_nlp(self.definition, self.horizon, n_samples, sample_group)
-            ipopt = {**self.options, "linear_solver": "mumps", "sb": "yes"}
-            if warm:
-                ipopt["warm_start_init_point"] = "yes"
-            solver = ca.nlpsol("baseline", "ipopt", nlp.nlp(), {"ipopt": ipopt, "print_time": False})
-            self._solvers[key] = (solver, nlp)
-        return (*self._solvers[key], new)
-
-    def solve(self, m) -> tuple[float, int, np.ndarray]:
-        """(wall ms, iterations, u_0) of one recorded problem."""
-        solver, nlp, new = self._solver(m.n_samples, m.sample_group, bool(m.warm))
-        parameters = np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
-        args = {"x0": m.w_start, "p": parameters, "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}
-        if m.warm:
-            args["lam_x0"] = np.array(m.z_upper_start) - np.array(m.z_lower_start)
-            args["lam_g0"] = m.lambda_start
+            self._solvers[key] = self._build(*key)
+        solver, nlp = self._solvers[key]
+        args = self._arguments(m, nlp)
         if new:
             solver(**args)  # untimed: the first call of an nlpsol object allocates its workspace
         start = time.perf_counter()
         solution = solver(**args)
         wall_ms = (time.perf_counter() - start) * 1000.0
         w = np.array(solution["x"]).ravel()
-        u0 = w[nlp.input_slice(0)]
-        return wall_ms, int(solver.stats()["iter_count"]), u0
+        return _Replayed(wall_ms, self._iterations(solver), w[nlp.input_slice(0)], float(solution["f"]),
+                         bool(solver.stats()["success"]))
 
 
-def baseline_figures(log: logs.RunLog, vehicle: str, cfg: dict) -> dict:
-    """Solve every recorded problem of `vehicle` again with nlpsol; compare with the controller's."""
+class _Baseline(_Replay):
+    """nlpsol('ipopt') on build_nlp, with the scenario's Ipopt options and MUMPS."""
+
+    def _build(self, n_samples: int, sample_group: str, warm: bool) -> tuple[ca.Function, object]:
+        nlp = build_nlp(self.definition, self.horizon, n_samples, sample_group)
+        ipopt = {**self.options, "linear_solver": "mumps", "sb": "yes"}
+        if warm:
+            ipopt["warm_start_init_point"] = "yes"
+        return ca.nlpsol("baseline", "ipopt", nlp.nlp(), {"ipopt": ipopt, "print_time": False}), nlp
+
+    def _arguments(self, m, nlp) -> dict:
+        args = {"x0": m.w_start, "p": _parameters(m), "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}
+        if m.warm:
+            args["lam_x0"] = np.array(m.z_upper_start) - np.array(m.z_lower_start)
+            args["lam_g0"] = m.lambda_start
+        return args
+
+
+# The scenario's Ipopt options that FATROP has too; its bound pushes stay at FATROP's defaults
+# (Ipopt's warm-start pushes of 1e-6 cost FATROP iterations and solves).
+FATROP_OPTIONS = ("tol", "acceptable_tol", "acceptable_iter", "max_iter", "mu_init")
+NO_BOUND = 1e19  # Ipopt's nlp_upper_bound_inf: the recorded +-1e20 are no bound
+
+
+def _unbounded(bounds) -> np.ndarray:
+    """+-inf for no bound: FATROP's interface makes any finite bound a constraint."""
+    b = np.asarray(bounds, dtype=float)
+    return np.where(b >= NO_BOUND, np.inf, np.where(b <= -NO_BOUND, -np.inf, b))
+
+
+class _Fatrop(_Replay):
+    """nlpsol('fatrop') on build_stagewise_nlp: the same OCP, stage by stage (see its docstring)."""
+
+    def _build(self, n_samples: int, sample_group: str, warm: bool) -> tuple[ca.Function, object]:
+        nlp = build_stagewise_nlp(self.definition, self.horizon, n_samples, sample_group)
+        fatrop = {k: v for k, v in self.options.items() if k in FATROP_OPTIONS} | {"print_level": 0}
+        if warm:
+            fatrop["warm_start_init_point"] = True
+        options = {"structure_detection": "manual", **nlp.structure, "fatrop": fatrop, "print_time": False}
+        return ca.nlpsol("fatrop", "fatrop", nlp.nlp(), options), nlp
+
+    def _arguments(self, m, nlp) -> dict:
+        lower, upper = nlp.bounds(_unbounded(m.w_lower), _unbounded(m.w_upper))
+        return {"x0": nlp.from_shooting(m.w_start), "p": _parameters(m), "lbx": lower, "ubx": upper,
+                "lbg": nlp.lbg, "ubg": nlp.ubg}
+
+    def _iterations(self, solver: ca.Function) -> int:
+        # casadi 3.7.2 reports iter_count 0 when FATROP stops at max_iter; it evaluates one Hessian an iteration
+        return int(solver.stats()["fatrop"]["eval_hess_count"])
+
+
+REPLAYS = {"baseline": _Baseline, "fatrop": _Fatrop}
+
+
+def replay_figures(log: logs.RunLog, vehicle: str, cfg: dict, replay: type[_Replay]) -> dict:
+    """Solve every recorded problem of `vehicle` again with `replay`; compare its successful solves
+    with the controller's first input and objective."""
     problems = log.messages(f"{vehicle.upper()}_PROBLEM")
     if not problems:
         return {"solves": 0}
-    baseline = _Baseline(vehicle, cfg[vehicle]["horizon_steps"], cfg[vehicle]["ipopt"])
+    solver = replay(vehicle, cfg[vehicle]["horizon_steps"], cfg[vehicle]["ipopt"])
     status = log[f"{vehicle.upper()}_STATUS"]
-    applied = {m.state_utime: m.predicted_inputs[0] for m in status.messages if m.n_inputs}
-    ms, iterations, du = [], [], []
-    for m in problems:
-        wall, it, u0 = baseline.solve(m)
-        ms.append(wall)
-        iterations.append(it)
-        if m.utime in applied:
-            du.append(float(np.max(np.abs(u0 - np.array(applied[m.utime])))))
-    ms = np.array(ms)
-    return {"solves": len(problems), "cold_ms": float(ms[0]), "warm_ms": percentiles(ms[1:], SPEED_PERCENTILES),
-            "iterations": {"median": float(np.median(iterations[1:])), "max": int(max(iterations[1:]))},
-            "u0_difference": {"median": float(np.median(du)), "max": float(np.max(du))} if du else None}
+    controller = {m.state_utime: (np.array(m.predicted_inputs[0]), sum(m.cost_values))
+                  for m in status.messages if m.n_inputs}
+    replayed = [solver.solve(m) for m in problems]
+    compared = [(r, *controller[m.utime]) for m, r in zip(problems, replayed) if r.success and m.utime in controller]
+    du = [float(np.max(np.abs(r.u0 - u))) for r, u, _ in compared]
+    dj = [(r.objective - j) / max(1.0, abs(j)) for r, _, j in compared]
+    ms = np.array([r.wall_ms for r in replayed])
+    iterations = [r.iterations for r in replayed[1:]]
+    return {"solves": len(problems), "failures": sum(not r.success for r in replayed), "cold_ms": float(ms[0]),
+            "warm_ms": percentiles(ms[1:], SPEED_PERCENTILES),
+            "iterations": {"median": float(np.median(iterations)) if iterations else None,
+                           "max": max(iterations) if iterations else None},
+            "u0_difference": {"median": float(np.median(du)), "max": float(np.max(du))} if du else None,
+            "objective_difference": {"min": float(np.min(dj)), "median": float(np.median(dj)),
+                                     "max": float(np.max(dj))} if dj else None}
 
 
 def _overrides(n: int, record: bool) -> list[str]:
     return [f"uav.horizon_steps={n}", f"usv.horizon_steps={n}", f"ocp.record_problems={'true' if record else 'false'}"]
 
 
-def _bench_run(scenario: str, overrides: list[str], run_dir: Path, record: bool, what: str) -> dict:
-    """One lockstep run and the figures of both controllers (with the baseline if `record`)."""
-    print(f"landing bench: {scenario}, {what}{' (recording problems for the baseline)' if record else ''}",
+def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list[str], what: str) -> dict:
+    """One lockstep run and the figures of both controllers, with the named replays of its recorded problems."""
+    print(f"landing bench: {scenario}, {what}{' (recording problems for ' + ', '.join(replays) + ')' if replays else ''}",
           file=sys.stderr)
     summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False)
     cfg = config.load(str(run_dir / "scenario.json"))
@@ -149,26 +252,108 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, record: bool,
              "outcome": summary["outcome"], "wave_map": cfg["wave_map"], "controllers": {}}
     for v in VEHICLES:
         entry["controllers"][v] = speed_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
-        if record:
-            entry["controllers"][v]["baseline"] = baseline_figures(log, v, cfg)
+        for name in replays:
+            entry["controllers"][v][name] = replay_figures(log, v, cfg, REPLAYS[name])
     return entry
 
 
-def run_bench(scenario: str, horizons: list[int], out: Path, baseline: bool) -> dict:
-    """The horizon sweep, then the first horizon again with the wave map learned online."""
-    results = {"scenario": scenario, "machine": provenance.machine(), "commit": provenance.commit(), "horizons": {}}
-    for i, n in enumerate(horizons):
-        results["horizons"][str(n)] = _bench_run(scenario, _overrides(n, baseline and i == 0), out / f"N{n}",
-                                                 baseline and i == 0, f"N = {n}")
-    n = horizons[0]
+REALTIME_SCENARIO = "calm"  # the target's real-time run
+PINNED = ("taskset", "-c", "0")  # every process of the run on core 0: the children inherit the affinity
+
+
+def _pinned_realtime_run(run_dir: Path) -> dict:
+    """`landing run --realtime` of Calm under taskset, as a subprocess; its periods, or why it failed."""
+    command = ["landing", "run", "--scenario", REALTIME_SCENARIO, "--realtime"]
+    entry = {"command": " ".join([*PINNED, *command]), "run": str(run_dir)}
+    print(f"landing bench: {entry['command']}", file=sys.stderr)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(paths.REPO_ROOT / "python"),
+                                                                       os.environ.get("PYTHONPATH")]))}
+    done = subprocess.run([*PINNED, sys.executable, "-m", "landing.cli", *command[1:], "--out", str(run_dir)],
+                          capture_output=True, text=True, env=env)
+    if done.returncode != 0:
+        return {**entry, "failure": f"exit status {done.returncode}: {done.stderr.strip()[-400:]}"}
+    s = json.loads((run_dir / "summary.json").read_text())
+    return {**entry, "outcome": s["outcome"],
+            "controllers": {v: {k: s["controllers"][v][k] for k in PERIODS} for v in VEHICLES}}
+
+
+def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path, replays: list[str],
+              realtime: bool) -> dict:
+    """The first scenario's horizon sweep, then its first horizon with MUMPS and with the wave map
+    learned online; the other scenarios at the first horizon; then the pinned real-time run."""
+    scenario, n = scenarios[0], horizons[0]
+    results = {"command": command, "scenario": scenario, "scenarios": scenarios, "machine": provenance.machine(),
+               "commit": provenance.commit(), "horizons": {}}
+    for i, h in enumerate(horizons):
+        recorded = replays if i == 0 else []
+        results["horizons"][str(h)] = _bench_run(scenario, _overrides(h, bool(recorded)), out / f"N{h}", recorded,
+                                                 f"N = {h}")
     mumps = [f"{v}.ipopt.linear_solver=mumps" for v in VEHICLES]
-    results["mumps"] = _bench_run(scenario, [*_overrides(n, False), *mumps], out / f"N{n}_mumps", False,
+    results["mumps"] = _bench_run(scenario, [*_overrides(n, False), *mumps], out / f"N{n}_mumps", [],
                                   f"N = {n}, linear_solver = mumps")
-    results["mumps"]["horizon_steps"] = n
-    results["learned_map"] = _bench_run(scenario, [*_overrides(n, baseline), "wave_map=learned"],
-                                        out / f"N{n}_learned", baseline, f"N = {n}, wave_map = learned")
-    results["learned_map"]["horizon_steps"] = n
+    results["learned_map"] = _bench_run(scenario, [*_overrides(n, bool(replays)), "wave_map=learned"],
+                                        out / f"N{n}_learned", replays, f"N = {n}, wave_map = learned")
+    for key in ("mumps", "learned_map"):
+        results[key]["horizon_steps"] = n
+    results["more_scenarios"] = {s: {**_bench_run(s, _overrides(n, False), out / f"{Path(s).stem}_N{n}", [], f"N = {n}"),
+                                     "horizon_steps": n} for s in scenarios[1:]}
+    results["realtime"] = _pinned_realtime_run(out / "realtime_pinned") if realtime else None
     return results
+
+
+# (what, vehicle, horizon steps, figure of warm_ms, limit in ms): lockstep, each scenario
+SPEED_TARGETS = (
+    ("uav_mpc p99", "uav", 20, "p99", 2.0),
+    ("uav_mpc max", "uav", 20, "max", 5.0),
+    ("usv_mpc p99", "usv", 20, "p99", 3.0),
+    ("uav_mpc p99", "uav", 100, "p99", 10.0),
+)
+RSS_TARGET_MB = 40.0
+
+
+def _lockstep_runs(results: dict) -> dict[tuple[str, int], dict]:
+    """(scenario, horizon steps) -> its ordinary lockstep run."""
+    runs = {(results["scenario"], int(n)): entry for n, entry in results["horizons"].items()}
+    runs.update({(s, e["horizon_steps"]): e for s, e in results["more_scenarios"].items()})
+    return runs
+
+
+def _target(target: str, scenario: str, measured: float | None, limit: float, unit: str,
+            missing: str = "not run", failed: bool = False) -> dict:
+    """One row: met when measured <= limit; with nothing measured `missing`, missed if its run failed."""
+    shown = missing if measured is None else f"{measured:.2f} {unit}" if unit != "periods" else f"{measured}"
+    return {"target": f"{target} <= {limit:g} {unit}", "scenario": scenario, "measured": measured, "shown": shown,
+            "met": (False if failed else None) if measured is None else bool(measured <= limit)}
+
+
+def targets(results: dict) -> list[dict]:
+    """Issue 17's targets against the bench's figures: speed and memory lockstep, deadlines in real time."""
+    runs = _lockstep_runs(results)
+    rows = [_target(f"{what} at N = {n}", s, runs[(s, n)]["controllers"][v]["warm_ms"][figure] if (s, n) in runs
+                    else None, limit, "ms")
+            for what, v, n, figure, limit in SPEED_TARGETS for s in results["scenarios"]]
+    lockstep = [*runs.values(), results["mumps"], results["learned_map"]]
+    for v in VEHICLES:
+        peak = max(e["controllers"][v]["peak_rss_mb"] for e in lockstep)
+        rows.append(_target(f"{v}_mpc peak resident memory", "every lockstep run", peak, RSS_TARGET_MB, "MB"))
+    realtime = results["realtime"]
+    missing = "not run (--no-realtime)" if realtime is None else f"run failed: {realtime.get('failure')}"
+    for v in VEHICLES:
+        misses = realtime["controllers"][v]["deadline_misses"] if realtime and "controllers" in realtime else None
+        rows.append(_target(f"{v}_mpc deadline misses", f"{REALTIME_SCENARIO}, real time, pinned to core 0", misses, 0,
+                            "periods", missing, failed=bool(realtime and "failure" in realtime)))
+    return rows
+
+
+def target_table(results: dict) -> list[str]:
+    """The targets table: target, where it was measured, measured value, met / missed."""
+    realtime = results["realtime"]
+    lines = ["Targets (issue 17), lockstep" + (f", and `{realtime['command']}`" if realtime else "") + ":", "",
+             "| target | run | measured | |", "|---|---|---|---|"]
+    for row in targets(results):
+        verdict = {True: "met", False: "**missed**", None: "-"}[row["met"]]
+        lines.append(f"| {row['target']} | {row['scenario']} | {row['shown']} | {verdict} |")
+    return [*lines, ""]
 
 
 def _percent(share: float | None) -> float | None:
@@ -179,43 +364,62 @@ def _cell(v, fmt="{:.2f}") -> str:
     return "-" if v is None else fmt.format(v)
 
 
+REPLAY_LABELS = {"baseline": "nlpsol baseline", "fatrop": "FATROP reference"}
+
+
+def _replay_rows(name: str, v: str, b: dict, w: dict, mumps_w: dict | None) -> list[str]:
+    """The rows of one replay of controller `v`'s problems: its speed, the ratios to the controller and the
+    difference of their first inputs; with the controller's MUMPS run on the same problems, that ratio too."""
+    bw, du, dj = b["warm_ms"], b["u0_difference"] or {}, b["objective_difference"] or {}
+    label = REPLAY_LABELS[name]
+    rows = [f"| {label} ({v}) | {b['solves']} ({b['failures']} failed) | {_cell(b['cold_ms'])} | {_cell(bw['median'])} | "
+            f"{_cell(bw['p95'])} | {_cell(bw['p99'])} | {_cell(bw['max'])} | "
+            f"{_cell(b['iterations']['median'], '{:.0f}')}/{_cell(b['iterations']['max'], '{}')} | - | - | - |",
+            f"| ratio {label} / {v}_mpc | | | {bw['median'] / w['median']:.2f}x | | {bw['p99'] / w['p99']:.2f}x | | "
+            f"abs u_0 difference median {_cell(du.get('median'), '{:.1e}')}, max {_cell(du.get('max'), '{:.1e}')}; "
+            f"objective relative to {v}_mpc's min {_cell(dj.get('min'), '{:.0e}')}, median "
+            f"{_cell(dj.get('median'), '{:.0e}')}, max {_cell(dj.get('max'), '{:.0e}')} | | | |"]
+    if mumps_w:
+        rows.append(f"| ratio {label} / {v}_mpc with MUMPS | | | {bw['median'] / mumps_w['median']:.2f}x | | "
+                    f"{bw['p99'] / mumps_w['p99']:.2f}x | | | | | |")
+    return rows
+
+
+def _run_table(title: str, entry: dict, mumps: dict | None) -> list[str]:
+    """One run's table: each controller, then the replays of its problems."""
+    lines = [f"{title}: {entry['sim_time_s']:.1f} s simulated in {entry['wall_time_s']:.1f} s of wall time"
+             f" (outcome: {entry['outcome']})", "",
+             "| controller | solves | cold ms | median ms | p95 ms | p99 ms | max ms | iterations median/max |"
+             " in generated code | over period | peak RSS MB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for v, c in entry["controllers"].items():
+        w = c["warm_ms"]
+        lines.append(f"| {v}_mpc | {c['solves']} | {_cell(c['cold_ms'])} | {_cell(w['median'])} | {_cell(w['p95'])} | "
+                     f"{_cell(w['p99'])} | {_cell(w['max'])} | {_cell(c['iterations']['median'], '{:.0f}')}/"
+                     f"{_cell(c['iterations']['max'], '{}')} | {_cell(_percent(c['eval_share']), '{:.0f}')} % |"
+                     f" {c['over_period']} of {c['period_ms']:.0f} ms | {c['peak_rss_mb']:.0f} |")
+        for name in REPLAYS:
+            if c.get(name, {}).get("solves"):
+                lines += _replay_rows(name, v, c[name], w, mumps["controllers"][v]["warm_ms"] if mumps else None)
+    return [*lines, ""]
+
+
 def tables(results: dict) -> str:
-    """The bench's results page (bench.md): its stamp, then a table per run."""
+    """The bench's results page (bench.md): its stamp, the targets, then a table per run."""
     m = results["machine"]
-    lines = [f"Measured by `landing bench --scenario {results['scenario']}` at commit {results['commit']}, on "
-             f"{m['cores']} x {m['cpu']}: each run lockstep, the controllers, simulator and logger sharing the cores; "
-             "the nlpsol baseline afterwards, alone in the bench's process.", ""]
-    runs = [(f"N = {n}, wave_map = {entry['wave_map']}", entry) for n, entry in results["horizons"].items()]
-    mumps, learned = results["mumps"], results["learned_map"]
-    runs.append((f"N = {mumps['horizon_steps']}, linear_solver = mumps (the controllers with Ipopt's own MUMPS)", mumps))
-    runs.append((f"N = {learned['horizon_steps']}, wave_map = learned", learned))
-    for title, entry in runs:
-        lines += [f"{title}: {entry['sim_time_s']:.1f} s simulated in {entry['wall_time_s']:.1f} s of wall time"
-                  f" (outcome: {entry['outcome']})", "",
-                  "| controller | solves | cold ms | median ms | p95 ms | p99 ms | max ms | iterations median/max |"
-                  " in generated code | over period | peak RSS MB |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for v, c in entry["controllers"].items():
-            w = c["warm_ms"]
-            lines.append(f"| {v}_mpc | {c['solves']} | {_cell(c['cold_ms'])} | {_cell(w['median'])} | {_cell(w['p95'])} | "
-                         f"{_cell(w['p99'])} | {_cell(w['max'])} | {_cell(c['iterations']['median'], '{:.0f}')}/"
-                         f"{_cell(c['iterations']['max'], '{}')} | {_cell(_percent(c['eval_share']), '{:.0f}')} % |"
-                         f" {c['over_period']} of {c['period_ms']:.0f} ms | {c['peak_rss_mb']:.0f} |")
-            b = c.get("baseline")
-            if b and b["solves"]:
-                bw = b["warm_ms"]
-                lines.append(f"| nlpsol baseline ({v}) | {b['solves']} | {_cell(b['cold_ms'])} | {_cell(bw['median'])} | "
-                             f"{_cell(bw['p95'])} | {_cell(bw['p99'])} | {_cell(bw['max'])} | "
-                             f"{_cell(b['iterations']['median'], '{:.0f}')}/{b['iterations']['max']} | - | - | - |")
-                du = b["u0_difference"] or {}
-                lines.append(f"| ratio baseline / {v}_mpc | | | {bw['median'] / w['median']:.2f}x | | "
-                             f"{bw['p99'] / w['p99']:.2f}x | | abs u_0 difference median {_cell(du.get('median'), '{:.1e}')}, "
-                             f"max {_cell(du.get('max'), '{:.1e}')} | | | |")
-                if entry is results["horizons"][str(mumps["horizon_steps"])]:  # the same problems, MUMPS in C++
-                    mw = mumps["controllers"][v]["warm_ms"]
-                    lines.append(f"| ratio baseline / {v}_mpc with MUMPS | | | {bw['median'] / mw['median']:.2f}x | | "
-                                 f"{bw['p99'] / mw['p99']:.2f}x | | | | | |")
-        lines.append("")
+    lines = [f"Measured by `{results['command']}` at commit {results['commit']}, on {m['cores']} x {m['cpu']}: each run "
+             "lockstep, the controllers, simulator and logger sharing the cores; the nlpsol baseline and the FATROP "
+             "reference afterwards, alone in the bench's process.", "", *target_table(results)]
+    scenario, mumps, learned = results["scenario"], results["mumps"], results["learned_map"]
+    first = str(mumps["horizon_steps"])
+    for n, entry in results["horizons"].items():
+        # the first horizon's problems, solved by the controllers with MUMPS too
+        lines += _run_table(f"{scenario}, N = {n}, wave_map = {entry['wave_map']}", entry, mumps if n == first else None)
+    lines += _run_table(f"{scenario}, N = {first}, linear_solver = mumps (the controllers with Ipopt's own MUMPS)",
+                        mumps, None)
+    lines += _run_table(f"{scenario}, N = {first}, wave_map = learned", learned, None)
+    for s, entry in results["more_scenarios"].items():
+        lines += _run_table(f"{s}, N = {entry['horizon_steps']}, wave_map = {entry['wave_map']}", entry, None)
     return "\n".join(lines)
 
 
@@ -236,11 +440,24 @@ def horizon_plot(results: dict, path: Path) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--scenario", default="calm", help="scenario name or file (default: calm)")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--scenario", help="one scenario name or file, alone")
+    which.add_argument("--scenarios", nargs="+", default=["calm", "cooperative"], metavar="NAME",
+                       help="scenarios: the first with the horizon sweep, the others at the first horizon only "
+                            "(default: calm cooperative)")
     parser.add_argument("--horizon-steps", type=int, nargs="+", default=[20, 50, 100], metavar="N",
-                        help="horizons to run, the first with the baseline (default: 20 50 100)")
+                        help="horizons to run, the first with the baseline and FATROP (default: 20 50 100)")
     parser.add_argument("--out", type=Path, default=paths.REPO_ROOT / "runs" / "bench", help="output folder")
     parser.add_argument("--no-baseline", action="store_true", help="skip the nlpsol baseline")
+    parser.add_argument("--no-fatrop", action="store_true", help="skip the FATROP reference")
+    parser.add_argument("--no-realtime", action="store_true", help=f"skip the pinned real-time {REALTIME_SCENARIO} run")
+
+
+def _command(args: argparse.Namespace) -> str:
+    """The command line of the page's stamp, without --out."""
+    which = f"--scenario {args.scenario}" if args.scenario else f"--scenarios {' '.join(args.scenarios)}"
+    flags = [f for f in ("--no-baseline", "--no-fatrop", "--no-realtime") if getattr(args, f[2:].replace("-", "_"))]
+    return " ".join(["landing bench", which, "--horizon-steps", *map(str, args.horizon_steps), *flags])
 
 
 def main(args: argparse.Namespace) -> int:
@@ -248,8 +465,10 @@ def main(args: argparse.Namespace) -> int:
         print("landing bench: --horizon-steps must be positive", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
-    results, status = launch.guarded("bench", lambda: run_bench(args.scenario, args.horizon_steps, args.out,
-                                                                not args.no_baseline))
+    scenarios = [args.scenario] if args.scenario else args.scenarios
+    replays = [name for name, skip in (("baseline", args.no_baseline), ("fatrop", args.no_fatrop)) if not skip]
+    results, status = launch.guarded("bench", lambda: run_bench(_command(args), scenarios, args.horizon_steps,
+                                                                args.out, replays, not args.no_realtime))
     if results is None:
         return status
     (args.out / "bench.json").write_text(json.dumps(results, indent=2) + "\n")
