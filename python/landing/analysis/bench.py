@@ -268,8 +268,11 @@ def _pinned_realtime_run(run_dir: Path) -> dict:
     print(f"landing bench: {entry['command']}", file=sys.stderr)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(paths.REPO_ROOT / "python"),
                                                                        os.environ.get("PYTHONPATH")]))}
-    done = subprocess.run([*PINNED, sys.executable, "-m", "landing.cli", *command[1:], "--out", str(run_dir)],
-                          capture_output=True, text=True, env=env)
+    try:
+        done = subprocess.run([*PINNED, sys.executable, "-m", "landing.cli", *command[1:], "--out", str(run_dir)],
+                              capture_output=True, text=True, env=env)
+    except OSError as exc:  # no taskset here
+        return {**entry, "failure": str(exc)}
     if done.returncode != 0:
         return {**entry, "failure": f"exit status {done.returncode}: {done.stderr.strip()[-400:]}"}
     s = json.loads((run_dir / "summary.json").read_text())
