@@ -108,7 +108,7 @@ def test_the_targets_are_met_or_missed_by_the_figures_and_not_run_where_nothing_
                "horizons": {"20": _run(1.9, 4.0, 3.1), "100": _run(10.5, 20.0, 5.0, rss=41.0)},
                "more_scenarios": {"cooperative": _run(2.0, 5.1, 2.0)}, "mumps": _run(3.0, 6.0, 4.0),
                "learned_map": _run(2.5, 5.0, 3.0), "command": "landing bench", "realtime": {
-                   "command": "taskset -c 0 landing run --scenario calm --realtime",
+                   "command": "landing run --scenario calm --realtime --controller-cpus 0",
                    "controllers": {"uav": {"deadline_misses": 0}, "usv": {"deadline_misses": 2}}}}
     verdicts = {(row["target"], row["scenario"]): row["met"] for row in bench.targets(results)}
     assert verdicts == {
@@ -118,11 +118,11 @@ def test_the_targets_are_met_or_missed_by_the_figures_and_not_run_where_nothing_
         ("uav_mpc p99 at N = 100 <= 10 ms", "calm"): False, ("uav_mpc p99 at N = 100 <= 10 ms", "cooperative"): None,
         ("uav_mpc peak resident memory <= 40 MB", "every lockstep run"): False,
         ("usv_mpc peak resident memory <= 40 MB", "every lockstep run"): False,
-        ("uav_mpc deadline misses <= 0 periods", "calm, real time, pinned to core 0"): True,
-        ("usv_mpc deadline misses <= 0 periods", "calm, real time, pinned to core 0"): False,
+        ("uav_mpc deadline misses <= 0 periods", "calm, real time, controllers on core 0"): True,
+        ("usv_mpc deadline misses <= 0 periods", "calm, real time, controllers on core 0"): False,
     }
     table = "\n".join(bench.target_table(results))
     assert "| uav_mpc p99 at N = 100 <= 10 ms | cooperative | not run | - |" in table
-    assert "| usv_mpc deadline misses <= 0 periods | calm, real time, pinned to core 0 | 2 | **missed** |" in table
-    failed = bench.targets({**results, "realtime": {"command": "taskset", "failure": "exit status 1: boom"}})
+    assert "| usv_mpc deadline misses <= 0 periods | calm, real time, controllers on core 0 | 2 | **missed** |" in table
+    failed = bench.targets({**results, "realtime": {"command": "landing run", "failure": "exit status 1: boom"}})
     assert [(r["shown"], r["met"]) for r in failed[-2:]] == [("run failed: exit status 1: boom", False)] * 2

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 
 import lcm
@@ -185,3 +186,14 @@ def test_a_controller_slower_than_its_period_is_counted_late_then_missed_and_los
         commands += event.channel == "UAV_COMMAND"
     assert stale > 0 and answers <= commands <= answers + 1
     assert usv["on_time"] >= 0.9 * usv["periods"]  # the USV's controller keeps its deadline
+
+
+def test_controller_cpus_pins_both_controllers_and_a_bad_list_is_refused(tmp_path):
+    proc = landing_run(tmp_path / "pinned", "--controller-cpus", "0", "--set", "sim.duration=2.0")
+    for name in ("uav_mpc", "usv_mpc"):
+        assert os.sched_getaffinity(wait_for_child(tmp_path / "pinned", name)) == {0}
+    code, stdout, stderr = finished(proc)
+    assert code == 0, stdout + stderr
+    for bad in ("0-x", "4096"):
+        code, _, stderr = finished(landing_run(tmp_path / bad, "--controller-cpus", bad))
+        assert code == 1 and f"--controller-cpus '{bad}'" in stderr and not (tmp_path / bad).exists()

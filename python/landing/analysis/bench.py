@@ -50,17 +50,15 @@ non-convex OCP it may also end at another local optimum.
 
 The targets table sets the figures against issue 17's targets (speed at N = 20
 and N = 100 in each scenario, lockstep; peak resident memory over the
-lockstep runs; deadline misses in one `landing run --scenario calm --realtime`
-with every process pinned to core 0 by `taskset -c 0`, run as a subprocess
-after the rest): met, missed, or not run. Figures only: nothing here asserts a
+lockstep runs; deadline misses in one `landing run --scenario calm --realtime
+--controller-cpus 0`, both controllers pinned to core 0 as on an onboard
+computer, after the rest): met, missed, or not run. Figures only: nothing here asserts a
 time.
 """
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import time
 from abc import ABC, abstractmethod
@@ -258,24 +256,18 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list
 
 
 REALTIME_SCENARIO = "calm"  # the target's real-time run
-PINNED = ("taskset", "-c", "0")  # every process of the run on core 0: the children inherit the affinity
+PINNED_CPUS = "0"  # both controllers on one core, as on an onboard computer
 
 
 def _pinned_realtime_run(run_dir: Path) -> dict:
-    """`landing run --realtime` of Calm under taskset, as a subprocess; its periods, or why it failed."""
-    command = ["landing", "run", "--scenario", REALTIME_SCENARIO, "--realtime"]
-    entry = {"command": " ".join([*PINNED, *command]), "run": str(run_dir)}
+    """`landing run --realtime` of Calm with both controllers pinned to one core; its periods, or why it failed."""
+    entry = {"command": f"landing run --scenario {REALTIME_SCENARIO} --realtime --controller-cpus {PINNED_CPUS}",
+             "run": str(run_dir)}
     print(f"landing bench: {entry['command']}", file=sys.stderr)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(paths.REPO_ROOT / "python"),
-                                                                       os.environ.get("PYTHONPATH")]))}
     try:
-        done = subprocess.run([*PINNED, sys.executable, "-m", "landing.cli", *command[1:], "--out", str(run_dir)],
-                              capture_output=True, text=True, env=env)
-    except OSError as exc:  # no taskset here
+        s, _, _ = launch.run(REALTIME_SCENARIO, [], run_dir, realtime=True, controller_cpus=PINNED_CPUS)
+    except launch.LaunchError as exc:  # e.g. no taskset here
         return {**entry, "failure": str(exc)}
-    if done.returncode != 0:
-        return {**entry, "failure": f"exit status {done.returncode}: {done.stderr.strip()[-400:]}"}
-    s = json.loads((run_dir / "summary.json").read_text())
     return {**entry, "outcome": s["outcome"],
             "controllers": {v: {k: s["controllers"][v][k] for k in PERIODS} for v in VEHICLES}}
 
@@ -343,7 +335,7 @@ def targets(results: dict) -> list[dict]:
     missing = "not run (--no-realtime)" if realtime is None else f"run failed: {realtime.get('failure')}"
     for v in VEHICLES:
         misses = realtime["controllers"][v]["deadline_misses"] if realtime and "controllers" in realtime else None
-        rows.append(_target(f"{v}_mpc deadline misses", f"{REALTIME_SCENARIO}, real time, pinned to core 0", misses, 0,
+        rows.append(_target(f"{v}_mpc deadline misses", f"{REALTIME_SCENARIO}, real time, controllers on core 0", misses, 0,
                             "periods", missing, failed=bool(realtime and "failure" in realtime)))
     return rows
 

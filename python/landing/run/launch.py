@@ -183,12 +183,28 @@ def cap_solves_in_real_time(cfg: dict) -> None:
         options["max_wall_time"] = min(options["max_wall_time"], budget)
 
 
+def cpu_list(text: str) -> set[int]:
+    """The CPUs of a taskset-style list ("0", "0,2", "0-3"), which must all be this process's to use."""
+    cpus = set()
+    try:
+        for part in text.split(","):
+            first, _, last = part.partition("-")
+            cpus |= set(range(int(first), int(last or first) + 1))
+    except ValueError:
+        raise LaunchError(f"--controller-cpus {text!r}: not a CPU list such as 0 or 0,2 or 0-3") from None
+    if not cpus or not cpus <= os.sched_getaffinity(0):
+        raise LaunchError(f"--controller-cpus {text!r}: this process may use CPUs {sorted(os.sched_getaffinity(0))}")
+    return cpus
+
+
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
-        restarts: int = 0) -> tuple[dict, Path, logs.RunLog]:
+        restarts: int = 0, controller_cpus: str | None = None) -> tuple[dict, Path, logs.RunLog]:
     """Run a scenario end to end; returns (summary, run folder, its log as read). Raises LaunchError.
 
     A controller that exits is restarted up to `restarts` times (its vehicle flies
-    the simulator's failsafe meanwhile); any other exit ends the run."""
+    the simulator's failsafe meanwhile); any other exit ends the run. `controller_cpus`
+    (a CPU list) pins both controllers to those CPUs, as on an onboard computer's cores."""
+    pinned = ["taskset", "-c", ",".join(map(str, sorted(cpu_list(controller_cpus))))] if controller_cpus else []
     cfg = config.load(scenario, overrides)
     if realtime:
         cap_solves_in_real_time(cfg)
@@ -215,7 +231,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         _wait_for_file(out_dir / "log.lcm", children)
         niced = [] if realtime else ["nice", "-n", str(LOCKSTEP_NICENESS)]
         for vehicle in ("uav", "usv"):
-            children.start(f"{vehicle}_mpc", [*niced, str(binaries[f"{vehicle}_mpc"]), "--params",
+            children.start(f"{vehicle}_mpc", [*pinned, *niced, str(binaries[f"{vehicle}_mpc"]), "--params",
                                               str(out_dir / f"{vehicle}.params"), "--lcm-url", url], single_thread)
         sim = [*niced, sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
         children.start("simulator", sim + (["--realtime"] if realtime else []), {"PYTHONPATH": str(paths.REPO_ROOT / "python")})
@@ -264,6 +280,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, help="seed of the run's random generators (sets sim.seed)")
     parser.add_argument("--restarts", type=int, default=0, metavar="N",
                         help="restart a controller that exits up to N times (default 0: its exit ends the run)")
+    parser.add_argument("--controller-cpus", metavar="CPUS",
+                        help="pin both controllers to these CPUs (taskset's list: 0, 0,2, 0-3), e.g. one core as "
+                             "on an onboard computer; the simulator and logger stay free")
 
 
 def guarded(command: str, work: Callable[[], T]) -> tuple[T | None, int]:
@@ -285,7 +304,7 @@ def main(args: argparse.Namespace) -> int:
     def start():
         if args.restarts < 0:
             raise LaunchError("--restarts must be 0 or more")
-        return run(args.scenario, overrides, args.out, args.realtime, args.restarts)
+        return run(args.scenario, overrides, args.out, args.realtime, args.restarts, args.controller_cpus)
 
     done, status = guarded("run", start)
     if done is None:
