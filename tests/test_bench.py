@@ -43,6 +43,13 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     assert mumps["outcome"] == entry["outcome"] and "ratio nlpsol baseline / uav_mpc with MUMPS" in done.stdout
     for vehicle in ("uav", "usv"):
         assert mumps["controllers"][vehicle]["solves"] == entry["controllers"][vehicle]["solves"]
+    # the controllers on the wheel's OpenBLAS: the same run, and that BLAS's warm-up of its buffer in memory
+    openblas = results["openblas"]
+    assert openblas["outcome"] == entry["outcome"]
+    for vehicle in ("uav", "usv"):
+        reference, wheel = entry["controllers"][vehicle], openblas["controllers"][vehicle]
+        assert wheel["solves"] == reference["solves"]
+        assert reference["peak_rss_mb"] <= 40 < 100 + reference["peak_rss_mb"] < wheel["peak_rss_mb"]
     assert (tmp_path / "horizon.png").exists()
     page = (tmp_path / "bench.md").read_text()
     assert page.startswith("Measured by `landing bench --scenario cooperative --horizon-steps 20 --no-realtime` at "

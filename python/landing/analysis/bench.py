@@ -24,7 +24,10 @@ z_U = max(0, lam_x0)), so a warm start passes z_U - z_L, and a variable bounded
 on both sides starts with one of its two multipliers; the controller's Ipopt
 gets both. The first horizon runs once more with MUMPS in the controllers
 (`linear_solver = mumps`, the very problems to rounding), so that the ratios
-show the C++ port's share and the linear solver's apart.
+show the C++ port's share and the linear solver's apart. It runs once more
+with the casadi wheel's OpenBLAS preloaded into the controllers, in place of
+the reference BLAS that cpp/blas gives them: the same trajectory, so the
+memory and the solve times compare the two BLAS alone.
 
 The FATROP reference solves the same recorded problems with `nlpsol('fatrop')`,
 the structure-exploiting interior-point solver in the casadi wheel, timed the
@@ -240,11 +243,12 @@ def _overrides(n: int, record: bool) -> list[str]:
     return [f"uav.horizon_steps={n}", f"usv.horizon_steps={n}", f"ocp.record_problems={'true' if record else 'false'}"]
 
 
-def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list[str], what: str) -> dict:
+def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list[str], what: str,
+               controller_env: dict[str, str] | None = None) -> dict:
     """One lockstep run and the figures of both controllers, with the named replays of its recorded problems."""
     print(f"landing bench: {scenario}, {what}{' (recording problems for ' + ', '.join(replays) + ')' if replays else ''}",
           file=sys.stderr)
-    summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False)
+    summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False, controller_env=controller_env)
     cfg = config.load(str(run_dir / "scenario.json"))
     entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
              "outcome": summary["outcome"], "wave_map": cfg["wave_map"], "controllers": {}}
@@ -255,6 +259,7 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list
     return entry
 
 
+WHEEL_OPENBLAS = Path(ca.__file__).parent / "libcasadi-tp-openblas.so.0"  # what the controllers load without cpp/blas
 REALTIME_SCENARIO = "calm"  # the target's real-time run
 PINNED_CPUS = "0"  # both controllers on one core, as on an onboard computer
 
@@ -288,7 +293,10 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
                                   f"N = {n}, linear_solver = mumps")
     results["learned_map"] = _bench_run(scenario, [*_overrides(n, bool(replays)), "wave_map=learned"],
                                         out / f"N{n}_learned", replays, f"N = {n}, wave_map = learned")
-    for key in ("mumps", "learned_map"):
+    # the comparison for cpp/blas: a preloaded library of the same soname meets libipopt's need
+    results["openblas"] = _bench_run(scenario, _overrides(n, False), out / f"N{n}_openblas", [],
+                                     f"N = {n}, the wheel's OpenBLAS", {"LD_PRELOAD": str(WHEEL_OPENBLAS)})
+    for key in ("mumps", "learned_map", "openblas"):
         results[key]["horizon_steps"] = n
     results["more_scenarios"] = {s: {**_bench_run(s, _overrides(n, False), out / f"{Path(s).stem}_N{n}", [], f"N = {n}"),
                                      "horizon_steps": n} for s in scenarios[1:]}
@@ -413,6 +421,9 @@ def tables(results: dict) -> str:
     lines += _run_table(f"{scenario}, N = {first}, linear_solver = mumps (the controllers with Ipopt's own MUMPS)",
                         mumps, None)
     lines += _run_table(f"{scenario}, N = {first}, wave_map = learned", learned, None)
+    lines += _run_table(f"{scenario}, N = {first}, the controllers on the casadi wheel's OpenBLAS (preloaded) "
+                        "instead of the reference BLAS of cpp/blas: the comparison for its memory and speed",
+                        results["openblas"], None)
     for s, entry in results["more_scenarios"].items():
         lines += _run_table(f"{s}, N = {entry['horizon_steps']}, wave_map = {entry['wave_map']}", entry, None)
     return "\n".join(lines)

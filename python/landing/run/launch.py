@@ -198,12 +198,14 @@ def cpu_list(text: str) -> set[int]:
 
 
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
-        restarts: int = 0, controller_cpus: str | None = None) -> tuple[dict, Path, logs.RunLog]:
+        restarts: int = 0, controller_cpus: str | None = None,
+        controller_env: dict[str, str] | None = None) -> tuple[dict, Path, logs.RunLog]:
     """Run a scenario end to end; returns (summary, run folder, its log as read). Raises LaunchError.
 
     A controller that exits is restarted up to `restarts` times (its vehicle flies
     the simulator's failsafe meanwhile); any other exit ends the run. `controller_cpus`
-    (a CPU list) pins both controllers to those CPUs, as on an onboard computer's cores."""
+    (a CPU list) pins both controllers to those CPUs, as on an onboard computer's cores;
+    `controller_env` adds to their environment (the bench preloads a library with it)."""
     pinned = ["taskset", "-c", ",".join(map(str, sorted(cpu_list(controller_cpus))))] if controller_cpus else []
     cfg = config.load(scenario, overrides)
     if realtime:
@@ -232,7 +234,8 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         niced = [] if realtime else ["nice", "-n", str(LOCKSTEP_NICENESS)]
         for vehicle in ("uav", "usv"):
             children.start(f"{vehicle}_mpc", [*pinned, *niced, str(binaries[f"{vehicle}_mpc"]), "--params",
-                                              str(out_dir / f"{vehicle}.params"), "--lcm-url", url], single_thread)
+                                              str(out_dir / f"{vehicle}.params"), "--lcm-url", url],
+                           {**single_thread, **(controller_env or {})})
         sim = [*niced, sys.executable, "-m", "landing.sim", "--scenario", str(out_dir / "scenario.json"), "--lcm-url", url]
         children.start("simulator", sim + (["--realtime"] if realtime else []), {"PYTHONPATH": str(paths.REPO_ROOT / "python")})
         parent = os.getppid()
