@@ -217,10 +217,11 @@ def test_block_ldl_reports_the_inertia_mumps_reports_over_a_calm_run(tmp_path):
 def test_block_ldl_hands_an_ill_conditioned_solve_to_mumps(tmp_path):
     """The USV with its propellers unbounded and their cost R = R_thrust = 1e-4: KKT systems whose
     residual, with block_ldl's static pivots, stays above Ipopt's bound after iterative refinement.
-    Ipopt then asks for more accuracy, and the solve goes on with MUMPS: it ends exactly where Ipopt
-    with MUMPS from the start ends. Without the hand-over Ipopt goes on with the inexact steps, to
-    another stationary point (measured 1.1 higher in cost). The problem is not convex: CasADi's own
-    solve, on another path, finds a third (906267 against 906674)."""
+    Ipopt then asks for more accuracy, and the solve goes on with MUMPS, to a stationary point lower
+    in cost than the one Ipopt reaches if it goes on with the inexact steps. The problem is not
+    convex and ill-conditioned: MUMPS from the start reaches one of these two points, which one
+    depends on the rounding of the BLAS it calls (with the wheel's OpenBLAS the handed solve's, with
+    the reference BLAS the other's); CasADi's own solve, on another path, finds a third."""
     free = {"input": ([-math.inf] * 2, [math.inf] * 2)}
     instance = dataclasses.replace(USV, params={**USV.params, "R": [1e-4] * 2, "R_thrust": [1e-4] * 2}, bounds=free)
     solved = {}
@@ -232,5 +233,6 @@ def test_block_ldl_hands_an_ill_conditioned_solve_to_mumps(tmp_path):
     alone, handed, mumps = solved["alone"], solved["handed"], solved["mumps"]
     assert mumps["status"][0] == SUCCEEDED and handed["status"][0] == SUCCEEDED
     assert handed["linear_solver_fallbacks"][0] == 1 and alone["linear_solver_fallbacks"][0] == 0
-    assert handed["objective"][0] == pytest.approx(mumps["objective"][0], rel=1e-12)
-    assert abs(alone["objective"][0] - mumps["objective"][0]) > 0.5
+    assert handed["objective"][0] < alone["objective"][0] - 0.5
+    assert min(abs(mumps["objective"][0] - alone["objective"][0]),
+               abs(mumps["objective"][0] - handed["objective"][0])) < 1e-12 * mumps["objective"][0]
