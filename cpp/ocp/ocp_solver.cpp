@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace landing {
 
@@ -107,16 +108,36 @@ void OcpSolver::use_options(bool warm) {
   options_warm_ = warm;
 }
 
-const SolveResult& OcpSolver::solve(const std::vector<double>& x_init, double shift_stages) {
+void OcpSolver::prepare(const std::vector<double>& x_init) {
   instance_.set_initial_state(x_init);
   instance_.check_complete();
   nlp_->prepare();
+}
+
+const SolveResult& OcpSolver::solve(const std::vector<double>& x_init, double shift_stages) {
+  prepare(x_init);
   const bool warm = has_warm_start_;
   if (warm) {
     shift_primal_dual(nlp_->layout(), nlp_->solution(), shift_stages, nlp_->start());
   } else {
     set_cold_start_point();
   }
+  return solve_prepared(warm);
+}
+
+const SolveResult& OcpSolver::solve_from(const std::vector<double>& x_init, const PrimalDual& start, bool warm) {
+  prepare(x_init);
+  const PrimalDual& current = nlp_->start();
+  if (start.w.size() != current.w.size() || start.z_lower.size() != current.z_lower.size() ||
+      start.z_upper.size() != current.z_upper.size() || start.lambda.size() != current.lambda.size()) {
+    throw std::invalid_argument("the start needs " + std::to_string(current.w.size()) + " values of w, z_lower and " +
+                                "z_upper and " + std::to_string(current.lambda.size()) + " of lambda");
+  }
+  nlp_->start() = start;
+  return solve_prepared(warm);
+}
+
+const SolveResult& OcpSolver::solve_prepared(bool warm) {
   nlp_->set_start_has_duals(warm);
   use_options(warm);
   const auto start = std::chrono::steady_clock::now();

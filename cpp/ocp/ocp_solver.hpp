@@ -113,6 +113,9 @@ class OcpSolver {
   // by `shift_stages` (control period / prediction step). After a solve that
   // left no usable iterate (see warm_startable) the next solve is cold.
   const SolveResult& solve(const std::vector<double>& x_init, double shift_stages);
+  // Solves from x_init starting at `start` (a recorded problem's point; with its multipliers and the
+  // warm options if `warm`). Throws std::invalid_argument if `start` does not fit the layout.
+  const SolveResult& solve_from(const std::vector<double>& x_init, const PrimalDual& start, bool warm);
   const SolveResult& result() const { return result_; }
   // The auxiliary function `name` of the problem at `goal`, the instance's parameters and time t (s).
   double eval_aux(const std::string& name, const std::vector<double>& goal, double t = 0.0);
@@ -121,6 +124,8 @@ class OcpSolver {
 
  private:
   void set_cold_start_point();
+  void prepare(const std::vector<double>& x_init);
+  const SolveResult& solve_prepared(bool warm);
   void use_options(bool warm);
   Ipopt::ApplicationReturnStatus optimize();
   void fill_result(Ipopt::ApplicationReturnStatus status, bool warm, std::chrono::steady_clock::duration elapsed);

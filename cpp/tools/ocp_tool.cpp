@@ -1,6 +1,7 @@
 // ocp_tool eval|solve|bench FILE [--check-inertia] [--no-fallback]: the
 // assembled NLP of a problem file (see problem_file.hpp) at a point, its
-// solution, or warm re-solve timings. With block_ldl, --check-inertia also
+// solution, or warm re-solve timings; ocp_tool replay FILE... [flags]: recorded
+// problems solved again from their start points. With block_ldl, --check-inertia also
 // factorises every KKT system with MUMPS and compares the inertias, and
 // --no-fallback keeps Ipopt's requests for quality from reaching MUMPS; the
 // solve's counts are printed.
@@ -144,30 +145,75 @@ int bench(const ProblemFile& file, const LinearSolverFlags& flags) {
   return failures == 0 ? 0 : 1;
 }
 
+void check_same_solver(const ProblemFile& file, const ProblemFile& first, const std::string& path) {
+  if (file.vehicle != first.vehicle || file.horizon != first.horizon || file.options != first.options ||
+      file.warm_options != first.warm_options) {
+    throw std::runtime_error(path + ": another vehicle, horizon or Ipopt options than the first file");
+  }
+}
+
+// Recorded problems (one vehicle, horizon and options), solved in order by one solver as the
+// controller solved them, each from its recorded start: once for its result, then `repeats` more
+// times (the file's), whose median is its time.
+int replay(const std::vector<std::string>& paths, const LinearSolverFlags& flags) {
+  const ProblemFile first = read_problem_file(paths.front());
+  std::unique_ptr<OcpSolver> solver = make_solver(first, flags);
+  std::vector<double> status, iterations, times, u0;
+  int failures = 0;
+  for (const std::string& path : paths) {
+    const ProblemFile file = read_problem_file(path);
+    check_same_solver(file, first, path);
+    configure_instance(file, solver->instance());
+    const SolveResult& r = solver->solve_from(file.x_init, file.start, file.start_warm);
+    status.push_back(r.status);
+    iterations.push_back(r.iterations);
+    u0.insert(u0.end(), r.u0.begin(), r.u0.end());
+    failures += r.success() ? 0 : 1;
+    std::vector<double> repeated;
+    for (int i = 0; i < file.repeats; ++i) {
+      repeated.push_back(static_cast<double>(solver->solve_from(file.x_init, file.start, file.start_warm).solve_time_us));
+    }
+    times.push_back(repeated.empty() ? static_cast<double>(solver->result().solve_time_us) : median(repeated));
+  }
+  print("status", status);
+  print("iterations", iterations);
+  print("solve_time_us", times);
+  print("u0", u0);
+  print("failures", static_cast<double>(failures));
+  print_linear_solver(*solver);
+  return 0;
+}
+
 }  // namespace
 }  // namespace landing
 
 int main(int argc, char** argv) {
-  const std::string usage = "usage: ocp_tool eval|solve|bench PROBLEM_FILE [--check-inertia] [--no-fallback]\n";
-  if (argc < 3) {
+  const std::string usage =
+      "usage: ocp_tool eval|solve|bench PROBLEM_FILE [--check-inertia] [--no-fallback]\n"
+      "       ocp_tool replay PROBLEM_FILE... [--check-inertia] [--no-fallback]\n";
+  landing::LinearSolverFlags flags;
+  std::vector<std::string> files;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--check-inertia") {
+      flags.check_inertia = true;
+    } else if (arg == "--no-fallback") {
+      flags.fallback = false;
+    } else if (arg.rfind("--", 0) == 0) {
+      std::fputs(usage.c_str(), stderr);
+      return 2;
+    } else {
+      files.push_back(arg);
+    }
+  }
+  const std::string command = argc > 1 ? argv[1] : "";
+  if (files.empty() || (command != "replay" && files.size() != 1)) {
     std::fputs(usage.c_str(), stderr);
     return 2;
   }
-  landing::LinearSolverFlags flags;
-  for (int i = 3; i < argc; ++i) {
-    const std::string flag = argv[i];
-    if (flag == "--check-inertia") {
-      flags.check_inertia = true;
-    } else if (flag == "--no-fallback") {
-      flags.fallback = false;
-    } else {
-      std::fputs(usage.c_str(), stderr);
-      return 2;
-    }
-  }
   try {
-    const landing::ProblemFile file = landing::read_problem_file(argv[2]);
-    const std::string command = argv[1];
+    if (command == "replay") return landing::replay(files, flags);
+    const landing::ProblemFile file = landing::read_problem_file(files.front());
     if (command == "eval") return landing::evaluate(file);
     if (command == "solve") return landing::solve(file, flags);
     if (command == "bench") return landing::bench(file, flags);

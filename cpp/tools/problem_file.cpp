@@ -86,6 +86,18 @@ void read_entry(const std::string& key, std::istringstream& in, ProblemFile& f) 
     f.shift = read_one(in);
   } else if (key == "repeats") {
     f.repeats = static_cast<int>(read_one(in));
+  } else if (key == "start_w") {
+    f.start.w = read_numbers(in);
+  } else if (key == "start_z_lower") {
+    f.start.z_lower = read_numbers(in);
+  } else if (key == "start_z_upper") {
+    f.start.z_upper = read_numbers(in);
+  } else if (key == "start_lambda") {
+    f.start.lambda = read_numbers(in);
+  } else if (key == "start_warm") {
+    const double warm = read_one(in);
+    if (warm != 0 && warm != 1) throw std::runtime_error("start_warm is 0 or 1");
+    f.start_warm = warm == 1;
   } else {
     throw std::runtime_error("unknown key '" + key + "'");
   }

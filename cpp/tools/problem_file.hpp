@@ -10,15 +10,18 @@
 //   option NAME VALUE                 warm_option NAME VALUE   (Ipopt)
 //   cold_input v...                   cold_goal v...
 //   point w...   obj_factor s   lambda v...                     (eval)
-//   shift STAGES   repeats N                                    (bench)
+//   shift STAGES   repeats N                                    (bench, replay)
+//   start_w w...   start_z_lower v...   start_z_upper v...   start_lambda v...
+//   start_warm 0|1                    (replay: Ipopt's start point, with its multipliers if warm)
 #pragma once
 
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "ocp_instance.hpp"
 #include "ipopt_options.hpp"
+#include "ocp_instance.hpp"
+#include "primal_dual.hpp"
 
 namespace landing {
 
@@ -36,6 +39,8 @@ struct ProblemFile {
   double obj_factor = 1.0;
   double shift = 1.0;
   int repeats = 0;
+  PrimalDual start;
+  bool start_warm = false;
 };
 
 // Throws std::runtime_error naming the line on a malformed entry.

@@ -40,6 +40,7 @@ class Instance:
     sample_group: str = tilt_group("known")
     bounds: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
     options: dict[str, object] = field(default_factory=dict)
+    warm_options: dict[str, object] = field(default_factory=dict)  # in addition, for warm solves only
 
     def to_text(self, **extra) -> str:
         """The problem file of `ocp_tool`; `extra` adds entries (point=..., obj_factor=...)."""
@@ -56,6 +57,7 @@ class Instance:
         for block, (lower, upper) in self.bounds.items():
             lines += [line(f"lower {block}", *lower), line(f"upper {block}", *upper)]
         lines += [f"option {name} {value}" for name, value in self.options.items()]
+        lines += [f"warm_option {name} {value}" for name, value in self.warm_options.items()]
         lines += [line(key, *np.atleast_1d(value)) for key, value in extra.items()]
         return "\n".join(lines) + "\n"
 
@@ -171,9 +173,9 @@ def ocp_tool() -> Path:
     return tool
 
 
-def run_ocp_tool(command: str, problem_file: Path, *flags: str) -> dict[str, np.ndarray]:
-    """Run `ocp_tool COMMAND FILE [FLAGS]` and parse its `key values...` lines."""
-    done = subprocess.run([str(ocp_tool()), command, str(problem_file), *flags], capture_output=True, text=True)
+def run_ocp_tool(command: str, *files_and_flags: str | Path) -> dict[str, np.ndarray]:
+    """Run `ocp_tool COMMAND FILE... [FLAGS]` and parse its `key values...` lines."""
+    done = subprocess.run([str(ocp_tool()), command, *map(str, files_and_flags)], capture_output=True, text=True)
     if done.returncode not in (0, 1) or not done.stdout:
         raise RuntimeError(f"ocp_tool {command} failed ({done.returncode}): {done.stderr}")
     out = {}
