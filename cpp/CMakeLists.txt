@@ -45,6 +45,7 @@ add_library(landing_ocp STATIC
   ocp/block_ldl_solver.cpp
   ocp/generated_function.cpp
   ocp/ipopt_options.cpp
+  ocp/memo_options_list.cpp
   ocp/ocp_instance.cpp
   ocp/ocp_problem.cpp
   ocp/ocp_solver.cpp

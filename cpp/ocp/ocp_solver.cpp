@@ -1,5 +1,7 @@
 #include "ocp_solver.hpp"
 
+#include "memo_options_list.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -33,6 +35,16 @@ IpoptOptions without_block_ldl(IpoptOptions options, bool& block_ldl) {
   return options;
 }
 
+// An IpoptApplication whose options list remembers its answers between solves
+// (reading the options was a quarter of a solve that stops after no iteration).
+Ipopt::SmartPtr<Ipopt::IpoptApplication> application_with_memo_options() {
+  const Ipopt::SmartPtr<Ipopt::IpoptApplication> plain = new Ipopt::IpoptApplication();
+  const Ipopt::SmartPtr<Ipopt::OptionsList> options = new MemoOptionsList();
+  options->SetJournalist(plain->Jnlst());
+  options->SetRegisteredOptions(plain->RegOptions());
+  return new Ipopt::IpoptApplication(plain->RegOptions(), options, plain->Jnlst());
+}
+
 void copy_block(const std::vector<double>& from, int offset, int size, double* to) {
   std::copy_n(from.begin() + offset, size, to);
 }
@@ -57,7 +69,7 @@ OcpSolver::OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, cons
                      const IpoptOptions& warm_options)
     : problem_(descriptor),
       instance_(problem_, horizon),
-      app_(new Ipopt::IpoptApplication()),
+      app_(application_with_memo_options()),
       cold_input_(problem_.nu(), 0.0),
       cold_goal_(problem_.ngoal(), 0.0) {
   bool block_ldl = false, warm_block_ldl = false;

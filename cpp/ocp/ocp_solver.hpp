@@ -21,6 +21,8 @@
 //                     forward by a fractional number of stages.
 //   OcpSolver         one IpoptApplication (initialised once) per instance;
 //                     cold first solve, warm solves after, timing and results.
+//                     Its options list (MemoOptionsList) remembers what each
+//                     solve's algorithm objects read from it.
 //                     Every solve is an OptimizeTNLP: ReOptimizeTNLP re-reads
 //                     bounds and starting point too (so it would be correct),
 //                     but measured no faster (identical iterates, < 2 %) and it

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "check.hpp"
+#include "memo_options_list.hpp"
 #include "ocp_solver.hpp"
 #include "scenarios.hpp"
 #include "vehicles.hpp"
@@ -106,6 +107,53 @@ TEST(options_ipopt_rejects_are_errors) {
   CHECK_THROWS(OcpSolver(usv, 5, {}, {{"linear_solver", std::string("block_ldl")}}));
   OcpSolver accepts_an_integer_tolerance(usv, 5, {{"tol", 1}});
   OcpSolver accepts_block_ldl(usv, 5, {{"linear_solver", std::string("block_ldl")}});
+}
+
+TEST(solving_from_a_recorded_start_repeats_the_solve) {
+  UsvSolver usv;
+  usv.solver.solve(usv.start.x_init, 1.0);
+  const std::vector<double> x = usv.next_state();
+  const SolveResult warm = usv.solver.solve(x, 1.0);
+  const PrimalDual start = usv.solver.start();
+  const SolveResult again = usv.solver.solve_from(x, start, true);
+  CHECK(again.warm);
+  CHECK(again.iterations == warm.iterations);
+  CHECK(again.w == warm.w);
+  PrimalDual short_start = start;
+  short_start.lambda.pop_back();
+  CHECK_THROWS(usv.solver.solve_from(x, short_start, true));
+}
+
+TEST(remembered_options_follow_every_change_of_the_list) {
+  const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication();
+  MemoOptionsList options;
+  options.SetRegisteredOptions(app->RegOptions());
+  double tol = 0.0;
+  CHECK(!options.GetNumericValue("tol", tol, ""));  // the default, not set
+  CHECK(tol == 1e-8);
+  options.SetNumericValue("tol", 1e-4);
+  CHECK(options.GetNumericValue("tol", tol, "") && tol == 1e-4);
+  std::string strategy;
+  options.GetStringValue("mu_strategy", strategy, "");
+  CHECK(strategy == "monotone");
+  options.SetStringValue("mu_strategy", "adaptive");
+  options.GetStringValue("mu_strategy", strategy, "resto.");
+  CHECK(strategy == "adaptive");
+  Ipopt::OptionsList other(options);
+  other.SetNumericValue("tol", 1e-6);
+  options = other;
+  CHECK(options.GetNumericValue("tol", tol, "") && tol == 1e-6);
+  options.clear();
+  CHECK(!options.GetNumericValue("tol", tol, "") && tol == 1e-8);
+  int rejected = 0;  // Ipopt's exception each time: nothing is remembered for an unknown option
+  for (int i = 0; i < 2; ++i) {
+    try {
+      options.GetNumericValue("no_such_option", tol, "");
+    } catch (const Ipopt::IpoptException&) {
+      ++rejected;
+    }
+  }
+  CHECK(rejected == 2);
 }
 
 RUN_TESTS()
