@@ -75,6 +75,16 @@ def _ipopt_schema() -> dict:
         "print_level": I("-", "Ipopt print_level (0 silent .. 12)", 0, 12),
         "linear_solver": S("solver of Ipopt's KKT systems: block_ldl (this project's LDL^T with the OCP's pivot "
                            "pairs, cpp/ocp/block_ldl.hpp) or mumps (Ipopt's own)", ("block_ldl", "mumps")),
+        "nlp_scaling_method": S("Ipopt nlp_scaling_method: gradient-based (from the gradients at each solve's start) "
+                                "or none", ("gradient-based", "none")),
+        "fixed_variable_treatment": S("Ipopt fixed_variable_treatment: how variables with equal bounds enter "
+                                      "(the USV's yaw rate with yaw_rate_bound = 0)",
+                                      ("make_parameter", "make_parameter_nodual", "make_constraint", "relax_bounds")),
+        "bound_relax_factor": F("-", "Ipopt bound_relax_factor: relative relaxation of every bound (0: none)", 0, 1),
+        "mehrotra_algorithm": S("Ipopt mehrotra_algorithm: Mehrotra's predictor-corrector without line search "
+                                "(needs mu_strategy adaptive)", ("no", "yes")),
+        "accept_every_trial_step": S("Ipopt accept_every_trial_step: take every full step, no line search",
+                                     ("no", "yes")),
     }
 
 

@@ -13,12 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from landing.bus.rules import SENDERS
 from landing.ocp import get_definition
 from landing.ocp.definition import OcpDefinition
 from landing.ocp.nlp import Instance, run_ocp_tool
+from landing.run.summary import VEHICLE_OF_SENDER
 
-VEHICLE_OF_SENDER = {sender: prefix.lower() for prefix, sender in SENDERS.items()}
 _definition = functools.cache(get_definition)  # building a definition takes about 0.1 s
 
 
