@@ -34,7 +34,8 @@ from landing.ocp.nlp import run_ocp_tool
 from landing.run import launch
 from landing.run.summary import percentiles
 
-# Each variant's options over the scenario's, for both vehicles. mehrotra_algorithm needs mu_strategy adaptive.
+# Each variant's options over the scenario's, for both vehicles. mehrotra_algorithm needs mu_strategy adaptive and
+# accept_every_trial_step yes (Ipopt refuses every solve otherwise, the scenario setting both).
 VARIANTS: dict[str, dict] = {
     "defaults": {},
     "nlp_scaling_method none": {"nlp_scaling_method": "none"},
@@ -42,7 +43,8 @@ VARIANTS: dict[str, dict] = {
     "fixed_variable_treatment make_constraint": {"fixed_variable_treatment": "make_constraint"},
     "fixed_variable_treatment relax_bounds": {"fixed_variable_treatment": "relax_bounds"},
     "bound_relax_factor 0": {"bound_relax_factor": 0.0},
-    "mehrotra_algorithm yes, mu_strategy adaptive": {"mehrotra_algorithm": "yes", "mu_strategy": "adaptive"},
+    "mehrotra_algorithm yes (mu_strategy adaptive, accept_every_trial_step yes)": {
+        "mehrotra_algorithm": "yes", "mu_strategy": "adaptive", "accept_every_trial_step": "yes"},
     "accept_every_trial_step yes": {"accept_every_trial_step": "yes"},
 }
 FIXED_COST = ("defaults", "nlp_scaling_method none")  # also replayed with max_iter 0
@@ -86,7 +88,7 @@ def recorded_figures(log, cfg: dict, rounds: int, folder: Path) -> dict:
 
 
 def hessian_change(log, cfg: dict, folder: Path) -> dict:
-    """max |H(w_b) - H(w_a)| / max |H(w_a)|: one problem's Lagrangian Hessian at its start w_a and at a later start w_b."""
+    """max |H(w_b) - H(w_a)| / max |H(w_a)|: a problem's Lagrangian Hessian at its start w_a and a later start w_b."""
     change = {}
     for v in VEHICLES:
         problems = log.messages(f"{v.upper()}_PROBLEM")
@@ -125,9 +127,16 @@ def closed_loop(scenario: str, repeats: int, out: Path) -> dict:
             runs[name].append(_closed_entry(summary, log, config.load(str(run_dir / "scenario.json"))))
     for name, entries in runs.items():
         for entry, reference in zip(entries, runs["defaults"]):
-            entry["same_as_defaults"] = (entry["outcome"], entry["t_touchdown"], entry["touchdown"]) == (
-                reference["outcome"], reference["t_touchdown"], reference["touchdown"])
+            entry["touchdown_difference"] = _touchdown_difference(entry, reference)
     return runs
+
+
+def _touchdown_difference(entry: dict, reference: dict) -> float | None:
+    """The largest difference of the touchdown's time and figures from the reference run's; None if either has none."""
+    if entry["touchdown"] is None or reference["touchdown"] is None:
+        return None
+    return max(abs(entry["t_touchdown"] - reference["t_touchdown"]),
+               *(abs(entry["touchdown"][k] - reference["touchdown"][k]) for k in TOUCHDOWN_KEYS))
 
 
 def measure(scenario: str, rounds: int, repeats: int, out: Path) -> dict:
@@ -151,14 +160,14 @@ def _recorded_table(recorded: dict) -> list[str]:
     for name, per_vehicle in recorded.items():
         for v, c in per_vehicle.items():
             du = "-" if c["u0_max_difference"] is None else f"{c['u0_max_difference']:.2g}"
-            lines.append(f"| {name} | {v}_mpc | {c['problems']} | {c['iterations']['median']:g}/{c['iterations']['max']} "
-                         f"| {_ms(c['ms']['median'])} | {_ms(c['ms']['p99'])} | {_ms(c['ms']['max'])} | "
+            iterations = f"{c['iterations']['median']:g}/{c['iterations']['max']}"
+            lines.append(f"| {name} | {v}_mpc | {c['problems']} | {iterations} | {_ms(c['ms']['median'])} | {_ms(c['ms']['p99'])} | {_ms(c['ms']['max'])} | "
                          f"{c['failures']} | {du} |")
     return lines
 
 
 def _closed_table(runs: dict) -> list[str]:
-    lines = ["| options | run | outcome | touchdown t s, v_rel_z m/s | same as the defaults' | "
+    lines = ["| options | run | outcome | touchdown t s, v_rel_z m/s | touchdown's difference from the defaults' | "
              + " | ".join(f"{v}_mpc iterations median/max | {v}_mpc ms median/p99/max | {v}_mpc failures"
                           for v in VEHICLES) + " |", "|---" * (5 + 3 * len(VEHICLES)) + "|"]
     for name, entries in runs.items():
@@ -169,7 +178,8 @@ def _closed_table(runs: dict) -> list[str]:
                 c = e["controllers"][v]
                 cells += [f"{c['iterations']['median']:g}/{c['iterations']['max']}",
                           f"{c['ms']['median']:.2f}/{c['ms']['p99']:.2f}/{c['ms']['max']:.2f}", str(c["failures"])]
-            lines.append(f"| {name} | {r + 1} | {e['outcome']} | {td} | {'yes' if e['same_as_defaults'] else 'no'} | "
+            diff = "-" if e["touchdown_difference"] is None else f"{e['touchdown_difference']:.2g}"
+            lines.append(f"| {name} | {r + 1} | {e['outcome']} | {td} | {diff} | "
                          + " | ".join(cells) + " |")
     return lines
 
@@ -187,7 +197,9 @@ def page(results: dict) -> str:
                   f"`hessian_constant`: the Lagrangian Hessian at a later recorded start differs from the one at the "
                   f"first, relative to its largest entry, by {h}: it is not constant, so the option does not hold.", "",
                   f"Closed loop ({results['repeats']} lockstep runs per variant, in turn; ms and iterations of the "
-                  "warm solves):", "", *_closed_table(s["closed_loop"]), ""]
+                  "warm solves; the difference over the touchdown's time (s), position, speeds (m/s), tilt (deg) and "
+                  "edge margin (m), from the defaults' run of the same repeat):", "",
+                  *_closed_table(s["closed_loop"]), ""]
     return "\n".join(lines)
 
 
