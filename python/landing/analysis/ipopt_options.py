@@ -161,8 +161,8 @@ def _recorded_table(recorded: dict) -> list[str]:
         for v, c in per_vehicle.items():
             du = "-" if c["u0_max_difference"] is None else f"{c['u0_max_difference']:.2g}"
             iterations = f"{c['iterations']['median']:g}/{c['iterations']['max']}"
-            lines.append(f"| {name} | {v}_mpc | {c['problems']} | {iterations} | {_ms(c['ms']['median'])} | {_ms(c['ms']['p99'])} | {_ms(c['ms']['max'])} | "
-                         f"{c['failures']} | {du} |")
+            ms = " | ".join(_ms(c["ms"][k]) for k in MS_PERCENTILES)
+            lines.append(f"| {name} | {v}_mpc | {c['problems']} | {iterations} | {ms} | {c['failures']} | {du} |")
     return lines
 
 
