@@ -1,7 +1,10 @@
 #include "ocp_solver.hpp"
 
+#include "memo_options_list.hpp"
+
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace landing {
 
@@ -32,6 +35,16 @@ IpoptOptions without_block_ldl(IpoptOptions options, bool& block_ldl) {
   return options;
 }
 
+// An IpoptApplication whose options list remembers its answers between solves
+// (reading the options was a quarter of a solve that stops after no iteration).
+Ipopt::SmartPtr<Ipopt::IpoptApplication> application_with_memo_options() {
+  const Ipopt::SmartPtr<Ipopt::IpoptApplication> plain = new Ipopt::IpoptApplication();
+  const Ipopt::SmartPtr<Ipopt::OptionsList> options = new MemoOptionsList();
+  options->SetJournalist(plain->Jnlst());
+  options->SetRegisteredOptions(plain->RegOptions());
+  return new Ipopt::IpoptApplication(plain->RegOptions(), options, plain->Jnlst());
+}
+
 void copy_block(const std::vector<double>& from, int offset, int size, double* to) {
   std::copy_n(from.begin() + offset, size, to);
 }
@@ -56,7 +69,7 @@ OcpSolver::OcpSolver(const landing_ocp_descriptor& descriptor, int horizon, cons
                      const IpoptOptions& warm_options)
     : problem_(descriptor),
       instance_(problem_, horizon),
-      app_(new Ipopt::IpoptApplication()),
+      app_(application_with_memo_options()),
       cold_input_(problem_.nu(), 0.0),
       cold_goal_(problem_.ngoal(), 0.0) {
   bool block_ldl = false, warm_block_ldl = false;
@@ -107,16 +120,36 @@ void OcpSolver::use_options(bool warm) {
   options_warm_ = warm;
 }
 
-const SolveResult& OcpSolver::solve(const std::vector<double>& x_init, double shift_stages) {
+void OcpSolver::prepare(const std::vector<double>& x_init) {
   instance_.set_initial_state(x_init);
   instance_.check_complete();
   nlp_->prepare();
+}
+
+const SolveResult& OcpSolver::solve(const std::vector<double>& x_init, double shift_stages) {
+  prepare(x_init);
   const bool warm = has_warm_start_;
   if (warm) {
     shift_primal_dual(nlp_->layout(), nlp_->solution(), shift_stages, nlp_->start());
   } else {
     set_cold_start_point();
   }
+  return solve_prepared(warm);
+}
+
+const SolveResult& OcpSolver::solve_from(const std::vector<double>& x_init, const PrimalDual& start, bool warm) {
+  prepare(x_init);
+  const PrimalDual& current = nlp_->start();
+  if (start.w.size() != current.w.size() || start.z_lower.size() != current.z_lower.size() ||
+      start.z_upper.size() != current.z_upper.size() || start.lambda.size() != current.lambda.size()) {
+    throw std::invalid_argument("the start needs " + std::to_string(current.w.size()) + " values of w, z_lower and " +
+                                "z_upper and " + std::to_string(current.lambda.size()) + " of lambda");
+  }
+  nlp_->start() = start;
+  return solve_prepared(warm);
+}
+
+const SolveResult& OcpSolver::solve_prepared(bool warm) {
   nlp_->set_start_has_duals(warm);
   use_options(warm);
   const auto start = std::chrono::steady_clock::now();
