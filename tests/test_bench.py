@@ -114,12 +114,16 @@ def test_the_targets_are_met_or_missed_by_the_figures_and_not_run_where_nothing_
     results = {"scenario": "calm", "scenarios": ["calm", "cooperative"],
                "horizons": {"20": _run(1.9, 4.0, 3.1), "100": _run(10.5, 20.0, 5.0, rss=41.0)},
                "more_scenarios": {"cooperative": _run(2.0, 5.1, 2.0)}, "mumps": _run(3.0, 6.0, 4.0),
+               "budget": {bench.budget_label("calm", 2): _run(1.5, 4.5, 3.5)},
                "learned_map": _run(2.5, 5.0, 3.0), "command": "landing bench", "realtime": {
                    "command": "landing run --scenario calm --realtime --controller-cpus 0",
                    "controllers": {"uav": {"deadline_misses": 0}, "usv": {"deadline_misses": 2}}}}
     verdicts = {(row["target"], row["scenario"]): row["met"] for row in bench.targets(results)}
     assert verdicts == {
         ("uav_mpc p99 at N = 20 <= 2 ms", "calm"): True, ("uav_mpc p99 at N = 20 <= 2 ms", "cooperative"): True,
+        ("uav_mpc p99 at N = 20 <= 2 ms", "calm, budget 2 iterations"): True,
+        ("uav_mpc max at N = 20 <= 5 ms", "calm, budget 2 iterations"): True,
+        ("usv_mpc p99 at N = 20 <= 3 ms", "calm, budget 2 iterations"): False,
         ("uav_mpc max at N = 20 <= 5 ms", "calm"): True, ("uav_mpc max at N = 20 <= 5 ms", "cooperative"): False,
         ("usv_mpc p99 at N = 20 <= 3 ms", "calm"): False, ("usv_mpc p99 at N = 20 <= 3 ms", "cooperative"): True,
         ("uav_mpc p99 at N = 100 <= 10 ms", "calm"): False, ("uav_mpc p99 at N = 100 <= 10 ms", "cooperative"): None,

@@ -1,7 +1,7 @@
 """Closed-loop speed of the controllers against CasADi's own Ipopt and FATROP, and issue 17's targets.
 
     landing bench [--scenarios calm cooperative | --scenario NAME] [--horizon-steps 20 50 100] [--out DIR]
-                  [--no-baseline] [--no-fatrop] [--no-realtime]
+                  [--no-baseline] [--no-fatrop] [--no-realtime] [--budget ITERATIONS]
 
 Each horizon N (over the scenario's fixed look-ahead, both vehicles) of the
 first scenario is one ordinary lockstep `landing run`, and the first N runs once
@@ -50,6 +50,11 @@ path and its own convergence test (Ipopt tests the problem it scales by its
 gradients, which casadi's FATROP interface offers not), so at the same tol it
 stops at another point near the solution, its objective above or below; on the
 non-convex OCP it may also end at another local optimum.
+
+Every scenario runs once more at the first horizon with the per-period iteration
+budget (`--budget`, 2 by default: `realtime.max_iterations` for both
+controllers), which the paper's scenarios do not set: its rows and its targets
+stand beside those without it.
 
 The targets table sets the figures against issue 17's targets (speed at N = 20
 and N = 100 in each scenario, lockstep; peak resident memory over the
@@ -277,8 +282,12 @@ def _pinned_realtime_run(run_dir: Path) -> dict:
             "controllers": {v: {k: s["controllers"][v][k] for k in PERIODS} for v in VEHICLES}}
 
 
+def budget_label(scenario: str, budget: int) -> str:
+    return f"{scenario}, budget {budget} iterations"
+
+
 def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path, replays: list[str],
-              realtime: bool) -> dict:
+              realtime: bool, budget: int = 0) -> dict:
     """The first scenario's horizon sweep, then its first horizon with MUMPS and with the wave map
     learned online; the other scenarios at the first horizon; then the pinned real-time run."""
     scenario, n = scenarios[0], horizons[0]
@@ -300,6 +309,12 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
         results[key]["horizon_steps"] = n
     results["more_scenarios"] = {s: {**_bench_run(s, _overrides(n, False), out / f"{Path(s).stem}_N{n}", [], f"N = {n}"),
                                      "horizon_steps": n} for s in scenarios[1:]}
+    # every scenario once more with the per-period iteration budget, both controllers
+    limit = [f"{v}.realtime.max_iterations={budget}" for v in VEHICLES]
+    results["budget"] = {budget_label(s, budget): {
+        **_bench_run(s, [*_overrides(n, False), *limit], out / f"{Path(s).stem}_N{n}_budget{budget}", [],
+                     f"N = {n}, {budget} iterations a warm solve"), "horizon_steps": n, "scenario": s}
+        for s in (scenarios if budget else [])}
     results["realtime"] = _pinned_realtime_run(out / "realtime_pinned") if realtime else None
     return results
 
@@ -318,6 +333,7 @@ def _lockstep_runs(results: dict) -> dict[tuple[str, int], dict]:
     """(scenario, horizon steps) -> its ordinary lockstep run."""
     runs = {(results["scenario"], int(n)): entry for n, entry in results["horizons"].items()}
     runs.update({(s, e["horizon_steps"]): e for s, e in results["more_scenarios"].items()})
+    runs.update({(label, e["horizon_steps"]): e for label, e in results["budget"].items()})
     return runs
 
 
@@ -332,9 +348,11 @@ def _target(target: str, scenario: str, measured: float | None, limit: float, un
 def targets(results: dict) -> list[dict]:
     """Issue 17's targets against the bench's figures: speed and memory lockstep, deadlines in real time."""
     runs = _lockstep_runs(results)
+    budgets = list(results["budget"])  # at the first horizon only
     rows = [_target(f"{what} at N = {n}", s, runs[(s, n)]["controllers"][v]["warm_ms"][figure] if (s, n) in runs
                     else None, limit, "ms")
-            for what, v, n, figure, limit in SPEED_TARGETS for s in results["scenarios"]]
+            for what, v, n, figure, limit in SPEED_TARGETS
+            for s in [*results["scenarios"], *(b for b in budgets if (b, n) in runs)]]
     lockstep = [*runs.values(), results["mumps"], results["learned_map"]]
     for v in VEHICLES:
         peak = max(e["controllers"][v]["peak_rss_mb"] for e in lockstep)
@@ -426,6 +444,9 @@ def tables(results: dict) -> str:
                         results["openblas"], None)
     for s, entry in results["more_scenarios"].items():
         lines += _run_table(f"{s}, N = {entry['horizon_steps']}, wave_map = {entry['wave_map']}", entry, None)
+    for label, entry in results["budget"].items():
+        lines += _run_table(f"{label} a warm solve (`realtime.max_iterations`), N = {entry['horizon_steps']}",
+                            entry, None)
     return "\n".join(lines)
 
 
@@ -457,24 +478,31 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-baseline", action="store_true", help="skip the nlpsol baseline")
     parser.add_argument("--no-fatrop", action="store_true", help="skip the FATROP reference")
     parser.add_argument("--no-realtime", action="store_true", help=f"skip the pinned real-time {REALTIME_SCENARIO} run")
+    parser.add_argument("--budget", type=int, default=2, metavar="ITERATIONS",
+                        help="run every scenario once more at the first horizon with this per-period iteration "
+                             "budget (realtime.max_iterations) for both controllers; 0 skips it (default: 2)")
 
 
 def _command(args: argparse.Namespace) -> str:
     """The command line of the page's stamp, without --out."""
     which = f"--scenario {args.scenario}" if args.scenario else f"--scenarios {' '.join(args.scenarios)}"
     flags = [f for f in ("--no-baseline", "--no-fatrop", "--no-realtime") if getattr(args, f[2:].replace("-", "_"))]
-    return " ".join(["landing bench", which, "--horizon-steps", *map(str, args.horizon_steps), *flags])
+    return " ".join(["landing bench", which, "--horizon-steps", *map(str, args.horizon_steps), "--budget",
+                     str(args.budget), *flags])
 
 
 def main(args: argparse.Namespace) -> int:
     if any(n < 1 for n in args.horizon_steps):
         print("landing bench: --horizon-steps must be positive", file=sys.stderr)
         return 2
+    if args.budget < 0:
+        print("landing bench: --budget must be 0 (none) or more", file=sys.stderr)
+        return 2
     args.out.mkdir(parents=True, exist_ok=True)
     scenarios = [args.scenario] if args.scenario else args.scenarios
     replays = [name for name, skip in (("baseline", args.no_baseline), ("fatrop", args.no_fatrop)) if not skip]
     results, status = launch.guarded("bench", lambda: run_bench(_command(args), scenarios, args.horizon_steps,
-                                                                args.out, replays, not args.no_realtime))
+                                                                args.out, replays, not args.no_realtime, args.budget))
     if results is None:
         return status
     (args.out / "bench.json").write_text(json.dumps(results, indent=2) + "\n")
