@@ -52,8 +52,8 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
         assert reference["peak_rss_mb"] <= 40 < 100 + reference["peak_rss_mb"] < wheel["peak_rss_mb"]
     assert (tmp_path / "horizon.png").exists()
     page = (tmp_path / "bench.md").read_text()
-    assert page.startswith("Measured by `landing bench --scenario cooperative --horizon-steps 20 --no-realtime` at "
-                           "commit ") and "| uav_mpc |" in page
+    assert page.startswith("Measured by `landing bench --scenario cooperative --horizon-steps 20 --budget 2 "
+                           "--no-realtime` at commit ") and "| uav_mpc |" in page
     assert "| uav_mpc p99 at N = 20 <= 2 ms | cooperative |" in page  # the targets table
 
 
