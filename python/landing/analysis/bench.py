@@ -313,7 +313,7 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
     limit = [f"{v}.realtime.max_iterations={budget}" for v in VEHICLES]
     results["budget"] = {budget_label(s, budget): {
         **_bench_run(s, [*_overrides(n, False), *limit], out / f"{Path(s).stem}_N{n}_budget{budget}", [],
-                     f"N = {n}, {budget} iterations a warm solve"), "horizon_steps": n, "scenario": s}
+                     f"N = {n}, {budget} iterations a warm solve"), "horizon_steps": n}
         for s in (scenarios if budget else [])}
     results["realtime"] = _pinned_realtime_run(out / "realtime_pinned") if realtime else None
     return results

@@ -72,7 +72,7 @@ def _replayed(rounds: list[dict], reference: dict | None) -> dict:
 
 def recorded_figures(log, cfg: dict, rounds: int, folder: Path) -> dict:
     """Every variant (and the fixed cost) on every recorded problem of both vehicles."""
-    jobs = {name: options for name, options in VARIANTS.items()}
+    jobs = dict(VARIANTS)
     jobs.update({f"{name}, max_iter 0": {**VARIANTS[name], "max_iter": 0} for name in FIXED_COST})
     files = {(name, v): replay.write_problems(log.messages(f"{v.upper()}_PROBLEM"), {**cfg[v]["ipopt"], **options},
                                               folder / name / v, TIMED_SOLVES)
