@@ -67,7 +67,9 @@ def _ipopt_schema() -> dict:
         "acceptable_tol": F("-", "Ipopt acceptable_tol", 0, 1e6, lo_open=True),
         "acceptable_iter": I("iterations", "Ipopt acceptable_iter (0 disables the acceptable heuristic)", 0, 1000),
         "max_iter": I("iterations", "Ipopt max_iter: iteration cap per solve", 1, 10000),
-        "max_wall_time": F("s", "Ipopt max_wall_time: wall-time cap per solve", 0, 1e6, lo_open=True),
+        "max_wall_time": F("s", "Ipopt max_wall_time: wall-time cap per solve in real time (--realtime, which also "
+                             "caps it below the control period); a lockstep solve is never cut by the wall clock",
+                             0, 1e6, lo_open=True),
         "mu_strategy": S("Ipopt mu_strategy", ("monotone", "adaptive")),
         "mu_init": F("-", "Ipopt mu_init: initial barrier parameter", 0, 1e3, lo_open=True),
         "warm_start_bound_push": F("-", "Ipopt warm_start_bound_push", 0, 1, lo_open=True),

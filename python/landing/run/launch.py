@@ -11,6 +11,7 @@ and leaves an incomplete summary.
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import os
 import random
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Callable, TypeVar
 
 from landing import config, paths
+from landing.ocp import VEHICLES
 from landing.run import controller_params, summary
 from landing.bus import logs
 from landing.analysis import plots
@@ -177,10 +179,19 @@ CONTROLLERS = ("uav_mpc", "usv_mpc")
 
 def cap_solves_in_real_time(cfg: dict) -> None:
     """In real time a solve may not outlast its control period: cap Ipopt's wall time below it."""
-    for vehicle in ("uav", "usv"):
+    for vehicle in VEHICLES:
         budget = cfg["sim"]["realtime_solve_fraction"] / cfg[vehicle]["control_rate"]  # s
         options = cfg[vehicle]["ipopt"]
         options["max_wall_time"] = min(options["max_wall_time"], budget)
+
+
+def without_wall_time_caps(cfg: dict) -> dict:
+    """`cfg` as the controllers get it in lockstep: no solve is cut by the wall clock (Ipopt's
+    max_wall_time stays at its default, none), so that the run is a function of its scenario alone."""
+    uncapped = copy.deepcopy(cfg)
+    for vehicle in VEHICLES:
+        del uncapped[vehicle]["ipopt"]["max_wall_time"]
+    return uncapped
 
 
 def cpu_list(text: str) -> set[int]:
@@ -210,9 +221,10 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     cfg = config.load(scenario, overrides)
     if realtime:
         cap_solves_in_real_time(cfg)
+    controllers_cfg = cfg if realtime else without_wall_time_caps(cfg)
     source = f"{scenario} {' '.join(overrides)}"
     try:
-        params = {v: controller_params.render(cfg, v, source) for v in ("uav", "usv")}
+        params = {v: controller_params.render(controllers_cfg, v, source) for v in VEHICLES}
     except config.ConfigError as exc:  # a check that needs the models: name the file like the reader does
         raise config.ConfigError(f"{config.scenario_path(scenario)}:\n  {exc}") from None
     binaries = _check_built()
