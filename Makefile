@@ -3,7 +3,7 @@ VENV := .venv
 PYTHON := $(abspath $(VENV))/bin/python
 VENV_STAMP := $(VENV)/.installed
 
-.PHONY: venv system build run test clean
+.PHONY: venv system build run test check clean
 
 venv: $(VENV_STAMP)
 
@@ -24,11 +24,23 @@ build: venv
 run: system venv build
 	$(VENV)/bin/landing run --scenario calm $(ARGS)
 
+# pytest on both cores, each test file on one worker (its module's runs made once); the tests paced
+# by the wall clock run after the rest, alone on the machine.
+PYTEST := $(PYTHON) -m pytest tests -q -n 2 --dist loadfile
+
 # OpenBLAS would otherwise start a thread per core in every process under test.
-test: export OPENBLAS_NUM_THREADS := 1
+test check: export OPENBLAS_NUM_THREADS := 1
+
+# The whole suite; CI runs this.
 test: system venv build
 	ctest --test-dir build --output-on-failure
-	$(PYTHON) -m pytest tests -q
+	$(PYTEST) -m "not realtime"
+	$(PYTHON) -m pytest tests -q -m realtime
+
+# The fast part, for the edit-test loop: the C++ tests and every test that starts no whole system.
+check: system venv build
+	ctest --test-dir build --output-on-failure
+	$(PYTEST) -m "not system"
 
 clean:
 	rm -rf build

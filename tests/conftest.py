@@ -2,13 +2,17 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import lcm
+import pytest
+from filelock import FileLock
 
 from landing import config
 from landing.bus import channels, logs
@@ -49,6 +53,43 @@ def execute_runs(runs: dict[str, Run], root) -> dict:
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         return dict(pool.map(one, runs.items()))
+
+
+# The runs that tests of several modules look at: each is made once per session, whichever test asks
+# first, and shared by every pytest-xdist worker through a lock on its folder.
+SHARED = {
+    "cooperative": Run("cooperative", "cooperative"),
+    # check_inertia factorises every KKT system with MUMPS too, and changes nothing else
+    "calm": Run("calm, every KKT system's inertia checked against MUMPS", "calm", ("ocp.check_inertia=true",)),
+    "calm_2s_recorded": Run("calm for 2 s, every problem recorded", "calm",
+                            ("sim.duration=2", "ocp.record_problems=true")),
+}
+
+
+class SharedRuns:
+    """name -> (summary, log, folder) of the SHARED runs, each made on first use."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        self._read: dict[str, tuple] = {}
+
+    def __getitem__(self, name: str) -> tuple[dict, logs.RunLog, Path]:
+        if name not in self._read:
+            out = self.root / name
+            with FileLock(str(out) + ".lock"):
+                if not (out / "summary.json").exists():
+                    out.mkdir(exist_ok=True)
+                    execute(SHARED[name], out)
+            self._read[name] = (json.loads((out / "summary.json").read_text()), logs.read(out), out)
+        return self._read[name]
+
+
+@pytest.fixture(scope="session")
+def shared_runs(tmp_path_factory) -> SharedRuns:
+    base = tmp_path_factory.getbasetemp()
+    root = (base.parent if "PYTEST_XDIST_WORKER" in os.environ else base) / "shared_runs"  # one for all workers
+    root.mkdir(exist_ok=True)
+    return SharedRuns(root)
 
 
 def completed(runs: dict, name: str) -> dict:

@@ -3,6 +3,8 @@
 Figures only: no wall time is asserted here (see docs/speed.md)."""
 from __future__ import annotations
 
+import pytest
+
 import json
 import subprocess
 import sys
@@ -19,6 +21,7 @@ from test_solver_matches_casadi import CASES
 USV_CALM = CASES["usv_calm"]
 
 
+@pytest.mark.system
 def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with_the_controllers(tmp_path):
     done = subprocess.run([sys.executable, "-m", "landing.cli", "bench", "--scenario", "cooperative",
                            "--horizon-steps", "20", "--no-realtime", "--out", str(tmp_path)], cwd=REPO_ROOT,
@@ -57,6 +60,7 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     assert "| uav_mpc p99 at N = 20 <= 2 ms | cooperative |" in page  # the targets table
 
 
+@pytest.mark.system
 def test_the_simulator_bench_times_both_waters_and_pairs_the_runs(tmp_path):
     """`landing sim-bench`: the tick costs of both waters, and the lockstep runs in pairs, the
     ratio from the runs' own wall times (one short pair; figures only)."""

@@ -297,6 +297,7 @@ def _summary(out) -> dict:
     return json.loads((out / "summary.json").read_text())
 
 
+@pytest.mark.system
 def test_thousands_of_fuzz_messages_reached_every_channel(runs):
     _, _, sent = runs
     per_channel = Counter()
@@ -306,6 +307,7 @@ def test_thousands_of_fuzz_messages_reached_every_channel(runs):
     assert set(per_channel) == set(CHANNEL_NAMES)
 
 
+@pytest.mark.system
 def test_the_fuzzed_run_still_touches_down_softly_with_consensus(runs):
     _, fuzzed, _ = runs
     s = _summary(fuzzed)
@@ -319,6 +321,7 @@ def test_the_fuzzed_run_still_touches_down_softly_with_consensus(runs):
     assert s["controller_losses"] == []
 
 
+@pytest.mark.system
 def test_every_process_counts_what_it_rejected_for_each_reason_it_was_sent(runs):
     _, fuzzed, sent = runs
     rejected = _summary(fuzzed)["rejected"]
@@ -337,6 +340,7 @@ def test_every_process_counts_what_it_rejected_for_each_reason_it_was_sent(runs)
             assert 0 < sum(counted.values()) <= sum(v for (c, _), v in sent.items() if c in targeted)
 
 
+@pytest.mark.system
 def test_the_log_reader_leaves_out_exactly_the_fuzz_each_for_its_reason(runs):
     _, fuzzed, sent = runs
     log = logs.read(fuzzed)
@@ -350,6 +354,7 @@ def test_the_log_reader_leaves_out_exactly_the_fuzz_each_for_its_reason(runs):
     assert _summary(fuzzed)["rejected"]["log"] == log.rejected
 
 
+@pytest.mark.system
 @pytest.mark.parametrize("channel", COMPARED)
 def test_what_the_log_keeps_equals_the_unfuzzed_run_to_the_last_bit(runs, channel):
     clean, fuzzed, _ = runs
@@ -360,6 +365,7 @@ def test_what_the_log_keeps_equals_the_unfuzzed_run_to_the_last_bit(runs, channe
         assert np.array_equal(a[name], b[name]), f"{channel}.{name} differs from the unfuzzed run"
 
 
+@pytest.mark.system
 def test_the_touchdown_equals_the_unfuzzed_run(runs):
     clean, fuzzed, _ = runs
     a, b = _summary(clean), _summary(fuzzed)

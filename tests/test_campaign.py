@@ -145,6 +145,7 @@ def _check_against_summaries(out: Path, rows: list[dict]) -> None:
         assert (out / png).stat().st_size > 0
 
 
+@pytest.mark.system
 def test_a_local_cluster_runs_the_campaign_and_a_repeat_reuses_it(tmp_path):
     path, out = _spec(tmp_path, SHORT), tmp_path / "short-1"
     done = _campaign(path, "--out", out, "--workers", 2)
@@ -181,6 +182,7 @@ def _wait_for(predicate, timeout: float, what: str):
     raise AssertionError(f"timed out waiting for {what}")
 
 
+@pytest.mark.system
 def test_a_scheduler_and_two_workers_finish_the_campaign_when_one_worker_is_killed(tmp_path):
     """The runs go to a `dask scheduler` started here with two `dask worker` processes. As soon as
     both workers hold a run, one worker is killed: its run is retried on the other, and the

@@ -1,6 +1,8 @@
 """Faults of the processes and the solver, through real `landing run` runs."""
 from __future__ import annotations
 
+import pytest
+
 import json
 import os
 import subprocess
@@ -14,6 +16,8 @@ from landing.bus import logs
 from landing.analysis import plots
 from landing.run import summary
 from landing.bus.messages import controller_status_t, sim_event_t
+
+pytestmark = pytest.mark.system  # runs of the whole system
 
 # the Cooperative multirotor is descending onto the deck from t = 5.4 s
 DESCENDING = 5.8  # s
@@ -125,6 +129,7 @@ def _periods_add_up(c: dict) -> None:
     assert c["periods"] == c["on_time"] + c["late"] + c["deadline_misses"], c
 
 
+@pytest.mark.realtime
 def test_real_time_caps_every_solve_below_its_period_and_reports_deadline_misses(tmp_path):
     proc = landing_run(tmp_path, "--realtime")
     code, stdout, stderr = finished(proc)
@@ -157,6 +162,7 @@ def test_real_time_caps_every_solve_below_its_period_and_reports_deadline_misses
     assert np.isfinite(commands["body_rate"]).all()
 
 
+@pytest.mark.realtime
 def test_a_controller_slower_than_its_period_is_counted_late_then_missed_and_lost(tmp_path):
     """uav_mpc answers 30 ms after each state, its period 20 ms: never on time."""
     delay, duration = 0.03, 3.0

@@ -9,6 +9,8 @@ from landing.analysis.experiments import EXPERIMENTS
 from landing.models import wave
 from landing.wavemap.message import from_message
 
+pytestmark = pytest.mark.system  # runs of the whole system
+
 # the wave-map study's second wave (landing/campaign/specs/wavemap.toml): its calm line and period
 OTHER_WAVE = next(tuple(o for o in c.overrides if not o.startswith("wave_map="))
                   for c in EXPERIMENTS["wavemap"].cases if c.label == "calm at 15 m, 3.9 s, none")

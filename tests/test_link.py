@@ -155,6 +155,7 @@ def goal_counts_match_the_log(link: dict, log: logs.RunLog) -> None:
     assert link["sent"] == link["delivered"] + link["dropped"] + link["lost"] + link["in_flight"]
 
 
+@pytest.mark.system
 def test_half_the_goals_dropped_still_ends_in_touchdown_with_consensus(runs):
     s, log = landed_with_consensus(runs, "drop"), runs["drop"][1]
     link = s["link"]
@@ -166,6 +167,7 @@ def test_half_the_goals_dropped_still_ends_in_touchdown_with_consensus(runs):
     assert s["controllers"]["uav"]["peer_goal_age_max"] > 0.1
 
 
+@pytest.mark.system
 def test_200_ms_delay_with_50_ms_jitter_still_ends_in_touchdown_with_consensus(runs):
     s, log = landed_with_consensus(runs, "delay"), runs["delay"][1]
     link = s["link"]
@@ -187,6 +189,7 @@ def test_200_ms_delay_with_50_ms_jitter_still_ends_in_touchdown_with_consensus(r
     assert log["USV_STATUS"]["rejected_messages"][-1] == stale
 
 
+@pytest.mark.system
 def test_a_10_s_goal_link_loss_from_0_02_s_is_survived_and_ends_in_touchdown(runs):
     s, log = landed_with_consensus(runs, "loss_at_0.02s"), runs["loss_at_0.02s"][1]
     link = s["link"]

@@ -7,20 +7,17 @@ import json
 import numpy as np
 import pytest
 
-from conftest import finished, landing_run
 from landing.analysis import ipopt_options
-from landing.bus import logs
 from landing.ocp import replay
+
+pytestmark = pytest.mark.system  # runs of the whole system
 
 
 @pytest.fixture(scope="module")
-def recorded(tmp_path_factory):
+def recorded(shared_runs):
     """A short Calm run whose controllers record their problems."""
-    out = tmp_path_factory.mktemp("recorded")
-    code, stdout, stderr = finished(landing_run(out, "--scenario", "calm", "--set", "sim.duration=2",
-                                                "--set", "ocp.record_problems=true"))
-    assert code == 0, stdout + stderr
-    return logs.read(out), json.loads((out / "scenario.json").read_text())
+    _, log, out = shared_runs["calm_2s_recorded"]
+    return log, json.loads((out / "scenario.json").read_text())
 
 
 @pytest.mark.parametrize("vehicle", ["uav", "usv"])

@@ -2,10 +2,14 @@
 5 m/s wind with gusts, the Otter a 0.3 m/s current across its track; it lands in the lee."""
 import json
 
+import pytest
+
 from conftest import finished, landing_run
 from landing import config
 from landing.models import otter
 from landing.models.sea import Sea
+
+pytestmark = pytest.mark.system  # runs of the whole system
 
 OVERRIDES = ("--set", "wind.speed=5.0", "--set", "current.speed=0.3", "--set", "current.direction=90")
 

@@ -8,13 +8,13 @@ from conftest import Run, assert_soft_touchdown, completed, execute_runs
 from landing import config
 from landing.run import settings, summary
 
+pytestmark = pytest.mark.system  # runs of the whole system
+
 # Calm with half its lambda_s lands in rougher water (x = 33 m), where the moment of contact
 # matters; without the abort, J_M^tilt alone times it, as in the paper.
 ROUGHER = ("usv.lambda_s=5e4",)
 NO_ABORT = ("landing.abort_deck_speed=100.0",)
 RUNS = {
-    "cooperative": Run("cooperative", "cooperative"),
-    "calm": Run("calm", "calm"),
     "calm_lambda_s_1e3": Run("calm, lambda_s = 1e3", "calm", ("usv.lambda_s=1e3",)),
     "calm_lambda_s_1e6": Run("calm, lambda_s = 1e6", "calm", ("usv.lambda_s=1e6",)),
     "ride": Run("ride the wave", "ride_the_wave"),
@@ -34,9 +34,10 @@ RUNS = {
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """name -> (summary, log) of every run above, two at a time."""
-    return execute_runs(RUNS, tmp_path_factory.mktemp("strategies"))
+def runs(tmp_path_factory, shared_runs):
+    """name -> (summary, log) of every run above, two at a time, and of the shared Calm and Cooperative runs."""
+    shared = {name: shared_runs[name][:2] for name in ("calm", "cooperative")}
+    return {**shared, **execute_runs(RUNS, tmp_path_factory.mktemp("strategies"))}
 
 
 def test_calm_lands_in_calmer_water_than_cooperative_after_a_longer_trip(runs):

@@ -36,6 +36,7 @@ def runs(tmp_path_factory):
     return results
 
 
+@pytest.mark.system
 def test_limits_too_tight_give_a_hard_landing_that_names_the_limit(runs):
     code, stdout, s = runs["tight"]
     assert code == 0, "a run that completes exits 0 whatever its outcome"
@@ -49,6 +50,7 @@ def test_limits_too_tight_give_a_hard_landing_that_names_the_limit(runs):
     assert abs(s["touchdown"]["v_rel_z"]) > 0.05
 
 
+@pytest.mark.system
 def test_a_contact_near_the_deck_s_edge_is_off_deck(runs):
     code, _, s = runs["edge"]
     assert code == 0
@@ -58,6 +60,7 @@ def test_a_contact_near_the_deck_s_edge_is_off_deck(runs):
         "touchdown.footprint_margin"]
 
 
+@pytest.mark.system
 def test_coming_down_beside_the_deck_is_water_contact(runs):
     code, _, s = runs["water"]
     assert code == 0
@@ -65,6 +68,7 @@ def test_coming_down_beside_the_deck_is_water_contact(runs):
     assert s["violations"] == []
 
 
+@pytest.mark.system
 def test_a_run_that_ends_before_any_contact_is_no_touchdown(runs):
     code, stdout, s = runs["short"]
     assert code == 0 and s["complete"]
