@@ -11,8 +11,7 @@ import numpy as np
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
 from landing import config
 from landing.bus import logs
-from landing.analysis import plots
-from landing.run import summary
+from landing.run import plots, summary
 from landing.bus.messages import controller_status_t, sim_event_t
 
 # the Cooperative multirotor is descending onto the deck from t = 5.4 s

@@ -7,7 +7,7 @@ import pytest
 from conftest import Run, assert_soft_touchdown, completed, execute_runs
 from landing.analysis.experiments import EXPERIMENTS
 from landing.models import wave
-from landing.wavemap.message import from_message
+from landing.bus.wave_map import from_message
 
 # the wave-map study's second wave (landing/campaign/specs/wavemap.toml): its calm line and period
 OTHER_WAVE = next(tuple(o for o in c.overrides if not o.startswith("wave_map="))

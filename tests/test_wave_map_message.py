@@ -9,7 +9,7 @@ import pytest
 from landing.bus import channels, rules
 from landing.bus.messages import usv_state_t
 from landing.wavemap import gp, kernel
-from landing.wavemap.message import from_message, to_message
+from landing.bus.wave_map import from_message, to_message
 
 CHANNEL = channels.channel("WAVE_MAP")
 

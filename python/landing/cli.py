@@ -9,7 +9,7 @@ import sys
 # Modules load only when their subcommand runs, so `landing --help` works before a build.
 SUBCOMMANDS = {
     "run": ("landing.run.launch", "run one scenario: logger, both controllers and the simulator"),
-    "plot": ("landing.analysis.plots", "redraw a run's figures from its log"),
+    "plot": ("landing.run.plots", "redraw a run's figures from its log"),
     "experiments": ("landing.analysis.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
     "campaign": ("landing.campaign.cli", "many seeded runs over a grid of overrides on Dask: success rates with intervals"),
     "bench": ("landing.analysis.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),

@@ -1,1 +1,1 @@
-"""What is made of runs: plots, the paper's studies, the benchmark."""
+"""What is made of many runs: the paper's studies, the benchmarks, the real-time runs, and their pages."""

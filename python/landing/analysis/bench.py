@@ -77,9 +77,8 @@ import casadi as ca
 import numpy as np
 
 from landing import config, paths, provenance  # plots selects the Agg backend
-from landing.run import launch
+from landing.run import launch, plots
 from landing.bus import logs
-from landing.analysis import plots
 from landing.run.summary import PERIODS, SOLVING, percentiles
 from landing.ocp import get_definition
 from landing.ocp.nlp import build_nlp, build_stagewise_nlp

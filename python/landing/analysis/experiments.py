@@ -44,7 +44,8 @@ import numpy as np
 
 from landing import paths, provenance  # plots selects the Agg backend before pyplot loads
 from landing.bus import logs
-from landing.analysis import plots, results_pages
+from landing.analysis import results_pages
+from landing.run import plots
 from landing.campaign import cli as campaign_cli, engine, spec as campaign_spec
 from landing.campaign.spec import PlannedRun
 import matplotlib.pyplot as plt  # noqa: E402,I001

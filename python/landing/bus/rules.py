@@ -60,6 +60,7 @@ from landing.wavemap import kernel
 
 _goal, _status, _event = messages.artificial_goal_t, messages.controller_status_t, messages.sim_event_t
 SENDERS = {"UAV": _goal.SENDER_UAV, "USV": _goal.SENDER_USV}  # by channel prefix
+VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in SENDERS.items()}
 MODES = {v for k, v in vars(_status).items() if k.startswith("MODE_")}
 EVENT_KINDS = {v for k, v in vars(_event).items() if k.isupper() and isinstance(v, int)}
 TYPES = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}

@@ -12,7 +12,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from landing.analysis import plots  # selects the Agg backend
+from landing.run import plots  # selects the Agg backend
 from landing.campaign.table import DISTRIBUTIONS
 
 CDFS = ("|v_rel,z| at touchdown (m/s)", "deck tilt at touchdown (deg)")

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
+from landing.bus.rules import VEHICLE_OF_SENDER
 from landing.ocp import get_definition
 from landing.ocp.definition import OcpDefinition
 from landing.ocp.nlp import Instance, run_ocp_tool
-from landing.run.summary import VEHICLE_OF_SENDER
 
 _definition = functools.cache(get_definition)  # building a definition takes about 0.1 s
 

@@ -1,2 +1,2 @@
 """A run: the launcher that starts and supervises the processes, the controllers' settings files,
-and the summary of the run's log."""
+the summary of the run's log and its figures."""

@@ -24,9 +24,8 @@ from pathlib import Path
 from typing import Callable, TypeVar
 
 from landing import config, paths
-from landing.run import controller_params, summary
+from landing.run import controller_params, plots, summary
 from landing.bus import logs
-from landing.analysis import plots
 
 T = TypeVar("T")
 

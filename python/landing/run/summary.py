@@ -66,7 +66,6 @@ def percentiles(values: np.ndarray, which: dict[str, float] = PERCENTILES) -> di
 
 
 SOLVING = (controller_status_t.MODE_RUNNING, controller_status_t.MODE_HOLD_PREVIOUS, controller_status_t.MODE_FAILSAFE)
-VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in rules.SENDERS.items()}
 PERIODS = ("periods", "on_time", "late", "deadline_misses")  # how the simulator saw each state answered
 
 
@@ -113,7 +112,7 @@ def controller_losses(run: logs.RunLog) -> list[dict]:
         values = dict(zip(e.value_names, e.values))
         if e.kind not in (sim_event_t.CONTROLLER_LOST, sim_event_t.CONTROLLER_REJOINED) or "vehicle" not in values:
             continue
-        vehicle = VEHICLE_OF_SENDER[int(values["vehicle"])]
+        vehicle = rules.VEHICLE_OF_SENDER[int(values["vehicle"])]
         t = e.utime * logs.SECONDS_PER_US
         if e.kind == sim_event_t.CONTROLLER_LOST:
             out.append({"vehicle": vehicle, "lost": t, "rejoined": None})

@@ -15,7 +15,7 @@ import numpy as np
 
 from landing.bus import channels
 from landing.wavemap import gp
-from landing.wavemap.message import US_PER_SECOND, to_message
+from landing.bus.wave_map import US_PER_SECOND, to_message
 
 
 class WaveMapper:

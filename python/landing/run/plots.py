@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 from landing.bus import logs  # noqa: E402
 from landing.sim import waters  # noqa: E402
 from landing.bus.messages import sim_event_t  # noqa: E402
-from landing.wavemap.message import from_message  # noqa: E402
+from landing.bus.wave_map import from_message  # noqa: E402
 
 UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"
 

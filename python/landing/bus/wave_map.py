@@ -1,4 +1,4 @@
-"""A learned map <-> its WAVE_MAP message (wave_map_t.lcm)."""
+"""The WAVE_MAP message (wave_map_t.lcm) <-> the learned map it carries (landing.wavemap.gp.WaveMapEstimate)."""
 from __future__ import annotations
 
 import numpy as np
