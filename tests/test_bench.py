@@ -1,6 +1,6 @@
 """`landing bench` runs end to end and its baseline solves the controllers' own problems.
 
-Figures only: no wall time is asserted here (see docs/speed.md)."""
+Metrics only: no wall time is asserted here (see docs/speed.md)."""
 from __future__ import annotations
 
 import json
@@ -59,7 +59,7 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
 
 def test_the_simulator_bench_times_both_waters_and_pairs_the_runs(tmp_path):
     """`landing sim-bench`: the tick costs of both waters, and the lockstep runs in pairs, the
-    ratio from the runs' own wall times (one short pair; figures only)."""
+    ratio from the runs' own wall times (one short pair; metrics only)."""
     done = subprocess.run([sys.executable, "-m", "landing.cli", "sim-bench", "--ticks", "20", "--duration", "1",
                            "--repeats", "1", "--out", str(tmp_path)], cwd=REPO_ROOT, capture_output=True,
                           text=True, timeout=600)
@@ -110,7 +110,7 @@ def _run(uav_p99: float, uav_max: float, usv_p99: float, rss: float = 30.0) -> d
     return {"controllers": controllers, "horizon_steps": 20}
 
 
-def test_the_targets_are_met_or_missed_by_the_figures_and_not_run_where_nothing_was_measured():
+def test_the_targets_are_met_or_missed_by_the_metrics_and_not_run_where_nothing_was_measured():
     results = {"scenario": "calm", "scenarios": ["calm", "cooperative"],
                "horizons": {"20": _run(1.9, 4.0, 3.1), "100": _run(10.5, 20.0, 5.0, rss=41.0)},
                "more_scenarios": {"cooperative": _run(2.0, 5.1, 2.0)}, "mumps": _run(3.0, 6.0, 4.0),

@@ -140,8 +140,8 @@ class Fuzzer(threading.Thread):
             return _copy(real)
         event = messages.sim_event_t()
         event.utime, event.kind, event.description = 0, messages.sim_event_t.TOUCHDOWN, "fuzz"
-        # a valid touchdown carries its contact's figures: without them every mutation would be a "field"
-        event.value_names = list(touchdown.CONTACT_FIGURES)
+        # a valid touchdown carries its contact's metrics: without them every mutation would be a "field"
+        event.value_names = list(touchdown.CONTACT_METRICS)
         event.values = [0.0] * len(event.value_names)
         event.n_values = len(event.values)
         return event

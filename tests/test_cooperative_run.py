@@ -67,8 +67,8 @@ def _raw(path) -> dict[str, list]:
     return out
 
 
-def test_summary_figures_come_from_the_log(two_runs):
-    """summary.json against figures computed here from the raw log, by other code than landing.run.summary's."""
+def test_summary_metrics_come_from_the_log(two_runs):
+    """summary.json against metrics computed here from the raw log, by other code than landing.run.summary's."""
     s = json.loads((two_runs[0] / "summary.json").read_text())
     raw = _raw(two_runs[0] / "log.lcm")
     (touchdown,) = [e for e in raw["SIM_EVENT"] if e.kind == sim_event_t.TOUCHDOWN]
@@ -88,15 +88,15 @@ def test_summary_figures_come_from_the_log(two_runs):
     for vehicle in ("uav", "usv"):
         statuses = raw[f"{vehicle.upper()}_STATUS"]
         solves = [m.solve_time_us / 1000 for m in statuses if m.mode in summary.SOLVING]
-        figures = s["controllers"][vehicle]
-        assert figures["solves"] == len(solves) and figures["solve_ms"]["max"] == max(solves)
+        metrics = s["controllers"][vehicle]
+        assert metrics["solves"] == len(solves) and metrics["solve_ms"]["max"] == max(solves)
         assert s["log"][f"{vehicle.upper()}_STATUS"]["recorded"] == len(statuses)
     for png in ("x_t.png", "altitude.png", "solve_times.png"):
         assert (two_runs[0] / png).stat().st_size > 10_000
 
 
 def test_the_touchdown_event_agrees_with_the_logged_states(two_runs):
-    """The simulator's TOUCHDOWN figures against the states in the log, carried to the contact time
+    """The simulator's TOUCHDOWN metrics against the states in the log, carried to the contact time
     (at most a tick for the multirotor, a USV period for the USV) and the wave model."""
     s = json.loads((two_runs[0] / "summary.json").read_text())
     raw = _raw(two_runs[0] / "log.lcm")

@@ -34,4 +34,4 @@ def test_periods_end_on_time_late_or_missed_and_add_up():
     assert d.answer(7) is None  # a state never sent
     d.open(5)  # open and unanswered at the end: not a period yet
     assert (d.periods, d.on_time, d.late, d.deadline_misses) == (5, 2, 1, 2) and _identity(d)
-    assert d.figures() == {"periods": 5, "on_time": 2, "late": 1, "deadline_misses": 2}
+    assert d.metrics() == {"periods": 5, "on_time": 2, "late": 1, "deadline_misses": 2}

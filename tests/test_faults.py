@@ -109,7 +109,7 @@ def test_failed_solves_never_reach_the_actuators(tmp_path):
 
 def test_a_log_without_messages_still_reads_summarises_and_plots(tmp_path):
     # what a run leaves when it fails at once (landing run writes scenario.json first): the
-    # figures must not hide the real error
+    # summary and figures must not hide the real error
     (tmp_path / "scenario.json").write_text(json.dumps(config.load("cooperative")))
     lcm.EventLog(str(tmp_path / "log.lcm"), "w").close()
     run = logs.read(tmp_path)

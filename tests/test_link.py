@@ -40,7 +40,7 @@ def test_the_default_link_delivers_every_goal_at_once_in_order():
     assert indices(r.due(0.0, "OUT")) == [0]
     assert indices(r.due(99 * GOAL_PERIOD, "OUT")) == list(range(1, 100))
     assert r.delays == [0.0] * 100
-    assert r.figures() == LinkEnd(sent=100, delivered=100, dropped=0, lost=0, in_flight=0, delay_min=0.0,
+    assert r.metrics() == LinkEnd(sent=100, delivered=100, dropped=0, lost=0, in_flight=0, delay_min=0.0,
                                   delay_mean=0.0, delay_max=0.0)
 
 
@@ -48,7 +48,7 @@ def test_a_fixed_delay_holds_each_goal_exactly_that_long():
     r = relay(delay=0.2)
     r.push(1.0, "OUT", b"a")
     assert r.due(1.19, "OUT") == []
-    assert r.figures().in_flight == 1
+    assert r.metrics().in_flight == 1
     assert r.due(1.2, "OUT") == [b"a"]
     assert r.delays == [0.2]
 
@@ -111,7 +111,7 @@ def test_the_same_seed_gives_the_same_link_and_another_seed_another():
     def outcome(seed):
         r = relay(delay=0.2, jitter=0.05, drop_probability=0.5, loss_windows=[[1.0, 1.0]], seed=seed)
         push_goals(r, 500)
-        return indices(r.due(100.0, "OUT")), r.delays, r.figures()
+        return indices(r.due(100.0, "OUT")), r.delays, r.metrics()
 
     assert outcome(7) == outcome(7)
     assert outcome(7)[0] != outcome(8)[0]
@@ -121,7 +121,7 @@ def test_the_counts_add_up():
     r = relay(delay=0.1, jitter=0.05, drop_probability=0.5, loss_windows=[[0.5, 0.5]])
     push_goals(r, 200)
     r.due(2.0, "OUT")
-    f = r.figures()
+    f = r.metrics()
     assert f.in_flight > 0 and f.lost > 0 and f.dropped > 0
     assert f.sent == 200 == f.delivered + f.dropped + f.lost + f.in_flight
 

@@ -1,5 +1,5 @@
 """Recorded problems solved again (`ocp_tool replay`, landing.ocp.replay), and the Ipopt options'
-A/B built on them (landing.analysis.ipopt_options). Figures only: no time is asserted."""
+A/B built on them (landing.analysis.ipopt_options). Metrics only: no time is asserted."""
 from __future__ import annotations
 
 import json
@@ -44,10 +44,10 @@ def test_a_problem_file_of_another_vehicle_is_refused(recorded, tmp_path):
 
 def test_every_variant_solves_the_recorded_problems_and_the_hessian_is_not_constant(recorded, tmp_path):
     log, cfg = recorded
-    figures = ipopt_options.recorded_figures(log, cfg, 1, tmp_path)
-    assert set(figures) == {*ipopt_options.VARIANTS, *(f"{n}, max_iter 0" for n in ipopt_options.FIXED_COST)}
+    metrics = ipopt_options.recorded_metrics(log, cfg, 1, tmp_path)
+    assert set(metrics) == {*ipopt_options.VARIANTS, *(f"{n}, max_iter 0" for n in ipopt_options.FIXED_COST)}
     for vehicle in ("uav", "usv"):
-        assert figures["defaults"][vehicle]["u0_max_difference"] == 0
-        assert figures["defaults, max_iter 0"][vehicle]["iterations"]["max"] == 0
-        assert figures["nlp_scaling_method none"][vehicle]["problems"] == figures["defaults"][vehicle]["problems"]
+        assert metrics["defaults"][vehicle]["u0_max_difference"] == 0
+        assert metrics["defaults, max_iter 0"][vehicle]["iterations"]["max"] == 0
+        assert metrics["nlp_scaling_method none"][vehicle]["problems"] == metrics["defaults"][vehicle]["problems"]
     assert min(ipopt_options.hessian_change(log, cfg, tmp_path).values()) > 1e-3

@@ -10,8 +10,8 @@ STAMP = "Measured by `landing experiments --only x` at commit abc1234, on 2 x Te
 TILT_LIMIT = {"limit": "touchdown.max_deck_tilt", "value": 34.2, "bound": 10.0, "unit": "deg"}
 
 
-def row(run: str, scenario: str = "calm", overrides: tuple[str, ...] = (), **figures) -> dict:
-    """A made-up results.json row of a run that landed at t = 30 s, x = 37 m; `figures` replace any of its figures."""
+def row(run: str, scenario: str = "calm", overrides: tuple[str, ...] = (), **metrics) -> dict:
+    """A made-up results.json row of a run that landed at t = 30 s, x = 37 m; `metrics` replace any of its metrics."""
     solves = {"median_ms": 2.0, "p99_ms": 9.0, "iterations_median": 3.0, "failures": 0}
     base = {"run": run, "scenario": scenario, "overrides": list(overrides), "outcome": "landed", "violations": [],
             "landed": True, "t_touchdown": 30.0, "x": 37.0, "v_rel_z": -0.22, "v_rel_xy": 0.017, "deck_v_z": 0.1,
@@ -19,7 +19,7 @@ def row(run: str, scenario: str = "calm", overrides: tuple[str, ...] = (), **fig
             "mean_f_w_at_touchdown": 0.0053, "consensus_time": 2.28, "consensus_x": 8.4, "arrival_time": None,
             "tilt_active_time": 28.0, "time_to_land": 2.0, "sim_time": 30.0, "wall_time": 12.0, "complete": True,
             "controllers": {"uav": dict(solves), "usv": dict(solves)}}
-    return base | figures
+    return base | metrics
 
 
 def entry(*runs: dict) -> dict:
@@ -41,7 +41,7 @@ def test_the_strategies_page_sets_the_runs_side_by_side():
     ride = row("Ride the Wave", "ride_the_wave", outcome="no_touchdown", landed=False, t_touchdown=None, x=None,
                v_rel_z=None, deck_v_z=None, tilt_active_time=None)
     lines = table(results_pages.page("fig2", entry(coop, row("Calm"), ride)))
-    assert lines[0] == "| figure | Cooperative | Calm | Ride the Wave |"
+    assert lines[0] == "| metric | Cooperative | Calm | Ride the Wave |"
     assert lines[2] == ("| outcome | `hard_landing` (touchdown.max_deck_tilt: 34.2 deg > 10 deg) | `landed` "
                         "| `no_touchdown` |")
     assert "| touchdown | t = 8.91 s, x = 6.3 m | t = 30.00 s, x = 37.0 m | - |" in lines
@@ -53,9 +53,9 @@ def test_the_strategies_page_sets_the_runs_side_by_side():
 
 
 def test_the_lambda_m_page_is_a_grid_of_weights_by_latch_phase():
-    def run(weight, hold, **figures):
+    def run(weight, hold, **metrics):
         return row(f"lambda_m={weight:g}, latch +{hold:g} s",
-                   overrides=(f"landing.lambda_m={weight!r}", f"landing.hold_time={hold!r}"), **figures)
+                   overrides=(f"landing.lambda_m={weight!r}", f"landing.hold_time={hold!r}"), **metrics)
 
     rows = [run(0.0, 1.5), run(3e4, 1.5, deck_tilt_deg=0.8, time_to_land=3.34),
             run(0.0, 3.0, outcome="hard_landing", landed=False), run(3e4, 3.0, outcome="no_touchdown", t_touchdown=None)]

@@ -26,7 +26,7 @@ def test_calm_on_the_sea_in_wind_and_current_lands_in_the_lee(tmp_path):
     open_water = Sea.from_config(cfg).hull_tilt_variance(otter.PARAMS.L, otter.PARAMS.B)
     assert 0 < s["touchdown"]["f_w"] < 0.25 * open_water
     # the deck's motion the multirotor held over the last second, scored against the deck (the
-    # figures are reported, not bounded: on an irregular sea the USV's one-harmonic fit need not
+    # metrics are reported, not bounded: on an irregular sea the USV's one-harmonic fit need not
     # beat a standing deck; the still deck's error is the deck's own rms motion there)
     # the wind the multirotor's MPC does not know shows as its tracking error
     assert s["uav_prediction_error"]["samples"] > 100 and 0 < s["uav_prediction_error"]["rms_m"] < 0.2

@@ -77,9 +77,9 @@ def test_the_judge_applies_every_limit_and_orders_the_outcomes():
     soft = {"v_rel_z": -0.3, "v_rel_xy": 0.1, "deck_tilt_deg": 4.0, "edge_margin": 0.5}
     assert touchdown.violations(soft, limits) == []
     assert touchdown.outcome("deck", [], complete=True) == "landed"
-    for figure, value, limit in (("v_rel_z", -0.51, "max_v_rel_z"), ("v_rel_xy", 0.6, "max_v_rel_xy"),
+    for metric, value, limit in (("v_rel_z", -0.51, "max_v_rel_z"), ("v_rel_xy", 0.6, "max_v_rel_xy"),
                                  ("deck_tilt_deg", 10.5, "max_deck_tilt")):
-        broken = touchdown.violations({**soft, figure: value}, limits)
+        broken = touchdown.violations({**soft, metric: value}, limits)
         assert [v["limit"] for v in broken] == [f"touchdown.{limit}"]
         assert touchdown.outcome("deck", broken, complete=True) == "hard_landing"
     rough_at_the_edge = touchdown.violations({**soft, "v_rel_z": -2.0, "edge_margin": 0.02}, limits)

@@ -18,9 +18,9 @@ OUTCOMES = ("landed", "hard_landing", "off_deck", "water_contact", "no_touchdown
 # what the simulator's TOUCHDOWN event carries besides its position, f_W and v_rel: f_W's mean
 # over a period there (m^2/s^2), the deck's vertical speed (m/s) and tilt (deg), and the
 # contact's margin inside the deck's edge (m)
-CONTACT_FIGURES = ("mean_f_w", "deck_v_z", "deck_tilt_deg", "edge_margin")
+CONTACT_METRICS = ("mean_f_w", "deck_v_z", "deck_tilt_deg", "edge_margin")
 
-# limit key -> (the touchdown figure it bounds, its unit); each is a maximum of that figure's size
+# limit key -> (the touchdown metric it bounds, its unit); each is a maximum of that metric's size
 SPEED_AND_TILT = {
     "max_v_rel_z": ("v_rel_z", "m/s"),
     "max_v_rel_xy": ("v_rel_xy", "m/s"),
@@ -29,10 +29,10 @@ SPEED_AND_TILT = {
 
 
 def violations(touchdown: dict, limits: dict) -> list[dict]:
-    """Each limit of [touchdown] that the touchdown figures break: the limit's key, the figure's
+    """Each limit of [touchdown] that the touchdown metrics break: the limit's key, the metric's
     value and the bound (a maximum; for footprint_margin, a minimum)."""
-    broken = [{"limit": f"touchdown.{key}", "value": abs(touchdown[figure]), "bound": limits[key], "unit": unit}
-              for key, (figure, unit) in SPEED_AND_TILT.items() if abs(touchdown[figure]) > limits[key]]
+    broken = [{"limit": f"touchdown.{key}", "value": abs(touchdown[metric]), "bound": limits[key], "unit": unit}
+              for key, (metric, unit) in SPEED_AND_TILT.items() if abs(touchdown[metric]) > limits[key]]
     if touchdown["edge_margin"] < limits["footprint_margin"]:
         broken.append({"limit": "touchdown.footprint_margin", "value": touchdown["edge_margin"],
                        "bound": limits["footprint_margin"], "unit": "m"})

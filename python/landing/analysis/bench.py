@@ -56,11 +56,11 @@ budget (`--budget`, 2 by default: `realtime.max_iterations` for both
 controllers), which the paper's scenarios do not set: its rows and its targets
 stand beside those without it.
 
-The targets table sets the figures against issue 17's targets (speed at N = 20
+The targets table sets the metrics against issue 17's targets (speed at N = 20
 and N = 100 in each scenario, lockstep; peak resident memory over the
 lockstep runs; deadline misses in one `landing run --scenario calm --realtime
 --controller-cpus 0`, both controllers pinned to core 0 as on an onboard
-computer, after the rest): met, missed, or not run. Figures only: nothing here asserts a
+computer, after the rest): met, missed, or not run. Metrics only: nothing here asserts a
 time.
 """
 from __future__ import annotations
@@ -90,7 +90,7 @@ VEHICLES = ("uav", "usv")
 SPEED_PERCENTILES = {"median": 50, "p95": 95, "p99": 99, "max": 100}
 
 
-def speed_figures(status: logs.Series, period_s: float) -> dict:
+def speed_metrics(status: logs.Series, period_s: float) -> dict:
     """The speed of one controller over a run, from its status messages."""
     solving = np.isin(status["mode"], SOLVING)
     ms = status["solve_time_us"][solving] / 1000.0
@@ -218,7 +218,7 @@ class _Fatrop(_Replay):
 REPLAYS = {"baseline": _Baseline, "fatrop": _Fatrop}
 
 
-def replay_figures(log: logs.RunLog, vehicle: str, cfg: dict, replay: type[_Replay]) -> dict:
+def replay_metrics(log: logs.RunLog, vehicle: str, cfg: dict, replay: type[_Replay]) -> dict:
     """Solve every recorded problem of `vehicle` again with `replay`; compare its successful solves
     with the controller's first input and objective."""
     problems = log.messages(f"{vehicle.upper()}_PROBLEM")
@@ -249,7 +249,7 @@ def _overrides(n: int, record: bool) -> list[str]:
 
 def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list[str], what: str,
                controller_env: dict[str, str] | None = None) -> dict:
-    """One lockstep run and the figures of both controllers, with the named replays of its recorded problems."""
+    """One lockstep run and the metrics of both controllers, with the named replays of its recorded problems."""
     print(f"landing bench: {scenario}, {what}{' (recording problems for ' + ', '.join(replays) + ')' if replays else ''}",
           file=sys.stderr)
     summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False, controller_env=controller_env)
@@ -257,9 +257,9 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list
     entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
              "outcome": summary["outcome"], "wave_map": cfg["wave_map"], "controllers": {}}
     for v in VEHICLES:
-        entry["controllers"][v] = speed_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
+        entry["controllers"][v] = speed_metrics(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
         for name in replays:
-            entry["controllers"][v][name] = replay_figures(log, v, cfg, REPLAYS[name])
+            entry["controllers"][v][name] = replay_metrics(log, v, cfg, REPLAYS[name])
     return entry
 
 
@@ -318,7 +318,7 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
     return results
 
 
-# (what, vehicle, horizon steps, figure of warm_ms, limit in ms): lockstep, each scenario
+# (what, vehicle, horizon steps, metric of warm_ms, limit in ms): lockstep, each scenario
 SPEED_TARGETS = (
     ("uav_mpc p99", "uav", 20, "p99", 2.0),
     ("uav_mpc max", "uav", 20, "max", 5.0),
@@ -345,12 +345,12 @@ def _target(target: str, scenario: str, measured: float | None, limit: float, un
 
 
 def targets(results: dict) -> list[dict]:
-    """Issue 17's targets against the bench's figures: speed and memory lockstep, deadlines in real time."""
+    """Issue 17's targets against the bench's metrics: speed and memory lockstep, deadlines in real time."""
     runs = _lockstep_runs(results)
     budgets = list(results["budget"])  # at the first horizon only
-    rows = [_target(f"{what} at N = {n}", s, runs[(s, n)]["controllers"][v]["warm_ms"][figure] if (s, n) in runs
+    rows = [_target(f"{what} at N = {n}", s, runs[(s, n)]["controllers"][v]["warm_ms"][metric] if (s, n) in runs
                     else None, limit, "ms")
-            for what, v, n, figure, limit in SPEED_TARGETS
+            for what, v, n, metric, limit in SPEED_TARGETS
             for s in [*results["scenarios"], *(b for b in budgets if (b, n) in runs)]]
     lockstep = [*runs.values(), results["mumps"], results["learned_map"]]
     for v in VEHICLES:

@@ -26,7 +26,7 @@ LocalCluster of --jobs workers), as `landing campaign` runs it: every run an ord
 scenario and of the code; a folder whose summary is complete is reused when the command
 is repeated with the same settings and code (--fresh reruns everything). The command writes one PNG per figure, results.json
 (each experiment's rows and the stamp of the commit and machine that measured them), results.md
-(every run's figures) and one page per experiment (NAME.md, landing.analysis.results_pages) into
+(every run's metrics) and one page per experiment (NAME.md, landing.analysis.results_pages) into
 --out. With --docs DIR it also writes the pages and their rows (experiments.json) into DIR, the
 committed results pages (docs/results); `python -m landing.analysis.results_pages` rewrites them
 from those rows without running anything.
@@ -241,7 +241,7 @@ def _touchdown_figure(results, path: Path) -> None:
 
 
 def _row(s: dict) -> dict:
-    """A run's figures in results.json, as its summary.json gives them."""
+    """A run's metrics in results.json, as its summary.json gives them."""
     td = s.get("touchdown") or {}
     return {
         "outcome": s["outcome"],

@@ -6,7 +6,7 @@ For each scenario, one lockstep run records every problem both controllers solve
 start point (`ocp.record_problems`). Every option variant then solves those very problems again
 with `ocp_tool replay` (landing.ocp.replay: one solver per vehicle, the problems in order, each
 from its recorded start), the variants in turn `--rounds` times so that the machine's drift falls
-on all alike; each problem is solved twice a round and the second solve is timed. The figures:
+on all alike; each problem is solved twice a round and the second solve is timed. The metrics:
 Ipopt's iterations, the per-solve time (median over problems, the median of the rounds and their
 spread), failures, and how far u_0 moves from the defaults' on the same problem. A solve stopped
 after 0 iterations gives the fixed cost of a solve. Then the closed loop: each variant in
@@ -14,7 +14,7 @@ after 0 iterations gives the fixed cost of a solve. Then the closed loop: each v
 run's outcome and touchdown, compared with the defaults' run of the same repeat.
 
 Whether `hessian_constant` may be used: the Lagrangian Hessian of each OCP at two recorded start
-points, with the same multipliers. Figures only: nothing here asserts a time. Writes
+points, with the same multipliers. Metrics only: nothing here asserts a time. Writes
 ipopt_options.json and ipopt_options.md (stamped with the commit and the machine) into --out.
 """
 from __future__ import annotations
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from landing import config, paths, provenance
-from landing.analysis.bench import VEHICLES, speed_figures
+from landing.analysis.bench import VEHICLES, speed_metrics
 from landing.ocp import replay
 from landing.ocp.nlp import run_ocp_tool
 from landing.run import launch
@@ -58,7 +58,7 @@ def _rotated(names: list[str], r: int) -> list[str]:
 
 
 def _replayed(rounds: list[dict], reference: dict | None) -> dict:
-    """One variant's figures on one vehicle's problems from its rounds of replays."""
+    """One variant's metrics on one vehicle's problems from its rounds of replays."""
     first = rounds[0]
     per_round = [percentiles(np.array(r["solve_time_us"]) / 1000.0, MS_PERCENTILES) for r in rounds]
     ms = {k: {"median": float(np.median([p[k] for p in per_round])), "spread": [min(p[k] for p in per_round),
@@ -70,7 +70,7 @@ def _replayed(rounds: list[dict], reference: dict | None) -> dict:
             "ms": ms, "failures": int(first["failures"][0]), "u0_max_difference": du}
 
 
-def recorded_figures(log, cfg: dict, rounds: int, folder: Path) -> dict:
+def recorded_metrics(log, cfg: dict, rounds: int, folder: Path) -> dict:
     """Every variant (and the fixed cost) on every recorded problem of both vehicles."""
     jobs = dict(VARIANTS)
     jobs.update({f"{name}, max_iter 0": {**VARIANTS[name], "max_iter": 0} for name in FIXED_COST})
@@ -108,7 +108,7 @@ def _closed_entry(summary: dict, log, cfg: dict) -> dict:
              "touchdown": {k: summary["touchdown"][k] for k in TOUCHDOWN_KEYS} if summary["touchdown"] else None,
              "wall_time_s": summary["wall_time"], "controllers": {}}
     for v in VEHICLES:
-        speed = speed_figures(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
+        speed = speed_metrics(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
         entry["controllers"][v] = {"solves": speed["solves"], "iterations": speed["iterations"],
                                    "ms": {k: speed["warm_ms"][k] for k in ("median", "p99", "max")},
                                    "failures": summary["controllers"][v]["failures"]}
@@ -132,7 +132,7 @@ def closed_loop(scenario: str, repeats: int, out: Path) -> dict:
 
 
 def _touchdown_difference(entry: dict, reference: dict) -> float | None:
-    """The largest difference of the touchdown's time and figures from the reference run's; None if either has none."""
+    """The largest difference of the touchdown's time and metrics from the reference run's; None if either has none."""
     if entry["touchdown"] is None or reference["touchdown"] is None:
         return None
     return max(abs(entry["t_touchdown"] - reference["t_touchdown"]),
@@ -144,7 +144,7 @@ def measure(scenario: str, rounds: int, repeats: int, out: Path) -> dict:
                                        realtime=False)
     cfg = config.load(str(run_dir / "scenario.json"))
     with tempfile.TemporaryDirectory() as folder:
-        recorded = recorded_figures(log, cfg, rounds, Path(folder))
+        recorded = recorded_metrics(log, cfg, rounds, Path(folder))
         hessian = hessian_change(log, cfg, Path(folder))
     return {"recorded_outcome": summary["outcome"], "recorded": recorded, "hessian_change": hessian,
             "closed_loop": closed_loop(scenario, repeats, out / scenario / "closed_loop")}

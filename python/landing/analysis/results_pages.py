@@ -55,7 +55,7 @@ def _consensus(r: dict) -> str:
 
 
 def _of_controller(vehicle: str, text: Callable[[dict], str]) -> Cell:
-    """A cell of one controller's figures in a row."""
+    """A cell of one controller's metrics in a row."""
     return lambda r: text(r["controllers"][vehicle])
 
 
@@ -83,14 +83,14 @@ def _table(header: list[str], body: list[list[str]]) -> list[str]:
 
 
 def _per_run(rows: list[dict], columns: dict[str, Cell]) -> list[str]:
-    """One line per run, one column per figure."""
+    """One line per run, one column per metric."""
     return _table(["run", *columns], [[r["run"], *(cell(r) for cell in columns.values())] for r in rows])
 
 
-def _side_by_side(rows: list[dict], figures: dict[str, Cell]) -> list[str]:
-    """One column per run, one line per figure: a few runs compared in full."""
-    body = [[name, *(cell(r) for r in rows)] for name, cell in figures.items()]
-    return _table(["figure", *(r["run"] for r in rows)], body)
+def _side_by_side(rows: list[dict], metrics: dict[str, Cell]) -> list[str]:
+    """One column per run, one line per metric: a few runs compared in full."""
+    body = [[name, *(cell(r) for r in rows)] for name, cell in metrics.items()]
+    return _table(["metric", *(r["run"] for r in rows)], body)
 
 
 FULL_RUN: dict[str, Cell] = {
@@ -224,7 +224,7 @@ def _readings(rows: list[dict]) -> list[str]:
 
 
 def _median_worst(runs: list[dict], key: str, scale: Callable[[float], float] = abs, fmt: str = ".2f") -> str:
-    """The median of a figure over runs, and its largest in brackets; - if no run has it."""
+    """The median of a metric over runs, and its largest in brackets; - if no run has it."""
     values = [scale(r[key]) for r in runs if r.get(key) is not None]
     return f"{statistics.median(values):{fmt}} ({max(values):{fmt}})" if values else "-"
 
@@ -319,7 +319,7 @@ def page(name: str, entry: dict) -> str:
 
 
 def all_runs_page(results: dict) -> str:
-    """Every run's figures in one page (results.md beside results.json), whatever the experiment."""
+    """Every run's metrics in one page (results.md beside results.json), whatever the experiment."""
     columns = {"outcome": _outcome, "attempts (aborts)": _attempts, "touchdown": _touchdown_at,
                "v_rel,z (m/s)": _field("v_rel_z", ".2f"), "deck tilt (deg)": DECK_TILT,
                "mean f_W (m²/s²)": F_W, "USV distance (m)": _field("usv_distance", ".1f"),

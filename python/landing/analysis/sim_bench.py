@@ -2,14 +2,14 @@
 
     landing sim-bench [--paper calm] [--sea sea] [--ticks 1500] [--duration 60] [--repeats 3] [--out DIR]
 
-Two figures, for a scenario on the paper's wave and its twin on the sea:
+Two metrics, for a scenario on the paper's wave and its twin on the sea:
 - the plants' cost per simulator tick: `Plants.advance` alone (both plants,
   their RK4 substeps and the water under them), timed tick by tick in this
   process with the multirotor hovering and the USV idle;
 - a lockstep run's wall time over `--duration` simulated seconds (the run goes on
   past its touchdown), the two scenarios in turn `--repeats` times, so that the
   machine's drift falls on both alike; the ratio is taken repeat by repeat.
-Figures only: nothing here asserts a time. Writes sim_bench.json and
+Metrics only: nothing here asserts a time. Writes sim_bench.json and
 sim_bench.md (stamped with the commit and the machine) into --out.
 """
 from __future__ import annotations

@@ -17,7 +17,7 @@ decoded and compared with the goals sent):
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude or frequency, an
                unknown status mode or event kind, a negative sent count in a status, a
-               touchdown event without the contact's figures, a wave map whose size is not
+               touchdown event without the contact's metrics, a wave map whose size is not
                the OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
@@ -159,7 +159,7 @@ class Gate:
             if msg.kind == _event.TOUCHDOWN:
                 _finite(msg.values)
             if msg.kind not in EVENT_KINDS or (
-                    msg.kind == _event.TOUCHDOWN and not set(touchdown.CONTACT_FIGURES) <= set(msg.value_names)):
+                    msg.kind == _event.TOUCHDOWN and not set(touchdown.CONTACT_METRICS) <= set(msg.value_names)):
                 raise Rejected("field")
             self._newer(channel, msg.utime, strictly=False)
             _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)

@@ -8,7 +8,7 @@ worker (a LocalCluster of --workers processes, or the cluster at --scheduler),
 cached by the hash of its resolved scenario and the code: a run finished in --out,
 or in an earlier campaign folder of the same name beside it, is reused, so an
 interrupted campaign resumes where it stopped (--fresh reruns everything). Writes
-runs.csv (one row per run: its grid values, seed, folder, status and every figure
+runs.csv (one row per run: its grid values, seed, folder, status and every metric
 of its summary.json), report.md and its figures into --out (default
 campaigns/<name>-<time>/). A malformed spec exits 2 before any run starts; a run
 that fails is a row with its failure.

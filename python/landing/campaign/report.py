@@ -1,4 +1,4 @@
-"""A campaign's report: report.md and its figures, from the cells' figures (landing.campaign.table).
+"""A campaign's report: report.md and its figures, from the cells' metrics (landing.campaign.table).
 
 success_rate.png: each cell's success rate (outcome landed) with its Wilson 95 % interval;
 touchdown_cdf.png: per cell, the CDFs of |v_rel,z| and of the deck tilt at touchdown, with the
@@ -84,13 +84,13 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict |
            f"on {throughput['workers']} workers" if throughput else "tabulated again from the runs runs.csv lists")
     lines = [f"# Campaign `{spec.name}`", "", spec.description, "", stamp, "",
              f"{len(rows)} runs ({len({r['key'] for r in rows})} distinct), {failed} failed to run; {how}. "
-             "Every run's figures: `runs.csv`.", "",
+             "Every run's metrics: `runs.csv`.", "",
              "## Success rate", "", "![success rate](success_rate.png)", "",
              "| cell | runs | landed | rate | Wilson 95 % |", "|---|---|---|---|---|"]
     for c, v in cells.items():
         low, high = v["interval"]
         lines.append(f"| {_md(c)} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] |")
-    lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the figure.", "",
+    lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the metric.", "",
               "![touchdown CDFs](touchdown_cdf.png)", "", "![distributions](distributions.png)", "",
               "| cell | " + " | ".join(map(_md, DISTRIBUTIONS)) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]
     for c, v in cells.items():

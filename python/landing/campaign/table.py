@@ -1,4 +1,4 @@
-"""A campaign's runs as a table (runs.csv), and the figures counted over each cell."""
+"""A campaign's runs as a table (runs.csv), and the metrics counted over each cell."""
 from __future__ import annotations
 
 import csv
@@ -42,7 +42,7 @@ def _folder(record: RunRecord, base: Path) -> str:
 
 
 def row(record: RunRecord, base: Path) -> dict:
-    """One run's row: who it is, how it went, its grid values and every figure of its summary."""
+    """One run's row: who it is, how it went, its grid values and every metric of its summary."""
     p = record.planned
     out = {"cell": p.cell, "scenario": p.scenario, "case": p.case, "seed": p.seed, "folder": _folder(record, base),
            "key": p.key, "status": record.status, "failure": record.failure, "attempts": record.attempts,
@@ -90,7 +90,7 @@ def write_csv(records: list[RunRecord], path: Path) -> list[dict]:
     return rows
 
 
-# name -> how a cell's figure is read from a record's summary (None where the run has none)
+# name -> how a cell's metric is read from a record's summary (None where the run has none)
 def _touchdown(key: str):
     return lambda s: abs(s["touchdown"][key]) if s.get("touchdown") else None
 

@@ -8,7 +8,7 @@ The spec's runs are made three ways, each from scratch: one after another as pla
 on a LocalCluster of each --workers count. For each: the wall time, runs per minute,
 and for the campaigns the engine's overhead per run (1 worker: its wall time less the
 baseline's, over the runs; it holds the cluster's start). Writes throughput.json and
-throughput.md (stamped) into --out. Figures only.
+throughput.md (stamped) into --out. Metrics only: nothing here asserts a rate.
 """
 from __future__ import annotations
 

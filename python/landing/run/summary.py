@@ -1,4 +1,4 @@
-"""The figures of a run, computed from its log alone (summary.json)."""
+"""The metrics of a run, computed from its log alone (summary.json)."""
 from __future__ import annotations
 
 import json
@@ -69,7 +69,7 @@ SOLVING = (controller_status_t.MODE_RUNNING, controller_status_t.MODE_HOLD_PREVI
 PERIODS = ("periods", "on_time", "late", "deadline_misses")  # how the simulator saw each state answered
 
 
-def controller_figures(status: logs.Series, periods: VehicleEnd | None) -> dict:
+def controller_metrics(status: logs.Series, periods: VehicleEnd | None) -> dict:
     """A controller's solves (its statuses) and its control periods as the simulator counted them in
     RUN_END (landing.sim.deadlines: periods = on_time + late + deadline_misses; None without RUN_END)."""
     solving = np.isin(status["mode"], SOLVING) if len(status) else np.array([], bool)
@@ -95,7 +95,7 @@ def controller_figures(status: logs.Series, periods: VehicleEnd | None) -> dict:
     }
 
 
-def link_figures(end: RunEnd | None) -> dict | None:
+def link_metrics(end: RunEnd | None) -> dict | None:
     """The goal relay's statistics, from the simulator's RUN_END (None without it): goal counts,
     with sent = delivered + dropped + lost + in_flight, and the delay (s) applied to the delivered goals."""
     if end is None:
@@ -126,7 +126,7 @@ def controller_losses(run: logs.RunLog) -> list[dict]:
 def rejections(run: logs.RunLog, end: RunEnd | None) -> dict:
     """The messages each process rejected (landing.bus.rules), by reason, as it last reported:
     the controllers in their last status, the simulator (also by channel) in RUN_END; and
-    what the log reader left out of the figures (by channel)."""
+    what the log reader left out of the metrics (by channel)."""
     def controller(status: logs.Series) -> dict:
         last = status.messages[-1] if len(status) else None
         return {r: int(n) for r, n in zip(last.rejection_reasons, last.rejections) if n} if last else {}
@@ -157,7 +157,7 @@ def first_contact(run: logs.RunLog) -> str | None:
     return next((contacts[e.kind] for e in run.events if e.kind in contacts), None)
 
 
-def touchdown_figures(event) -> dict:
+def touchdown_metrics(event) -> dict:
     """The contact the TOUCHDOWN event measured: where (m), f_W there (m^2/s^2), the speeds
     relative to the deck and the deck's own vertical speed (m/s), its tilt (deg), and how far
     inside its edge (m)."""
@@ -175,7 +175,7 @@ def touchdown_figures(event) -> dict:
 
 
 def summarize(run: logs.RunLog) -> dict:
-    """The run's figures; its outcome is judged by the [touchdown] limits of the scenario beside the log."""
+    """The run's metrics; its outcome is judged by the [touchdown] limits of the scenario beside the log."""
     if run.scenario is None:
         raise ValueError(f"{run.path}: no scenario.json beside the log, so no touchdown limits to judge it by")
     end_event = run.event(sim_event_t.RUN_END)
@@ -183,7 +183,7 @@ def summarize(run: logs.RunLog) -> dict:
     touchdown = run.event(sim_event_t.TOUCHDOWN)
     touchdown_values = dict(zip(touchdown.value_names, touchdown.values)) if touchdown else {}
     contact = first_contact(run)
-    td = touchdown_figures(touchdown) if touchdown else None
+    td = touchdown_metrics(touchdown) if touchdown else None
     broken = judge.violations(td, run.scenario["touchdown"]) if contact == "deck" else []
     outcome = judge.outcome(contact, broken, complete=end is not None)
     t_consensus, x_consensus = consensus(run)
@@ -214,20 +214,20 @@ def summarize(run: logs.RunLog) -> dict:
         "sim_time": end.sim_time if end else None,
         "wall_time": end.wall_time if end else None,
         "controllers": {
-            v: controller_figures(run[f"{v.upper()}_STATUS"], getattr(end, v) if end else None) for v in ("uav", "usv")
+            v: controller_metrics(run[f"{v.upper()}_STATUS"], getattr(end, v) if end else None) for v in ("uav", "usv")
         },
-        **log_figures(run, end),
-        "link": link_figures(end),
-        "wave_map": wave_map_figures(run, end),
-        "sea": sea_figures(run.scenario, td, usv_xy, end.sim_time if end else None),
-        "deck_prediction": deck_prediction_figures(run, t_touchdown),
-        "uav_prediction_error": prediction_error_figures(run, t_touchdown),
+        **log_metrics(run, end),
+        "link": link_metrics(end),
+        "wave_map": wave_map_metrics(run, end),
+        "sea": sea_metrics(run.scenario, td, usv_xy, end.sim_time if end else None),
+        "deck_prediction": deck_prediction_metrics(run, t_touchdown),
+        "uav_prediction_error": prediction_error_metrics(run, t_touchdown),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end),
     }
 
 
-def prediction_error_figures(run: logs.RunLog, t_end: float | None) -> dict | None:
+def prediction_error_metrics(run: logs.RunLog, t_end: float | None) -> dict | None:
     """How far (m) the multirotor was from where each successful solve predicted it one prediction
     step on (x_1 of the plan against the state the simulator sent at that time): what the model the
     MPC predicts with does not know (a wind, above all). Up to t_end (the touchdown) if given."""
@@ -246,7 +246,7 @@ def prediction_error_figures(run: logs.RunLog, t_end: float | None) -> dict | No
     return {"samples": int(errors.size), "rms_m": float(np.sqrt(np.mean(errors**2))), "max_m": float(errors.max())}
 
 
-def deck_prediction_figures(run: logs.RunLog, t_contact: float | None) -> dict | None:
+def deck_prediction_metrics(run: logs.RunLog, t_contact: float | None) -> dict | None:
     """How well the deck's motion the multirotor held (the USV's heave harmonic, as relayed to it,
     carried on to each time) matched the deck over the last DECK_PREDICTION_WINDOW s before
     contact: RMSE of height (m) and of vertical velocity (m/s, the measured one by differences
@@ -275,7 +275,7 @@ def deck_prediction_figures(run: logs.RunLog, t_contact: float | None) -> dict |
             "rmse_height_still": rmse(still, height), "rmse_v_z_still": rmse(0.0, measured_v)}
 
 
-def sea_figures(scenario: dict, td: dict | None, usv_xy: np.ndarray, sim_time: float | None) -> dict | None:
+def sea_metrics(scenario: dict, td: dict | None, usv_xy: np.ndarray, sim_time: float | None) -> dict | None:
     """On a real sea: the Hs and Tp asked for, the Hs the shelter field gives at the touchdown spot
     (the USV's last position without a touchdown), and the Hs measured there: 4 standard
     deviations of the simulated surface over the run. None on the paper's wave."""
@@ -303,7 +303,7 @@ def sent_by_controller(statuses: list, status_channel: str) -> dict[str, int]:
     return dict(total)
 
 
-def log_figures(run: logs.RunLog, end: RunEnd | None) -> dict:
+def log_metrics(run: logs.RunLog, end: RunEnd | None) -> dict:
     """Per channel, the messages its publisher counted as sent (the simulator in RUN_END, each
     controller in its statuses) and those the log holds (that pass the channel's rule: fuzz is not
     counted); log_complete is whether every one was recorded, None when the simulator's counts are
@@ -319,7 +319,7 @@ def log_figures(run: logs.RunLog, end: RunEnd | None) -> dict:
     return {"log": log, "log_complete": complete}
 
 
-def wave_map_figures(run: logs.RunLog, end: RunEnd | None) -> dict | None:
+def wave_map_metrics(run: logs.RunLog, end: RunEnd | None) -> dict | None:
     """The learned wave map's messages (None without any: wave_map = known or none)."""
     maps = run.messages("WAVE_MAP")
     if not maps:

@@ -60,6 +60,6 @@ class Deadlines:
         """Periods that have ended, or were answered: the states sent, but for one open and unanswered."""
         return self.published - (self.awaiting is not None)
 
-    def figures(self) -> dict[str, int]:
+    def metrics(self) -> dict[str, int]:
         return {"periods": self.periods, "on_time": self.on_time, "late": self.late,
                 "deadline_misses": self.deadline_misses}

@@ -61,9 +61,9 @@ class GoalRelay:
         self.delays += [item[4] for item in out]
         return [item[3] for item in out]
 
-    def figures(self) -> LinkEnd:
+    def metrics(self) -> LinkEnd:
         """The link's statistics so far; sent = delivered + dropped + lost + in flight.
-        The delay figures (s) are over the delivered goals, None before there is one."""
+        The delay metrics (s) are over the delivered goals, None before there is one."""
         out = LinkEnd(sent=self.sent, delivered=len(self.delays), dropped=self.dropped, lost=self.lost,
                       in_flight=len(self._queue))
         if self.delays:

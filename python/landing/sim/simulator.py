@@ -12,7 +12,7 @@ Each tick (the multirotor's control period) the simulator
 With wave_map = learned, the USV's side also learns the wave map from its
 measured tilt and publishes it (landing.sim.wave_mapper) just before the USV's
 states. Touchdown (or water contact) is published as a SIM_EVENT and ends the run if
-`sim.stop_at_touchdown`; the run ends with a RUN_END event carrying its figures.
+`sim.stop_at_touchdown`; the run ends with a RUN_END event carrying its metrics.
 
 A controller that does not answer (lockstep: within `sim.command_timeout` of
 wall time; real time: on time in none of `sim.lost_periods` control periods in a row) is lost: its
@@ -283,18 +283,18 @@ class Simulator:
                 # deck (every later tick would otherwise stop at its first substep)
                 self.touched = True
                 x, y = self.plants.usv_world_xy(self.plants.usv)
-                measured = dict(zip(touchdown.CONTACT_FIGURES, (self.plants.water.mean_f_w(x, y),
+                measured = dict(zip(touchdown.CONTACT_METRICS, (self.plants.water.mean_f_w(x, y),
                                                                 contact.deck_v_z, contact.deck_tilt,
                                                                 contact.edge_margin)))
                 self._publish_event(sim_event_t.TOUCHDOWN, f"touchdown at t = {contact.t:.3f} s", contact, measured)
                 if self.cfg["sim"]["stop_at_touchdown"]:
                     break
-        vehicles = {v.name: VehicleEnd(**v.deadlines.figures(), losses=v.losses, commands=v.commands)
+        vehicles = {v.name: VehicleEnd(**v.deadlines.metrics(), losses=v.losses, commands=v.commands)
                     for v in self.vehicles}
         sent = self.sent + Counter({channels.channel("SIM_EVENT"): 1})  # RUN_END counts itself
         end = RunEnd(sim_time=self.plants.t, wall_time=time.monotonic() - wall_start, realtime=self.realtime,
-                     **vehicles, link=self.relay.figures(), sent=dict(sorted(sent.items())),
+                     **vehicles, link=self.relay.metrics(), sent=dict(sorted(sent.items())),
                      rejected=rules.counts(self.gate.rejected),
-                     **(self.wave_mapper.figures() if self.wave_mapper is not None else {}))
+                     **(self.wave_mapper.metrics() if self.wave_mapper is not None else {}))
         self._publish_event(sim_event_t.RUN_END, "run complete", values=end.values())
         return end

@@ -39,7 +39,7 @@ class WaveMapper:
         if self._states % self.publish_every == 0:
             publish(channels.channel("WAVE_MAP"), to_message(estimate, round(t * US_PER_SECOND)).encode())
 
-    def figures(self) -> dict[str, float]:
+    def metrics(self) -> dict[str, float]:
         """The learner's cost in the simulator's loop (wall ms per USV state), for RUN_END."""
         ms = np.array(self.update_ms) if self.update_ms else np.zeros(1)
         return {"wave_map_update_ms_median": float(np.median(ms)), "wave_map_update_ms_max": float(ms.max())}
