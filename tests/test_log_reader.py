@@ -30,8 +30,8 @@ def write(path, events) -> None:
 
 
 def test_an_answer_recorded_before_its_state_is_kept(tmp_path):
-    """lcm-logger may record a command before the state it answers, or lose that state
-    (a burst over LCM's 30-message queue): the command passes once a state reaches its time."""
+    """The log may hold a command before the state it answers, or without it (a datagram UDP
+    dropped): the command passes once a state reaches its time."""
     write(tmp_path / "log.lcm", [(STATE, state(0)), (COMMAND, command(0)), (COMMAND, command(20_000)),
                                  (STATE, state(20_000)), (COMMAND, command(60_000)), (STATE, state(40_000)),
                                  (STATE, state(60_000))])

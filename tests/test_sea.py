@@ -17,7 +17,7 @@ from wavespectra.construct.frequency import pierson_moskowitz as reference_piers
 from landing import config
 from landing.models.sea import Sea, jonswap, spreading
 
-RECORD = 1200.0  # s, the 20 minutes of issue 15
+RECORD = 1200.0  # s, 20 minutes: the usual length of a sea-state record
 SAMPLE = 0.1  # s; the highest component is below 1 Hz
 WELCH_SEGMENT = 512  # samples: 46 segments give a steady peak, which wavespectra's tp refines by a parabola
 SEEDS = (1, 2, 3)

@@ -1,4 +1,4 @@
-"""Closed-loop speed of the controllers against CasADi's own Ipopt and FATROP, and issue 17's targets.
+"""Closed-loop speed of the controllers against CasADi's own Ipopt and FATROP, and against their speed targets.
 
     landing bench [--scenarios calm cooperative | --scenario NAME] [--horizon-steps 20 50 100] [--out DIR]
                   [--no-baseline] [--no-fatrop] [--no-realtime] [--budget ITERATIONS]
@@ -56,11 +56,11 @@ budget (`--budget`, 2 by default: `realtime.max_iterations` for both
 controllers), which the paper's scenarios do not set: its rows and its targets
 stand beside those without it.
 
-The targets table sets the metrics against issue 17's targets (speed at N = 20
-and N = 100 in each scenario, lockstep; peak resident memory over the
-lockstep runs; deadline misses in one `landing run --scenario calm --realtime
---controller-cpus 0`, both controllers pinned to core 0 as on an onboard
-computer, after the rest): met, missed, or not run. Metrics only: nothing here asserts a
+The targets table sets the metrics against the speed targets (SPEED_TARGETS:
+solve times at N = 20 and N = 100 in each scenario, lockstep; RSS_TARGET_MB:
+peak resident memory over the lockstep runs; no deadline miss in one `landing
+run --scenario calm --realtime --controller-cpus 0`, both controllers pinned to
+core 0 as on an onboard computer, after the rest): met, missed, or not run. Metrics only: nothing here asserts a
 time.
 """
 from __future__ import annotations
@@ -345,7 +345,7 @@ def _target(target: str, scenario: str, measured: float | None, limit: float, un
 
 
 def targets(results: dict) -> list[dict]:
-    """Issue 17's targets against the bench's metrics: speed and memory lockstep, deadlines in real time."""
+    """The speed targets against the bench's metrics: speed and memory lockstep, deadlines in real time."""
     runs = _lockstep_runs(results)
     budgets = list(results["budget"])  # at the first horizon only
     rows = [_target(f"{what} at N = {n}", s, runs[(s, n)]["controllers"][v]["warm_ms"][metric] if (s, n) in runs
@@ -368,7 +368,7 @@ def targets(results: dict) -> list[dict]:
 def target_table(results: dict) -> list[str]:
     """The targets table: target, where it was measured, measured value, met / missed."""
     realtime = results["realtime"]
-    lines = ["Targets (issue 17), lockstep" + (f", and `{realtime['command']}`" if realtime else "") + ":", "",
+    lines = ["Speed targets, lockstep" + (f", and `{realtime['command']}`" if realtime else "") + ":", "",
              "| target | run | measured | |", "|---|---|---|---|"]
     for row in targets(results):
         verdict = {True: "met", False: "**missed**", None: "-"}[row["met"]]

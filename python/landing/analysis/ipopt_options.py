@@ -1,4 +1,5 @@
-"""Ipopt's options measured against the scenario's own (issue 17).
+"""Ipopt's options measured against the scenario's own: which bring the controllers nearer their
+speed targets (landing.analysis.bench.SPEED_TARGETS).
 
     python -m landing.analysis.ipopt_options [--scenarios calm cooperative] [--rounds 3] [--repeats 2] [--out DIR]
 

@@ -74,7 +74,7 @@ def page(results: dict) -> str:
               "| repeat | " + f"{paper} wall s | {sea} wall s | {sea} / {paper} |", "|---|---|---|---|"]
     for r, ratio in enumerate(runs["ratio"]):
         lines.append(f"| {r + 1} | {runs['wall_s'][paper][r]:.1f} | {runs['wall_s'][sea][r]:.1f} | {ratio:.2f} |")
-    lines += ["", f"Median ratio {runs['ratio_median']:.2f} (the target of issue 15: at most 2).", ""]
+    lines += ["", f"Median ratio {runs['ratio_median']:.2f} (target: at most 2).", ""]
     return "\n".join(lines)
 
 

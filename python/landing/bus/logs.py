@@ -1,4 +1,4 @@
-"""Read an lcm-logger log of a run into plain numpy arrays, channel by channel.
+"""Read a run's log (LCM's log format, written by landing_logger) into plain numpy arrays, channel by channel.
 
 The logger records whatever was on the bus, hostile traffic included: each
 message is kept only if it passes its channel's rule (landing.bus.rules), and what
@@ -96,11 +96,12 @@ def _scenario(log: Path) -> dict | None:
     return json.loads(scenario.read_text()) if scenario.is_file() else None
 
 
-# Now and then lcm-logger misses a burst (LCM queues at most 30 messages for it), and so may
-# record a controller's answer without the state it answers, or a relayed goal before its
-# original: they fail as `future` and `unsent` only for coming early. Such a message is
-# offered again after each message accepted in the next REORDER_WINDOW events, and counts as
-# rejected only if it never passes.
+# The log holds what reached the logger, in the order it came, and UDP may drop a datagram (a
+# full receive buffer, see LCM_RECEIVE_BUFFER in landing.run.launch): a controller's answer can be
+# recorded before or without the state it answers, a relayed goal before or without its original.
+# Such a message fails as `future` or `unsent` only for what is missing before it, so it is offered
+# again after each message accepted in the next REORDER_WINDOW events (a later state sets the
+# clock it needs), and counts as rejected only if it never passes.
 REORDER_WINDOW = 200  # events, some 50 ms of a lockstep run's traffic
 EARLY = ("future", "unsent")
 

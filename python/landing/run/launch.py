@@ -31,12 +31,12 @@ T = TypeVar("T")
 
 LCM_GROUP = "239.255.76.67"
 # Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a
-# lockstep run goes faster than real time, and at the default 208 kB the logger
-# dropped a few messages in bursts (setup-system.sh raises rmem_max when it may).
+# lockstep run goes faster than real time, and its bursts overflow the default 208 kB,
+# which drops messages (setup-system.sh raises rmem_max when it may).
 LCM_RECEIVE_BUFFER = 2**21
 # The logger (cpp/apps/landing_logger.cpp) queues without limit what it has not yet
-# written: lcm-logger's queue of 30 messages lost bursts of a lockstep bus (some
-# 4000 messages a second) even at a real-time priority. Where permitted (root,
+# written, so that the bursts of a lockstep bus (some 4000 messages a second) fill no
+# queue of its own. Where permitted (root,
 # CAP_SYS_NICE) it still runs above everything else, and in lockstep the simulator
 # and controllers run niced, so that its queue stays short.
 LOCKSTEP_NICENESS = 19

@@ -16,7 +16,7 @@ states. Touchdown (or water contact) is published as a SIM_EVENT and ends the ru
 
 A controller that does not answer (lockstep: within `sim.command_timeout` of
 wall time; real time: on time in none of `sim.lost_periods` control periods in a row) is lost: its
-vehicle flies the failsafe of `landing.sim.failsafe`, the simulator stops
+vehicle flies the failsafe of `landing.models.failsafe`, the simulator stops
 waiting for it but keeps publishing its state, and the first valid command
 that answers the newest of those states gives the vehicle back (CONTROLLER_LOST
 and CONTROLLER_REJOINED events). The run itself goes on. RUN_END also counts

@@ -11,11 +11,11 @@ The hyperparameters and the noise std maximise the log marginal likelihood (eq. 
 in log space within bounds: a CasADi expression of it (Cholesky of the M x M Gram
 matrix, unused slots masked) gives exact gradients to a small projected BFGS, started
 from the last fit and from the best periods of a grid (the period likelihood is
-multimodal). Ipopt on the same expression took 100-300 ms per start, too slow for
+multimodal). Ipopt on the same expression takes 100-300 ms per start, too slow for
 the simulator loop.
 
-Prior mean: zero, not the mean of the observations. Both were tested on the setups
-of tests/test_gp.py, averaged over seeds. Near the data they predict alike: holding
+Prior mean: zero, not the mean of the observations. Here is how the two compare on the
+setups of tests/test_gp.py, averaged over seeds. Near the data they predict alike: holding
 station with 32 observations, the RMSE is 0.038 (zero) vs 0.040 m^2/s^2 (data mean);
 along a transit from x = 0 to 30 m the period means agree within 0.02 up to x = 30 m.
 They differ away from the data. After 20 s holding station in rough water at x = 2 m
