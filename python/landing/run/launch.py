@@ -35,10 +35,9 @@ LCM_GROUP = "239.255.76.67"
 # which drops messages (setup-system.sh raises rmem_max when it may).
 LCM_RECEIVE_BUFFER = 2**21
 # The logger (cpp/apps/landing_logger.cpp) queues without limit what it has not yet
-# written, so that the bursts of a lockstep bus (some 4000 messages a second) fill no
-# queue of its own. Where permitted (root,
-# CAP_SYS_NICE) it still runs above everything else, and in lockstep the simulator
-# and controllers run niced, so that its queue stays short.
+# written, so a lockstep bus's bursts (some 4000 messages a second) cost it memory, not
+# messages. Where permitted (root, CAP_SYS_NICE) it still runs above everything else, and
+# in lockstep the simulator and controllers run niced, so that its queue stays short.
 LOCKSTEP_NICENESS = 19
 LOGGER_RT_PRIORITY = 10
 LOGGER = "landing_logger"

@@ -14,8 +14,8 @@ from the last fit and from the best periods of a grid (the period likelihood is
 multimodal). Ipopt on the same expression takes 100-300 ms per start, too slow for
 the simulator loop.
 
-Prior mean: zero, not the mean of the observations. Here is how the two compare on the
-setups of tests/test_gp.py, averaged over seeds. Near the data they predict alike: holding
+Prior mean: zero, not the mean of the observations. The two on the setups of
+tests/test_gp.py, averaged over seeds: near the data they predict alike; holding
 station with 32 observations, the RMSE is 0.038 (zero) vs 0.040 m^2/s^2 (data mean);
 along a transit from x = 0 to 30 m the period means agree within 0.02 up to x = 30 m.
 They differ away from the data. After 20 s holding station in rough water at x = 2 m
