@@ -42,17 +42,20 @@ def execute(run: Run, out) -> dict:
     return json.loads((out / "summary.json").read_text())
 
 
-def execute_runs(runs: dict[str, Run], root) -> dict:
-    """name -> (summary, log) of each run, two at a time, each in its own folder under root."""
+def execute_runs(runs: dict[str, Run], root, shared: SharedRuns | None = None, names: tuple[str, ...] = ()) -> dict:
+    """name -> (summary, log) of each run, each in its own folder under root, and of the shared runs
+    `names`: all of them two at a time."""
 
     def one(item):
         name, run = item
+        if run is None:
+            return name, shared[name][:2]
         out = root / name
         out.mkdir()
         return name, (execute(run, out), logs.read(out))
 
     with ThreadPoolExecutor(max_workers=2) as pool:
-        return dict(pool.map(one, runs.items()))
+        return dict(pool.map(one, [*((n, None) for n in names), *runs.items()]))
 
 
 # The runs that tests of several modules look at: each is made once per session, whichever test asks

@@ -13,8 +13,7 @@ import numpy as np
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
 from landing import config
 from landing.bus import logs
-from landing.analysis import plots
-from landing.run import summary
+from landing.run import plots, summary
 from landing.bus.messages import controller_status_t, sim_event_t
 
 pytestmark = pytest.mark.system  # runs of the whole system
@@ -114,7 +113,7 @@ def test_failed_solves_never_reach_the_actuators(tmp_path):
 
 def test_a_log_without_messages_still_reads_summarises_and_plots(tmp_path):
     # what a run leaves when it fails at once (landing run writes scenario.json first): the
-    # figures must not hide the real error
+    # summary and figures must not hide the real error
     (tmp_path / "scenario.json").write_text(json.dumps(config.load("cooperative")))
     lcm.EventLog(str(tmp_path / "log.lcm"), "w").close()
     run = logs.read(tmp_path)

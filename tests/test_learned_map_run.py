@@ -7,7 +7,7 @@ import pytest
 from conftest import Run, assert_soft_touchdown, completed, execute_runs
 from landing.analysis.experiments import EXPERIMENTS
 from landing.models import wave
-from landing.wavemap.message import from_message
+from landing.bus.wave_map import from_message
 
 pytestmark = pytest.mark.system  # runs of the whole system
 

@@ -36,8 +36,7 @@ RUNS = {
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory, shared_runs):
     """name -> (summary, log) of every run above, two at a time, and of the shared Calm and Cooperative runs."""
-    shared = {name: shared_runs[name][:2] for name in ("calm", "cooperative")}
-    return {**shared, **execute_runs(RUNS, tmp_path_factory.mktemp("strategies"))}
+    return execute_runs(RUNS, tmp_path_factory.mktemp("strategies"), shared_runs, ("calm", "cooperative"))
 
 
 def test_calm_lands_in_calmer_water_than_cooperative_after_a_longer_trip(runs):

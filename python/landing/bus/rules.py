@@ -17,7 +17,7 @@ decoded and compared with the goals sent):
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude or frequency, an
                unknown status mode or event kind, a negative sent count in a status, a
-               touchdown event without the contact's figures, a wave map whose size is not
+               touchdown event without the contact's metrics, a wave map whose size is not
                the OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
@@ -60,6 +60,7 @@ from landing.wavemap import kernel
 
 _goal, _status, _event = messages.artificial_goal_t, messages.controller_status_t, messages.sim_event_t
 SENDERS = {"UAV": _goal.SENDER_UAV, "USV": _goal.SENDER_USV}  # by channel prefix
+VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in SENDERS.items()}
 MODES = {v for k, v in vars(_status).items() if k.startswith("MODE_")}
 EVENT_KINDS = {v for k, v in vars(_event).items() if k.isupper() and isinstance(v, int)}
 TYPES = {chan: getattr(messages, msg_type) for chan, msg_type, _, _ in channels.CHANNELS.values()}
@@ -158,7 +159,7 @@ class Gate:
             if msg.kind == _event.TOUCHDOWN:
                 _finite(msg.values)
             if msg.kind not in EVENT_KINDS or (
-                    msg.kind == _event.TOUCHDOWN and not set(touchdown.CONTACT_FIGURES) <= set(msg.value_names)):
+                    msg.kind == _event.TOUCHDOWN and not set(touchdown.CONTACT_METRICS) <= set(msg.value_names)):
                 raise Rejected("field")
             self._newer(channel, msg.utime, strictly=False)
             _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)

@@ -26,22 +26,20 @@ from typing import Callable, TypeVar
 
 from landing import config, paths
 from landing.ocp import VEHICLES
-from landing.run import controller_params, summary
+from landing.run import controller_params, plots, summary
 from landing.bus import logs
-from landing.analysis import plots
 
 T = TypeVar("T")
 
 LCM_GROUP = "239.255.76.67"
 # Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a
-# lockstep run goes faster than real time, and at the default 208 kB the logger
-# dropped a few messages in bursts (setup-system.sh raises rmem_max when it may).
+# lockstep run goes faster than real time, and its bursts overflow the default 208 kB,
+# which drops messages (setup-system.sh raises rmem_max when it may).
 LCM_RECEIVE_BUFFER = 2**21
 # The logger (cpp/apps/landing_logger.cpp) queues without limit what it has not yet
-# written: lcm-logger's queue of 30 messages lost bursts of a lockstep bus (some
-# 4000 messages a second) even at a real-time priority. Where permitted (root,
-# CAP_SYS_NICE) it still runs above everything else, and in lockstep the simulator
-# and controllers run niced, so that its queue stays short.
+# written, so a lockstep bus's bursts (some 4000 messages a second) cost it memory, not
+# messages. Where permitted (root, CAP_SYS_NICE) it still runs above everything else, and
+# in lockstep the simulator and controllers run niced, so that its queue stays short.
 LOCKSTEP_NICENESS = 19
 LOGGER_RT_PRIORITY = 10
 LOGGER = "landing_logger"
