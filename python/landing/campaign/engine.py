@@ -2,7 +2,7 @@
 
 Each run has its own processes and its own LCM port (ttl=0: runs on one node
 never hear each other), and writes its folder under the campaign's runs/: it
-runs in `<key>.<attempt>.partial` and is renamed `<key>` when it ends, so that
+runs in `<key>.<random>.partial` and is renamed `<key>` when it ends, so that
 an attempt a dead worker left behind never mixes with the retry. The scheduler
 retries a run whose worker died once (distributed.scheduler.allowed-failures =
 1 on a LocalCluster; a cluster started by hand sets it in its own config, see

@@ -69,7 +69,7 @@ def envelope(x, y, support, weights, prior_mean, hyper):
     """The posterior mean of the envelope term alone at (x, y) (m^2/s^2): the slow spatial
     part of mu, without the wave term's swing in time. The Calm strategy ranks water by it:
     with l_wave down to 0.5 m, the wave term's own mean over a period ripples in space with
-    the fit's errors, and the Calm goal chased the ripples (landing experiments, README)."""
+    the fit's errors, ripples a goal would chase (docs/learned-wave-map.md)."""
     env_var, env_rate = _coefficients(hyper)[:2]
     terms = [weights[i] * env_var * ca.exp(env_rate * _distance2(x, y, support, i)) for i in range(SUPPORT_POINTS)]
     return prior_mean + ca.sum1(ca.vertcat(*terms))
