@@ -1,14 +1,13 @@
 """Faults of the processes and the solver, through real `landing run` runs."""
 from __future__ import annotations
 
-import pytest
-
 import json
 import os
 import subprocess
 
 import lcm
 import numpy as np
+import pytest
 
 from conftest import assert_soft_touchdown, finished, landing_run, no_process_left, wait_for_child, wait_for_sim_time
 from landing import config

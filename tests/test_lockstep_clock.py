@@ -5,9 +5,8 @@ controllers' solves capped far below their wall time, logs the first run's traje
 """
 from __future__ import annotations
 
-import pytest
-
 import numpy as np
+import pytest
 
 from conftest import SHARED, finished, landing_run
 from landing.bus import logs

@@ -243,8 +243,6 @@ def replay_metrics(log: logs.RunLog, vehicle: str, cfg: dict, replay: type[_Repl
                                      "max": float(np.max(dj))} if dj else None}
 
 
-def _overrides(n: int, record: bool) -> list[str]:
-    return [f"uav.horizon_steps={n}", f"usv.horizon_steps={n}", f"ocp.record_problems={'true' if record else 'false'}"]
 
 
 def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list[str], what: str,
@@ -268,13 +266,13 @@ REALTIME_SCENARIO = "calm"  # the target's real-time run
 PINNED_CPUS = "0"  # both controllers on one core, as on an onboard computer
 
 
-def _pinned_realtime_run(run_dir: Path) -> dict:
+def _pinned_realtime_run(run_dir: Path, overrides: list[str]) -> dict:
     """`landing run --realtime` of Calm with both controllers pinned to one core; its periods, or why it failed."""
     entry = {"command": f"landing run --scenario {REALTIME_SCENARIO} --realtime --controller-cpus {PINNED_CPUS}",
              "run": str(run_dir)}
     print(f"landing bench: {entry['command']}", file=sys.stderr)
     try:
-        s, _, _ = launch.run(REALTIME_SCENARIO, [], run_dir, realtime=True, controller_cpus=PINNED_CPUS)
+        s, _, _ = launch.run(REALTIME_SCENARIO, overrides, run_dir, realtime=True, controller_cpus=PINNED_CPUS)
     except launch.LaunchError as exc:  # e.g. no taskset here
         return {**entry, "failure": str(exc)}
     return {**entry, "outcome": s["outcome"],
@@ -286,9 +284,15 @@ def budget_label(scenario: str, budget: int) -> str:
 
 
 def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path, replays: list[str],
-              realtime: bool, budget: int = 0) -> dict:
+              realtime: bool, budget: int = 0, overrides: tuple[str, ...] = ()) -> dict:
     """The first scenario's horizon sweep, then its first horizon with MUMPS and with the wave map
-    learned online; the other scenarios at the first horizon; then the pinned real-time run."""
+    learned online; the other scenarios at the first horizon; then the pinned real-time run. Every run
+    takes `overrides` (scenario keys) first."""
+
+    def _overrides(n: int, record: bool) -> list[str]:
+        return [*overrides, f"uav.horizon_steps={n}", f"usv.horizon_steps={n}",
+                f"ocp.record_problems={'true' if record else 'false'}"]
+
     scenario, n = scenarios[0], horizons[0]
     results = {"command": command, "scenario": scenario, "scenarios": scenarios, "machine": provenance.machine(),
                "commit": provenance.commit(), "horizons": {}}
@@ -314,7 +318,7 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
         **_bench_run(s, [*_overrides(n, False), *limit], out / f"{Path(s).stem}_N{n}_budget{budget}", [],
                      f"N = {n}, {budget} iterations a warm solve"), "horizon_steps": n}
         for s in (scenarios if budget else [])}
-    results["realtime"] = _pinned_realtime_run(out / "realtime_pinned") if realtime else None
+    results["realtime"] = _pinned_realtime_run(out / "realtime_pinned", list(overrides)) if realtime else None
     return results
 
 
@@ -480,6 +484,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--budget", type=int, default=2, metavar="ITERATIONS",
                         help="run every scenario once more at the first horizon with this per-period iteration "
                              "budget (realtime.max_iterations) for both controllers; 0 skips it (default: 2)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a scenario key in every run, as landing run --set does, e.g. "
+                             "--set sim.duration=5 for a short bench (repeatable)")
 
 
 def _command(args: argparse.Namespace) -> str:
@@ -487,7 +494,7 @@ def _command(args: argparse.Namespace) -> str:
     which = f"--scenario {args.scenario}" if args.scenario else f"--scenarios {' '.join(args.scenarios)}"
     flags = [f for f in ("--no-baseline", "--no-fatrop", "--no-realtime") if getattr(args, f[2:].replace("-", "_"))]
     return " ".join(["landing bench", which, "--horizon-steps", *map(str, args.horizon_steps), "--budget",
-                     str(args.budget), *flags])
+                     str(args.budget), *flags, *(f"--set {o}" for o in args.set)])
 
 
 def main(args: argparse.Namespace) -> int:
@@ -501,7 +508,8 @@ def main(args: argparse.Namespace) -> int:
     scenarios = [args.scenario] if args.scenario else args.scenarios
     replays = [name for name, skip in (("baseline", args.no_baseline), ("fatrop", args.no_fatrop)) if not skip]
     results, status = launch.guarded("bench", lambda: run_bench(_command(args), scenarios, args.horizon_steps,
-                                                                args.out, replays, not args.no_realtime, args.budget))
+                                                                args.out, replays, not args.no_realtime, args.budget,
+                                                                tuple(args.set)))
     if results is None:
         return status
     (args.out / "bench.json").write_text(json.dumps(results, indent=2) + "\n")
