@@ -5,16 +5,18 @@
 #include <utility>
 
 #include "usv_ocp.h"
+#include "world_frame.hpp"
 
 namespace landing {
 // The failsafe law (stop) takes no reference. Joining mid-run, the goal is
-// where the USV is (world: NED y flipped), and so is the multirotor's until
-// its goal arrives (the USV's co-op cost ignores the goal's height).
+// where the USV is, and so is the multirotor's until its goal arrives (the
+// USV's co-op cost ignores the goal's height).
 VehicleHooks UsvController::hooks() {
   VehicleHooks h;
   h.failsafe_reference = [](const std::vector<double>&) { return std::vector<double>{}; };
   h.join = [](const std::vector<double>& x) {
-    return std::pair<std::vector<double>, Vec3>{{x[0], -x[1]}, {x[0], -x[1], 0.0}};
+    const WorldXy here = world_xy(x[LANDING_USV_STATE_X], x[LANDING_USV_STATE_Y]);
+    return std::pair<std::vector<double>, Vec3>{{here.x, here.y}, {here.x, here.y, 0.0}};
   };
   return h;
 }
@@ -40,7 +42,8 @@ void UsvController::set_tilt_samples(double t) {
 Harmonic UsvController::deck_heave(const UsvState& state) {
   const double t = state.utime * kSecondsPerMicro;
   if (mpc_.analytic_wave()) {
-    const std::vector<double> here{state.eta[0], -state.eta[1]};  // world: NED y flipped
+    const WorldXy position = world_xy(state.eta[0], state.eta[1]);
+    const std::vector<double> here{position.x, position.y};
     return {mpc_.eval_aux("heave_amplitude", here, t), mpc_.eval_aux("heave_frequency", here, t),
             mpc_.eval_aux("heave_phase", here, t)};
   }
@@ -101,8 +104,9 @@ VehicleStep UsvController::step(const UsvState& state) {
   step.goal.heave_amplitude = heave.amplitude;
   step.goal.heave_frequency = heave.frequency;
   step.goal.heave_phase = heave.phase;
-  // (21) with the USV's world position (NED y points the other way).
-  step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], settings_.landing.eps1);
+  // (21) with the USV's world position.
+  const WorldXy position = world_xy(state.eta[0], state.eta[1]);
+  step.goal.landing_possible = usv_landing_possible(position.x, position.y, goal[0], goal[1], settings_.landing.eps1);
   step.status.tilt_active = settings_.strategy != UsvStrategy::cooperative;
   return step;
 }

@@ -70,6 +70,18 @@ NX, NX_REDUCED, NU = 14, 8, 2
 PLANAR_DOF = (0, 1, 5)  # surge, sway, yaw within nu (and x, y, psi within eta)
 REDUCED_INDICES = tuple(STATE_NAMES.index(name) for name in REDUCED_STATE_NAMES)
 
+
+def world_xy(north, east):
+    """The world's horizontal position (x north, y west) of an NED one (x north, y east): y flips.
+    Floats, numpy arrays and CasADi expressions alike."""
+    return north, -east
+
+
+def ned_xy(x, y):
+    """The NED horizontal position of a world one: the same flip, which is its own inverse."""
+    return world_xy(x, y)
+
+
 # Hoerner's 2-D cross-flow drag coefficient against B / (2 T), Fossen's digitised curve.
 _HOERNER_B_2T = (0.0109, 0.1766, 0.3530, 0.4519, 0.4728, 0.4929, 0.4933, 0.5585, 0.6464, 0.8336,
                  0.9880, 1.3081, 1.6392, 1.8600, 2.3129, 2.6000, 3.0088, 3.4508, 3.7379, 4.0031)

@@ -47,7 +47,7 @@ STAGE_PARAMS = ("after_start",)  # 0 at k = 0 (the sum in (14) starts at k = 1),
 
 def world_position(x):
     """Horizontal world position [x, y] of a reduced NED state."""
-    return ca.vertcat(x[0], -x[1])
+    return ca.vertcat(*otter.world_xy(x[0], x[1]))
 
 
 def definition() -> OcpDefinition:

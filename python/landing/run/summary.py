@@ -11,6 +11,7 @@ from landing import touchdown as judge
 from landing.bus import channels, logs, rules
 from landing.bus.run_end import RunEnd, VehicleEnd
 from landing.bus.messages import controller_status_t, sim_event_t
+from landing.models.otter import world_xy
 from landing.models.sea import Sea
 from landing.wavemap import kernel
 
@@ -50,7 +51,7 @@ def arrival(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> float | None:
     g_m = np.column_stack([_latest_at(t, goal_m.t, goal_m["position"][:, i]) for i in (0, 1)])
     g_s = np.column_stack([_latest_at(t, goal_s.t, goal_s["position"][:, i]) for i in (0, 1)])
     p_m = np.column_stack([_latest_at(t, uav.t, uav["position"][:, i]) for i in (0, 1)])
-    p_s = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]])  # world: NED y flipped
+    p_s = np.column_stack(world_xy(usv["eta"][:, 0], usv["eta"][:, 1]))
     near = ((np.abs(g_m[:, 0] - g_s[:, 0]) < tol) & (np.linalg.norm(p_m - g_m, axis=1) < tol)
             & (np.linalg.norm(p_s - g_s, axis=1) < tol))
     hits = np.flatnonzero(near)
@@ -189,7 +190,7 @@ def summarize(run: logs.RunLog) -> dict:
     outcome = judge.outcome(contact, broken, complete=end is not None)
     t_consensus, x_consensus = consensus(run)
     usv = run["USV_STATE"]
-    usv_xy = np.column_stack([usv["eta"][:, 0], -usv["eta"][:, 1]]) if len(usv) else np.zeros((0, 2))
+    usv_xy = np.column_stack(world_xy(usv["eta"][:, 0], usv["eta"][:, 1])) if len(usv) else np.zeros((0, 2))
     goals = {k: run[f"{k.upper()}_GOAL"] for k in ("uav", "usv")}
 
     t_touchdown = touchdown.utime * logs.SECONDS_PER_US if touchdown else None

@@ -87,7 +87,7 @@ class Plants:
         return float(self.water.deck(usv, float(self.water.at_hull(usv, t, self.wave))))
 
     def usv_world_xy(self, usv: np.ndarray) -> np.ndarray:
-        return np.array([usv[0], -usv[1]])
+        return np.array(otter.world_xy(usv[0], usv[1]))
 
     def f_w(self, usv: np.ndarray, t: float) -> float:
         """f_W (the water's: m^2/s^2 on the paper's wave, rad^2 on a sea) at the USV at t."""
@@ -98,7 +98,8 @@ class Plants:
     def edge_margin(uav: np.ndarray, usv: np.ndarray) -> np.ndarray:
         """How far (m) the multirotor is inside the deck's footprint (body-frame box L x B),
         from its nearest edge; negative beside it. Per column."""
-        dn, de = uav[0] - usv[0], -uav[1] - usv[1]  # NED offsets
+        north, east = otter.ned_xy(uav[0], uav[1])
+        dn, de = north - usv[0], east - usv[1]  # NED offsets
         psi = usv[5]
         forward = np.cos(psi) * dn + np.sin(psi) * de
         starboard = -np.sin(psi) * dn + np.cos(psi) * de

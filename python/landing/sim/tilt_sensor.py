@@ -20,7 +20,7 @@ from landing.models import otter
 def _attitude_function() -> ca.Function:
     """(NED pose eta, t, wave) -> [roll, pitch] (rad) of the hull riding the wave."""
     eta, t, w = ca.SX.sym("eta", 6), ca.SX.sym("t"), ca.SX.sym("wave", len(wave.WAVE_PARAM_NAMES))
-    tilted = otter.rotation(0, wave.hull_tilt(eta[0], -eta[1], t, w), 0) @ otter.rotation(eta[3], eta[4], eta[5])
+    tilted = otter.rotation(0, wave.hull_tilt(*otter.world_xy(eta[0], eta[1]), t, w), 0) @ otter.rotation(eta[3], eta[4], eta[5])
     sine_pitch = ca.fmin(1, ca.fmax(-1, -tilted[2, 0]))
     return ca.Function("hull_attitude", [eta, t, w], [ca.vertcat(ca.atan2(tilted[2, 1], tilted[2, 2]), ca.asin(sine_pitch))])
 
