@@ -24,6 +24,7 @@ bool BlockLdlSolver::InitializeImpl(const Ipopt::OptionsList& options, const std
   prefix_ = prefix;
   mumps_ready_ = false;
   on_mumps_ = false;
+  factorisations_since_init_ = 0;
   return true;
 }
 
@@ -42,12 +43,16 @@ Ipopt::Index BlockLdlSolver::NumberOfNegEVals() const {
   return on_mumps_ ? mumps_->NumberOfNegEVals() : ldl_.negative_eigenvalues();
 }
 
-bool BlockLdlSolver::IncreaseQuality() {
-  if (on_mumps_) return mumps_->IncreaseQuality();
+bool BlockLdlSolver::hand_over_to_mumps() {
   if (!has_fallback() || !fallback_allowed_) return false;
   on_mumps_ = true;
   ++counts_.fallbacks;
   return true;
+}
+
+bool BlockLdlSolver::IncreaseQuality() {
+  if (on_mumps_) return mumps_->IncreaseQuality();
+  return hand_over_to_mumps();
 }
 
 void BlockLdlSolver::compare_with_mumps(const Ipopt::SymMatrix& a,
@@ -139,6 +144,9 @@ Ipopt::ESymSolverStatus BlockLdlSolver::MultiSolve(const Ipopt::SymMatrix& a,
                                                    bool check_inertia, Ipopt::Index negative_expected) {
   if (on_mumps_) return mumps().MultiSolve(a, rhs, solutions, check_inertia, negative_expected);
   if (!factorised_ || a.GetTag() != factorised_tag_) {
+    if (++factorisations_since_init_ == hand_over_at_ && hand_over_to_mumps()) {
+      return mumps().MultiSolve(a, rhs, solutions, check_inertia, negative_expected);
+    }
     Ipopt::TimedTask& timer = IpData().TimingStats().LinearSystemFactorization();
     timer.Start();
     prepare(a);

@@ -15,7 +15,9 @@
 // solver as the options name it, and counts the fallback. With the inertia
 // check on, every factorisation is also done by MUMPS and the two numbers of
 // negative eigenvalues compared (for tests and ocp_tool; it costs a MUMPS
-// factorisation each time).
+// factorisation each time). For tests, the hand-over can also be forced at a
+// given factorisation of each solve: no KKT system needs it by construction,
+// and when one does is up to rounding.
 #pragma once
 
 #include <string>
@@ -51,6 +53,9 @@ class BlockLdlSolver : public Ipopt::SymLinearSolver {
   void check_inertia_against_mumps(bool on) { compare_inertia_ = on; }
   // Off: IncreaseQuality declines, as block_ldl alone would (to measure what the fallback buys).
   void allow_fallback(bool on) { fallback_allowed_ = on; }
+  // For tests: the k-th factorisation (k >= 1) since the solver's initialisation for a solve is handed to
+  // MUMPS as a request for quality would hand it (so allow_fallback applies); 0: never.
+  void hand_over_at_factorisation(long k) { hand_over_at_ = k; }
   const LinearSolverCounts& counts() const { return counts_; }
 
   bool InitializeImpl(const Ipopt::OptionsList& options, const std::string& prefix) override;
@@ -65,6 +70,8 @@ class BlockLdlSolver : public Ipopt::SymLinearSolver {
  private:
   // MUMPS initialised for this solve (once per solve, when first needed).
   Ipopt::SymLinearSolver& mumps();
+  // The rest of the solve goes to MUMPS, counted as a fallback; false if there is none or it is not allowed.
+  bool hand_over_to_mumps();
   void compare_with_mumps(const Ipopt::SymMatrix& a, const std::vector<Ipopt::SmartPtr<const Ipopt::Vector>>& rhs,
                           const std::vector<Ipopt::SmartPtr<Ipopt::Vector>>& solutions);
   // Reads the pattern and values of `a`; re-analyses if pattern or pairing changed.
@@ -87,6 +94,8 @@ class BlockLdlSolver : public Ipopt::SymLinearSolver {
   bool on_mumps_ = false;        // this solve was handed to MUMPS
   bool compare_inertia_ = false;
   bool fallback_allowed_ = true;
+  long hand_over_at_ = 0;
+  long factorisations_since_init_ = 0;
   LinearSolverCounts counts_;
 };
 

@@ -112,6 +112,11 @@ class OcpSolver {
   void allow_linear_solver_fallback(bool on) {
     if (Ipopt::IsValid(block_ldl_)) block_ldl_->allow_fallback(on);
   }
+  // With block_ldl, for tests: each solve handed to MUMPS at its k-th factorisation, as a request for
+  // quality would hand it (0: never; see BlockLdlSolver::hand_over_at_factorisation).
+  void hand_over_linear_solver_at(long factorisation) {
+    if (Ipopt::IsValid(block_ldl_)) block_ldl_->hand_over_at_factorisation(factorisation);
+  }
   // What block_ldl did so far (all zero with Ipopt's own linear solver).
   LinearSolverCounts linear_solver_counts() const {
     return Ipopt::IsValid(block_ldl_) ? block_ldl_->counts() : LinearSolverCounts{};

@@ -16,7 +16,7 @@ namespace {
 const IpoptOptions kOptions = {{"tol", 1e-8}, {"max_iter", 500}};
 
 struct UsvSolver {
-  UsvSolver() : solver(ocp_descriptor("usv"), 20, kOptions) {
+  explicit UsvSolver(const IpoptOptions& options = kOptions) : solver(ocp_descriptor("usv"), 20, options) {
     start = test::configure_usv(solver.instance());
     solver.set_cold_start(start.cold_input, start.cold_goal);
   }
@@ -122,6 +122,26 @@ TEST(solving_from_a_recorded_start_repeats_the_solve) {
   PrimalDual short_start = start;
   short_start.lambda.pop_back();
   CHECK_THROWS(usv.solver.solve_from(x, short_start, true));
+}
+
+TEST(a_forced_hand_over_sends_the_rest_of_each_solve_to_mumps_unless_fallbacks_are_off) {
+  constexpr long kAt = 3;  // a cold solve factorises more often than that
+  IpoptOptions block_ldl = kOptions;
+  block_ldl["linear_solver"] = std::string("block_ldl");
+  UsvSolver handed(block_ldl), declined(block_ldl);
+  handed.solver.hand_over_linear_solver_at(kAt);
+  declined.solver.hand_over_linear_solver_at(kAt);
+  declined.solver.allow_linear_solver_fallback(false);
+  for (long solves = 1; solves <= 2; ++solves) {
+    handed.solver.reset();
+    declined.solver.reset();
+    CHECK(handed.solver.solve(handed.start.x_init, 1.0).success());
+    CHECK(declined.solver.solve(declined.start.x_init, 1.0).success());
+    const LinearSolverCounts counts = handed.solver.linear_solver_counts();
+    CHECK(counts.fallbacks == solves);
+    CHECK(counts.factorisations == solves * (kAt - 1));  // none by block_ldl once handed over
+    CHECK(declined.solver.linear_solver_counts().fallbacks == 0);
+  }
 }
 
 TEST(remembered_options_follow_every_change_of_the_list) {

@@ -1,13 +1,15 @@
-// ocp_tool eval|solve|bench FILE [--check-inertia] [--no-fallback]: the
-// assembled NLP of a problem file (see problem_file.hpp) at a point, its
-// solution, or warm re-solve timings; ocp_tool replay FILE... [flags]: recorded
-// problems solved again from their start points. With block_ldl, --check-inertia also
-// factorises every KKT system with MUMPS and compares the inertias, and
-// --no-fallback keeps Ipopt's requests for quality from reaching MUMPS; the
-// solve's counts are printed.
+// ocp_tool eval|solve|bench FILE [flags]: the assembled NLP of a problem file
+// (see problem_file.hpp) at a point, its solution, or warm re-solve timings;
+// ocp_tool replay FILE... [flags]: recorded problems solved again from their
+// start points. With block_ldl, --check-inertia also factorises every KKT
+// system with MUMPS and compares the inertias, --no-fallback keeps Ipopt's
+// requests for quality from reaching MUMPS, and --hand-over-at K (for tests)
+// hands each solve to MUMPS at its K-th factorisation as such a request would;
+// the solve's counts are printed.
 // Output: one `key values...` line per quantity, numbers in %.17g.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 #include <vector>
@@ -71,6 +73,7 @@ int evaluate(const ProblemFile& file) {
 struct LinearSolverFlags {
   bool check_inertia = false;
   bool fallback = true;
+  long hand_over_at = 0;  // never
 };
 
 std::unique_ptr<OcpSolver> make_solver(const ProblemFile& file, const LinearSolverFlags& flags) {
@@ -80,6 +83,7 @@ std::unique_ptr<OcpSolver> make_solver(const ProblemFile& file, const LinearSolv
   solver->set_cold_start(file.cold_input, file.cold_goal);
   solver->check_inertia_against_mumps(flags.check_inertia);
   solver->allow_linear_solver_fallback(flags.fallback);
+  solver->hand_over_linear_solver_at(flags.hand_over_at);
   return solver;
 }
 
@@ -187,10 +191,21 @@ int replay(const std::vector<std::string>& paths, const LinearSolverFlags& flags
 }  // namespace
 }  // namespace landing
 
+namespace {
+
+// A factorisation's number, counted from 1; 0 if `text` is none.
+long factorisation_number(const char* text) {
+  char* end = nullptr;
+  const long k = std::strtol(text, &end, 10);
+  return *text != '\0' && *end == '\0' && k >= 1 ? k : 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  const std::string usage =
-      "usage: ocp_tool eval|solve|bench PROBLEM_FILE [--check-inertia] [--no-fallback]\n"
-      "       ocp_tool replay PROBLEM_FILE... [--check-inertia] [--no-fallback]\n";
+  const std::string flags_usage = "[--check-inertia] [--no-fallback] [--hand-over-at K]";
+  const std::string usage = "usage: ocp_tool eval|solve|bench PROBLEM_FILE " + flags_usage +
+                            "\n       ocp_tool replay PROBLEM_FILE... " + flags_usage + "\n";
   landing::LinearSolverFlags flags;
   std::vector<std::string> files;
   for (int i = 2; i < argc; ++i) {
@@ -199,6 +214,12 @@ int main(int argc, char** argv) {
       flags.check_inertia = true;
     } else if (arg == "--no-fallback") {
       flags.fallback = false;
+    } else if (arg == "--hand-over-at") {
+      flags.hand_over_at = i + 1 < argc ? factorisation_number(argv[++i]) : 0;
+      if (flags.hand_over_at == 0) {
+        std::fputs(usage.c_str(), stderr);
+        return 2;
+      }
     } else if (arg.rfind("--", 0) == 0) {
       std::fputs(usage.c_str(), stderr);
       return 2;
