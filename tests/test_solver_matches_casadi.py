@@ -25,6 +25,20 @@ AFTER_START = [0.0] + [1.0] * (N - 1)
 ELAPSED = [0.1 * k for k in range(N)]  # s, k dt
 OPTIONS = {"tol": 1e-10, "max_iter": 3000, "linear_solver": "mumps"}
 SUCCEEDED, ACCEPTABLE = 0, 1  # Ipopt's ApplicationReturnStatus
+STATUS = {"Solve_Succeeded": SUCCEEDED, "Solved_To_Acceptable_Level": ACCEPTABLE}  # CasADi's names of them
+
+# How far apart two solves of one case may end, by how they ended (the looser if either stopped at
+# the acceptable level): max |dw| and the costs' relative difference. The C++ solver (reference BLAS,
+# with MUMPS and with block_ldl) and CasADi (the wheel's OpenBLAS) took the same iterates to within
+# max |dw| = 6.1e-14 over all cases, but on another machine a solve may end an iteration earlier or
+# later; measured with CasADi, that moves the end point by
+# - converged: the last step, <= 9.6e-5 (uav_tilt_learned, at the final barrier parameter; a solve
+#   to tol 1e-13 ends 1.6e-4 from it), the costs by <= 1.2e-8;
+# - acceptable level (uav, uav_tilt, uav_tilt_sea: the planar start keeps the solve on y = 0, exactly,
+#   where it creeps towards a saddle for 700+ iterations): <= 3.1e-3 over 20 iterations, the costs
+#   by <= 3.8e-6.
+W_TOLERANCE = {SUCCEEDED: 1e-3, ACCEPTABLE: 1e-2}
+COST_TOLERANCE = {SUCCEEDED: 1e-6, ACCEPTABLE: 1e-5}
 
 
 def _map_params(estimate: gp.WaveMapEstimate) -> dict[str, list[float]]:
@@ -167,14 +181,13 @@ def test_cpp_primal_equals_casadi(case, linear_solver, tmp_path):
 
     assert stats["return_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level"), stats["return_status"]
     assert cpp["status"][0] in (SUCCEEDED, ACCEPTABLE)
+    ended = ACCEPTABLE if ACCEPTABLE in (cpp["status"][0], STATUS[stats["return_status"]]) else SUCCEEDED
     difference = np.abs(cpp["w"] - reference).max()
     print(f"{case}: {int(cpp['iterations'][0])} iterations (CasADi {stats['iter_count']}), max |dw| = {difference:.1e}")
-    # the same algorithm on the same problem: the same iterates, up to rounding (measured <= 6.1e-14)
-    assert int(cpp["iterations"][0]) == stats["iter_count"]
-    assert difference <= 1e-10
+    assert difference <= W_TOLERANCE[ended]
     for name, value in reference_costs.items():
-        assert cpp[f"cost_{name}"][0] == pytest.approx(value, rel=1e-8, abs=1e-8), name
-    assert sum(reference_costs.values()) == pytest.approx(cpp["objective"][0], rel=1e-8)
+        assert cpp[f"cost_{name}"][0] == pytest.approx(value, rel=COST_TOLERANCE[ended], abs=1e-8), name
+    assert sum(reference_costs.values()) == pytest.approx(cpp["objective"][0], rel=COST_TOLERANCE[ended])
     assert (reference_costs["tilt"] > 0) == bool(instance.samples)
 
 
@@ -214,25 +227,30 @@ def test_block_ldl_reports_the_inertia_mumps_reports_over_a_calm_run(tmp_path):
         assert c["singular_mismatches"] <= 0.002 * c["inertia_checks"]
 
 
-def test_block_ldl_hands_an_ill_conditioned_solve_to_mumps(tmp_path):
-    """The USV with its propellers unbounded and their cost R = R_thrust = 1e-4: KKT systems whose
-    residual, with block_ldl's static pivots, stays above Ipopt's bound after iterative refinement.
-    Ipopt then asks for more accuracy, and the solve goes on with MUMPS, to a stationary point lower
-    in cost than the one Ipopt reaches if it goes on with the inexact steps. The problem is not
-    convex and ill-conditioned: MUMPS from the start reaches one of these two points, which one
-    depends on the rounding of the BLAS it calls (with the wheel's OpenBLAS the handed solve's, with
-    the reference BLAS the other's); CasADi's own solve, on another path, finds a third."""
-    free = {"input": ([-math.inf] * 2, [math.inf] * 2)}
-    instance = dataclasses.replace(USV, params={**USV.params, "R": [1e-4] * 2, "R_thrust": [1e-4] * 2}, bounds=free)
+def test_block_ldl_hands_the_rest_of_a_solve_to_mumps(tmp_path):
+    """ocp_tool --hand-over-at K: block_ldl hands the solve to MUMPS at its K-th factorisation, as it
+    does when Ipopt asks for more accuracy (the same hand-over, counted alike), which no KKT system of
+    a well-conditioned problem does and an ill-conditioned one does or not as rounding has it. The
+    handed solve ends where MUMPS's own and CasADi's do, on a problem with one optimum in reach (the
+    USV's: starts perturbed by 1e-6 relative end within 3.6e-14 of it)."""
+    at = 5  # of the 15 factorisations this solve took here
     solved = {}
-    for name, linear_solver, flags in (("alone", "block_ldl", ("--no-fallback",)), ("handed", "block_ldl", ()),
-                                       ("mumps", "mumps", ())):
+    for name, linear_solver, flags in (("handed", "block_ldl", ("--hand-over-at", str(at))),
+                                       ("declined", "block_ldl", ("--hand-over-at", str(at), "--no-fallback")),
+                                       ("alone", "block_ldl", ()), ("mumps", "mumps", ())):
         problem = tmp_path / f"{name}.txt"
-        problem.write_text(dataclasses.replace(instance, options={**OPTIONS, "linear_solver": linear_solver}).to_text())
+        problem.write_text(dataclasses.replace(USV, options={**OPTIONS, "linear_solver": linear_solver}).to_text())
         solved[name] = run_ocp_tool("solve", problem, *flags)
-    alone, handed, mumps = solved["alone"], solved["handed"], solved["mumps"]
-    assert mumps["status"][0] == SUCCEEDED and handed["status"][0] == SUCCEEDED
-    assert handed["linear_solver_fallbacks"][0] == 1 and alone["linear_solver_fallbacks"][0] == 0
-    assert handed["objective"][0] < alone["objective"][0] - 0.5
-    assert min(abs(mumps["objective"][0] - alone["objective"][0]),
-               abs(mumps["objective"][0] - handed["objective"][0])) < 1e-12 * mumps["objective"][0]
+    handed, declined, alone, mumps = (solved[name] for name in ("handed", "declined", "alone", "mumps"))
+    reference, stats, _ = solve_with_casadi(USV)
+    for run in (handed, declined, alone, mumps):
+        assert run["status"][0] == SUCCEEDED
+    assert stats["return_status"] == "Solve_Succeeded"
+    assert handed["linear_solver_fallbacks"][0] == 1
+    assert handed["factorisations"][0] == at - 1  # and none by block_ldl after it
+    assert declined["linear_solver_fallbacks"][0] == 0 and declined["factorisations"][0] > at
+    assert alone["linear_solver_fallbacks"][0] == 0
+    # Here they end <= 2.8e-14 apart; the USV's last Ipopt step is 2.1e-6, so 1e-5 holds for solves that
+    # end an iteration apart.
+    assert np.abs(handed["w"] - mumps["w"]).max() <= 1e-5
+    assert np.abs(handed["w"] - reference).max() <= 1e-5
