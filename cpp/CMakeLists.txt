@@ -61,10 +61,27 @@ target_link_libraries(landing_ocp PUBLIC "-Wl,--push-state,--no-as-needed" landi
                       "-Wl,--pop-state" landing_ipopt)
 target_compile_options(landing_ocp PRIVATE -Wall -Wextra)
 
+# The header of code that serves every vehicle: the names their OCPs share.
+set(shared_out "${CMAKE_CURRENT_BINARY_DIR}/generated/shared")
+add_custom_command(
+  OUTPUT "${shared_out}/codegen.stamp"
+  BYPRODUCTS "${shared_out}/landing_ocp_names.h"
+  COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
+          "${LANDING_PYTHON}" -m landing.ocp.codegen_shared --out "${shared_out}"
+  COMMAND "${CMAKE_COMMAND}" -E touch "${shared_out}/codegen.stamp"
+  DEPENDS ${LANDING_PYTHON_SOURCES}
+  COMMENT "landing.ocp.codegen_shared: the vehicles' shared names"
+  VERBATIM)
+add_custom_target(ocp_shared_codegen DEPENDS "${shared_out}/codegen.stamp")
+list(TRANSFORM LANDING_VEHICLES PREPEND ocp_ OUTPUT_VARIABLE vehicle_libraries)
+add_library(ocp_shared INTERFACE)
+target_include_directories(ocp_shared INTERFACE "${shared_out}")
+target_link_libraries(ocp_shared INTERFACE ${vehicle_libraries})
+add_dependencies(ocp_shared ocp_shared_codegen)
+
 # Every vehicle by name, for the tools and tests.
 add_library(ocp_vehicles STATIC ocp/vehicles.cpp)
-list(TRANSFORM LANDING_VEHICLES PREPEND ocp_ OUTPUT_VARIABLE vehicle_libraries)
-target_link_libraries(ocp_vehicles PUBLIC landing_ocp ${vehicle_libraries})
+target_link_libraries(ocp_vehicles PUBLIC landing_ocp ocp_shared)
 
 add_subdirectory(tools)
 add_subdirectory(tests)

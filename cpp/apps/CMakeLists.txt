@@ -25,8 +25,8 @@ add_library(landing_controllers STATIC
   usv_controller.cpp
   "${settings_dir}/settings.stamp")
 target_include_directories(landing_controllers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${settings_dir}")
-# ocp_uav and ocp_usv for their generated headers: the OCP's entries by name
-target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels ocp_uav ocp_usv)
+# ocp_shared for the generated headers: each OCP's entries and names, and those they share
+target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels ocp_shared)
 target_compile_options(landing_controllers PRIVATE -Wall -Wextra)
 
 add_library(landing_lcm_edge STATIC lcm_translate.cpp)

@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "landing_ocp_names.h"
+
 namespace landing {
 namespace {
 
@@ -64,7 +66,7 @@ long peak_rss_kb() {
 MpcController::MpcController(const landing_ocp_descriptor& ocp, const ControllerSettings& settings, Sender self,
                              VehicleHooks hooks)
     : settings_(settings),
-      dt_(static_param(settings.param, "dt").at(0)),
+      dt_(static_param(settings.param, LANDING_OCP_PARAM_DT).at(0)),
       self_(self),
       hooks_(std::move(hooks)),
       solver_(ocp, settings.horizon_steps, settings.ipopt, warm_ipopt_options(settings)),
@@ -78,7 +80,7 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   std::copy(settings.peer_initial_goal.begin(), settings.peer_initial_goal.end(), peer_.position.begin());
   std::vector<double> after_start(settings.horizon_steps, 1.0);
   after_start[0] = 0.0;  // the tracking sums (13)-(14) (and (18)) start at k = 1
-  instance.set_stage_param("after_start", after_start);
+  instance.set_stage_param(LANDING_OCP_STAGE_PARAM_AFTER_START, after_start);
   solver_.set_cold_start(settings.input_guess, settings.initial_goal);
   solver_.check_inertia_against_mumps(settings.check_inertia);
   tilt_at_times_ = tilt_group(false);
@@ -127,25 +129,25 @@ int block_size(const OcpProblem& problem, const char* name) { return problem.par
 void MpcController::init_wave_map() {
   const OcpProblem& problem = solver_.problem();
   WaveMap empty;
-  empty.support.assign(block_size(problem, "map_support"), 0.0);
-  empty.weight.assign(block_size(problem, "map_weights"), 0.0);
-  empty.hyper.assign(block_size(problem, "map_hyper"), 1.0);
+  empty.support.assign(block_size(problem, LANDING_OCP_PARAM_MAP_SUPPORT), 0.0);
+  empty.weight.assign(block_size(problem, LANDING_OCP_PARAM_MAP_WEIGHTS), 0.0);
+  empty.hyper.assign(block_size(problem, LANDING_OCP_PARAM_MAP_HYPER), 1.0);
   write_wave_map(empty);
 }
 
 void MpcController::write_wave_map(const WaveMap& map) {
   OcpInstance& instance = solver_.instance();
-  instance.set_param("map_support", map.support);
-  instance.set_param("map_weights", map.weight);
-  instance.set_param("map_prior", {map.prior_mean});
-  instance.set_param("map_hyper", map.hyper);
+  instance.set_param(LANDING_OCP_PARAM_MAP_SUPPORT, map.support);
+  instance.set_param(LANDING_OCP_PARAM_MAP_WEIGHTS, map.weight);
+  instance.set_param(LANDING_OCP_PARAM_MAP_PRIOR, {map.prior_mean});
+  instance.set_param(LANDING_OCP_PARAM_MAP_HYPER, map.hyper);
 }
 
 bool MpcController::on_wave_map(const WaveMap& map) {
   const OcpProblem& problem = solver_.problem();
-  const int points = block_size(problem, "map_weights");
+  const int points = block_size(problem, LANDING_OCP_PARAM_MAP_WEIGHTS);
   if (static_cast<int>(map.weight.size()) != points || static_cast<int>(map.support.size()) != 3 * points ||
-      static_cast<int>(map.hyper.size()) != block_size(problem, "map_hyper")) {
+      static_cast<int>(map.hyper.size()) != block_size(problem, LANDING_OCP_PARAM_MAP_HYPER)) {
     return reject(Rejection::field);
   }
   if (wave_map_utime_ && map.utime <= *wave_map_utime_) return reject(Rejection::stale);
@@ -156,10 +158,15 @@ bool MpcController::on_wave_map(const WaveMap& map) {
 }
 
 int MpcController::tilt_group(bool period_mean) const {
-  const std::string map = std::string("tilt_") + to_string(settings_.wave_map);
-  const std::string mean = period_mean ? "_period_mean" : "";
-  const int own = solver_.problem().find_group(map + "_" + to_string(settings_.wave_model) + mean);
-  return own >= 0 ? own : solver_.problem().find_group(map + mean);
+  const std::string map = to_string(settings_.wave_map), model = to_string(settings_.wave_model);
+  int any_model = -1;
+  for (const landing_ocp_tilt_group& g : landing_ocp_tilt_groups) {
+    const int which = solver_.problem().find_group(g.name);
+    if (which < 0 || map != g.wave_map || (g.period_mean != 0) != period_mean) continue;
+    if (!g.wave_model) any_model = which;
+    if (g.wave_model && model == g.wave_model) return which;
+  }
+  return any_model;
 }
 
 void MpcController::set_tilt_samples(const std::vector<double>& times, const std::vector<double>& weights) {

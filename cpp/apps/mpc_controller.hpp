@@ -122,8 +122,8 @@ class MpcController {
   void fill_prediction(Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);
   void init_wave_map();
-  // The sample group tilt_<wave_map>_<wave_model>[_period_mean] of the OCP (landing.ocp.definition),
-  // else tilt_<wave_map>[_period_mean]; -1 if neither.
+  // The OCP's sample group of f_W as the wave map has it on this wave model, else on any wave model
+  // (landing_ocp_tilt_groups, landing.ocp.definition.TiltGroup); -1 if neither.
   int tilt_group(bool period_mean) const;
   void write_wave_map(const WaveMap& map);
 

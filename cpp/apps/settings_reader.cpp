@@ -3,6 +3,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "landing_ocp_names.h"
+
 namespace landing {
 
 void SettingsReader::check(const std::string& key, double value, Range range) const {
@@ -58,7 +60,9 @@ StaticParams SettingsReader::params(const std::string& prefix) {
     const landing_ocp_param_block& block = ocp_.params[i];
     if (!block.live) params.emplace_back(block.name, file_.numbers(prefix + "." + block.name, block.size));
   }
-  if (!(static_param(params, "dt")[0] > 0)) file_.fail(prefix + ".dt", "the prediction step must be positive");
+  if (!(static_param(params, LANDING_OCP_PARAM_DT)[0] > 0)) {
+    file_.fail(prefix + "." + LANDING_OCP_PARAM_DT, "the prediction step must be positive");
+  }
   return params;
 }
 

@@ -19,8 +19,8 @@ VehicleHooks UavController::hooks() {
   // where it begins, the deck's crest there, the clearance and the climb speed.
   h.failsafe_reference = [this](const std::vector<double>& x) {
     // the heave here from the paper's wave where it is known, else the USV's measured heave
-    const double heave =
-        mpc_.analytic_wave() ? mpc_.eval_aux("heave_amplitude", {x[0], x[1], x[2]}) : mpc_.peer().heave_amplitude;
+    const double heave = mpc_.analytic_wave() ? mpc_.eval_aux(LANDING_UAV_AUX_HEAVE_AMPLITUDE, {x[0], x[1], x[2]})
+                                              : mpc_.peer().heave_amplitude;
     const double crest = mpc_.peer().position[2] + heave;
     std::vector<double> reference(LANDING_UAV_NFAILSAFE);
     reference[LANDING_UAV_FAILSAFE_START_X] = x[LANDING_UAV_STATE_PX];
@@ -41,13 +41,13 @@ VehicleHooks UavController::hooks() {
 UavController::UavController(const landing_ocp_descriptor& ocp, const UavSettings& settings)
     : mpc_(ocp, settings.controller, Sender::Uav, hooks()), landing_(settings.landing), failsafe_(settings.failsafe) {
   OcpInstance& instance = mpc_.instance();
-  instance.set_param("h_d", {settings.landing.h_d});  // one key, landing.h_d, for (15) and (25)
+  instance.set_param(LANDING_UAV_PARAM_H_D, {settings.landing.h_d});  // one key, landing.h_d, for (15) and (25)
   instance.set_samples({}, {});
   const int n = settings.controller.horizon_steps;
   std::vector<double> elapsed(n);
   for (int k = 0; k < n; ++k) elapsed[k] = k * mpc_.dt();
-  instance.set_stage_param("elapsed", elapsed);
-  instance.set_param("horizon_time", {n * mpc_.dt()});
+  instance.set_stage_param(LANDING_UAV_STAGE_PARAM_ELAPSED, elapsed);
+  instance.set_param(LANDING_UAV_PARAM_HORIZON_TIME, {n * mpc_.dt()});
 }
 
 Harmonic UavController::deck_heave(const Goal& usv, int64_t utime) {
@@ -102,10 +102,10 @@ VehicleStep UavController::step(const MultirotorState& state) {
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
 
   OcpInstance& ocp = mpc_.instance();
-  ocp.set_param("peer_goal", {usv.position[0], usv.position[1], usv.position[2]});
-  ocp.set_param("h_hold", {landing_.hold_height(usv)});
-  ocp.set_param("floor", {landing_.goal_floor(usv)});
-  ocp.set_param("deck", {heave.amplitude, heave.frequency, heave.phase});
+  ocp.set_param(LANDING_UAV_PARAM_PEER_GOAL, {usv.position[0], usv.position[1], usv.position[2]});
+  ocp.set_param(LANDING_UAV_PARAM_H_HOLD, {landing_.hold_height(usv)});
+  ocp.set_param(LANDING_UAV_PARAM_FLOOR, {landing_.goal_floor(usv)});
+  ocp.set_param(LANDING_UAV_PARAM_DECK, {heave.amplitude, heave.frequency, heave.phase});
   set_tilt_samples(t);
   bound_goal_height(ocp);
 

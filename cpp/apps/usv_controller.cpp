@@ -30,7 +30,7 @@ void UsvController::set_tilt_samples(double t) {
   const UsvSettings::Tilt& tilt = settings_.tilt;
   if (settings_.strategy == UsvStrategy::calm) {
     // (20) is a term of the goal alone, as the co-operation cost is: it counts as often as that does
-    const double stages = static_param(settings_.controller.param, "goal_cost_stages").at(0);
+    const double stages = static_param(settings_.controller.param, LANDING_USV_PARAM_GOAL_COST_STAGES).at(0);
     mpc_.set_tilt_period_mean(tilt.lambda_s * stages, tilt.period, tilt.samples);
     return;
   }
@@ -44,8 +44,9 @@ Harmonic UsvController::deck_heave(const UsvState& state) {
   if (mpc_.analytic_wave()) {
     const WorldXy position = world_xy(state.eta[0], state.eta[1]);
     const std::vector<double> here{position.x, position.y};
-    return {mpc_.eval_aux("heave_amplitude", here, t), mpc_.eval_aux("heave_frequency", here, t),
-            mpc_.eval_aux("heave_phase", here, t)};
+    return {mpc_.eval_aux(LANDING_USV_AUX_HEAVE_AMPLITUDE, here, t),
+            mpc_.eval_aux(LANDING_USV_AUX_HEAVE_FREQUENCY, here, t),
+            mpc_.eval_aux(LANDING_USV_AUX_HEAVE_PHASE, here, t)};
   }
   deck_heights_.emplace_back(state.utime, state.deck_height - settings_.deck_height);
   const int64_t oldest = state.utime - static_cast<int64_t>(settings_.heave_window / kSecondsPerMicro);
@@ -85,7 +86,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   const std::vector<double> x = reduced_state(state);
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
-  mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
+  mpc_.instance().set_param(LANDING_USV_PARAM_PEER_GOAL, {peer[0], peer[1], peer[2]});
   if (settings_.strategy == UsvStrategy::ride_the_wave) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, x);
   const std::vector<double> goal = out.goal;

@@ -10,6 +10,7 @@
 #include "params_error.hpp"
 #include "uav_controller.hpp"
 #include "usv_controller.hpp"
+#include "usv_ocp.h"
 #include "vehicles.hpp"
 
 using namespace landing;
@@ -476,6 +477,20 @@ TEST(the_learned_map_moves_the_calm_goal_off_rough_water_and_the_known_map_ignor
   Usv known{"usv_calm_known"}, known_with_map{"usv_calm_known"};
   CHECK(known_with_map.controller.on_wave_map(bump_at(x0 + 1.5, 0)));  // accepted, and not used
   CHECK(known.controller.step(usv_start()).goal.position == known_with_map.controller.step(usv_start()).goal.position);
+}
+
+TEST(the_calm_term_takes_the_wave_model_s_own_sample_group_else_the_wave_map_s) {
+  const auto group = [](const std::string& params, WaveModel model) {
+    UsvSettings settings = usv_settings(params, usv_ocp());
+    settings.controller.wave_model = model;
+    settings.controller.record_problems = true;
+    UsvController usv(usv_ocp(), settings);
+    return usv.step(usv_start()).problem.value().sample_group;
+  };
+  // the known map's period mean on the paper's wave: no group of its own, N_W + 1 samples of f_W at t
+  CHECK(group("usv_calm_known", WaveModel::paper) == LANDING_USV_SAMPLE_GROUP_TILT_KNOWN);
+  CHECK(group("usv_calm_known", WaveModel::sea) == LANDING_USV_SAMPLE_GROUP_TILT_KNOWN_SEA_PERIOD_MEAN);
+  CHECK(group("usv_calm_learned", WaveModel::paper) == LANDING_USV_SAMPLE_GROUP_TILT_LEARNED_PERIOD_MEAN);
 }
 
 TEST(without_the_known_map_the_usv_sends_the_heave_fitted_to_its_measured_deck) {

@@ -24,6 +24,7 @@ vehicle. Files are rewritten only when their content changes.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tempfile
 from dataclasses import dataclass
@@ -64,7 +65,7 @@ def group_expressions(d: OcpDefinition) -> list[GroupExpressions]:
         GroupExpressions("stage", ca.vertcat(x, u, goal), p, s, l_stage, ca.vertcat(f, h_stage), d.nx),
         GroupExpressions("terminal", ca.vertcat(x, goal), p, none, l_terminal, h_terminal, 0),
         GroupExpressions("goal", goal, p, none, l_goal, h_goal, 0),
-        *(GroupExpressions(name, goal, p, t, fn(goal, p, t), ca.SX(0, 1), 0) for name, fn in d.tilt),
+        *(GroupExpressions(key.name, goal, p, t, fn(goal, p, t), ca.SX(0, 1), 0) for key, fn in d.tilt),
     ]
 
 
@@ -178,13 +179,48 @@ def descriptor_source(d: OcpDefinition, groups: list[GroupExpressions]) -> str:
     )
 
 
+def _c_identifier(prefix: str, name: str) -> str:
+    """`<prefix>_<NAME>`; ValueError if `name` cannot be part of a C identifier."""
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+        raise ValueError(f"'{name}' cannot name a C constant")
+    return f"{prefix}_{name.upper()}"
+
+
+def _identifiers(prefix: str, names) -> list[str]:
+    identifiers = [_c_identifier(prefix, name) for name in names]
+    if len(set(identifiers)) != len(identifiers):
+        raise ValueError(f"{prefix}: the names {list(names)} are alike in upper case")
+    return identifiers
+
+
 def _named_indices(prefix: str, names, count: str) -> str:
-    entries = "".join(f"  {prefix}_{name.upper()} = {i},\n" for i, name in enumerate(names))
+    entries = "".join(f"  {identifier} = {i},\n" for i, identifier in enumerate(_identifiers(prefix, names)))
     return f"enum {{\n{entries}  {count} = {len(names)}\n}};\n"
 
 
+def ocp_names(d: OcpDefinition) -> dict[str, tuple[str, ...]]:
+    """The names C++ code passes to the core, by kind (the infix of their constants)."""
+    return {
+        "PARAM": tuple(b.name for b in d.params),
+        "STAGE_PARAM": d.stage_params,
+        "AUX": tuple(name for name, _ in d.aux),
+        "SAMPLE_GROUP": tuple(key.name for key, _ in d.tilt),
+    }
+
+
+def named_strings(prefix: str, names: dict[str, tuple[str, ...]]) -> str:
+    """`#define <prefix>_<KIND>_<NAME> "name"` for each: a name the definition drops or renames then
+    fails to compile where C++ uses it."""
+    return "".join(
+        f"#define {identifier} {_c_string(name)}\n"
+        for kind, of_kind in names.items()
+        for identifier, name in zip(_identifiers(f"{prefix}_{kind}", of_kind), of_kind)
+    )
+
+
 def descriptor_header(d: OcpDefinition) -> str:
-    """The descriptor's declaration, and the OCP's state, input and failsafe reference by name."""
+    """The descriptor's declaration, the OCP's state, input and failsafe reference entries, and the
+    names of its parameter blocks, stage parameters, auxiliary functions and sample groups."""
     v, V = d.name, f"LANDING_{d.name.upper()}"
     plant = ", ".join(str(i) for i in d.plant_state_indices)
     return (
@@ -196,7 +232,9 @@ def descriptor_header(d: OcpDefinition) -> str:
         + _named_indices(f"{V}_INPUT", d.input_names, f"{V}_NU")
         + _named_indices(f"{V}_FAILSAFE", d.failsafe_reference_names, f"{V}_NFAILSAFE")
         + f"/* where each OCP state is in the plant's state */\nstatic const int {v}_state_in_plant[{V}_NX] = {{{plant}}};\n"
-        "#ifdef __cplusplus\n}\n#endif\n#endif\n"
+        + "/* The names of its parameter blocks, stage parameters, auxiliary functions and sample groups. */\n"
+        + named_strings(V, ocp_names(d))
+        + "#ifdef __cplusplus\n}\n#endif\n#endif\n"
     )
 
 

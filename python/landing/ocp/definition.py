@@ -18,7 +18,7 @@ Objective:
       + goal.l(goal, p)
       + sum_j weight_j * tilt.l(goal, p, t_j)
 
-`tilt` is one function per wave map (`tilt_group` names them): `tilt_known`
+`tilt` is one function per wave map (`TiltGroup` names them): `tilt_known`
 takes f_W from the analytic wave (block `wave`), `tilt_learned` from the
 learned map (blocks `map_*`, landing.wavemap) at t_j, and
 `tilt_learned_period_mean` the learned map's slow spatial part (t_j unused:
@@ -63,6 +63,32 @@ class ParamBlock:
 
 
 @dataclass(frozen=True)
+class TiltGroup:
+    """A sample group by what its f_W is: as `wave_map` has it, at t or its mean over a period; a
+    term that holds on one wave model only (scenario key wave_model) carries its name.
+
+    The controllers pick their group by these three (MpcController::tilt_group, from the table
+    landing.ocp.codegen_shared writes): the wave model's own if there is one, else the map's; a
+    wave map without a period-mean group has its mean sampled at N_W + 1 times instead.
+    """
+
+    wave_map: str
+    period_mean: bool = False
+    wave_model: str | None = None
+
+    @property
+    def name(self) -> str:
+        """The group's name, in the descriptor, problem files and logs."""
+        model = f"_{self.wave_model}" if self.wave_model else ""
+        return f"tilt_{self.wave_map}{model}" + ("_period_mean" if self.period_mean else "")
+
+
+def tilt_group(wave_map: str, period_mean: bool = False, wave_model: str | None = None) -> str:
+    """The name of the sample group of `TiltGroup(wave_map, period_mean, wave_model)`."""
+    return TiltGroup(wave_map, period_mean, wave_model).name
+
+
+@dataclass(frozen=True)
 class OcpDefinition:
     """One vehicle's OCP, stage by stage (see the module docstring)."""
 
@@ -75,9 +101,9 @@ class OcpDefinition:
     stage: ca.Function  # (x, u, goal, p, s) -> (l, f, h)
     terminal: ca.Function  # (x, goal, p) -> (l, h)
     goal: ca.Function  # (goal, p) -> (l, h)
-    # The tilt terms (goal, p, t) -> (l), the sample groups, by name (`tilt_group`): f_W at t as each
-    # wave map has it, and where a map has one, its mean over a period (t unused)
-    tilt: tuple[tuple[str, ca.Function], ...]
+    # The tilt terms (goal, p, t) -> (l), the sample groups: f_W at t as each wave map has it, and
+    # where a map has one, its mean over a period (t unused)
+    tilt: tuple[tuple[TiltGroup, ca.Function], ...]
     state_names: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ()
     # where each OCP state is in the plant's state (the USV's OCP predicts a reduction of its hull)
@@ -119,11 +145,11 @@ class OcpDefinition:
         raise KeyError(f"{self.name} OCP has no parameter block '{name}'")
 
     def tilt_function(self, group: str) -> ca.Function:
-        """The tilt term of sample group `group`."""
-        for name, fn in self.tilt:
-            if name == group:
+        """The tilt term of the sample group named `group`."""
+        for key, fn in self.tilt:
+            if key.name == group:
                 return fn
-        raise KeyError(f"{self.name} OCP has no tilt term '{group}' (known: {[name for name, _ in self.tilt]})")
+        raise KeyError(f"{self.name} OCP has no tilt term '{group}' (known: {[key.name for key, _ in self.tilt]})")
 
     def param_block(self, name: str) -> ParamBlock:
         for block in self.params:
@@ -137,7 +163,7 @@ class OcpDefinition:
             "stage": (self.stage, [self.nx, self.nu, self.ngoal, self.np, self.ns]),
             "terminal": (self.terminal, [self.nx, self.ngoal, self.np]),
             "goal": (self.goal, [self.ngoal, self.np]),
-            **{name: (fn, [self.ngoal, self.np, 1]) for name, fn in self.tilt},
+            **{key.name: (fn, [self.ngoal, self.np, 1]) for key, fn in self.tilt},
         }
         for label, (fn, sizes) in expect_in.items():
             got = [fn.size1_in(i) for i in range(fn.n_in())]
@@ -197,7 +223,7 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
 
 
 def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX, blocks: dict[str, ca.SX],
-               weight: ca.SX | None = None) -> tuple[tuple[str, ca.Function], ...]:
+               weight: ca.SX | None = None) -> tuple[tuple[TiltGroup, ca.Function], ...]:
     """The tilt terms of every wave map: f_W at (x, y), times `weight` if given.
 
     The one place where a wave map's f_W enters the OCPs: a new map is one more entry here
@@ -205,14 +231,14 @@ def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX
     """
     on_sea = expected_sea_tilt(x, blocks["sea"])  # the same at any t: its own period mean
     f_w = {
-        tilt_group("known"): wave.wave_map(x, y, t, blocks["wave"]),
-        tilt_group("known", wave_model="sea"): on_sea,
-        tilt_group("known", period_mean=True, wave_model="sea"): on_sea,
-        tilt_group("learned"): learned_wave_map(x, y, t, blocks),
-        tilt_group("learned", period_mean=True): learned_envelope(x, y, blocks),
+        TiltGroup("known"): wave.wave_map(x, y, t, blocks["wave"]),
+        TiltGroup("known", wave_model="sea"): on_sea,
+        TiltGroup("known", period_mean=True, wave_model="sea"): on_sea,
+        TiltGroup("learned"): learned_wave_map(x, y, t, blocks),
+        TiltGroup("learned", period_mean=True): learned_envelope(x, y, blocks),
     }
-    return tuple((name, ca.Function(f"{vehicle}_{name}", [goal, p, t], [f if weight is None else weight * f]))
-                 for name, f in f_w.items())
+    return tuple((key, ca.Function(f"{vehicle}_{key.name}", [goal, p, t], [f if weight is None else weight * f]))
+                 for key, f in f_w.items())
 
 
 def heave_aux(goal: ca.SX, p: ca.SX, t: ca.SX, wave_params: ca.SX) -> tuple[tuple[str, ca.Function], ...]:
@@ -235,15 +261,6 @@ _MAP_DOCS = {
     "map_prior": ("m^2/s^2", "learned wave map: prior mean"),
     "map_hyper": ("see landing.wavemap.kernel", "learned wave map: kernel hyperparameters"),
 }
-def tilt_group(wave_map: str, period_mean: bool = False, wave_model: str | None = None) -> str:
-    """The name of the sample group with f_W as `wave_map` has it: at t, or its mean over a period;
-    a term that holds on one wave model only (scenario key wave_model) carries its name.
-
-    The controllers pick their group by this name (MpcController::tilt_group): the wave model's
-    own if there is one, else the map's; a wave map without a period-mean group has its mean
-    sampled at N_W + 1 times instead.
-    """
-    return f"tilt_{wave_map}" + (f"_{wave_model}" if wave_model else "") + ("_period_mean" if period_mean else "")
 
 
 # What the OCPs know of a real sea (wave_model = sea, wave_map = known): its f_W is the hull's
