@@ -1,7 +1,13 @@
 # The OCP solver core: generated per-vehicle OCP code, the generic Ipopt-based
 # core, its tools and tests; the controller executables live in apps/.
 
-set(LANDING_VEHICLES uav usv)
+# The vehicles as landing.ocp lists them (VEHICLES); a change there reconfigures.
+execute_process(
+  COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
+          "${LANDING_PYTHON}" -c "from landing.ocp import VEHICLES; print(';'.join(VEHICLES))"
+  OUTPUT_VARIABLE LANDING_VEHICLES OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/python/landing/ocp/__init__.py")
+message(STATUS "vehicles: ${LANDING_VEHICLES}")
 
 add_subdirectory(blas)
 
@@ -61,16 +67,17 @@ target_link_libraries(landing_ocp PUBLIC "-Wl,--push-state,--no-as-needed" landi
                       "-Wl,--pop-state" landing_ipopt)
 target_compile_options(landing_ocp PRIVATE -Wall -Wextra)
 
-# The header of code that serves every vehicle: the names their OCPs share.
+# The headers of code that serves every vehicle: the names their OCPs share, and
+# the list of their descriptors.
 set(shared_out "${CMAKE_CURRENT_BINARY_DIR}/generated/shared")
 add_custom_command(
   OUTPUT "${shared_out}/codegen.stamp"
-  BYPRODUCTS "${shared_out}/landing_ocp_names.h"
+  BYPRODUCTS "${shared_out}/landing_ocp_names.h" "${shared_out}/landing_ocp_vehicles.h"
   COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${CMAKE_SOURCE_DIR}/python"
           "${LANDING_PYTHON}" -m landing.ocp.codegen_shared --out "${shared_out}"
   COMMAND "${CMAKE_COMMAND}" -E touch "${shared_out}/codegen.stamp"
   DEPENDS ${LANDING_PYTHON_SOURCES}
-  COMMENT "landing.ocp.codegen_shared: the vehicles' shared names"
+  COMMENT "landing.ocp.codegen_shared: the vehicles' shared names and list"
   VERBATIM)
 add_custom_target(ocp_shared_codegen DEPENDS "${shared_out}/codegen.stamp")
 list(TRANSFORM LANDING_VEHICLES PREPEND ocp_ OUTPUT_VARIABLE vehicle_libraries)

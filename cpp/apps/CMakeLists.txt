@@ -35,7 +35,7 @@ target_link_libraries(landing_lcm_edge PUBLIC landing_msgs_cpp)
 # Same std::string ABI as the Ipopt-facing code it is linked with.
 target_compile_definitions(landing_lcm_edge PUBLIC _GLIBCXX_USE_CXX11_ABI=0)
 
-foreach(vehicle uav usv)
+foreach(vehicle IN LISTS LANDING_VEHICLES)
   add_executable(${vehicle}_mpc ${vehicle}_main.cpp)
   target_link_libraries(${vehicle}_mpc PRIVATE landing_controllers landing_lcm_edge ocp_${vehicle})
   target_compile_options(${vehicle}_mpc PRIVATE -Wall -Wextra)

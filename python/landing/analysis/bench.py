@@ -81,11 +81,9 @@ from landing.run import launch
 from landing.bus import logs
 from landing.analysis import plots
 from landing.run.summary import PERIODS, SOLVING, percentiles
-from landing.ocp import get_definition
+from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import build_nlp, build_stagewise_nlp
 import matplotlib.pyplot as plt  # noqa: E402,I001
-
-VEHICLES = ("uav", "usv")
 
 
 SPEED_PERCENTILES = {"median": 50, "p95": 95, "p99": 99, "max": 100}
