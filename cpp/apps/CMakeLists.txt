@@ -25,8 +25,8 @@ add_library(landing_controllers STATIC
   usv_controller.cpp
   "${settings_dir}/settings.stamp")
 target_include_directories(landing_controllers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${settings_dir}")
-# ocp_uav and ocp_usv for their generated headers: the OCP's entries by name
-target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels ocp_uav ocp_usv)
+# ocp_shared for the generated headers: each OCP's entries and names, and those they share
+target_link_libraries(landing_controllers PUBLIC landing_ocp landing_channels ocp_shared)
 target_compile_options(landing_controllers PRIVATE -Wall -Wextra)
 
 add_library(landing_lcm_edge STATIC lcm_translate.cpp)
@@ -35,7 +35,7 @@ target_link_libraries(landing_lcm_edge PUBLIC landing_msgs_cpp)
 # Same std::string ABI as the Ipopt-facing code it is linked with.
 target_compile_definitions(landing_lcm_edge PUBLIC _GLIBCXX_USE_CXX11_ABI=0)
 
-foreach(vehicle uav usv)
+foreach(vehicle IN LISTS LANDING_VEHICLES)
   add_executable(${vehicle}_mpc ${vehicle}_main.cpp)
   target_link_libraries(${vehicle}_mpc PRIVATE landing_controllers landing_lcm_edge ocp_${vehicle})
   target_compile_options(${vehicle}_mpc PRIVATE -Wall -Wextra)

@@ -5,16 +5,18 @@
 #include <utility>
 
 #include "usv_ocp.h"
+#include "world_frame.hpp"
 
 namespace landing {
 // The failsafe law (stop) takes no reference. Joining mid-run, the goal is
-// where the USV is (world: NED y flipped), and so is the multirotor's until
-// its goal arrives (the USV's co-op cost ignores the goal's height).
+// where the USV is, and so is the multirotor's until its goal arrives (the
+// USV's co-op cost ignores the goal's height).
 VehicleHooks UsvController::hooks() {
   VehicleHooks h;
   h.failsafe_reference = [](const std::vector<double>&) { return std::vector<double>{}; };
   h.join = [](const std::vector<double>& x) {
-    return std::pair<std::vector<double>, Vec3>{{x[0], -x[1]}, {x[0], -x[1], 0.0}};
+    const WorldXy here = world_xy(x[LANDING_USV_STATE_X], x[LANDING_USV_STATE_Y]);
+    return std::pair<std::vector<double>, Vec3>{{here.x, here.y}, {here.x, here.y, 0.0}};
   };
   return h;
 }
@@ -28,7 +30,7 @@ void UsvController::set_tilt_samples(double t) {
   const UsvSettings::Tilt& tilt = settings_.tilt;
   if (settings_.strategy == UsvStrategy::calm) {
     // (20) is a term of the goal alone, as the co-operation cost is: it counts as often as that does
-    const double stages = static_param(settings_.controller.param, "goal_cost_stages").at(0);
+    const double stages = static_param(settings_.controller.param, LANDING_USV_PARAM_GOAL_COST_STAGES).at(0);
     mpc_.set_tilt_period_mean(tilt.lambda_s * stages, tilt.period, tilt.samples);
     return;
   }
@@ -40,9 +42,11 @@ void UsvController::set_tilt_samples(double t) {
 Harmonic UsvController::deck_heave(const UsvState& state) {
   const double t = state.utime * kSecondsPerMicro;
   if (mpc_.analytic_wave()) {
-    const std::vector<double> here{state.eta[0], -state.eta[1]};  // world: NED y flipped
-    return {mpc_.eval_aux("heave_amplitude", here, t), mpc_.eval_aux("heave_frequency", here, t),
-            mpc_.eval_aux("heave_phase", here, t)};
+    const WorldXy position = world_xy(state.eta[0], state.eta[1]);
+    const std::vector<double> here{position.x, position.y};
+    return {mpc_.eval_aux(LANDING_USV_AUX_HEAVE_AMPLITUDE, here, t),
+            mpc_.eval_aux(LANDING_USV_AUX_HEAVE_FREQUENCY, here, t),
+            mpc_.eval_aux(LANDING_USV_AUX_HEAVE_PHASE, here, t)};
   }
   deck_heights_.emplace_back(state.utime, state.deck_height - settings_.deck_height);
   const int64_t oldest = state.utime - static_cast<int64_t>(settings_.heave_window / kSecondsPerMicro);
@@ -82,7 +86,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   const std::vector<double> x = reduced_state(state);
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
-  mpc_.instance().set_param("peer_goal", {peer[0], peer[1], peer[2]});
+  mpc_.instance().set_param(LANDING_USV_PARAM_PEER_GOAL, {peer[0], peer[1], peer[2]});
   if (settings_.strategy == UsvStrategy::ride_the_wave) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, x);
   const std::vector<double> goal = out.goal;
@@ -101,8 +105,9 @@ VehicleStep UsvController::step(const UsvState& state) {
   step.goal.heave_amplitude = heave.amplitude;
   step.goal.heave_frequency = heave.frequency;
   step.goal.heave_phase = heave.phase;
-  // (21) with the USV's world position (NED y points the other way).
-  step.goal.landing_possible = usv_landing_possible(state.eta[0], -state.eta[1], goal[0], goal[1], settings_.landing.eps1);
+  // (21) with the USV's world position.
+  const WorldXy position = world_xy(state.eta[0], state.eta[1]);
+  step.goal.landing_possible = usv_landing_possible(position.x, position.y, goal[0], goal[1], settings_.landing.eps1);
   step.status.tilt_active = settings_.strategy != UsvStrategy::cooperative;
   return step;
 }
