@@ -5,14 +5,13 @@ Ipopt options with a tight tolerance and the same cold initial guess go to
 `ocp_tool solve` and to CasADi's own Ipopt interface on `build_nlp`.
 """
 import dataclasses
-import json
 import math
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from conftest import finished, landing_run
+from conftest import SHARED
 from landing.models import wave
 from landing.ocp import get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
@@ -209,12 +208,12 @@ def test_the_flare_binds_the_descent_onto_a_rising_deck():
     assert min(slack) < 1e-6  # and it binds: the goal below the deck pulls it down as fast as allowed
 
 
-def test_block_ldl_reports_the_inertia_mumps_reports_over_a_calm_run(tmp_path):
+@pytest.mark.system
+def test_block_ldl_reports_the_inertia_mumps_reports_over_a_calm_run(shared_runs):
     """ocp.check_inertia: every KKT system of a whole Calm run (both controllers, every trial
     factorisation of every solve) also factorised by MUMPS, its inertia compared."""
-    code, stdout, stderr = finished(landing_run(tmp_path, "--scenario", "calm", "--set", "ocp.check_inertia=true"))
-    assert code == 0, stdout + stderr
-    s = json.loads((tmp_path / "summary.json").read_text())
+    s = shared_runs["calm"][0]
+    assert "ocp.check_inertia=true" in SHARED["calm"].overrides
     assert s["landed"]
     for vehicle in ("uav", "usv"):
         c = s["controllers"][vehicle]

@@ -2,9 +2,9 @@
 //
 //   landing_logger --lcm-url URL --out FILE
 //
-// lcm-logger cannot raise LCM's queue of 30 messages per subscription, and a
-// lockstep run's bursts (some 4000 messages a second, the problems 10 kB each)
-// overflowed it even at a real-time priority. This logger subscribes to every
+// lcm-logger cannot raise LCM's queue of 30 messages per subscription, which a
+// lockstep run's bursts (thousands of messages a second, recorded problems of
+// 10 kB each) overflow even at a real-time priority. This logger subscribes to every
 // channel with no queue limit and writes LCM's own log format (lcm-logplayer,
 // lcm-spy and lcm.EventLog read it). It flushes the file every tick and
 // closes it on SIGINT or SIGTERM, after writing what is still queued.

@@ -36,8 +36,8 @@ bool clamp_usable(std::vector<double>& u, const BlockBounds& bounds) {
 }
 
 // VmHWM of this address space, KiB. Not getrusage's ru_maxrss: that survives
-// exec and so counted the memory of whatever process forked this one (the
-// bench's Python, 580 MB after its baselines).
+// exec and so counts the memory of whatever process forked this one (a Python
+// parent's, say).
 constexpr int kPeakRssEvery = 50;  // steps between readings of the peak RSS (1 s at 50 Hz)
 
 // The warm solves' options: the scenario's, with max_iter at the per-period budget if there is one.

@@ -36,7 +36,7 @@ IpoptOptions without_block_ldl(IpoptOptions options, bool& block_ldl) {
 }
 
 // An IpoptApplication whose options list remembers its answers between solves
-// (reading the options was a quarter of a solve that stops after no iteration).
+// (Ipopt reads every option again at each solve, a large share of a short warm one).
 Ipopt::SmartPtr<Ipopt::IpoptApplication> application_with_memo_options() {
   const Ipopt::SmartPtr<Ipopt::IpoptApplication> plain = new Ipopt::IpoptApplication();
   const Ipopt::SmartPtr<Ipopt::OptionsList> options = new MemoOptionsList();

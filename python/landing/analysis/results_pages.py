@@ -212,7 +212,7 @@ def _readings(rows: list[dict]) -> list[str]:
         coop, calm, ride = (runs[name] for name in STRATEGIES)
         landed = (f"{calm['x']:.1f} m, {calm['t_touchdown']:.1f} s ({calm['outcome']})" if calm["x"] is not None
                   else calm["outcome"])
-        failures = sum(r["controllers"][v]["failures"] for r in runs.values() for v in ("uav", "usv"))
+        failures = sum(c["failures"] for r in runs.values() for c in r["controllers"].values())
         return [reading, f"{_num(coop['consensus_time'], '.1f', ' s')} / {_num(coop['arrival_time'], '.1f', ' s')}",
                 landed, _num(calm["tilt_active_time"], ".1f", " s"), _num(ride["consensus_x"], ".1f", " m"), str(failures)]
 

@@ -101,8 +101,7 @@ def points_world(eta, plane: Waterplane = WATERPLANE):
     """World (x north, y west) of each point (rows of 1 x points) at the NED pose eta."""
     c, s = ca.cos(eta[5]), ca.sin(eta[5])
     bx, by = ca.DM(plane.x).T, ca.DM(plane.y).T
-    north, east = eta[0] + c * bx - s * by, eta[1] + s * bx + c * by
-    return north, -east
+    return otter.world_xy(eta[0] + c * bx - s * by, eta[1] + s * bx + c * by)
 
 
 def surface_pose(surface: ca.Function, eta, t, plane: Waterplane = WATERPLANE,
@@ -157,8 +156,9 @@ def component_transfer(sea: Sea, mats: otter.OtterMatrices = otter.MATRICES) -> 
     about the hull at eta, theta_i the components' phases at its CO (`spectral_load`)."""
     eta = ca.SX.sym("eta", 6)
     x, y = points_world(eta)
+    centre_x, centre_y = otter.world_xy(eta[0], eta[1])
     kx, ky = _components(sea)
-    phase = ca.mtimes(kx, x - eta[0]) + ca.mtimes(ky, y + eta[1])  # (M, points): k_i . d_j
+    phase = ca.mtimes(kx, x - centre_x) + ca.mtimes(ky, y - centre_y)  # (M, points): k_i . d_j
     ratio, _ = shelter(x, sea.calm_x, sea.calm_ratio, sea.calm_width, ca.exp)
     weights = ca.DM(_fit()) * ca.repmat(ratio, 3, 1)  # (3, points)
     f_re, f_im = ca.mtimes(ca.cos(phase), weights.T), ca.mtimes(ca.sin(phase), weights.T)  # (M, 3)
@@ -179,7 +179,8 @@ def spectral_load(sea: Sea) -> ca.Function:
     m = sea.amplitude.size
     transfer = ca.SX.sym("transfer", 6 * m)
     kx, ky = _components(sea)
-    theta = kx * eta[0] - ky * eta[1] - ca.DM(sea.omega) * t + ca.DM(sea.phase)  # world (x, y) = (N, -E)
+    centre_x, centre_y = otter.world_xy(eta[0], eta[1])
+    theta = kx * centre_x + ky * centre_y - ca.DM(sea.omega) * t + ca.DM(sea.phase)
     c_re, c_im = ca.reshape(transfer[:3 * m], 3, m), ca.reshape(transfer[3 * m:], 3, m)
     load = ca.mtimes(c_re, ca.cos(theta)) - ca.mtimes(c_im, ca.sin(theta))
     return ca.Function("otter_wave_load", [eta, t, transfer], [ca.vertcat(ca.SX.zeros(2), load, 0)],

@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 
 from landing import config
-from landing.ocp import get_definition
+from landing.ocp import VEHICLES, get_definition
 from landing.run import settings
 
 INF = math.inf
@@ -68,7 +68,7 @@ def write(cfg: dict, vehicle: str, path: Path, source: str) -> Path:
 def main() -> int:
     parser = argparse.ArgumentParser(description="Write a controller's parameter file from a scenario.")
     parser.add_argument("--scenario", required=True, help="scenario name or file")
-    parser.add_argument("--vehicle", required=True, choices=("uav", "usv"))
+    parser.add_argument("--vehicle", required=True, choices=VEHICLES)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scenario key")
     parser.add_argument("--out", type=Path, required=True, help="file to write")
     args = parser.parse_args()

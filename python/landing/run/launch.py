@@ -242,7 +242,7 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
                                 "--out", str(out_dir / "log.lcm")])
         _wait_for_file(out_dir / "log.lcm", children)
         niced = [] if realtime else ["nice", "-n", str(LOCKSTEP_NICENESS)]
-        for vehicle in ("uav", "usv"):
+        for vehicle in VEHICLES:
             children.start(f"{vehicle}_mpc", [*pinned, *niced, str(binaries[f"{vehicle}_mpc"]), "--params",
                                               str(out_dir / f"{vehicle}.params"), "--lcm-url", url],
                            {**single_thread, **(controller_env or {})})

@@ -12,6 +12,7 @@ from landing.bus import channels, logs, rules
 from landing.bus.run_end import RunEnd, VehicleEnd
 from landing.bus.messages import controller_status_t, sim_event_t
 from landing.models.otter import world_xy
+from landing.ocp import VEHICLES
 from landing.models.sea import Sea
 from landing.wavemap import kernel
 
@@ -190,7 +191,7 @@ def summarize(run: logs.RunLog) -> dict:
     t_consensus, x_consensus = consensus(run)
     usv = run["USV_STATE"]
     usv_xy = np.column_stack(world_xy(usv["eta"][:, 0], usv["eta"][:, 1])) if len(usv) else np.zeros((0, 2))
-    goals = {k: run[f"{k.upper()}_GOAL"] for k in ("uav", "usv")}
+    goals = {k: run[f"{k.upper()}_GOAL"] for k in VEHICLES}
 
     t_touchdown = touchdown.utime * logs.SECONDS_PER_US if touchdown else None
     t_tilt = first_time(run["UAV_STATUS"], "tilt_active")
@@ -215,7 +216,7 @@ def summarize(run: logs.RunLog) -> dict:
         "sim_time": end.sim_time if end else None,
         "wall_time": end.wall_time if end else None,
         "controllers": {
-            v: controller_metrics(run[f"{v.upper()}_STATUS"], getattr(end, v) if end else None) for v in ("uav", "usv")
+            v: controller_metrics(run[f"{v.upper()}_STATUS"], getattr(end, v) if end else None) for v in VEHICLES
         },
         **log_metrics(run, end),
         "link": link_metrics(end),

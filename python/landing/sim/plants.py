@@ -45,7 +45,7 @@ def _tick_function(multirotor_dynamics: ca.Function, water, step: float, substep
     under_uav = water.elevation.map(substeps)(uav_traj[0, :], uav_traj[1, :], times, w)
     out = ca.vertcat(uav_traj, usv_traj, at_hull, under_uav)
     tick = ca.Function("plants_tick", [uav, uav_u, usv, usv_u, t0, w], [out])
-    return tick.expand()  # SX evaluates in 120 us, MX in 160 us, with the same result
+    return tick.expand()  # SX evaluates faster than MX, with the same result
 
 
 @dataclass

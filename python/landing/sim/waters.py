@@ -51,7 +51,7 @@ class PaperWater:
         self.params = np.array(wave.params(cfg))
         self.offset = cfg["usv"]["deck_height"]
         usv, t, w = _deck_symbols()
-        self.at_hull = ca.Function("wave_at_hull", [usv, t, w], [wave.elevation(usv[0], -usv[1], t, w)])
+        self.at_hull = ca.Function("wave_at_hull", [usv, t, w], [wave.elevation(*otter.world_xy(usv[0], usv[1]), t, w)])
         self.elevation = wave.ELEVATION
 
     def deck(self, usv: np.ndarray, at_hull):

@@ -14,8 +14,9 @@ import time
 import numpy as np
 
 from landing.bus import channels
-from landing.wavemap import gp
 from landing.bus.wave_map import US_PER_SECOND, to_message
+from landing.models import otter
+from landing.wavemap import gp
 
 
 class WaveMapper:
@@ -28,11 +29,12 @@ class WaveMapper:
         self.update_ms: list[float] = []  # wall time of each estimate (refits included)
 
     def on_usv_state(self, publish, usv_eta: np.ndarray, measured_attitude, t: float) -> None:
-        """One USV state: its world (x, y) (NED y flipped) and measured [roll, pitch] (rad) at t (s);
+        """One USV state: its NED pose and measured [roll, pitch] (rad) at t (s);
         `publish(channel, bytes)` sends the map."""
         start = time.perf_counter()
         roll, pitch = measured_attitude
-        self.learner.observe(float(usv_eta[0]), float(-usv_eta[1]), t, float(gp.tilt_squared(pitch, roll)))
+        x, y = otter.world_xy(float(usv_eta[0]), float(usv_eta[1]))
+        self.learner.observe(x, y, t, float(gp.tilt_squared(pitch, roll)))
         estimate = self.learner.estimate(t)
         self.update_ms.append(1000.0 * (time.perf_counter() - start))
         self._states += 1

@@ -11,20 +11,13 @@ The hyperparameters and the noise std maximise the log marginal likelihood (eq. 
 in log space within bounds: a CasADi expression of it (Cholesky of the M x M Gram
 matrix, unused slots masked) gives exact gradients to a small projected BFGS, started
 from the last fit and from the best periods of a grid (the period likelihood is
-multimodal). Ipopt on the same expression takes 100-300 ms per start, too slow for
-the simulator loop.
+multimodal). Ipopt on the same expression is too slow per start for the simulator loop.
 
-Prior mean: zero, not the mean of the observations. The two on the setups of
-tests/test_gp.py, averaged over seeds: near the data they predict alike; holding
-station with 32 observations, the RMSE is 0.038 (zero) vs 0.040 m^2/s^2 (data mean);
-along a transit from x = 0 to 30 m the period means agree within 0.02 up to x = 30 m.
-They differ away from the data. After 20 s holding station in rough water at x = 2 m
-(true period mean 0.71), the data-mean map is flat at 0.70-0.72 out to x = 20 m, so
-the Calm strategy has no reason to leave. The zero-prior map falls to 0.31 at x = 4 m
-and 0.21 at x = 12 m (true 0.64, 0.39; how far it reaches depends on l_env, which data
-from one spot cannot fix) and to < 0.03 50 m along the crests, so it pulls the USV out.
-Unexplored water thus looks calm, optimistically. That error corrects itself, since the USV measures
-wherever the map leads it; a flat map never does.
+Prior mean: zero, not the mean of the observations. Near the data the two predict
+alike; away from it a data-mean map stays at the level measured where the USV has
+been, so a USV holding station in rough water sees no calmer water to go to. The zero
+prior makes unexplored water look calm, optimistically: an error that corrects itself,
+since the USV measures wherever the map leads it, where a flat map never leads it.
 """
 from __future__ import annotations
 
