@@ -17,17 +17,23 @@ from filelock import FileLock
 from landing import config
 from landing.bus import channels, logs
 from landing.bus.messages import multirotor_state_t
-from landing.campaign.engine import run_command
 from landing.paths import REPO_ROOT
+
+
+# The `landing run` command of the tests. Its figures cost more than a short run (matplotlib's
+# start-up and three PNGs): a run draws them only where a test looks at them.
+LANDING_RUN = [sys.executable, "-m", "landing.cli", "run"]
+NO_FIGURES = "--no-figures"
 
 
 @dataclass(frozen=True)
 class Run:
-    """A `landing run` a test makes: what it is, its scenario and its overrides."""
+    """A `landing run` a test makes: what it is, its scenario, its overrides, and whether it draws its figures."""
 
     label: str
     scenario: str
     overrides: tuple[str, ...] = ()
+    figures: bool = False
 
     def resolved(self) -> dict:
         return config.load(self.scenario, list(self.overrides))
@@ -35,7 +41,8 @@ class Run:
 
 def execute(run: Run, out) -> dict:
     """The summary of `run`, made by `landing run` into the folder `out` (its output beside it)."""
-    cmd = run_command(run.scenario, out, run.overrides)
+    cmd = [*LANDING_RUN, "--scenario", run.scenario, "--out", str(out), *([] if run.figures else [NO_FIGURES])]
+    cmd += [a for o in run.overrides for a in ("--set", o)]
     with open(out.parent / f"{out.name}.out", "w") as printed:
         subprocess.run(cmd, stdout=printed, stderr=subprocess.STDOUT, cwd=REPO_ROOT, check=False)
     assert (out / "summary.json").exists(), f"run {run.label} left no summary; see {out}.out"
@@ -61,7 +68,7 @@ def execute_runs(runs: dict[str, Run], root, shared: SharedRuns | None = None, n
 # The runs that tests of several modules look at: each is made once per session, whichever test asks
 # first, and shared by every pytest-xdist worker through a lock on its folder.
 SHARED = {
-    "cooperative": Run("cooperative", "cooperative"),
+    "cooperative": Run("cooperative", "cooperative", figures=True),
     # check_inertia factorises every KKT system with MUMPS too, and changes nothing else
     "calm": Run("calm, every KKT system's inertia checked against MUMPS", "calm", ("ocp.check_inertia=true",)),
     "calm_2s_recorded": Run("calm for 2 s, every problem recorded", "calm",
@@ -109,8 +116,9 @@ def assert_soft_touchdown(s: dict) -> None:
     assert [v["limit"] for v in s["violations"]] in ([], ["touchdown.max_deck_tilt"]), s["violations"]
 
 
-def landing_run(out, *args, **popen):
-    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", "cooperative", "--out", str(out), *args]
+def landing_run(out, *args, figures: bool = False, **popen):
+    """`landing run` of the cooperative scenario (unless `args` name another) into `out`, started."""
+    cmd = [*LANDING_RUN, "--scenario", "cooperative", "--out", str(out), *([] if figures else [NO_FIGURES]), *args]
     return subprocess.Popen(cmd, cwd=REPO_ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
 
 

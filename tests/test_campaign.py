@@ -155,6 +155,7 @@ def test_a_local_cluster_runs_the_campaign_and_a_repeat_reuses_it(tmp_path):
     assert len(rows) == 4 and {r["attempts"] for r in rows} == {"1"} and {r["reused"] for r in rows} == {"False"}
     _check_against_summaries(out, rows)
     assert sorted(p.name for p in (out / "runs").iterdir()) == sorted(r["key"] for r in rows)  # no partial left
+    assert not list((out / "runs").glob("*/*.png"))  # a campaign's runs draw no figures
     # tabulated again without running: the same rows and rates
     before = (out / "report.md").read_text()
     again = _campaign(path, "--out", out, "--report-only", timeout=120)

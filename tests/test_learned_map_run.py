@@ -16,8 +16,8 @@ OTHER_WAVE = next(tuple(o for o in c.overrides if not o.startswith("wave_map="))
                   for c in EXPERIMENTS["wavemap"].cases if c.label == "calm at 15 m, 3.9 s, none")
 
 RUNS = {
-    "learned": Run("calm, learned map", "calm", ("wave_map=learned",)),
-    "none": Run("calm, no map", "calm", ("wave_map=none",)),
+    "learned": Run("calm, learned map", "calm", ("wave_map=learned",), figures=True),
+    "none": Run("calm, no map", "calm", ("wave_map=none",), figures=True),
     # with Calm's landing law (its abort), so that only the USV's strategy differs
     "cooperative": Run("cooperative, no map", "cooperative", ("wave_map=none", "landing.abort_deck_speed=0.15")),
     "other_learned": Run("calm, other wave, learned map", "calm", (*OTHER_WAVE, "wave_map=learned")),

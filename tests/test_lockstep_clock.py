@@ -27,6 +27,7 @@ def test_a_slow_controller_under_a_wall_time_cap_flies_the_plain_runs_trajectory
     overrides = [a for o in (*run.overrides, *SLOW_AND_CAPPED) for a in ("--set", o)]
     code, stdout, stderr = finished(landing_run(tmp_path, "--scenario", run.scenario, *overrides))
     assert code == 0, stdout + stderr
+    assert not list(tmp_path.glob("*.png"))  # --no-figures, as conftest runs it
     params = (tmp_path / "uav.params").read_text().splitlines()
     assert not [line for line in params if line.startswith("ipopt.max_wall_time")]
     slow = logs.read(tmp_path)

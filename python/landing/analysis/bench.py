@@ -248,7 +248,8 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list
     """One lockstep run and the metrics of both controllers, with the named replays of its recorded problems."""
     print(f"landing bench: {scenario}, {what}{' (recording problems for ' + ', '.join(replays) + ')' if replays else ''}",
           file=sys.stderr)
-    summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False, controller_env=controller_env)
+    summary, run_dir, log = launch.run(scenario, overrides, run_dir, realtime=False, controller_env=controller_env,
+                                       figures=False)
     cfg = config.load(str(run_dir / "scenario.json"))
     entry = {"run": str(run_dir), "wall_time_s": summary["wall_time"], "sim_time_s": summary["sim_time"],
              "outcome": summary["outcome"], "wave_map": cfg["wave_map"], "controllers": {}}
@@ -270,7 +271,8 @@ def _pinned_realtime_run(run_dir: Path, overrides: list[str]) -> dict:
              "run": str(run_dir)}
     print(f"landing bench: {entry['command']}", file=sys.stderr)
     try:
-        s, _, _ = launch.run(REALTIME_SCENARIO, overrides, run_dir, realtime=True, controller_cpus=PINNED_CPUS)
+        s, _, _ = launch.run(REALTIME_SCENARIO, overrides, run_dir, realtime=True, controller_cpus=PINNED_CPUS,
+                             figures=False)
     except launch.LaunchError as exc:  # e.g. no taskset here
         return {**entry, "failure": str(exc)}
     return {**entry, "outcome": s["outcome"],

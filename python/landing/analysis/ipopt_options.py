@@ -124,7 +124,7 @@ def closed_loop(scenario: str, repeats: int, out: Path) -> dict:
             print(f"ipopt_options: {scenario}, {name}, closed loop {r + 1} of {repeats}", file=sys.stderr)
             overrides = [f"{v}.ipopt.{k}={value}" for v in VEHICLES for k, value in VARIANTS[name].items()]
             summary, run_dir, log = launch.run(scenario, overrides, out / f"{name.replace(' ', '_')}_{r + 1}",
-                                               realtime=False)
+                                               realtime=False, figures=False)
             runs[name].append(_closed_entry(summary, log, config.load(str(run_dir / "scenario.json"))))
     for name, entries in runs.items():
         for entry, reference in zip(entries, runs["defaults"]):
@@ -142,7 +142,7 @@ def _touchdown_difference(entry: dict, reference: dict) -> float | None:
 
 def measure(scenario: str, rounds: int, repeats: int, out: Path) -> dict:
     summary, run_dir, log = launch.run(scenario, ["ocp.record_problems=true"], out / scenario / "recorded",
-                                       realtime=False)
+                                       realtime=False, figures=False)
     cfg = config.load(str(run_dir / "scenario.json"))
     with tempfile.TemporaryDirectory() as folder:
         recorded = recorded_metrics(log, cfg, rounds, Path(folder))

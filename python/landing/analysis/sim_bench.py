@@ -52,7 +52,7 @@ def wall_times(scenarios: tuple[str, str], duration: float, repeats: int, out: P
     for r in range(repeats):
         for s in scenarios:
             print(f"landing sim-bench: {s}, {duration:g} s lockstep, repeat {r + 1} of {repeats}", file=sys.stderr)
-            summary, _, _ = launch.run(s, overrides, out / f"{Path(s).stem}_{r + 1}", realtime=False)
+            summary, _, _ = launch.run(s, overrides, out / f"{Path(s).stem}_{r + 1}", realtime=False, figures=False)
             walls[s].append(summary["wall_time"])
     paper, sea = scenarios
     ratios = [b / a for a, b in zip(walls[paper], walls[sea])]

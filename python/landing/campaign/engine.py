@@ -103,8 +103,9 @@ def client(workers: int, scheduler: str | None) -> Iterator[Client]:
 
 
 def run_command(scenario: str, out: Path, overrides: Iterable[str]) -> list[str]:
-    """The `landing run` of one run into the folder `out`."""
-    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", scenario, "--out", str(out)]
+    """The `landing run` of one run into the folder `out`: its log and summary, no figures (a campaign
+    reads its runs' summaries; `landing plot` draws a run's figures from its log)."""
+    cmd = [sys.executable, "-m", "landing.cli", "run", "--scenario", scenario, "--out", str(out), "--no-figures"]
     for override in overrides:
         cmd += ["--set", override]
     return cmd

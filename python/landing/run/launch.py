@@ -2,8 +2,8 @@
 
 `landing run --scenario cooperative` starts landing_logger, uav_mpc, usv_mpc and
 the simulator on an LCM port of their own, waits for the simulator to finish,
-then writes summary.json and the figures into --out (default: a new folder
-under runs/). A process that dies ends the run with a message naming it and
+then writes summary.json and (unless --no-figures) the figures into --out
+(default: a new folder under runs/). A process that dies ends the run with a message naming it and
 its exit status, unless it is a controller and `--restarts` allows another
 start; the log is kept either way, and Ctrl-C (or SIGTERM) stops every child
 and leaves an incomplete summary.
@@ -26,7 +26,7 @@ from typing import Callable, TypeVar
 
 from landing import config, paths
 from landing.ocp import VEHICLES
-from landing.run import controller_params, plots, summary
+from landing.run import controller_params, summary
 from landing.bus import logs
 
 T = TypeVar("T")
@@ -208,13 +208,14 @@ def cpu_list(text: str) -> set[int]:
 
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         restarts: int = 0, controller_cpus: str | None = None,
-        controller_env: dict[str, str] | None = None) -> tuple[dict, Path, logs.RunLog]:
+        controller_env: dict[str, str] | None = None, figures: bool = True) -> tuple[dict, Path, logs.RunLog]:
     """Run a scenario end to end; returns (summary, run folder, its log as read). Raises LaunchError.
 
     A controller that exits is restarted up to `restarts` times (its vehicle flies
     the simulator's failsafe meanwhile); any other exit ends the run. `controller_cpus`
     (a CPU list) pins both controllers to those CPUs, as on an onboard computer's cores;
-    `controller_env` adds to their environment (the bench preloads a library with it)."""
+    `controller_env` adds to their environment (the bench preloads a library with it).
+    Without `figures` the run folder holds no PNGs (`landing plot` draws them from the log)."""
     pinned = ["taskset", "-c", ",".join(map(str, sorted(cpu_list(controller_cpus))))] if controller_cpus else []
     cfg = config.load(scenario, overrides)
     if realtime:
@@ -277,7 +278,10 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     if failure:
         result["complete"] = False
     summary.write(result, out_dir)
-    plots.plot_run(run_log, out_dir)
+    if figures:
+        from landing.run import plots  # matplotlib: a second of start-up that a run without figures saves
+
+        plots.plot_run(run_log, out_dir)
     if failure:
         raise LaunchError(f"run failed: {failure}\n(log and summary kept in {out_dir})")
     return result, out_dir, run_log
@@ -293,6 +297,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, help="seed of the run's random generators (sets sim.seed)")
     parser.add_argument("--restarts", type=int, default=0, metavar="N",
                         help="restart a controller that exits up to N times (default 0: its exit ends the run)")
+    parser.add_argument("--no-figures", action="store_true",
+                        help="draw no figures into the run folder (landing plot draws them later from its log)")
     parser.add_argument("--controller-cpus", metavar="CPUS",
                         help="pin both controllers to these CPUs (taskset's list: 0, 0,2, 0-3), e.g. one core as "
                              "on an onboard computer; the simulator and logger stay free")
@@ -317,7 +323,8 @@ def main(args: argparse.Namespace) -> int:
     def start():
         if args.restarts < 0:
             raise LaunchError("--restarts must be 0 or more")
-        return run(args.scenario, overrides, args.out, args.realtime, args.restarts, args.controller_cpus)
+        return run(args.scenario, overrides, args.out, args.realtime, args.restarts, args.controller_cpus,
+                   figures=not args.no_figures)
 
     done, status = guarded("run", start)
     if done is None:
