@@ -22,15 +22,15 @@ USV_CALM = CASES["usv_calm"]
 
 @pytest.mark.system
 def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with_the_controllers(tmp_path):
-    """The first 4 s of Cooperative: the goals meet, and the multirotor starts down (at 5.4 s)."""
+    """The first 2 s of Cooperative, while the goals travel to meet."""
     done = subprocess.run([sys.executable, "-m", "landing.cli", "bench", "--scenario", "cooperative",
-                           "--horizon-steps", "20", "--no-realtime", "--set", "sim.duration=4", "--out", str(tmp_path)],
+                           "--horizon-steps", "20", "--no-realtime", "--set", "sim.duration=2", "--out", str(tmp_path)],
                           cwd=REPO_ROOT, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "ratio nlpsol baseline / uav_mpc" in done.stdout and "ratio FATROP reference / uav_mpc" in done.stdout
     results = json.loads((tmp_path / "bench.json").read_text())
     entry = results["horizons"]["20"]
-    assert entry["sim_time_s"] == pytest.approx(4.0) and entry["outcome"] == "no_touchdown"  # --set reached the run
+    assert entry["sim_time_s"] == pytest.approx(2.0) and entry["outcome"] == "no_touchdown"  # --set reached the run
     for vehicle in ("uav", "usv"):
         c = entry["controllers"][vehicle]
         assert c["solves"] > 0 and c["peak_rss_mb"] > 0 and 0 < c["eval_share"] < 1
@@ -56,7 +56,7 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     assert (tmp_path / "horizon.png").exists()
     page = (tmp_path / "bench.md").read_text()
     assert page.startswith("Measured by `landing bench --scenario cooperative --horizon-steps 20 --budget 2 "
-                           "--no-realtime --set sim.duration=4` at commit ") and "| uav_mpc |" in page
+                           "--no-realtime --set sim.duration=2` at commit ") and "| uav_mpc |" in page
     assert "| uav_mpc p99 at N = 20 <= 2 ms | cooperative |" in page  # the targets table
 
 

@@ -31,6 +31,8 @@ SHORT = textwrap.dedent("""\
     [grid]
     "touchdown.max_deck_tilt" = [0.01, 90.0]
     """)
+# The campaigns run: one run a cell (the paper's wave has nothing random for a seed to change).
+ONE_SEED = SHORT.replace("seeds = [1, 2]", "seeds = [1]")
 
 
 def _spec(tmp_path: Path, text: str, name: str = "spec.toml") -> Path:
@@ -140,19 +142,19 @@ def _check_against_summaries(out: Path, rows: list[dict]) -> None:
     for cell, landed in by_cell.items():
         name = cell.replace("|", "\\|")  # a markdown table cell
         assert f"| {name} | {len(landed)} | {sum(landed)} | {sum(landed) / len(landed):.2f} |" in report
-    assert {sum(v) for v in by_cell.values()} == {0, 2}  # the tilt limit of 0.01 deg lands none, 90 deg both
+    assert {sum(v) for v in by_cell.values()} == {0, 1}  # the tilt limit of 0.01 deg lands none, 90 deg its run
     for png in ("success_rate.png", "touchdown_cdf.png", "distributions.png"):
         assert (out / png).stat().st_size > 0
 
 
 @pytest.mark.system
 def test_a_local_cluster_runs_the_campaign_and_a_repeat_reuses_it(tmp_path):
-    path, out = _spec(tmp_path, SHORT), tmp_path / "short-1"
+    path, out = _spec(tmp_path, ONE_SEED), tmp_path / "short-1"
     done = _campaign(path, "--out", out, "--workers", 2)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "Dask dashboard at http" in done.stderr
     rows = _rows(out)
-    assert len(rows) == 4 and {r["attempts"] for r in rows} == {"1"} and {r["reused"] for r in rows} == {"False"}
+    assert len(rows) == 2 and {r["attempts"] for r in rows} == {"1"} and {r["reused"] for r in rows} == {"False"}
     _check_against_summaries(out, rows)
     assert sorted(p.name for p in (out / "runs").iterdir()) == sorted(r["key"] for r in rows)  # no partial left
     assert not list((out / "runs").glob("*/*.png"))  # a campaign's runs draw no figures
@@ -162,7 +164,7 @@ def test_a_local_cluster_runs_the_campaign_and_a_repeat_reuses_it(tmp_path):
     assert again.returncode == 0, again.stdout + again.stderr
     tabulated = (out / "report.md").read_text()
     assert _rows(out) == rows and "Tabulated again by `landing campaign" in tabulated
-    assert "Measured by `landing campaign" in tabulated and "4 run now and 0 reused" in tabulated  # kept
+    assert "Measured by `landing campaign" in tabulated and "2 run now and 0 reused" in tabulated  # kept
     assert before.split("## Success rate")[1] == (out / "report.md").read_text().split("## Success rate")[1]
     # a new campaign folder of the same name beside it: every run found finished, none run again
     again = _campaign(path, "--out", tmp_path / "short-2", "--workers", 1)
@@ -187,7 +189,7 @@ def _wait_for(predicate, timeout: float, what: str):
 def test_a_scheduler_and_two_workers_finish_the_campaign_when_one_worker_is_killed(tmp_path):
     """The runs go to a `dask scheduler` started here with two `dask worker` processes. As soon as
     both workers hold a run, one worker is killed: its run is retried on the other, and the
-    campaign's four rows are each run once to completion."""
+    campaign's two rows are each run once to completion."""
     env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "1"}
     scheduler_file = tmp_path / "scheduler.json"
     procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", "0", "--dashboard-address", ":0",
@@ -200,7 +202,7 @@ def test_a_scheduler_and_two_workers_finish_the_campaign_when_one_worker_is_kill
                                     env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                     start_new_session=True) for _ in range(2)]
         procs += workers
-        path, out = _spec(tmp_path, SHORT), tmp_path / "short-1"
+        path, out = _spec(tmp_path, ONE_SEED), tmp_path / "short-1"
         campaign = subprocess.Popen([sys.executable, "-m", "landing.cli", "campaign", path, "--out", out,
                                      "--scheduler", address], cwd=REPO_ROOT, stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, text=True)
@@ -212,8 +214,8 @@ def test_a_scheduler_and_two_workers_finish_the_campaign_when_one_worker_is_kill
         stdout, stderr = campaign.communicate(timeout=600)
         assert campaign.returncode == 0, stdout + stderr
         rows = _rows(out)
-        assert len(rows) == 4 and len({r["key"] for r in rows}) == 4
-        assert sorted(r["attempts"] for r in rows) == ["1", "1", "1", "2"]  # the killed worker's run, retried once
+        assert len(rows) == 2 and len({r["key"] for r in rows}) == 2
+        assert sorted(r["attempts"] for r in rows) == ["1", "2"]  # the killed worker's run, retried once
         _check_against_summaries(out, rows)
         assert sorted(p.name for p in (out / "runs").iterdir()) == sorted(r["key"] for r in rows)
     finally:

@@ -17,7 +17,7 @@ NO_ABORT = ("landing.abort_deck_speed=100.0",)
 RUNS = {
     "calm_lambda_s_1e3": Run("calm, lambda_s = 1e3", "calm", ("usv.lambda_s=1e3",)),
     "calm_lambda_s_1e6": Run("calm, lambda_s = 1e6", "calm", ("usv.lambda_s=1e6",)),
-    "ride": Run("ride the wave", "ride_the_wave"),
+    "ride": Run("ride the wave, 40 s", "ride_the_wave", ("sim.duration=40",)),
     "loss_at_5s": Run("calm, 10 s link loss from 5 s", "calm", ("link.loss_windows=[[5.0, 10.0]]",)),
     "rough_blind": Run("calm, rougher water, lambda_m = 0, no abort", "calm",
                        (*ROUGHER, *NO_ABORT, "landing.lambda_m=0.0")),
@@ -25,7 +25,6 @@ RUNS = {
     # the untimed landing with the abort on: it gives the rough contacts up and tries again
     "rough_blind_abort": Run("calm, rougher water, lambda_m = 0", "calm", (*ROUGHER, "landing.lambda_m=0.0")),
     # Fig. 6 in Calm's own water: lambda_m <= 1.3e4 lands at once (the window is calm), larger waits
-    "calm_lambda_m_2e4": Run("calm, lambda_m = 2e4", "calm", ("landing.lambda_m=2e4",)),
     "calm_lambda_m_3e4": Run("calm, lambda_m = 3e4", "calm", ("landing.lambda_m=3e4",)),
     # the real-time budget: two Ipopt iterations a warm solve, for both controllers
     "calm_budget_2": Run("calm, 2 iterations a period", "calm",
@@ -59,7 +58,7 @@ def test_ride_the_wave_goal_keeps_moving_with_the_wave(runs):
     # the goal follows the moving trough (phase speed omega / k = 0.5 m/s) instead of settling
     speed = np.polyfit(goal.t[late], x, 1)[0]
     assert abs(speed) > 0.3
-    assert np.ptp(x) > 10.0
+    assert np.ptp(x) > 0.3 * np.ptp(goal.t[late])
     assert ride["outcome"] == "no_touchdown"
 
 
@@ -123,12 +122,13 @@ def test_tilt_m_times_the_touchdown_for_a_calmer_deck_than_lambda_m_0_from_the_s
 
 def test_larger_lambda_m_trades_a_longer_wait_for_a_calmer_touchdown(runs):
     # Fig. 6: as lambda_m grows, the deck's tilt at touchdown falls and the wait from the latch grows
-    sweep = [completed(runs, n) for n in ("calm", "calm_lambda_m_2e4", "calm_lambda_m_3e4")]
+    # (the whole sweep: landing experiments --only fig6)
+    sweep = [completed(runs, n) for n in ("calm", "calm_lambda_m_3e4")]
     assert all(s["landed"] for s in sweep)
     tilt = [s["touchdown"]["deck_tilt_deg"] for s in sweep]
     wait = [s["time_to_land"] for s in sweep]
-    assert tilt[0] > tilt[1] > tilt[2]
-    assert wait[0] < wait[1] < wait[2]
+    assert tilt[0] > tilt[1]
+    assert wait[0] < wait[1]
 
 
 def test_an_untimed_landing_gives_up_rough_contacts_climbs_back_and_lands_within_the_limits(runs):

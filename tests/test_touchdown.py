@@ -15,7 +15,8 @@ BESIDE = ("--set", "uav.W=[1000,0,100]", "--set", "landing.eps2=1.0")
 RUNS = {
     "tight": ("--set", "touchdown.max_v_rel_z=0.05"),
     "edge": ("--set", "usv.initial_eta=[0,0.5,0,0,0,0]", *BESIDE),  # 0.04 m inside the 0.54 m half beam
-    "water": ("--set", "usv.initial_eta=[0,0.8,0,0,0,0]", *BESIDE),  # beside the deck
+    # beside the deck; the multirotor meets the water at 8.9 s, and a run goes on after water contact
+    "water": ("--set", "usv.initial_eta=[0,0.8,0,0,0,0]", *BESIDE, "--set", "sim.duration=12.0"),
     "short": ("--set", "sim.duration=4.0"),  # the Cooperative landing starts at 5.4 s
 }
 
