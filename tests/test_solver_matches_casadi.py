@@ -31,10 +31,9 @@ STATUS = {"Solve_Succeeded": SUCCEEDED, "Solved_To_Acceptable_Level": ACCEPTABLE
 # with MUMPS and with block_ldl) and CasADi (the wheel's OpenBLAS) took the same iterates to within
 # max |dw| = 6.1e-14 over all cases, but on another machine a solve may end an iteration earlier or
 # later; measured with CasADi, that moves the end point by
-# - converged: the last step, <= 9.6e-5 (uav_tilt_learned, at the final barrier parameter; a solve
-#   to tol 1e-13 ends 1.6e-4 from it), the costs by <= 1.2e-8;
-# - acceptable level (uav, uav_tilt, uav_tilt_sea: the planar start keeps the solve on y = 0, exactly,
-#   where it creeps towards a saddle for 700+ iterations): <= 3.1e-3 over 20 iterations, the costs
+# - converged: the last step, <= 3.3e-4 (uav_tilt), the costs by <= 2.1e-7;
+# - acceptable level (the uav cases started on the paper's track y = 0, where the solve creeps along
+#   a saddle of the symmetric problem for 700+ iterations): <= 3.1e-3 over 20 iterations, the costs
 #   by <= 3.8e-6.
 W_TOLERANCE = {SUCCEEDED: 1e-3, ACCEPTABLE: 1e-2}
 COST_TOLERANCE = {SUCCEEDED: 1e-6, ACCEPTABLE: 1e-5}
@@ -80,7 +79,9 @@ UAV = Instance(
         **NO_MAP,
     },
     stage_params={"after_start": AFTER_START, "elapsed": ELAPSED},
-    x_init=[30.0, 0.0, 5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+    # 0.5 m off the paper's track (y = 0): on it, the solve creeps along a saddle of the symmetric
+    # problem for hundreds of iterations to the acceptable level, off it it converges in about 40
+    x_init=[30.0, 0.5, 5.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
     cold_input=[9.81, 0.0, 0.0, 0.0],
     cold_goal=[35.0, 0.0, 0.0],
     bounds={"input": ([2.0, -6.0, -6.0, -6.0], [20.0, 6.0, 6.0, 6.0])},
