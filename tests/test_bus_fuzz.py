@@ -297,6 +297,13 @@ def _summary(out) -> dict:
     return json.loads((out / "summary.json").read_text())
 
 
+@pytest.fixture(scope="module")
+def read(runs):
+    """The clean and the fuzzed run's logs, as landing.bus.logs reads them."""
+    clean, fuzzed, _ = runs
+    return logs.read(clean), logs.read(fuzzed)
+
+
 @pytest.mark.system
 def test_thousands_of_fuzz_messages_reached_every_channel(runs):
     _, _, sent = runs
@@ -341,9 +348,9 @@ def test_every_process_counts_what_it_rejected_for_each_reason_it_was_sent(runs)
 
 
 @pytest.mark.system
-def test_the_log_reader_leaves_out_exactly_the_fuzz_each_for_its_reason(runs):
+def test_the_log_reader_leaves_out_exactly_the_fuzz_each_for_its_reason(runs, read):
     _, fuzzed, sent = runs
-    log = logs.read(fuzzed)
+    log = read[1]
     expected: dict[str, Counter] = {}
     for (name, mutation), n in sent.items():
         reason = REASON.get(mutation, mutation)
@@ -356,9 +363,8 @@ def test_the_log_reader_leaves_out_exactly_the_fuzz_each_for_its_reason(runs):
 
 @pytest.mark.system
 @pytest.mark.parametrize("channel", COMPARED)
-def test_what_the_log_keeps_equals_the_unfuzzed_run_to_the_last_bit(runs, channel):
-    clean, fuzzed, _ = runs
-    a, b = logs.read(clean)[channel], logs.read(fuzzed)[channel]
+def test_what_the_log_keeps_equals_the_unfuzzed_run_to_the_last_bit(read, channel):
+    a, b = (log[channel] for log in read)
     assert len(a) == len(b)
     assert np.array_equal(a.t, b.t)
     for name in a.fields:

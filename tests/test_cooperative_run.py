@@ -32,7 +32,13 @@ def run_dir(shared_runs):
     return shared_runs["cooperative"][2]
 
 
-def test_goals_reach_consensus_and_the_multirotor_touches_down(run_dir):
+@pytest.fixture(scope="module")
+def run(shared_runs) -> logs.RunLog:
+    """Its log, as landing.bus.logs reads it."""
+    return shared_runs["cooperative"][1]
+
+
+def test_goals_reach_consensus_and_the_multirotor_touches_down(run_dir, run):
     s = json.loads((run_dir / "summary.json").read_text())
     assert s["complete"] and s["failure"] is None
     assert s["consensus_time"] is not None and s["consensus_time"] < 60
@@ -40,7 +46,6 @@ def test_goals_reach_consensus_and_the_multirotor_touches_down(run_dir):
     assert_soft_touchdown(s)  # the Cooperative strategy is blind to the tilt, not to the flare
     final = s["final_goals"]
     assert abs(final["uav"][0] - final["usv"][0]) < summary.CONSENSUS_TOLERANCE
-    run = logs.read(run_dir)
     # the touchdown is on the deck: the multirotor is within the deck's length of the USV
     td = run.event(sim_event_t.TOUCHDOWN)
     usv_x = run["USV_STATE"]["eta"][-1, 0]
@@ -126,7 +131,7 @@ def test_the_touchdown_event_agrees_with_the_logged_states(run_dir):
     assert td["edge_margin"] == pytest.approx(min(hull.L / 2 - abs(along), hull.B / 2 - abs(across)), abs=0.02)
 
 
-def test_the_log_holds_every_message_each_process_sent(run_dir):
+def test_the_log_holds_every_message_each_process_sent(run_dir, run):
     """The simulator counts what it sent in RUN_END, each controller in its statuses (the last one
     STOPPED, as it exits): every message is in the log."""
     s = json.loads((run_dir / "summary.json").read_text())
@@ -136,7 +141,6 @@ def test_the_log_holds_every_message_each_process_sent(run_dir):
     for channel, counts in s["log"].items():
         assert counts["sent"] == counts["recorded"], channel
         assert (counts["sent"] > 0) == (channel not in unused), channel
-    run = logs.read(run_dir)
     for vehicle in ("UAV", "USV"):
         assert run[f"{vehicle}_STATUS"]["mode"][-1] == controller_status_t.MODE_STOPPED
     assert "log: all" in summary.format_text(s)
@@ -161,9 +165,8 @@ def test_a_log_that_misses_messages_says_so(run_dir, tmp_path):
     assert "LOG INCOMPLETE" in summary.format_text(s) and "UAV_COMMAND" in summary.format_text(s)
 
 
-def test_the_log_holds_every_channel(run_dir):
+def test_the_log_holds_every_channel(run):
     """Every channel but WAVE_MAP, which carries a learned map only (wave_map = learned)."""
-    run = logs.read(run_dir)
     for key in logs.FIELDS:
         assert (len(run[key]) > 0) == (key != "WAVE_MAP"), f"{key}: {len(run[key])} messages in the log"
     assert run.undecodable == 0
@@ -179,14 +182,14 @@ SAME_SOLUTIONS = {("UAV_STATE", "position"): 1e-4, ("USV_STATE", "eta"): 1e-4, (
                   ("USV_GOAL", "position"): 3e-4}
 
 
-def test_either_linear_solver_flies_the_same_trajectory(run_dir, tmp_path):
+def test_either_linear_solver_flies_the_same_trajectory(run, tmp_path):
     """block_ldl (the scenarios' default) and Ipopt's own MUMPS solve the same problems, through the
     goals' consensus (5 s; the landing's discrete events come later)."""
     mumps = ("--set", "uav.ipopt.linear_solver=mumps", "--set", "usv.ipopt.linear_solver=mumps")
     code, stdout, stderr = finished(landing_run(tmp_path, *mumps, "--set", "sim.duration=5"))
     assert code == 0, stdout + stderr
     assert "ipopt.linear_solver = mumps" in (tmp_path / "uav.params").read_text()
-    a, b = logs.read(run_dir), logs.read(tmp_path)
+    a, b = run, logs.read(tmp_path)
     for (channel, field), tolerance in SAME_SOLUTIONS.items():
         n = len(b[channel])
         assert n > 0 and np.array_equal(a[channel].t[:n], b[channel].t), channel
