@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ipopt_options.hpp"
+#include "landing_ocp_names.h"
 #include "ocp_instance.hpp"
 #include "primal_dual.hpp"
 
@@ -30,7 +31,7 @@ struct ProblemFile {
   int horizon = 0;
   std::vector<std::pair<std::string, std::vector<double>>> params, stage_params;
   std::vector<double> sample_times, sample_weights;
-  std::string sample_group = "tilt_known";
+  std::string sample_group = LANDING_OCP_SAMPLE_GROUP_TILT_KNOWN;
   std::vector<double> x_init;
   std::vector<std::pair<Block, Bounds>> bounds;
   IpoptOptions options, warm_options;

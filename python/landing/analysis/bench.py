@@ -76,13 +76,13 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from landing import config, paths, provenance  # plots selects the Agg backend
-from landing.run import launch, plots
+from landing import config, paths, provenance
 from landing.bus import logs
-from landing.run.summary import PERIODS, SOLVING, percentiles
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import build_nlp, build_stagewise_nlp
-import matplotlib.pyplot as plt  # noqa: E402,I001
+from landing.run import launch, plots
+from landing.run.summary import PERIODS, SOLVING, percentiles
+import matplotlib.pyplot as plt  # noqa: E402,I001 - after landing.run.plots, which selects the Agg backend
 
 
 SPEED_PERCENTILES = {"median": 50, "p95": 95, "p99": 99, "max": 100}

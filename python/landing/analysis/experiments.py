@@ -42,13 +42,13 @@ from pathlib import Path
 
 import numpy as np
 
-from landing import paths, provenance  # plots selects the Agg backend before pyplot loads
-from landing.bus import logs
+from landing import paths, provenance
 from landing.analysis import results_pages
-from landing.run import plots
+from landing.bus import logs
 from landing.campaign import cli as campaign_cli, engine, spec as campaign_spec
 from landing.campaign.spec import PlannedRun
-import matplotlib.pyplot as plt  # noqa: E402,I001
+from landing.run import plots
+import matplotlib.pyplot as plt  # noqa: E402,I001 - after landing.run.plots, which selects the Agg backend
 
 SPEC_DIR = Path(__file__).resolve().parent.parent / "campaign" / "specs"
 # The studies, in the order they run and are tabulated: each is the campaign spec of its name.

@@ -93,6 +93,7 @@ def main(args: argparse.Namespace) -> int:
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     scenarios = (args.paper, args.sea)
+    measured_at = provenance.commit()  # before the runs: the tree may change while they go on
 
     def measure():
         cfg = config.load(args.paper)
@@ -105,7 +106,7 @@ def main(args: argparse.Namespace) -> int:
     cfg, ticks, runs = done
     command = (f"landing sim-bench --paper {args.paper} --sea {args.sea} --ticks {args.ticks} "
                f"--duration {args.duration:g} --repeats {args.repeats}")
-    results = {"command": command, "machine": provenance.machine(), "commit": provenance.commit(),
+    results = {"command": command, "machine": provenance.machine(), "commit": measured_at,
                "paper": args.paper, "sea": args.sea, "tick_s": 1.0 / cfg["uav"]["control_rate"],
                "ticks": ticks, "runs": runs}
     (args.out / "sim_bench.json").write_text(json.dumps(results, indent=2) + "\n")
