@@ -15,7 +15,8 @@ from conftest import SHARED
 from landing.models import wave
 from landing.ocp import get_definition
 from landing.ocp.nlp import Instance, build_nlp, run_ocp_tool
-from landing.wavemap import gp, kernel
+from landing.wavemap import field_learner, gp, kernel
+from landing.wavemap.field import FieldEstimate
 
 N = 20
 WAVE = [40.0, 0.05, math.pi / 5, 2 * math.pi / 5]
@@ -54,8 +55,26 @@ def _learned_map() -> gp.WaveMapEstimate:
     return gp.WaveMapEstimate(points, weights, prior, hyper, noise, len(points), 0.0)
 
 
-NO_MAP = _map_params(gp.WaveMapEstimate.empty())
+def _field_params(estimate: FieldEstimate, kappa: float) -> dict[str, list[float]]:
+    return {**{name: values.tolist() for name, values in estimate.blocks().items()}, "field_kappa": [kappa]}
+
+
+def _learned_field() -> FieldEstimate:
+    """A tilt field learned along x = 0..30 m (y = 0), 5 s windows of a squared tilt falling with x
+    (the sea's open water to its lee, as windows of a noiseless statistic)."""
+    learner = field_learner.FieldLearner(window=5.0, memory=300.0)
+    for k in range(300):
+        t = 0.1 * k
+        x = t
+        learner.observe(x, 0.0, t, 0.03 * math.exp(-x / 15.0) * (1.0 + 0.5 * math.sin(2.0 * t)))
+    return learner.estimate(30.0)
+
+
+NO_MAP = {**_map_params(gp.WaveMapEstimate.empty()),
+          **_field_params(FieldEstimate.empty(field_learner.EMPTY_PRIOR, field_learner.DEFAULT_HYPER), 1.0)}
 LEARNED_MAP = _map_params(_learned_map())
+LEARNED_FIELD = _field_params(_learned_field(), 1.0)
+SEARCHING_FIELD = _field_params(_learned_field(), -1.0)  # the USV's search: kappa = -learning.exploration
 
 UAV = Instance(
     vehicle="uav",
@@ -146,6 +165,18 @@ CASES = {
     # Calm with the learned map as the controller has it: one term, its envelope.
     "usv_calm_learned_mean": dataclasses.replace(
         USV_HELD, params={**USV.params, **LEARNED_MAP}, samples=[(0.0, 1e5)], sample_group="tilt_learned_period_mean"),
+    # Calm with the learned tilt field as the USV has it while it searches (kappa < 0) and once it
+    # has committed (kappa > 0): one term, the field's bound at the goal.
+    "usv_calm_field_search": dataclasses.replace(
+        USV_HELD, params={**USV.params, **SEARCHING_FIELD}, samples=[(0.0, 4e6)],
+        sample_group="tilt_learned_field_period_mean"),
+    "usv_calm_field_committed": dataclasses.replace(
+        USV_HELD, params={**USV.params, **LEARNED_FIELD}, samples=[(0.0, 4e6)],
+        sample_group="tilt_learned_field_period_mean"),
+    # J_M^tilt with the learned tilt field: its bound at the USV goal, the same at every t_j.
+    "uav_tilt_field": dataclasses.replace(
+        UAV, params={**UAV.params, **LEARNED_FIELD}, cold_goal=[20.0, 0.0, 1.0],
+        samples=[(0.1 * k, 1e4) for k in range(1, N + 1)], sample_group="tilt_learned_field"),
     # Calm on the real sea as the controller has it: one term, the hull's expected squared tilt.
     "usv_calm_sea": dataclasses.replace(USV_HELD, samples=[(0.0, 1e5)], sample_group="tilt_known_sea_period_mean"),
     # J_M^tilt on the real sea.

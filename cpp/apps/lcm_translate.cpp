@@ -77,34 +77,76 @@ Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   return g;
 }
 
+namespace {
+
+template <typename Rows>
+std::vector<double> flattened(const Rows& rows) {
+  std::vector<double> flat;
+  for (const auto& row : rows) flat.insert(flat.end(), row.begin(), row.end());
+  return flat;
+}
+
+template <typename Row>
+std::vector<Row> rows_of(const std::vector<double>& flat, std::size_t width) {
+  std::vector<Row> rows;
+  if (width == 0) return rows;
+  for (std::size_t i = 0; i + width <= flat.size(); i += width) {
+    rows.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i), flat.begin() + static_cast<std::ptrdiff_t>(i + width));
+  }
+  return rows;
+}
+
+bool all_positive(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return x > 0; });
+}
+
+}  // namespace
+
 Checked<WaveMap> from_lcm(const landing_msgs::wave_map_t& msg) {
   WaveMap m;
   m.utime = msg.utime;
-  for (const auto& point : msg.support) m.support.insert(m.support.end(), point.begin(), point.end());
+  m.support = flattened(msg.support);
   m.weight = msg.weight;
   m.prior_mean = msg.prior_mean;
   m.hyper = msg.hyper;
+  m.field_support = flattened(msg.field_support);
+  m.field_weight = msg.field_weight;
+  m.field_prior = msg.field_prior;
+  m.field_hyper = msg.field_hyper;
+  m.field_factor = flattened(msg.field_factor);
   m.n_observations = msg.n_observations;
   m.fitted_utime = msg.fitted_utime;
-  if (!finite(m.support) || !finite(m.weight) || !std::isfinite(m.prior_mean) || !finite(m.hyper)) {
+  if (!finite(m.support) || !finite(m.weight) || !std::isfinite(m.prior_mean) || !finite(m.hyper) ||
+      !finite(m.field_support) || !finite(m.field_weight) || !std::isfinite(m.field_prior) ||
+      !finite(m.field_hyper) || !finite(m.field_factor)) {
     return Rejection::non_finite;
   }
-  const bool positive = std::all_of(m.hyper.begin(), m.hyper.end(), [](double v) { return v > 0; });
-  if (!positive || m.n_observations < 0) return Rejection::field;
+  const bool known_model = msg.model == landing_msgs::wave_map_t::MODEL_PERIODIC ||
+                           msg.model == landing_msgs::wave_map_t::MODEL_FIELD;
+  if (!known_model || !all_positive(m.hyper) || !all_positive(m.field_hyper) || m.n_observations < 0) {
+    return Rejection::field;
+  }
+  m.model = static_cast<WaveMap::Model>(msg.model);
   return m;
 }
 
 landing_msgs::wave_map_t to_lcm(const WaveMap& m) {
   landing_msgs::wave_map_t msg;
   msg.utime = m.utime;
+  msg.model = static_cast<int8_t>(m.model);
   msg.n_support = static_cast<int32_t>(m.weight.size());
-  for (std::size_t i = 0; i + 3 <= m.support.size(); i += 3) {
-    msg.support.push_back({m.support[i], m.support[i + 1], m.support[i + 2]});
-  }
+  msg.support = rows_of<std::vector<double>>(m.support, 3);
   msg.weight = m.weight;
   msg.prior_mean = m.prior_mean;
   msg.n_hyper = static_cast<int32_t>(m.hyper.size());
   msg.hyper = m.hyper;
+  msg.n_field = static_cast<int32_t>(m.field_weight.size());
+  msg.field_support = rows_of<std::vector<double>>(m.field_support, 2);
+  msg.field_weight = m.field_weight;
+  msg.field_prior = m.field_prior;
+  msg.n_field_hyper = static_cast<int32_t>(m.field_hyper.size());
+  msg.field_hyper = m.field_hyper;
+  msg.field_factor = rows_of<std::vector<double>>(m.field_factor, m.field_weight.size());
   msg.n_observations = m.n_observations;
   msg.fitted_utime = m.fitted_utime;
   return msg;

@@ -124,16 +124,25 @@ int block_size(const OcpProblem& problem, const char* name) { return problem.par
 
 }  // namespace
 
-// Before any map: weight 0 everywhere, so f_W = 0; hyperparameters 1 keep the
-// kernel finite.
+// Before any map: the periodic map's weights 0 everywhere, so f_W = 0; the field
+// at its prior log E[phi^2] = 0 (1 rad^2, rougher than any sea) with its full
+// uncertainty, so that its upper bound is the same everywhere and commits no
+// landing; hyperparameters 1 keep the kernels finite.
 void MpcController::init_wave_map() {
   const OcpProblem& problem = solver_.problem();
   WaveMap empty;
   empty.support.assign(block_size(problem, LANDING_OCP_PARAM_MAP_SUPPORT), 0.0);
   empty.weight.assign(block_size(problem, LANDING_OCP_PARAM_MAP_WEIGHTS), 0.0);
   empty.hyper.assign(block_size(problem, LANDING_OCP_PARAM_MAP_HYPER), 1.0);
+  empty.field_support.assign(block_size(problem, LANDING_OCP_PARAM_FIELD_SUPPORT), 0.0);
+  empty.field_weight.assign(block_size(problem, LANDING_OCP_PARAM_FIELD_WEIGHTS), 0.0);
+  empty.field_hyper.assign(block_size(problem, LANDING_OCP_PARAM_FIELD_HYPER), 1.0);
+  empty.field_factor.assign(block_size(problem, LANDING_OCP_PARAM_FIELD_FACTOR), 0.0);
   write_wave_map(empty);
+  set_field_kappa(settings_.field.confidence);
 }
+
+void MpcController::set_field_kappa(double kappa) { solver_.instance().set_param(LANDING_OCP_PARAM_FIELD_KAPPA, {kappa}); }
 
 void MpcController::write_wave_map(const WaveMap& map) {
   OcpInstance& instance = solver_.instance();
@@ -141,15 +150,28 @@ void MpcController::write_wave_map(const WaveMap& map) {
   instance.set_param(LANDING_OCP_PARAM_MAP_WEIGHTS, map.weight);
   instance.set_param(LANDING_OCP_PARAM_MAP_PRIOR, {map.prior_mean});
   instance.set_param(LANDING_OCP_PARAM_MAP_HYPER, map.hyper);
+  instance.set_param(LANDING_OCP_PARAM_FIELD_SUPPORT, map.field_support);
+  instance.set_param(LANDING_OCP_PARAM_FIELD_WEIGHTS, map.field_weight);
+  instance.set_param(LANDING_OCP_PARAM_FIELD_PRIOR, {map.field_prior});
+  instance.set_param(LANDING_OCP_PARAM_FIELD_HYPER, map.field_hyper);
+  instance.set_param(LANDING_OCP_PARAM_FIELD_FACTOR, map.field_factor);
 }
 
 bool MpcController::on_wave_map(const WaveMap& map) {
   const OcpProblem& problem = solver_.problem();
-  const int points = block_size(problem, LANDING_OCP_PARAM_MAP_WEIGHTS);
-  if (static_cast<int>(map.weight.size()) != points || static_cast<int>(map.support.size()) != 3 * points ||
-      static_cast<int>(map.hyper.size()) != block_size(problem, LANDING_OCP_PARAM_MAP_HYPER)) {
+  const auto sized = [&](const std::vector<double>& v, const char* block) {
+    return static_cast<int>(v.size()) == block_size(problem, block);
+  };
+  if (!sized(map.support, LANDING_OCP_PARAM_MAP_SUPPORT) || !sized(map.weight, LANDING_OCP_PARAM_MAP_WEIGHTS) ||
+      !sized(map.hyper, LANDING_OCP_PARAM_MAP_HYPER) || !sized(map.field_support, LANDING_OCP_PARAM_FIELD_SUPPORT) ||
+      !sized(map.field_weight, LANDING_OCP_PARAM_FIELD_WEIGHTS) ||
+      !sized(map.field_hyper, LANDING_OCP_PARAM_FIELD_HYPER) ||
+      !sized(map.field_factor, LANDING_OCP_PARAM_FIELD_FACTOR)) {
     return reject(Rejection::field);
   }
+  const WaveMap::Model model =
+      settings_.learning_model == LearningModel::field ? WaveMap::Model::field : WaveMap::Model::periodic;
+  if (settings_.wave_map == WaveMapKind::learned && map.model != model) return reject(Rejection::field);
   if (wave_map_utime_ && map.utime <= *wave_map_utime_) return reject(Rejection::stale);
   if (beyond_lead(map.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
   wave_map_utime_ = map.utime;
@@ -159,10 +181,12 @@ bool MpcController::on_wave_map(const WaveMap& map) {
 
 int MpcController::tilt_group(bool period_mean) const {
   const std::string map = to_string(settings_.wave_map), model = to_string(settings_.wave_model);
+  const std::string learning = to_string(settings_.learning_model);
   int any_model = -1;
   for (const landing_ocp_tilt_group& g : landing_ocp_tilt_groups) {
     const int which = solver_.problem().find_group(g.name);
     if (which < 0 || map != g.wave_map || (g.period_mean != 0) != period_mean) continue;
+    if (g.learning && learning != g.learning) continue;
     if (!g.wave_model) any_model = which;
     if (g.wave_model && model == g.wave_model) return which;
   }

@@ -49,6 +49,13 @@ class MpcController {
     return settings_.wave_map == WaveMapKind::known && settings_.wave_model == WaveModel::paper;
   }
   double dt() const { return dt_; }  // s, the prediction step (the OCP's static block dt)
+  // The tilt terms take the learned tilt field (wave_map learned, learning.model field).
+  bool learned_field() const {
+    return settings_.wave_map == WaveMapKind::learned && settings_.learning_model == LearningModel::field;
+  }
+  // kappa of the tilt field's bound exp(mu + kappa sigma) that the tilt terms take from the next solve
+  // (learning.confidence until a vehicle sets another).
+  void set_field_kappa(double kappa);
 
   // The receiver's rules for what crosses the bus (python/landing/bus/rules.py
   // describes each reason). Each rejection is counted in the status.

@@ -32,14 +32,23 @@ struct UsvState {
   std::array<double, 2> measured_attitude{};  // rad, roll and pitch as the IMU measures them
 };
 
-// The learned wave map (wave_map_t.lcm): f_W(x, y, t) = prior_mean +
-// sum_i weight[i] k((x, y, t), support point i; hyper).
+// The learned wave map (wave_map_t.lcm), both models' fields. Periodic: f_W(x, y, t) =
+// prior_mean + sum_i weight[i] k((x, y, t), support point i; hyper). Field: log E[phi^2] with
+// the mean field_prior + sum_i field_weight[i] k_s((x, y), field support point i) and the
+// variance s^2 - |field_factor k_s|^2 (python/landing/wavemap/field.py).
 struct WaveMap {
+  enum class Model : int8_t { periodic = 1, field = 2 };
   int64_t utime = 0;             // us, newest observation
+  Model model = Model::periodic;
   std::vector<double> support;   // 3 per point: x, y (m, world), t (s)
   std::vector<double> weight;    // one per point
   double prior_mean = 0.0;       // m^2/s^2
   std::vector<double> hyper;     // landing.wavemap.kernel.HYPER_NAMES, each > 0
+  std::vector<double> field_support;  // 2 per window: x, y (m, world)
+  std::vector<double> field_weight;   // one per window
+  double field_prior = 0.0;           // log rad^2
+  std::vector<double> field_hyper;    // landing.wavemap.field.HYPER_NAMES, each > 0
+  std::vector<double> field_factor;   // windows x windows, row-major
   int32_t n_observations = 0;
   int64_t fitted_utime = 0;      // us
 };

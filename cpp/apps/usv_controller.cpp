@@ -84,6 +84,17 @@ std::vector<double> UsvController::reduced_state(const UsvState& s) {
 
 VehicleStep UsvController::step(const UsvState& state) {
   const std::vector<double> x = reduced_state(state);
+  const WorldXy position = world_xy(state.eta[0], state.eta[1]);
+  const double t = state.utime * kSecondsPerMicro;
+  // With the learned tilt field: whether the cautious bound at the USV commits a landing (the
+  // Cooperative strategy is blind to the waves, and so to the map)
+  bool calm_here = true;
+  if (mpc_.learned_field() && settings_.strategy != UsvStrategy::cooperative) {
+    const double mu = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_MEAN, {position.x, position.y}, t);
+    const double sigma = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_STD, {position.x, position.y}, t);
+    calm_here = std::exp(mu + settings_.controller.field.confidence * sigma) <= settings_.landing.commit_tilt;
+    mpc_.set_field_kappa(committed_ ? settings_.controller.field.confidence : -settings_.field_exploration);
+  }
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param(LANDING_USV_PARAM_PEER_GOAL, {peer[0], peer[1], peer[2]});
@@ -105,9 +116,10 @@ VehicleStep UsvController::step(const UsvState& state) {
   step.goal.heave_amplitude = heave.amplitude;
   step.goal.heave_frequency = heave.frequency;
   step.goal.heave_phase = heave.phase;
-  // (21) with the USV's world position.
-  const WorldXy position = world_xy(state.eta[0], state.eta[1]);
-  step.goal.landing_possible = usv_landing_possible(position.x, position.y, goal[0], goal[1], settings_.landing.eps1);
+  // (21) with the USV's world position, and with the learned tilt field only where it commits
+  step.goal.landing_possible =
+      calm_here && usv_landing_possible(position.x, position.y, goal[0], goal[1], settings_.landing.eps1);
+  committed_ = committed_ || step.goal.landing_possible;
   step.status.tilt_active = settings_.strategy != UsvStrategy::cooperative;
   return step;
 }

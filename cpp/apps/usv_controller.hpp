@@ -11,6 +11,13 @@
 //   ride_the_wave  (20) with its mean over a period replaced by the sum over
 //                  the prediction, t_k = t_c + k dt, k = 1..N: each weight
 //                  lambda_s / (N_W + 1), (20)'s own factor.
+//
+// With the learned tilt field, Calm and Ride the Wave search, then commit. Until it commits, its tilt
+// term takes the field's optimistic bound exp(mu - kappa_e sigma) (learning.exploration):
+// water not measured may be calmer, so it goes to look. It reports landing possible
+// only where the cautious bound exp(mu + kappa sigma) (learning.confidence) at the
+// USV is at most landing.commit_tilt; from the first such report on it has committed,
+// and its tilt term takes the cautious bound, which holds it on the water it measured.
 #pragma once
 
 #include <deque>
@@ -56,6 +63,7 @@ class UsvController {
   MpcController mpc_;
   UsvSettings settings_;
   std::deque<std::pair<int64_t, double>> deck_heights_;  // (utime, deck height above still water) in the window
+  bool committed_ = false;  // with the learned tilt field: it has reported landing possible
 };
 
 }  // namespace landing

@@ -20,13 +20,20 @@ inline std::vector<double> after_start_flags(int horizon) {
 
 inline const std::vector<double> kWave = {40.0, 0.05, M_PI / 5, 2 * M_PI / 5};
 
-// No learned map yet: weights 0 (f_W = 0), hyperparameters 1 (the controllers' start).
+// No learned map yet: weights 0 (f_W = 0), hyperparameters 1 (the controllers' start); the tilt
+// field at its prior, its bound's kappa 1.
 inline void set_empty_wave_map(OcpInstance& instance) {
   const OcpProblem& p = instance.problem();
   instance.set_param("map_support", std::vector<double>(p.param_block("map_support").size, 0.0));
   instance.set_param("map_weights", std::vector<double>(p.param_block("map_weights").size, 0.0));
   instance.set_param("map_prior", {0.0});
   instance.set_param("map_hyper", std::vector<double>(p.param_block("map_hyper").size, 1.0));
+  for (const char* zero : {"field_support", "field_weights", "field_factor"}) {
+    instance.set_param(zero, std::vector<double>(p.param_block(zero).size, 0.0));
+  }
+  instance.set_param("field_prior", {0.0});
+  instance.set_param("field_hyper", std::vector<double>(p.param_block("field_hyper").size, 1.0));
+  instance.set_param("field_kappa", {1.0});
 }
 
 // Multirotor hovering at [30, 0, 5], goal guess [35, 0, 0], USV goal [20, 0, 0].

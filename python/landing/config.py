@@ -172,6 +172,23 @@ SCHEMA: dict[str, Any] = {
                         "1 - exp(-((x - calm_x)/calm_width)^2)", 0, AREA, lo_open=True),
     },
     "learning": {
+        "model": S("what the map learns: periodic (f_W in space and time with a kernel periodic in time, the "
+                   "paper's deterministic wave; landing.wavemap.gp) or field (the hull's expected squared tilt as "
+                   "a field in space that changes slowly in time, learned on its logarithm with its uncertainty, "
+                   "for any sea; landing.wavemap.field_learner)", ("periodic", "field")),
+        "window": F("s", "field: the USV's tilt is averaged over windows this long, one observation of the field each",
+                    0.5, 600),
+        "field_memory": F("s", "field: the kernel's time scale, how long the field stays what it was measured to be",
+                          1, 1e6),
+        "confidence": F("-", "field: kappa of the upper confidence bound exp(mu + kappa sigma) of E[tilt^2] that the "
+                        "landing decision takes, and the tilt terms once the USV has committed to a landing (the "
+                        "multirotor's always): caution (0: the posterior median)", 0, 10),
+        "exploration": F("-", "field: kappa_e of the bound exp(mu - kappa_e sigma) that the USV's Calm cost takes "
+                         "until it commits to a landing: water not measured may be calmer, so it goes to look "
+                         "(0: the posterior median)", 0, 10),
+        "commit_risk": F("-", "field: the USV reports landing possible (21) only where the map's upper bound puts the "
+                         "chance that the deck's tilt at an instant exceeds touchdown.max_deck_tilt at most this",
+                         0, 1, lo_open=True),
         "sensor_noise": F("rad", "standard deviation of the USV's measured roll and pitch (seeded by sim.seed)", 0, 1),
         "observation_interval": F("s", "simulated time between the tilt observations the map keeps", 0.01, 60),
         "refit_interval": F("s", "simulated time between fits of the kernel's hyperparameters", 0.1, 3600),

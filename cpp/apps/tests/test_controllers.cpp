@@ -438,6 +438,11 @@ WaveMap bump_at(double x, int64_t utime) {
   m.weight.assign(points, 0.0);
   m.weight[0] = 1.0;
   m.hyper = {1.0, 2.0, 1e-3, 1.0, 5.0, 1.0};  // landing.wavemap.kernel.HYPER_NAMES
+  const int windows = problem.param_block("field_weights").size;
+  m.field_support.assign(2 * windows, 0.0);
+  m.field_weight.assign(windows, 0.0);
+  m.field_hyper = {1.0, 20.0};  // landing.wavemap.field.HYPER_NAMES
+  m.field_factor.assign(windows * windows, 0.0);
   return m;
 }
 

@@ -56,9 +56,10 @@ from collections import Counter
 from landing import touchdown
 from landing.bus import channels, messages
 from landing.bus.channels import MAX_LEAD_US, QUATERNION_TOLERANCE
-from landing.wavemap import kernel
+from landing.wavemap import field, kernel
 
 _goal, _status, _event = messages.artificial_goal_t, messages.controller_status_t, messages.sim_event_t
+_wave_map = messages.wave_map_t
 SENDERS = {"UAV": _goal.SENDER_UAV, "USV": _goal.SENDER_USV}  # by channel prefix
 VEHICLE_OF_SENDER = {sender: vehicle.lower() for vehicle, sender in SENDERS.items()}
 MODES = {v for k, v in vars(_status).items() if k.startswith("MODE_")}
@@ -165,9 +166,13 @@ class Gate:
             _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)
             self._last[channel] = msg.utime
         elif channel == channels.channel("WAVE_MAP"):
-            _finite([v for point in msg.support for v in point], msg.weight, msg.prior_mean, msg.hyper)
-            sizes = (msg.n_support, msg.n_hyper) == (kernel.SUPPORT_POINTS, len(kernel.HYPER_NAMES))
-            if not sizes or min(msg.hyper) <= 0 or msg.n_observations < 0:
+            _finite([v for point in msg.support for v in point], msg.weight, msg.prior_mean, msg.hyper,
+                    [v for point in msg.field_support for v in point], msg.field_weight, msg.field_prior,
+                    msg.field_hyper, [v for row in msg.field_factor for v in row])
+            sizes = ((msg.n_support, msg.n_hyper, msg.n_field, msg.n_field_hyper)
+                     == (kernel.SUPPORT_POINTS, len(kernel.HYPER_NAMES), field.SUPPORT_POINTS, len(field.HYPER_NAMES)))
+            if (not sizes or min(msg.hyper) <= 0 or min(msg.field_hyper) <= 0 or msg.n_observations < 0
+                    or msg.model not in (_wave_map.MODEL_PERIODIC, _wave_map.MODEL_FIELD)):
                 raise Rejected("field")
             self._newer(channel, msg.utime)
             _not_after(msg.utime, self._clock("USV") + MAX_LEAD_US)

@@ -45,6 +45,7 @@ times per wavelength down to 0.8 m; the sea's shortest component
 """
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import casadi as ca
@@ -185,3 +186,25 @@ def spectral_load(sea: Sea) -> ca.Function:
     load = ca.mtimes(c_re, ca.cos(theta)) - ca.mtimes(c_im, ca.sin(theta))
     return ca.Function("otter_wave_load", [eta, t, transfer], [ca.vertcat(ca.SX.zeros(2), load, 0)],
                        ["eta", "t", "transfer"], ["tau_wave"])
+
+
+@functools.cache
+def _transfer(sea: Sea) -> ca.Function:
+    """component_transfer of `sea` with the Otter's own matrices, made once per sea."""
+    return component_transfer(sea)
+
+
+def expected_tilt(sea: Sea, eta) -> float:
+    """E[roll^2 + pitch^2] (rad^2) of the hull at the NED pose eta on `sea`: its linear response
+    to each component's load over its waterplane (component_transfer), summed over the components
+    (random phases), plus its trim under the payload. What the USV's IMU measures in the long run
+    there, noise aside: the true expected squared tilt that a learned map is judged against."""
+    m, mats = sea.amplitude.size, otter.MATRICES
+    rest = np.array([eta[0], eta[1], mats.trim[0], mats.trim[1], mats.trim[2], eta[5]], dtype=float)
+    c = np.asarray(_transfer(sea)(rest), dtype=float).reshape(-1)
+    load = np.zeros((m, 6), dtype=complex)
+    load[:, HEAVE_ROLL_PITCH] = c[: 3 * m].reshape(m, 3) + 1j * c[3 * m :].reshape(m, 3)
+    # the components' phases go as -omega t: each responds as X e^{-i omega t}
+    response = [np.linalg.solve(-w**2 * mats.M - 1j * w * mats.D + mats.G, f) for w, f in zip(sea.omega, load)]
+    variance = sum(0.5 * (abs(x[3]) ** 2 + abs(x[4]) ** 2) for x in response)
+    return float(variance + mats.trim[1] ** 2 + mats.trim[2] ** 2)

@@ -20,10 +20,11 @@ Objective:
 
 `tilt` is one function per wave map (`TiltGroup` names them): `tilt_known`
 takes f_W from the analytic wave (block `wave`), `tilt_learned` from the
-learned map (blocks `map_*`, landing.wavemap) at t_j, and
-`tilt_learned_period_mean` the learned map's slow spatial part (t_j unused:
+learned periodic map (blocks `map_*`, landing.wavemap.kernel) at t_j,
+`tilt_learned_period_mean` that map's slow spatial part (t_j unused:
 one sample stands for the Calm strategy's mean over a period, its N_W + 1
-samples). The controller picks one for all its samples (scenario key
+samples), and `tilt_learned_field` the learned tilt field's upper bound
+(blocks `field_*`, landing.wavemap.field), the same at every t. The controller picks one for all its samples (scenario key
 wave_map), so none costs the others; a new wave map is one more entry.
 
 Constraints, in this order (h >= 0 elementwise, the rest equalities = 0):
@@ -48,7 +49,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from landing.models import sea, wave
-from landing.wavemap import kernel
+from landing.wavemap import field, kernel
 
 
 @dataclass(frozen=True)
@@ -65,9 +66,10 @@ class ParamBlock:
 @dataclass(frozen=True)
 class TiltGroup:
     """A sample group by what its f_W is: as `wave_map` has it, at t or its mean over a period; a
-    term that holds on one wave model only (scenario key wave_model) carries its name.
+    term that holds on one wave model only (scenario key wave_model) carries its name, and a
+    learned one the model the map learns (scenario key learning.model).
 
-    The controllers pick their group by these three (MpcController::tilt_group, from the table
+    The controllers pick their group by these four (MpcController::tilt_group, from the table
     landing.ocp.codegen_shared writes): the wave model's own if there is one, else the map's; a
     wave map without a period-mean group has its mean sampled at N_W + 1 times instead.
     """
@@ -75,17 +77,20 @@ class TiltGroup:
     wave_map: str
     period_mean: bool = False
     wave_model: str | None = None
+    learning: str | None = None
 
     @property
     def name(self) -> str:
-        """The group's name, in the descriptor, problem files and logs."""
+        """The group's name, in the descriptor, problem files and logs (the periodic map's carry no model)."""
         model = f"_{self.wave_model}" if self.wave_model else ""
-        return f"tilt_{self.wave_map}{model}" + ("_period_mean" if self.period_mean else "")
+        learning = f"_{self.learning}" if self.learning and self.learning != "periodic" else ""
+        return f"tilt_{self.wave_map}{model}{learning}" + ("_period_mean" if self.period_mean else "")
 
 
-def tilt_group(wave_map: str, period_mean: bool = False, wave_model: str | None = None) -> str:
-    """The name of the sample group of `TiltGroup(wave_map, period_mean, wave_model)`."""
-    return TiltGroup(wave_map, period_mean, wave_model).name
+def tilt_group(wave_map: str, period_mean: bool = False, wave_model: str | None = None,
+               learning: str | None = None) -> str:
+    """The name of the sample group of `TiltGroup(wave_map, period_mean, wave_model, learning)`."""
+    return TiltGroup(wave_map, period_mean, wave_model, learning).name
 
 
 @dataclass(frozen=True)
@@ -230,12 +235,15 @@ def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX
     (and its name among the scenario's wave_map choices).
     """
     on_sea = expected_sea_tilt(x, blocks["sea"])  # the same at any t: its own period mean
+    tilt_field = learned_tilt_upper(x, y, blocks)  # likewise
     f_w = {
         TiltGroup("known"): wave.wave_map(x, y, t, blocks["wave"]),
         TiltGroup("known", wave_model="sea"): on_sea,
         TiltGroup("known", period_mean=True, wave_model="sea"): on_sea,
-        TiltGroup("learned"): learned_wave_map(x, y, t, blocks),
-        TiltGroup("learned", period_mean=True): learned_envelope(x, y, blocks),
+        TiltGroup("learned", learning="periodic"): learned_wave_map(x, y, t, blocks),
+        TiltGroup("learned", period_mean=True, learning="periodic"): learned_envelope(x, y, blocks),
+        TiltGroup("learned", learning="field"): tilt_field,
+        TiltGroup("learned", period_mean=True, learning="field"): tilt_field,
     }
     return tuple((key, ca.Function(f"{vehicle}_{key.name}", [goal, p, t], [f if weight is None else weight * f]))
                  for key, f in f_w.items())
@@ -282,6 +290,19 @@ GOAL_COST_STAGES = ParamBlock("goal_cost_stages", 1, unit="-",
 WAVE_MAP_BLOCKS = tuple(ParamBlock(name, size, live=True, unit=_MAP_DOCS[name][0], doc=_MAP_DOCS[name][1])
                         for name, size in kernel.MAP_BLOCKS)
 
+# The learned tilt field's blocks (wave_map_t.lcm), laid out and sized by landing.wavemap.field.FIELD_BLOCKS.
+_FIELD_DOCS = {
+    "field_support": ("m", "learned tilt field: (x, y) of each window"),
+    "field_weights": ("-", "learned tilt field: weights of the log field"),
+    "field_prior": ("log rad^2", "learned tilt field: the log field's mean far from the data"),
+    "field_hyper": ("-, m", "learned tilt field: the log field's prior std and length scale"),
+    "field_factor": ("-", "learned tilt field: the posterior's variance factor (row-major)"),
+}
+FIELD_BLOCKS = (*(ParamBlock(name, size, live=True, unit=_FIELD_DOCS[name][0], doc=_FIELD_DOCS[name][1])
+                  for name, size in field.FIELD_BLOCKS),
+                ParamBlock("field_kappa", 1, live=True, unit="-",
+                           doc="kappa of the tilt terms' bound exp(mu + kappa sigma) of the tilt field"))
+
 
 def _map_blocks(blocks: dict[str, ca.SX]) -> tuple:
     return tuple(blocks[name] for name, _ in kernel.MAP_BLOCKS)
@@ -295,3 +316,20 @@ def learned_wave_map(x, y, t, blocks: dict[str, ca.SX]):
 def learned_envelope(x, y, blocks: dict[str, ca.SX]):
     """The learned map's envelope at (x, y): its slow spatial part (kernel.envelope)."""
     return kernel.envelope(x, y, *_map_blocks(blocks))
+
+
+def _field_blocks(blocks: dict[str, ca.SX]) -> tuple:
+    return tuple(blocks[name] for name, _ in field.FIELD_BLOCKS)
+
+
+def learned_tilt_upper(x, y, blocks: dict[str, ca.SX]):
+    """The learned tilt field's bound of E[phi^2] (rad^2) at (x, y), kappa the block field_kappa (field.bound)."""
+    return field.bound(x, y, blocks["field_kappa"][0], *_field_blocks(blocks))
+
+
+def tilt_field_aux(goal: ca.SX, p: ca.SX, t: ca.SX, blocks: dict[str, ca.SX]) -> tuple[tuple[str, ca.Function], ...]:
+    """`tilt_log_mean` and `tilt_log_std`: mu and sigma of the learned log tilt field at (goal[0], goal[1]),
+    from which the controller makes the bounds of its landing decision."""
+    mu, sigma = field.log_mean_and_std(goal[0], goal[1], *_field_blocks(blocks))
+    return tuple((name, ca.Function(name, [goal, p, t], [value]))
+                 for name, value in (("tilt_log_mean", mu), ("tilt_log_std", sigma)))

@@ -28,6 +28,7 @@ from landing.models import failsafe, multirotor
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
     GOAL_COST_STAGES,
+    FIELD_BLOCKS,
     SEA_BLOCK,
     WAVE_MAP_BLOCKS,
     OcpDefinition,
@@ -59,6 +60,7 @@ PARAMS = (
                doc="touchdown speed relative to the deck, and the flare's time constant (landing.touchdown_speed, "
                    "landing.flare_time)"),
     *WAVE_MAP_BLOCKS,
+    *FIELD_BLOCKS,
 )
 # after_start: 0 at k = 0, else 1: the sum (13), the constraint (18) and the flare start
 # at k = 1 (x_0 is the measured state: bounding it would make a state a hair below the

@@ -21,12 +21,14 @@ from landing.models import failsafe, otter
 from landing.models.integrators import rk4
 from landing.ocp.definition import (
     GOAL_COST_STAGES,
+    FIELD_BLOCKS,
     SEA_BLOCK,
     WAVE_MAP_BLOCKS,
     OcpDefinition,
     ParamBlock,
     heave_aux,
     symbols,
+    tilt_field_aux,
     tilt_terms,
 )
 
@@ -41,6 +43,7 @@ PARAMS = (
     ParamBlock("wave", len(wave.WAVE_PARAM_NAMES), unit="see landing.models.wave", doc="wave map parameters"),
     SEA_BLOCK,
     *WAVE_MAP_BLOCKS,
+    *FIELD_BLOCKS,
 )
 STAGE_PARAMS = ("after_start",)  # 0 at k = 0 (the sum in (14) starts at k = 1), else 1
 
@@ -78,6 +81,6 @@ def definition() -> OcpDefinition:
         state_names=otter.REDUCED_STATE_NAMES,
         input_names=otter.INPUT_NAMES,
         plant_state_indices=otter.REDUCED_INDICES,
-        aux=heave_aux(goal, p, t, blocks["wave"]),
+        aux=heave_aux(goal, p, t, blocks["wave"]) + tilt_field_aux(goal, p, t, blocks),
         failsafe=failsafe.usv_stop(),
     )

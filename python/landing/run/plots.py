@@ -21,7 +21,8 @@ import numpy as np  # noqa: E402
 from landing.bus import logs  # noqa: E402
 from landing.sim import waters  # noqa: E402
 from landing.bus.messages import sim_event_t  # noqa: E402
-from landing.bus.wave_map import from_message  # noqa: E402
+from landing.bus.wave_map import from_message  # noqa
+from landing.wavemap.field import FieldEstimate  # noqa: E402
 
 UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"
 
@@ -85,33 +86,53 @@ MAP_SNAPSHOTS = (0.25, 0.5, 1.0)  # fractions of the run's maps drawn
 
 
 def plot_wave_map(run: logs.RunLog, path: Path) -> None:
-    """The learned map along y = 0 at a few times: its envelope (what Calm minimises) and the
-    map at that instant, with the observations it rests on, against the water's f_W if the
-    scenario is known (on the paper's wave its period mean and its value then; on a sea the
-    hull's expected squared tilt, the same at every time)."""
+    """The learned map along y = 0 at a few times, with what it rests on, against the water's
+    truth if the scenario is known: the periodic map's envelope (what Calm minimises) and the map
+    at that instant against f_W; the tilt field's median with its ±2 sigma band against the hull's
+    true expected squared tilt."""
     maps = run.messages("WAVE_MAP")
     water = waters.water(run.scenario) if run.scenario else None
-    x = np.linspace(-5.0, 55.0, 241)
+    x = np.linspace(-5.0, 55.0, 121)
     fig, axes = plt.subplots(len(MAP_SNAPSHOTS), 1, figsize=(7, 2.6 * len(MAP_SNAPSHOTS)), sharex=True)
     for ax, fraction in zip(axes, MAP_SNAPSHOTS):
         msg = maps[min(len(maps) - 1, round(fraction * (len(maps) - 1)))]
         estimate, t = from_message(msg), msg.utime * logs.SECONDS_PER_US
-        now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
-        if isinstance(water, waters.PaperWater):
-            ax.plot(x, [water.mean_f_w(v, 0.0) for v in x], color="k", label="true, period mean")
-            ax.plot(x, [water.f_w(v, 0.0, t) for v in x], color="k", lw=0.6, alpha=0.5, label="true at that time")
-        elif water is not None:
-            ax.plot(x, [water.mean_f_w(v, 0.0) for v in x], color="k", label="true expected tilt^2 of the hull")
-        ax.plot(x, estimate.envelope(now[:, :2]), color="tab:blue", label="learned envelope (Calm's cost)")
-        ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label="learned at that time")
-        used = estimate.support[: estimate.n_observations]
-        ax.plot(used[:, 0], np.zeros(len(used)), "|", color="tab:orange", ms=10, label="observations kept")
-        unit = water.F_W_UNIT if water is not None else "m^2/s^2"
-        ax.set(ylabel=f"f_W ({unit})", title=f"t = {t:.1f} s, {estimate.n_observations} observations")
+        if isinstance(estimate, FieldEstimate):
+            _draw_field(ax, estimate, water, x, t)
+        else:
+            _draw_periodic(ax, estimate, water, x, t)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("x (m), y = 0")
     save(fig, path)
+
+
+def _draw_periodic(ax, estimate, water, x: np.ndarray, t: float) -> None:
+    now = np.column_stack([x, np.zeros_like(x), np.full_like(x, t)])
+    if isinstance(water, waters.PaperWater):
+        ax.plot(x, [water.mean_f_w(v, 0.0) for v in x], color="k", label="true, period mean")
+        ax.plot(x, [water.f_w(v, 0.0, t) for v in x], color="k", lw=0.6, alpha=0.5, label="true at that time")
+    elif water is not None:
+        ax.plot(x, [water.mean_f_w(v, 0.0) for v in x], color="k", label="the OCPs' known expected tilt^2")
+    ax.plot(x, estimate.envelope(now[:, :2]), color="tab:blue", label="learned envelope (Calm's cost)")
+    ax.plot(x, estimate.mean(now), color="tab:blue", lw=0.6, alpha=0.7, label="learned at that time")
+    used = estimate.support[: estimate.n_observations]
+    ax.plot(used[:, 0], np.zeros(len(used)), "|", color="tab:orange", ms=10, label="observations kept")
+    unit = water.F_W_UNIT if water is not None else "m^2/s^2"
+    ax.set(ylabel=f"f_W ({unit})", title=f"t = {t:.1f} s, {estimate.n_observations} observations")
+
+
+def _draw_field(ax, estimate, water, x: np.ndarray, t: float) -> None:
+    mu, sigma = estimate.log_mean_and_std(np.column_stack([x, np.zeros_like(x)]))
+    if water is not None:
+        ax.plot(x, [water.expected_tilt(v, 0.0) for v in x], color="k", label="true expected tilt^2 of the hull")
+    ax.fill_between(x, np.exp(mu - 2 * sigma), np.exp(mu + 2 * sigma), color="tab:blue", alpha=0.2,
+                    label="learned, ±2 sigma")
+    ax.plot(x, np.exp(mu), color="tab:blue", label="learned median")
+    used = estimate.support[: estimate.n_windows]
+    bottom = float(np.exp(mu - 2 * sigma).min())
+    ax.plot(used[:, 0], np.full(len(used), bottom), "|", color="tab:orange", ms=10, label="windows (y ignored)")
+    ax.set(yscale="log", ylabel="E[tilt^2] (rad^2)", title=f"t = {t:.1f} s, {estimate.n_windows} windows")
 
 
 FIGURES = {"x_t.png": plot_x, "altitude.png": plot_altitude, "solve_times.png": plot_solve_times}

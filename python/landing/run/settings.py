@@ -128,6 +128,8 @@ def common(vehicle: str) -> tuple[Setting, ...]:
         scenario("check_inertia", "ocp.check_inertia"),
         scenario("wave_map", enum="WaveMapKind"),
         scenario("wave_model", enum="WaveModel"),
+        scenario("learning_model", "learning.model", enum="LearningModel"),
+        scenario("field.confidence", "learning.confidence"),
         derived("initial_goal", "numbers", "m", f"{vehicle}.initial_goal", lambda cfg: _initial_goal(cfg, vehicle),
                 size="ngoal"),
         derived("peer_initial_goal", "numbers", "m", f"{peer}.initial_goal, usv.deck_height",
@@ -137,6 +139,16 @@ def common(vehicle: str) -> tuple[Setting, ...]:
                 size="ngoal"),
         derived("ipopt", "options", "-", f"{vehicle}.ipopt", lambda cfg: cfg[vehicle]["ipopt"]),
     )
+
+
+def field_commit_tilt(cfg: dict) -> float:
+    """The largest upper bound of E[phi^2] (rad^2) at which the USV reports landing possible with the
+    learned tilt field. Roll and pitch of a hull on a sea are nearly Gaussian, so phi^2 at an instant
+    is nearly exponential about its mean E: it exceeds limit^2 with probability exp(-limit^2 / E),
+    at most commit_risk for E <= limit^2 / ln(1 / commit_risk)."""
+    limit = math.radians(cfg["touchdown"]["max_deck_tilt"])
+    risk = cfg["learning"]["commit_risk"]
+    return INF if risk >= 1 else limit**2 / math.log(1 / risk)
 
 
 def _ngoal(vehicle: str) -> int:
@@ -242,6 +254,9 @@ USV = VehicleTable(controller=(
 ), own=(
     scenario("deck_height", "usv.deck_height"),
     scenario("landing.eps1"),
+    derived("landing.commit_tilt", "number", "rad^2", "touchdown.max_deck_tilt, learning.commit_risk",
+            field_commit_tilt, lo=0, lo_open=True),
+    scenario("field_exploration", "learning.exploration"),
     scenario("strategy", "usv.strategy", enum="UsvStrategy"),
     scenario("tilt.lambda_s", "usv.lambda_s"),
     derived("tilt.period", "number", "s", "wave", lambda cfg: wave.wave_map_period(wave.params(cfg)), lo=0,

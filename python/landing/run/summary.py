@@ -10,11 +10,12 @@ import numpy as np
 from landing import touchdown as judge
 from landing.bus import channels, logs, rules
 from landing.bus.run_end import RunEnd, VehicleEnd
-from landing.bus.messages import controller_status_t, sim_event_t
+from landing.bus.messages import controller_status_t, sim_event_t, wave_map_t
 from landing.models.otter import world_xy
 from landing.ocp import VEHICLES
 from landing.models.sea import Sea
-from landing.wavemap import kernel
+from landing.run import map_quality
+from landing.wavemap import field as field_map, kernel
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
 SEA_SAMPLE_STEP = 0.05  # s between the samples of the surface that hs_measured is taken from
@@ -203,6 +204,8 @@ def summarize(run: logs.RunLog) -> dict:
         "touchdown": td,
         "water_contact": run.event(sim_event_t.WATER_CONTACT) is not None,
         "usv_distance": path_length(usv_xy),
+        # how far the USV went to find its water: its path up to the landing latch (all of it without one)
+        "exploration": path_length(usv_xy[usv.t <= t_tilt] if t_tilt is not None else usv_xy),
         "mean_f_w_at_touchdown": touchdown_values.get("mean_f_w"),
         "consensus_time": t_consensus,
         "consensus_x": x_consensus,
@@ -220,7 +223,7 @@ def summarize(run: logs.RunLog) -> dict:
         },
         **log_metrics(run, end),
         "link": link_metrics(end),
-        "wave_map": wave_map_metrics(run, end),
+        "wave_map": wave_map_metrics(run, end, t_touchdown),
         "sea": sea_metrics(run.scenario, td, usv_xy, end.sim_time if end else None),
         "deck_prediction": deck_prediction_metrics(run, t_touchdown),
         "uav_prediction_error": prediction_error_metrics(run, t_touchdown),
@@ -321,19 +324,24 @@ def log_metrics(run: logs.RunLog, end: RunEnd | None) -> dict:
     return {"log": log, "log_complete": complete}
 
 
-def wave_map_metrics(run: logs.RunLog, end: RunEnd | None) -> dict | None:
-    """The learned wave map's messages (None without any: wave_map = known or none)."""
+def wave_map_metrics(run: logs.RunLog, end: RunEnd | None, t_touchdown: float | None) -> dict | None:
+    """The learned wave map's messages (None without any: wave_map = known or none), and with the
+    tilt field how well it knew the water (map_quality)."""
     maps = run.messages("WAVE_MAP")
     if not maps:
         return None
     last = maps[-1]
+    field = last.model == wave_map_t.MODEL_FIELD
+    names, hyper = (field_map.HYPER_NAMES, last.field_hyper) if field else (kernel.HYPER_NAMES, last.hyper)
     return {
+        "model": "field" if field else "periodic",
         "maps": len(maps),
         "fits": len({m.fitted_utime for m in maps if m.fitted_utime > 0}),
         "observations": last.n_observations,
-        "final_hyper": dict(zip(kernel.HYPER_NAMES, map(float, last.hyper))),
+        "final_hyper": dict(zip(names, map(float, hyper))),
         "update_ms": {"median": end.wave_map_update_ms_median if end else None,
                       "max": end.wave_map_update_ms_max if end else None},
+        "quality": map_quality.field_quality(run, t_touchdown) if field else None,
     }
 
 
@@ -376,8 +384,13 @@ def format_text(summary: dict) -> str:
     if wave_map is not None:
         ms = wave_map["update_ms"]
         cost = f"; {ms['median']:.2f} ms median, {ms['max']:.1f} ms max per USV state" if ms["median"] is not None else ""
-        lines.append(f"wave map: {wave_map['maps']} learned maps from the USV's tilt, {wave_map['fits']} fits, "
-                     f"period {wave_map['final_hyper']['P']:.2f} s at the end{cost}")
+        quality = wave_map["quality"]
+        if quality is None:
+            learned = f"period {wave_map['final_hyper']['P']:.2f} s at the end"
+        else:
+            learned = f"{wave_map['observations']} windows, the truth within ±2 sigma at {quality['coverage']:.0%} of the path"
+        lines.append(f"wave map ({wave_map['model']}): {wave_map['maps']} learned maps from the USV's tilt, "
+                     f"{wave_map['fits']} fits, {learned}{cost}")
     if summary["log_complete"] is False:
         missing = [f"{ch} {c['recorded']} of {c['sent']}" for ch, c in summary["log"].items() if c["sent"] != c["recorded"]]
         lines.append("LOG INCOMPLETE: recorded of sent: " + ", ".join(missing))

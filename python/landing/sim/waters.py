@@ -76,6 +76,14 @@ class PaperWater:
         """f_W at (x, y) over one of its periods."""
         return wave.mean_wave_map(x, y, self.params)
 
+    def expected_tilt(self, x: float, y: float, heading: float = 0.0) -> float:
+        """E[phi^2] (rad^2) the IMU measures at (x, y) in the long run, noise aside: the wave's tilt
+        (f_W over a period, by the paper's tilt proxy) on the hull's trim under its payload,
+        whatever the hull's heading (rad)."""
+        del heading
+        trim = otter.MATRICES.trim
+        return self.mean_f_w(x, y) + trim[1] ** 2 + trim[2] ** 2
+
     def crest(self, x: float, y: float) -> float:
         """How high (m) the water rises above still water at (x, y): A_W's amplitude there."""
         return float(wave.heave_amplitude(x, y, self.params))
@@ -142,6 +150,12 @@ class SeaWater:
 
     def mean_f_w(self, x: float, y: float) -> float:
         return self.f_w(x, y, 0.0)
+
+    def expected_tilt(self, x: float, y: float, heading: float = 0.0) -> float:
+        """E[phi^2] (rad^2) the IMU measures at (x, y) in the long run, noise aside, the hull heading
+        `heading` (rad, NED): the hull's true expected squared tilt (otter_waves.expected_tilt)."""
+        north, east = otter.ned_xy(x, y)
+        return otter_waves.expected_tilt(self.sea, [north, east, 0.0, 0.0, 0.0, heading])
 
     def crest(self, x: float, y: float) -> float:
         """How high (m) the water rises above still water at (x, y): the local Hs, which a

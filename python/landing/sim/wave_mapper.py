@@ -1,11 +1,12 @@
 """The simulator's USV side of the learned wave map (wave_map = learned).
 
-At each USV state it turns the measured roll and pitch into a tilt
-observation phi^2 at the hull's (x, y, t) (eq. (5)), feeds the learner and
-lets it work on its fit (`learning.fit_budget` likelihood evaluations), and
-every `learning.publish_interval` publishes the learner's posterior mean as a
-WAVE_MAP message, before that state, so that both controllers solve with it
-in the same tick.
+At each USV state it turns the measured roll and pitch into a tilt observation
+phi^2 at the hull's (x, y, t) (eq. (5)) and feeds the learner of the scenario's
+learning.model: the periodic map (landing.wavemap.gp, which also works on its
+fit, `learning.fit_budget` likelihood evaluations a state) or the tilt field
+(landing.wavemap.field_learner). Every `learning.publish_interval` it publishes
+the learner's map as a WAVE_MAP message, before that state, so that both
+controllers solve with it in the same tick.
 """
 from __future__ import annotations
 
@@ -16,14 +17,21 @@ import numpy as np
 from landing.bus import channels
 from landing.bus.wave_map import US_PER_SECOND, to_message
 from landing.models import otter
-from landing.wavemap import gp
+from landing.wavemap import field_learner, gp
+
+
+def learner(learning: dict) -> gp.WaveMapLearner | field_learner.FieldLearner:
+    """The learner of `learning.model`, from the scenario's [learning]."""
+    if learning["model"] == "field":
+        return field_learner.FieldLearner(learning["window"], learning["field_memory"])
+    return gp.WaveMapLearner(learning["observation_interval"], learning["refit_interval"],
+                             tuple(learning["period_bounds"]), recent=learning["recent_observations"],
+                             spacing=learning["memory_spacing"], fit_budget=learning["fit_budget"])
 
 
 class WaveMapper:
     def __init__(self, learning: dict, usv_period: float):
-        self.learner = gp.WaveMapLearner(learning["observation_interval"], learning["refit_interval"],
-                                         tuple(learning["period_bounds"]), recent=learning["recent_observations"],
-                                         spacing=learning["memory_spacing"], fit_budget=learning["fit_budget"])
+        self.learner = learner(learning)
         self.publish_every = round(learning["publish_interval"] / usv_period)  # USV states
         self._states = 0
         self.update_ms: list[float] = []  # wall time of each estimate (refits included)
