@@ -52,7 +52,7 @@ DOUBLES = {  # the fields each channel's rule holds finite
     "controller_status_t": ("peer_goal_age", "prediction_dt"),
     "sim_event_t": ("position", "f_w", "v_rel"),
     "ocp_problem_t": ("x_init", "p", "w_start", "lambda_start"),
-    "wave_map_t": ("weight", "prior_mean", "hyper"),
+    "wave_map_t": ("weight", "prior_mean", "hyper", "field_weight", "field_prior", "field_hyper"),
 }
 # both runs record the controllers' problems and learn the wave map (which the Cooperative strategy
 # does not use), so that their channels carry traffic to fuzz too

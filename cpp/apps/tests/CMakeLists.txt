@@ -27,6 +27,9 @@ write_params(usv_max_iter_1 usv --set usv.ipopt.max_iter=1)
 # The Calm strategy with the analytic and with the learned wave map.
 write_params(usv_calm_known usv --set usv.strategy=calm --set usv.lambda_s=1e5)
 write_params(usv_calm_learned usv --set usv.strategy=calm --set usv.lambda_s=1e5 --set wave_map=learned)
+# ... with the learned tilt field (its problems recorded, to read the bound's kappa it solved with).
+write_params(usv_calm_field usv --set usv.strategy=calm --set usv.lambda_s=4e6 --set wave_map=learned
+             --set learning.model=field --set ocp.record_problems=true)
 add_custom_target(apps_test_params ALL DEPENDS ${params_files})
 
 function(add_apps_test name)  # ARGN: libraries
@@ -55,7 +58,8 @@ foreach(name controllers failure_policy)
   add_dependencies(apps_test_${name} apps_test_params)
 endforeach()
 add_test(NAME apps_controllers COMMAND apps_test_controllers "${params_dir}/uav.params" "${params_dir}/usv.params"
-                                       "${params_dir}/usv_calm_known.params" "${params_dir}/usv_calm_learned.params")
+                                       "${params_dir}/usv_calm_known.params" "${params_dir}/usv_calm_learned.params"
+                                       "${params_dir}/usv_calm_field.params")
 add_test(NAME apps_failure_policy
          COMMAND apps_test_failure_policy "${params_dir}/uav.params" "${params_dir}/uav_max_iter_1.params"
                  "${params_dir}/usv_max_iter_1.params")

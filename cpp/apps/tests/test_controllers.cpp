@@ -542,4 +542,43 @@ TEST(without_the_known_map_the_usv_sends_the_heave_fitted_to_its_measured_deck) 
   }
 }
 
-RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned")
+// A learned tilt field of the OCP's size whose one window at (0, 0) measured E[tilt^2] = e2 (rad^2), to
+// a log std of 0.1 there (prior log E[tilt^2] 0, s = 1, l = 20 m), the other slots unused.
+WaveMap field_measured(double e2, int64_t utime) {
+  WaveMap m = bump_at(0.0, utime);
+  m.weight.assign(m.weight.size(), 0.0);
+  m.model = WaveMap::Model::field;
+  m.field_weight[0] = std::log(e2);  // mu(0, 0) = prior + weight s^2 = log e2
+  m.field_factor[0] = std::sqrt(1.0 - 0.01);  // sigma(0, 0)^2 = s^2 - (factor s^2)^2 = 0.01
+  return m;
+}
+
+double field_kappa(const VehicleStep& step) {
+  const OcpProblem problem(usv_ocp());
+  return step.problem.value().p.at(problem.param_block(LANDING_USV_PARAM_FIELD_KAPPA).offset);
+}
+
+TEST(with_the_learned_field_the_usv_searches_then_commits_only_where_the_cautious_bound_is_below_the_limit) {
+  // the multirotor's goal above the USV, which stands at its own goal's place: (21) holds there
+  const Goal above = peer_goal(Sender::Uav, 1, {0.0, 0.0, 1.0});
+  for (const auto& [e2, commits] : {std::pair{0.03, false}, std::pair{1e-3, true}}) {
+    Usv usv{"usv_calm_field"};
+    CHECK(usv.controller.on_peer_goal(above) && usv.controller.on_wave_map(field_measured(e2, 0)));
+    UsvState s = usv_start();
+    VehicleStep step = usv.controller.step(s);
+    // until it commits, the search's bound: kappa = -learning.exploration
+    CHECK_NEAR(field_kappa(step), -usv.settings.field_exploration, 1e-12);
+    for (int k = 1; k <= 3; ++k) {
+      s.utime = k * 100000;
+      step = usv.controller.step(s);
+    }
+    std::printf("  E[tilt^2] %.3f measured here (commit below %.4f): landing possible %d, goal %.2f %.2f\n", e2,
+                usv.settings.landing.commit_tilt, step.goal.landing_possible, step.goal.position[0],
+                step.goal.position[1]);
+    CHECK(step.goal.landing_possible == commits);
+    // once committed, the cautious bound: kappa = learning.confidence
+    CHECK_NEAR(field_kappa(step), commits ? usv.config.field.confidence : -usv.settings.field_exploration, 1e-12);
+  }
+}
+
+RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned", "usv_calm_field")

@@ -61,14 +61,21 @@ UsvState usv_sample() {
   return s;
 }
 
-// Three support points and the kernel's six hyperparameters (the sizes are the controller's concern).
+// Three support points and the kernel's six hyperparameters, and a tilt field of two windows (the sizes
+// are the controller's concern).
 WaveMap wave_map_sample() {
   WaveMap m;
   m.utime = kUtime;
+  m.model = WaveMap::Model::field;
   m.support = {10.0, 0.1, 11.7, 10.4, -1e-9, 12.1, 10.8, 0.0, 12.5};
   m.weight = {0.4, -0.2, 1.0 / 3.0};
   m.prior_mean = 0.0;
   m.hyper = {0.5, 20.0, 0.5, 2.0, 5.0000000000000009, 1.0};
+  m.field_support = {3.3, -0.1, 8.25, 1e-310};
+  m.field_weight = {-0.7, 1.0 / 7.0};
+  m.field_prior = -4.2;
+  m.field_hyper = {1.41, 19.5};
+  m.field_factor = {0.9, 0.0, -0.3, 0.95};
   m.n_observations = 3;
   m.fitted_utime = kUtime - 5;
   return m;
@@ -102,9 +109,12 @@ bool same(const WaveMap& a, const WaveMap& b) {
   auto same_vector = [](const std::vector<double>& x, const std::vector<double>& y) {
     return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(double) * x.size()) == 0;
   };
-  return a.utime == b.utime && same_vector(a.support, b.support) && same_vector(a.weight, b.weight) &&
-         same_bits(a.prior_mean, b.prior_mean) && same_vector(a.hyper, b.hyper) &&
-         a.n_observations == b.n_observations && a.fitted_utime == b.fitted_utime;
+  return a.utime == b.utime && a.model == b.model && same_vector(a.support, b.support) &&
+         same_vector(a.weight, b.weight) && same_bits(a.prior_mean, b.prior_mean) && same_vector(a.hyper, b.hyper) &&
+         same_vector(a.field_support, b.field_support) && same_vector(a.field_weight, b.field_weight) &&
+         same_bits(a.field_prior, b.field_prior) && same_vector(a.field_hyper, b.field_hyper) &&
+         same_vector(a.field_factor, b.field_factor) && a.n_observations == b.n_observations &&
+         a.fitted_utime == b.fitted_utime;
 }
 
 bool same(const Goal& a, const Goal& b) {
@@ -140,6 +150,15 @@ std::vector<double*> doubles(landing_msgs::wave_map_t& m) {
   for (double& v : m.weight) out.push_back(&v);
   out.push_back(&m.prior_mean);
   for (double& v : m.hyper) out.push_back(&v);
+  for (auto& point : m.field_support) {
+    for (double& v : point) out.push_back(&v);
+  }
+  for (double& v : m.field_weight) out.push_back(&v);
+  out.push_back(&m.field_prior);
+  for (double& v : m.field_hyper) out.push_back(&v);
+  for (auto& row : m.field_factor) {  // the field's variance: a NaN there is rejected as in its mean
+    for (double& v : row) out.push_back(&v);
+  }
   return out;
 }
 
@@ -223,19 +242,27 @@ TEST(a_nan_or_infinite_field_is_rejected) {
   CHECK(accepted_with_a_non_finite_field(to_lcm(wave_map_sample())) == 0);
 }
 
-TEST(a_wave_map_with_a_hyperparameter_not_positive_or_a_negative_count_is_rejected) {
-  for (std::size_t i = 0; i < wave_map_sample().hyper.size(); ++i) {
-    for (double bad : {0.0, -1e-300, -5.0}) {
-      landing_msgs::wave_map_t msg = to_lcm(wave_map_sample());
-      msg.hyper[i] = bad;
-      const auto checked = from_lcm(msg);
-      CHECK(!checked && checked.reason() == Rejection::field);
+TEST(a_wave_map_with_a_hyperparameter_not_positive_a_negative_count_or_an_unknown_model_is_rejected) {
+  const auto rejected_as_field = [](const landing_msgs::wave_map_t& msg) {
+    const auto checked = from_lcm(msg);
+    return !checked && checked.reason() == Rejection::field;
+  };
+  for (bool field : {false, true}) {
+    const std::size_t n = field ? wave_map_sample().field_hyper.size() : wave_map_sample().hyper.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      for (double bad : {0.0, -1e-300, -5.0}) {
+        landing_msgs::wave_map_t msg = to_lcm(wave_map_sample());
+        (field ? msg.field_hyper : msg.hyper)[i] = bad;
+        CHECK(rejected_as_field(msg));
+      }
     }
   }
   landing_msgs::wave_map_t msg = to_lcm(wave_map_sample());
   msg.n_observations = -1;
-  const auto checked = from_lcm(msg);
-  CHECK(!checked && checked.reason() == Rejection::field);
+  CHECK(rejected_as_field(msg));
+  msg = to_lcm(wave_map_sample());
+  msg.model = 3;
+  CHECK(rejected_as_field(msg));
 }
 
 TEST(a_wave_map_whose_counts_disagree_with_its_arrays_does_not_decode) {
