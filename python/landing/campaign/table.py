@@ -104,6 +104,8 @@ DISTRIBUTIONS = {
     "deck tilt at touchdown (deg)": _touchdown("deck_tilt_deg"),
     "time to land (s)": lambda s: s.get("time_to_land"),
     "USV travel (m)": lambda s: s.get("usv_distance"),
+    "USV travel before the landing latch (m)": lambda s: s.get("exploration"),
+    "learned map: truth within ±2 sigma (-)": lambda s: ((s.get("wave_map") or {}).get("quality") or {}).get("coverage"),
     "uav_mpc solve p99 (ms)": _solve_p99("uav"),
     "usv_mpc solve p99 (ms)": _solve_p99("usv"),
 }
