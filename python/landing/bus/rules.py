@@ -17,8 +17,8 @@ decoded and compared with the goals sent):
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude or frequency, an
                unknown status mode or event kind, a negative sent count in a status, a
-               touchdown event without the contact's metrics, a wave map whose size is not
-               the OCPs' or with a hyperparameter that is not positive
+               touchdown event without the contact's metrics, a wave map of an unknown model,
+               whose size is not the OCPs' or with a hyperparameter that is not positive
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
                and events: older than it, since heartbeats repeat a time; a READY
