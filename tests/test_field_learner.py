@@ -68,7 +68,7 @@ def test_the_map_is_positive_at_every_query(sailed):
     queries = np.vstack([rng.uniform(-1e3, 1e3, (500, 2)), rng.uniform(-5.0, 35.0, (500, 2))])
     for _, estimate in sailed:
         for kappa in (-3.0, 0.0, 1.0, 3.0):
-            assert (estimate.upper(queries, kappa) > 0).all() and np.isfinite(estimate.upper(queries, kappa)).all()
+            assert (estimate.bound(queries, kappa) > 0).all() and np.isfinite(estimate.bound(queries, kappa)).all()
 
 
 def test_the_ocps_expression_is_the_gaussian_process_posterior(sailed):

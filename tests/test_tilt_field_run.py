@@ -56,7 +56,7 @@ def test_the_usv_reports_landing_possible_only_where_the_cautious_bound_commits(
         j = np.searchsorted(map_times, t, side="right") - 1  # the newest map the USV had
         k = np.searchsorted(usv.t, t, side="right") - 1
         here = world_xy(usv["eta"][k, 0], usv["eta"][k, 1])
-        assert j >= 0 and from_message(maps[j]).upper([here], kappa)[0] <= commit * (1 + 1e-9), t
+        assert j >= 0 and from_message(maps[j]).bound([here], kappa)[0] <= commit * (1 + 1e-9), t
     # and none before the map had any window
     first_window = next(m.utime for m in maps if m.n_observations > 0) * logs.SECONDS_PER_US
     assert goals.t[possible[0]] > first_window

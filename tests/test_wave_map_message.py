@@ -106,7 +106,7 @@ def test_the_message_carries_the_tilt_field_exactly(tilt_field):
         np.testing.assert_array_equal(getattr(back, name), getattr(tilt_field, name))
     assert (back.prior, back.n_windows, back.fitted_at) == (tilt_field.prior, 5, tilt_field.fitted_at)
     points = np.array([[7.0, 0.0], [40.0, 3.0]])
-    np.testing.assert_array_equal(back.upper(points, 1.0), tilt_field.upper(points, 1.0))
+    np.testing.assert_array_equal(back.bound(points, 1.0), tilt_field.bound(points, 1.0))
     assert gate_at(30_000_000).accept(CHANNEL, msg.encode()) is not None
 
 

@@ -105,10 +105,10 @@ class FieldEstimate:
         mu, sigma = LOG_MEAN_AND_STD(xy[:, 0][None], xy[:, 1][None], self.pack())
         return np.asarray(mu).reshape(-1), np.asarray(sigma).reshape(-1)
 
-    def upper(self, xy, confidence: float) -> np.ndarray:
-        """exp(mu + confidence sigma) (rad^2) at each row (x, y) of xy."""
+    def bound(self, xy, kappa: float) -> np.ndarray:
+        """exp(mu + kappa sigma) (rad^2) at each row (x, y) of xy (`bound`)."""
         mu, sigma = self.log_mean_and_std(xy)
-        return np.exp(mu + confidence * sigma)
+        return np.exp(mu + kappa * sigma)
 
 
 def _log_mean_and_std_function() -> ca.Function:
