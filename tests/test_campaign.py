@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from landing.campaign import spec as campaign_spec
+from landing.campaign import report, spec as campaign_spec
 from landing.campaign.table import wilson
 from landing.paths import REPO_ROOT
 
@@ -122,6 +122,13 @@ def test_the_wilson_interval_is_scipys():
     for k, n in ((0, 1), (0, 20), (7, 20), (19, 20), (20, 20), (50, 500)):
         ci = stats.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
         assert wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+
+
+def test_the_success_rate_figure_draws_a_cell_that_always_landed(tmp_path):
+    """40 of 40: the Wilson interval's upper end rounds to just below the rate."""
+    cells = {f"cell {k}": {"runs": 40, "landed": k, "rate": k / 40, "interval": wilson(k, 40)} for k in (40, 39, 0)}
+    report.success_rate_figure(cells, tmp_path / "rate.png")
+    assert (tmp_path / "rate.png").stat().st_size > 0
 
 
 def _rows(out: Path) -> list[dict]:

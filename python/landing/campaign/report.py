@@ -27,7 +27,8 @@ def success_rate_figure(cells: dict, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 0.5 * len(names) + 1.5))
     y = np.arange(len(names))
     ax.barh(y, rate, color="tab:green", alpha=0.7)
-    ax.errorbar(rate, y, xerr=[rate - low, high - rate], fmt="none", ecolor="k", capsize=4)
+    # the Wilson interval of k = n ends at the rate itself, up to rounding either side of it
+    ax.errorbar(rate, y, xerr=np.clip([rate - low, high - rate], 0, None), fmt="none", ecolor="k", capsize=4)
     for i, c in enumerate(names):
         ax.annotate(f"{cells[c]['landed']}/{cells[c]['runs']}", (1.01, i), va="center", fontsize=8,
                     xycoords=("axes fraction", "data"))
