@@ -211,6 +211,18 @@ def test_a_controller_that_dies_ends_the_run_naming_it(tmp_path):
     no_process_left(tmp_path)
 
 
+def test_a_launcher_killed_outright_takes_its_children_with_it(tmp_path):
+    """SIGKILL reaches no handler of the launcher's: its children go because their parent did."""
+    proc = landing_run(tmp_path, *LONG_RUN)
+    wait_for_child(tmp_path, "landing.sim")
+    proc.kill()
+    proc.wait()
+    deadline = time.monotonic() + 10.0
+    while subprocess.run(["pgrep", "-f", str(tmp_path)], capture_output=True).returncode == 0:
+        assert time.monotonic() < deadline, "a child outlived its killed launcher"
+        time.sleep(0.1)
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_stop_signal_stops_every_child_and_keeps_a_readable_log(tmp_path, sig):
     proc = landing_run(tmp_path, *LONG_RUN)

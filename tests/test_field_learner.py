@@ -78,7 +78,7 @@ def test_the_ocps_expression_is_the_gaussian_process_posterior(sailed):
     windows = list(learner.windows)
     points = np.array([(w.x, w.y, w.t) for w in windows])
     y = np.array([w.log_mean for w in windows])
-    noise = max(np.mean([w.noise_var for w in windows]), field_learner.NOISE_FLOOR**2)
+    noise = learner.noise**2
     s, length = estimate.hyper
 
     def k(a, b):

@@ -173,10 +173,6 @@ CASES = {
     "usv_calm_field_committed": dataclasses.replace(
         USV_HELD, params={**USV.params, **LEARNED_FIELD}, samples=[(0.0, 4e6)],
         sample_group="tilt_learned_field_period_mean"),
-    # J_M^tilt with the learned tilt field: its bound at the USV goal, the same at every t_j.
-    "uav_tilt_field": dataclasses.replace(
-        UAV, params={**UAV.params, **LEARNED_FIELD}, cold_goal=[20.0, 0.0, 1.0],
-        samples=[(0.1 * k, 1e4) for k in range(1, N + 1)], sample_group="tilt_learned_field"),
     # Calm on the real sea as the controller has it: one term, the hull's expected squared tilt.
     "usv_calm_sea": dataclasses.replace(USV_HELD, samples=[(0.0, 1e5)], sample_group="tilt_known_sea_period_mean"),
     # J_M^tilt on the real sea.

@@ -85,7 +85,8 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   solver_.check_inertia_against_mumps(settings.check_inertia);
   tilt_at_times_ = tilt_group(false);
   tilt_period_mean_ = tilt_group(true);
-  if (settings.wave_map != WaveMapKind::none && tilt_at_times_ < 0) {
+  // the tilt field has no phase to time a landing by: a vehicle's OCP may give J_M^tilt no term with it
+  if (settings.wave_map != WaveMapKind::none && tilt_at_times_ < 0 && !learned_field()) {
     throw std::invalid_argument(std::string(ocp.vehicle) + " OCP has no tilt term for wave_map " +
                                 to_string(settings.wave_map));
   }

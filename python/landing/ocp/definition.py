@@ -228,11 +228,12 @@ def symbols(nx: int, nu: int, ngoal: int, params: tuple[ParamBlock, ...], stage_
 
 
 def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX, blocks: dict[str, ca.SX],
-               weight: ca.SX | None = None) -> tuple[tuple[TiltGroup, ca.Function], ...]:
+               weight: ca.SX | None = None, timed: bool = False) -> tuple[tuple[TiltGroup, ca.Function], ...]:
     """The tilt terms of every wave map: f_W at (x, y), times `weight` if given.
 
     The one place where a wave map's f_W enters the OCPs: a new map is one more entry here
-    (and its name among the scenario's wave_map choices).
+    (and its name among the scenario's wave_map choices). A `timed` term is there to time the
+    landing (J_M^tilt): the tilt field, which has no phase to time it by, gives it none.
     """
     on_sea = expected_sea_tilt(x, blocks["sea"])  # the same at any t: its own period mean
     tilt_field = learned_tilt_upper(x, y, blocks)  # likewise
@@ -245,6 +246,8 @@ def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX
         TiltGroup("learned", learning="field"): tilt_field,
         TiltGroup("learned", period_mean=True, learning="field"): tilt_field,
     }
+    if timed:
+        f_w = {key: f for key, f in f_w.items() if key.learning != "field"}
     return tuple((key, ca.Function(f"{vehicle}_{key.name}", [goal, p, t], [f if weight is None else weight * f]))
                  for key, f in f_w.items())
 

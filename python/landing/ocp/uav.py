@@ -114,7 +114,7 @@ def definition() -> OcpDefinition:
                              [tracking(x), ca.vertcat(x[2] - goal[2], flare(x, blocks["horizon_time"]))]),
         goal=ca.Function("uav_goal", [goal, p], [ca.dot(W, e_coop**2), e_gz + blocks["floor"]]),
         # f_W at the USV goal, weighted by the landing function (24)-(25)
-        tilt=tilt_terms("uav", goal, p, t, peer[0], peer[1], blocks, landing_weight),
+        tilt=tilt_terms("uav", goal, p, t, peer[0], peer[1], blocks, landing_weight, timed=True),
         state_names=multirotor.STATE_NAMES,
         input_names=multirotor.INPUT_NAMES,
         plant_state_indices=tuple(range(multirotor.NX)),

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import ctypes
 import json
 import os
 import random
@@ -80,6 +81,15 @@ def _logger_priority() -> list[str]:
     return prefix if permitted else []
 
 
+_PR_SET_PDEATHSIG = 1  # prctl(2)
+
+
+def _die_with_parent() -> None:
+    """In a child before it execs: SIGTERM when this launcher dies, however it dies (a SIGKILL too,
+    which no handler here sees), so that no logger or controller outlives its run's launcher."""
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
 class Children:
     """The run's processes, each in its own session, with its output in the run folder."""
 
@@ -94,7 +104,8 @@ class Children:
         self._files.append(log)
         self.argv[name] = (argv, env)
         self.procs[name] = subprocess.Popen(
-            argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, env={**os.environ, **(env or {})}
+            argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, env={**os.environ, **(env or {})},
+            preexec_fn=_die_with_parent
         )
 
     def restart(self, name: str) -> None:

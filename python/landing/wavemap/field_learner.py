@@ -2,22 +2,22 @@
 
 Windows. The USV's tilt observations phi^2 (one per USV state) are averaged over windows of
 `window` s: each window is one observation of log E[phi^2] at the window's mean position and
-middle time. Its noise is the sampling error of that mean, by batch means: the variance of the
-means of BATCHES consecutive parts of the window over BATCHES, taken to log space by the delta
-method (var(log m) = var(m) / m^2). In log space that error hardly depends on how rough the water
-is (it is the relative error of a mean of squared tilts), so every window takes the mean of all
-the windows' estimates, which a few batches alone would give by chance too small, and never less
-than NOISE_FLOOR. And the field is positive whatever the fit.
+middle time. In log space its error is the relative error of a mean of squared tilts, which hardly
+depends on how rough the water is: one noise std for every window, fitted with the rest. (The
+error is not what the scatter within a window says: on a sea the hull's tilt comes in wave groups
+longer than a few periods, so a window's parts rise and fall together.) The field is positive
+whatever the fit.
 
-The Gaussian process. On the logs y_i, with the windows' own noise variances:
+The Gaussian process. On the logs y_i:
 
-    k(a, b) = s^2 exp(-|a - b|^2 / (2 l^2)) exp(-(t_a - t_b)^2 / (2 memory^2))
+    k(a, b) = s^2 exp(-|a - b|^2 / (2 l^2)) exp(-(t_a - t_b)^2 / (2 memory^2))   (+ noise^2 if a = b)
 
 the prior mean at its generalised-least-squares estimate (the mean level of the water measured:
-water never measured looks like it, give or take the prior's s), s and l at the largest marginal
-likelihood on a grid within HYPER_GRID (a grid: two variables, no local search to get stuck, and
-the same answer on any machine). `memory` (s) is how long the field stays what it was measured to
-be.
+water never measured looks like it, give or take the prior's s), s, l and the noise at the largest
+marginal likelihood on a grid within HYPER_GRID (a grid: no local search to get stuck, and the
+same answer on any machine). s is at least S_MIN: a field that a few windows show flat may still
+differ where the USV has not been, and the search needs that doubt to go and look. `memory` (s) is
+how long the field stays what it was measured to be.
 """
 from __future__ import annotations
 
@@ -30,37 +30,36 @@ import numpy as np
 from landing.wavemap.field import SUPPORT_POINTS, FieldEstimate
 
 M = SUPPORT_POINTS
-BATCHES = 5  # parts of a window whose means give its sampling error
-NOISE_FLOOR = 0.1  # the smallest std of a window's log mean (-)
 MIN_VALUE = 1e-8  # rad^2: a window's mean phi^2 is at least this (its log is finite)
-DEFAULT_HYPER = (1.0, 20.0)  # s (-), l (m) until enough windows for a fit
+S_MIN = 0.5  # the least prior std of the log field (-): water elsewhere may differ by a factor 1.6
+# s (-), l (m) and the windows' noise std (-) until enough windows for a fit: a window of a few
+# wave periods errs by some 50 % on a sea
+DEFAULT_HYPER = (1.0, 20.0)
+DEFAULT_NOISE = 0.5
 MIN_FIT_WINDOWS = 4
-HYPER_GRID = (np.geomspace(0.1, 3.0, 10), np.geomspace(5.0, 100.0, 12))  # s (-), l (m)
+HYPER_GRID = (np.geomspace(S_MIN, 3.0, 8), np.geomspace(5.0, 100.0, 10), np.geomspace(0.2, 1.2, 6))
 EMPTY_PRIOR = 0.0  # log rad^2: 1 rad^2, rougher than any sea, so that no landing is committed before data
 
 
 @dataclass(frozen=True)
 class Window:
-    """One window's observation of log E[phi^2]: where, when, its value and its noise variance."""
+    """One window's observation of log E[phi^2]: where, when and its value."""
 
     x: float
     y: float
     t: float
     log_mean: float
-    noise_var: float
 
 
 def window_observation(samples: np.ndarray) -> Window:
     """The window of `samples` (rows x m, y m, t s, phi^2 rad^2)."""
     x, y, t, phi2 = samples.T
-    mean = max(float(phi2.mean()), MIN_VALUE)
-    parts = np.array_split(phi2, BATCHES)
-    sampling_var = float(np.var([p.mean() for p in parts], ddof=1)) / BATCHES if len(phi2) >= BATCHES else math.inf
-    return Window(float(x.mean()), float(y.mean()), 0.5 * float(t[0] + t[-1]), math.log(mean), sampling_var / mean**2)
+    return Window(float(x.mean()), float(y.mean()), 0.5 * float(t[0] + t[-1]), math.log(max(float(phi2.mean()),
+                                                                                              MIN_VALUE)))
 
 
 def _covariance(a: np.ndarray, b: np.ndarray, s: float, length: float, memory: float) -> np.ndarray:
-    """k between the rows (x, y, t) of a and of b."""
+    """k between the rows (x, y, t) of a and of b, without the noise."""
     r2 = (a[:, None, 0] - b[None, :, 0]) ** 2 + (a[:, None, 1] - b[None, :, 1]) ** 2
     dt2 = (a[:, None, 2] - b[None, :, 2]) ** 2
     return s**2 * np.exp(-r2 / (2 * length**2) - dt2 / (2 * memory**2))
@@ -69,14 +68,15 @@ def _covariance(a: np.ndarray, b: np.ndarray, s: float, length: float, memory: f
 @dataclass(frozen=True)
 class _Posterior:
     prior: float
-    alpha: np.ndarray  # (K + N)^-1 (y - prior)
-    lower: np.ndarray  # chol(K + N)
+    alpha: np.ndarray  # (K + noise^2 I)^-1 (y - prior)
+    lower: np.ndarray  # chol(K + noise^2 I)
     nlml: float
 
 
-def _posterior(points: np.ndarray, y: np.ndarray, noise_var: np.ndarray, hyper, memory: float) -> _Posterior:
+def _posterior(points: np.ndarray, y: np.ndarray, s: float, length: float, noise: float,
+               memory: float) -> _Posterior:
     """The GP's posterior with the prior mean at its GLS estimate, and its negative log marginal likelihood."""
-    gram = _covariance(points, points, *hyper, memory) + np.diag(noise_var)
+    gram = _covariance(points, points, s, length, memory) + noise**2 * np.eye(len(y))
     lower = np.linalg.cholesky(gram)
     solve = lambda v: np.linalg.solve(lower.T, np.linalg.solve(lower, v))  # noqa: E731
     ones = np.ones(len(y))
@@ -100,6 +100,7 @@ class FieldLearner:
         self.windows: deque[Window] = deque(maxlen=M)
         self._samples: list[tuple[float, float, float, float]] = []
         self.hyper = np.array(DEFAULT_HYPER)
+        self.noise = DEFAULT_NOISE
         self.fitted_at = 0.0
         self._estimate = FieldEstimate.empty(EMPTY_PRIOR, self.hyper)
         self._stale = False
@@ -117,14 +118,15 @@ class FieldLearner:
         self._stale = True
         return True
 
-    def _fit(self, points, y, noise_var) -> None:
+    def _fit(self, points, y) -> None:
         best = None
         for s in HYPER_GRID[0]:
             for length in HYPER_GRID[1]:
-                nlml = _posterior(points, y, noise_var, (s, length), self.memory).nlml
-                if best is None or nlml < best[0]:
-                    best = (nlml, s, length)
-        self.hyper = np.array(best[1:])
+                for noise in HYPER_GRID[2]:
+                    nlml = _posterior(points, y, s, length, noise, self.memory).nlml
+                    if best is None or nlml < best[0]:
+                        best = (nlml, s, length, noise)
+        self.hyper, self.noise = np.array(best[1:3]), float(best[3])
 
     def estimate(self, t: float) -> FieldEstimate:
         """The field at simulation time t (s), as the OCPs take it."""
@@ -133,14 +135,11 @@ class FieldLearner:
         if self._stale:
             points = np.array([(w.x, w.y, w.t) for w in self.windows])
             y = np.array([w.log_mean for w in self.windows])
-            pooled = max(float(np.mean([w.noise_var for w in self.windows if math.isfinite(w.noise_var)] or [1.0])),
-                         NOISE_FLOOR**2)
-            noise_var = np.full(len(self.windows), pooled)
             if len(self.windows) >= MIN_FIT_WINDOWS:
-                self._fit(points, y, noise_var)
+                self._fit(points, y)
                 self.fitted_at = float(t)
             self._points = points
-            self._posterior = _posterior(points, y, noise_var, self.hyper, self.memory)
+            self._posterior = _posterior(points, y, *self.hyper, self.noise, self.memory)
             self._stale = False
         return self._at(t)
 
