@@ -93,7 +93,7 @@ VehicleStep UsvController::step(const UsvState& state) {
     const double mu = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_MEAN, {position.x, position.y}, t);
     const double sigma = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_STD, {position.x, position.y}, t);
     calm_here = std::exp(mu + settings_.controller.field.confidence * sigma) <= settings_.landing.commit_tilt;
-    mpc_.set_field_kappa(committed_ ? settings_.controller.field.confidence : -settings_.field_exploration);
+    mpc_.set_field_kappa(calm_here ? settings_.controller.field.confidence : -settings_.field_exploration);
   }
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
@@ -119,7 +119,6 @@ VehicleStep UsvController::step(const UsvState& state) {
   // (21) with the USV's world position, and with the learned tilt field only where it commits
   step.goal.landing_possible =
       calm_here && usv_landing_possible(position.x, position.y, goal[0], goal[1], settings_.landing.eps1);
-  committed_ = committed_ || step.goal.landing_possible;
   step.status.tilt_active = settings_.strategy != UsvStrategy::cooperative;
   return step;
 }

@@ -14,10 +14,11 @@
 //
 // With the learned tilt field, Calm and Ride the Wave search, then commit. Until it commits, its tilt
 // term takes the field's optimistic bound exp(mu - kappa_e sigma) (learning.exploration):
-// water not measured may be calmer, so it goes to look. It reports landing possible
-// only where the cautious bound exp(mu + kappa sigma) (learning.confidence) at the
-// USV is at most landing.commit_tilt; from the first such report on it has committed,
-// and its tilt term takes the cautious bound, which holds it on the water it measured.
+// water not measured may be calmer, so it goes to look. It commits while the cautious bound
+// exp(mu + kappa sigma) (learning.confidence) where the USV is is at most landing.commit_tilt:
+// then its tilt term takes the cautious bound, which holds it on the water it measured, and it
+// reports landing possible where (21) holds. A map that comes to find that water rougher sends
+// it searching again.
 #pragma once
 
 #include <deque>
@@ -63,7 +64,6 @@ class UsvController {
   MpcController mpc_;
   UsvSettings settings_;
   std::deque<std::pair<int64_t, double>> deck_heights_;  // (utime, deck height above still water) in the window
-  bool committed_ = false;  // with the learned tilt field: it has reported landing possible
 };
 
 }  // namespace landing

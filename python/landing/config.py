@@ -180,6 +180,9 @@ SCHEMA: dict[str, Any] = {
                     0.5, 600),
         "field_memory": F("s", "field: the kernel's time scale, how long the field stays what it was measured to be",
                           1, 1e6),
+        "field_settle": F("s", "field: the tilt of the run's first seconds is left out: the simulator starts the "
+                          "hull at rest on a moving sea, and its motion takes a few of its natural periods to "
+                          "settle", 0, 600),
         "confidence": F("-", "field: kappa of the upper confidence bound exp(mu + kappa sigma) of E[tilt^2] that the "
                         "landing decision takes, and the tilt terms once the USV has committed to a landing (the "
                         "multirotor's always): caution (0: the posterior median)", 0, 10),

@@ -565,19 +565,18 @@ TEST(with_the_learned_field_the_usv_searches_then_commits_only_where_the_cautiou
     Usv usv{"usv_calm_field"};
     CHECK(usv.controller.on_peer_goal(above) && usv.controller.on_wave_map(field_measured(e2, 0)));
     UsvState s = usv_start();
-    VehicleStep step = usv.controller.step(s);
-    // until it commits, the search's bound: kappa = -learning.exploration
-    CHECK_NEAR(field_kappa(step), -usv.settings.field_exploration, 1e-12);
-    for (int k = 1; k <= 3; ++k) {
+    VehicleStep step;
+    for (int k = 0; k <= 3; ++k) {
       s.utime = k * 100000;
       step = usv.controller.step(s);
+      // committed in calm enough water: the cautious bound, kappa = learning.confidence; else the
+      // search's, kappa = -learning.exploration
+      CHECK_NEAR(field_kappa(step), commits ? usv.config.field.confidence : -usv.settings.field_exploration, 1e-12);
     }
     std::printf("  E[tilt^2] %.3f measured here (commit below %.4f): landing possible %d, goal %.2f %.2f\n", e2,
                 usv.settings.landing.commit_tilt, step.goal.landing_possible, step.goal.position[0],
                 step.goal.position[1]);
     CHECK(step.goal.landing_possible == commits);
-    // once committed, the cautious bound: kappa = learning.confidence
-    CHECK_NEAR(field_kappa(step), commits ? usv.config.field.confidence : -usv.settings.field_exploration, 1e-12);
   }
 }
 

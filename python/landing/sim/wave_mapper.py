@@ -23,7 +23,7 @@ from landing.wavemap import field_learner, gp
 def learner(learning: dict) -> gp.WaveMapLearner | field_learner.FieldLearner:
     """The learner of `learning.model`, from the scenario's [learning]."""
     if learning["model"] == "field":
-        return field_learner.FieldLearner(learning["window"], learning["field_memory"])
+        return field_learner.FieldLearner(learning["window"], learning["field_memory"], learning["field_settle"])
     return gp.WaveMapLearner(learning["observation_interval"], learning["refit_interval"],
                              tuple(learning["period_bounds"]), recent=learning["recent_observations"],
                              spacing=learning["memory_spacing"], fit_budget=learning["fit_budget"])

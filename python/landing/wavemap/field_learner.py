@@ -31,13 +31,16 @@ from landing.wavemap.field import SUPPORT_POINTS, FieldEstimate
 
 M = SUPPORT_POINTS
 MIN_VALUE = 1e-8  # rad^2: a window's mean phi^2 is at least this (its log is finite)
-S_MIN = 0.5  # the least prior std of the log field (-): water elsewhere may differ by a factor 1.6
+S_MIN = 1.0  # the least prior std of the log field (-): water elsewhere may differ by a factor e
 # s (-), l (m) and the windows' noise std (-) until enough windows for a fit: a window of a few
 # wave periods errs by some 50 % on a sea
 DEFAULT_HYPER = (1.0, 20.0)
 DEFAULT_NOISE = 0.5
-MIN_FIT_WINDOWS = 4
-HYPER_GRID = (np.geomspace(S_MIN, 3.0, 8), np.geomspace(5.0, 100.0, 10), np.geomspace(0.2, 1.2, 6))
+MIN_FIT_WINDOWS = 5
+# the noise at least 0.35: a handful of windows can agree by chance
+# l at most 40 m: a sea's calm water is a lee tens of metres wide, and a longer l slows a search to
+# a crawl (sigma grows as slowly away from the data)
+HYPER_GRID = (np.geomspace(S_MIN, 3.0, 8), np.geomspace(5.0, 40.0, 8), np.geomspace(0.35, 1.2, 6))
 EMPTY_PRIOR = 0.0  # log rad^2: 1 rad^2, rougher than any sea, so that no landing is committed before data
 
 
@@ -89,14 +92,15 @@ def _posterior(points: np.ndarray, y: np.ndarray, s: float, length: float, noise
 class FieldLearner:
     """Windows of the USV's tilt and the field fitted to them (see the module docstring).
 
-    window: s per window; memory: s, the kernel's time scale. The newest SUPPORT_POINTS windows
-    are kept."""
+    window: s per window; memory: s, the kernel's time scale; settle: s from the start in which
+    nothing is measured. The newest SUPPORT_POINTS windows are kept."""
 
-    def __init__(self, window: float, memory: float):
-        if window <= 0 or memory <= 0:
-            raise ValueError(f"window and memory must be > 0, got {window}, {memory}")
+    def __init__(self, window: float, memory: float, settle: float = 0.0):
+        if window <= 0 or memory <= 0 or settle < 0:
+            raise ValueError(f"window and memory must be > 0 and settle >= 0, got {window}, {memory}, {settle}")
         self.window = float(window)
         self.memory = float(memory)
+        self.settle = float(settle)
         self.windows: deque[Window] = deque(maxlen=M)
         self._samples: list[tuple[float, float, float, float]] = []
         self.hyper = np.array(DEFAULT_HYPER)
@@ -110,6 +114,8 @@ class FieldLearner:
         ValueError on a non-finite input."""
         if not all(math.isfinite(v) for v in (x, y, t, phi2)):
             raise ValueError(f"non-finite observation {(x, y, t, phi2)}")
+        if t < self.settle:
+            return False
         self._samples.append((float(x), float(y), float(t), float(phi2)))
         if t - self._samples[0][2] < self.window:
             return False
