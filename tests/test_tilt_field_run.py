@@ -1,5 +1,6 @@
 """Calm with the learned tilt field on the real sea, through the real processes: it searches, commits
-where its map is confident that the deck stays within the tilt limit, and lands."""
+where its map is confident that the deck stays within the tilt limit (after its search time, where
+the map's median says so), and lands."""
 from __future__ import annotations
 
 import numpy as np
@@ -46,7 +47,6 @@ def test_the_usv_reports_landing_possible_only_where_the_cautious_bound_commits(
     s, log, _ = run
     cfg = RUN.resolved()
     commit = next(r for r in settings.table("usv") if r.key == "landing.commit_tilt").value(cfg)
-    kappa = cfg["learning"]["confidence"]
     goals, usv, maps = log["USV_GOAL"], log["USV_STATE"], log.messages("WAVE_MAP")
     map_times = np.array([m.utime for m in maps]) * logs.SECONDS_PER_US
     possible = np.flatnonzero(goals["landing_possible"])
@@ -56,6 +56,7 @@ def test_the_usv_reports_landing_possible_only_where_the_cautious_bound_commits(
         j = np.searchsorted(map_times, t, side="right") - 1  # the newest map the USV had
         k = np.searchsorted(usv.t, t, side="right") - 1
         here = world_xy(usv["eta"][k, 0], usv["eta"][k, 1])
+        kappa = cfg["learning"]["confidence"] if t < cfg["learning"]["search_time"] else 0.0  # the median after
         assert j >= 0 and from_message(maps[j]).bound([here], kappa)[0] <= commit * (1 + 1e-9), t
     # and none before the map had any window
     first_window = next(m.utime for m in maps if m.n_observations > 0) * logs.SECONDS_PER_US

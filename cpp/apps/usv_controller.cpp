@@ -86,14 +86,18 @@ VehicleStep UsvController::step(const UsvState& state) {
   const std::vector<double> x = reduced_state(state);
   const WorldXy position = world_xy(state.eta[0], state.eta[1]);
   const double t = state.utime * kSecondsPerMicro;
-  // With the learned tilt field: whether the cautious bound at the USV commits a landing (the
-  // Cooperative strategy is blind to the waves, and so to the map)
+  // With the learned tilt field: whether the cautious bound at the USV commits a landing, or once
+  // the search time is over the median (the Cooperative strategy is blind to the waves, and so to
+  // the map)
   bool calm_here = true;
   if (mpc_.learned_field() && settings_.strategy != UsvStrategy::cooperative) {
     const double mu = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_MEAN, {position.x, position.y}, t);
     const double sigma = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_STD, {position.x, position.y}, t);
-    calm_here = std::exp(mu + settings_.controller.field.confidence * sigma) <= settings_.landing.commit_tilt;
-    mpc_.set_field_kappa(calm_here ? settings_.controller.field.confidence : -settings_.field_exploration);
+    const bool searching = t < settings_.field_search_time;
+    const double confidence = searching ? settings_.controller.field.confidence : 0.0;
+    calm_here = std::exp(mu + confidence * sigma) <= settings_.landing.commit_tilt;
+    const bool cautious = calm_here || !searching;
+    mpc_.set_field_kappa(cautious ? settings_.controller.field.confidence : -settings_.field_exploration);
   }
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;

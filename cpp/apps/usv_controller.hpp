@@ -18,7 +18,9 @@
 // exp(mu + kappa sigma) (learning.confidence) where the USV is is at most landing.commit_tilt:
 // then its tilt term takes the cautious bound, which holds it on the water it measured, and it
 // reports landing possible where (21) holds. A map that comes to find that water rougher sends
-// it searching again.
+// it searching again. A search has learning.search_time: from then on the tilt term takes the
+// cautious bound, which holds the USV on water it measured, and it commits where the map's median
+// is at most landing.commit_tilt, so that a run that found no water calm for sure still lands.
 #pragma once
 
 #include <deque>

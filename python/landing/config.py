@@ -189,6 +189,9 @@ SCHEMA: dict[str, Any] = {
         "exploration": F("-", "field: kappa_e of the bound exp(mu - kappa_e sigma) that the USV's Calm cost takes "
                          "until it commits to a landing: water not measured may be calmer, so it goes to look "
                          "(0: the posterior median)", 0, 10),
+        "search_time": F("s", "field: how long the USV may search (simulated time from the run's start); from then on "
+                         "its Calm cost takes the cautious bound, which holds it on water it measured, and it "
+                         "commits where the map's median allows a landing", 0, 3600),
         "commit_risk": F("-", "field: the USV reports landing possible (21) only where the map's upper bound puts the "
                          "chance that the deck's tilt at an instant exceeds touchdown.max_deck_tilt at most this",
                          0, 1, lo_open=True),

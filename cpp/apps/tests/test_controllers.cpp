@@ -2,6 +2,7 @@
 // params files: first step, reaction to the peer goal, (21), rejected files.
 #include <array>
 #include <string>
+#include <tuple>
 
 #include "IpReturnCodes.hpp"
 #include "controller_fixtures.hpp"
@@ -577,6 +578,33 @@ TEST(with_the_learned_field_the_usv_searches_then_commits_only_where_the_cautiou
                 usv.settings.landing.commit_tilt, step.goal.landing_possible, step.goal.position[0],
                 step.goal.position[1]);
     CHECK(step.goal.landing_possible == commits);
+  }
+}
+
+TEST(once_its_search_time_is_over_the_usv_commits_on_the_median_and_stays_on_water_it_measured) {
+  const Goal above = peer_goal(Sender::Uav, 1, {0.0, 0.0, 1.0});
+  Usv probe{"usv_calm_field"};
+  const double limit = probe.settings.landing.commit_tilt;
+  const int64_t over = static_cast<int64_t>(probe.settings.field_search_time * 1e6);
+  // measured just under the limit: its cautious bound (sigma 0.1 here, kappa 2) is over it, its median not
+  const double near_limit = 0.95 * limit;
+  CHECK(near_limit * std::exp(2 * 0.1) > limit);
+  for (const auto& [e2, utime, commits] : {std::tuple{near_limit, int64_t{0}, false}, std::tuple{near_limit, over, true},
+                                           std::tuple{3 * limit, over, false}}) {
+    Usv usv{"usv_calm_field"};
+    CHECK(usv.controller.on_peer_goal(above) && usv.controller.on_wave_map(field_measured(e2, 0)));
+    UsvState s = usv_start();
+    VehicleStep step;
+    for (int k = 0; k <= 3; ++k) {
+      s.utime = utime + k * 100000;
+      step = usv.controller.step(s);
+    }
+    const bool searching = utime < over;
+    std::printf("  E[tilt^2] %.4f at %.1f s (limit %.4f): landing possible %d, kappa %.1f\n", e2, 1e-6 * utime, limit,
+                step.goal.landing_possible, field_kappa(step));
+    CHECK(step.goal.landing_possible == commits);
+    // after the search the cautious bound, whether it commits or not: water it measured
+    CHECK_NEAR(field_kappa(step), searching ? -usv.settings.field_exploration : usv.config.field.confidence, 1e-12);
   }
 }
 

@@ -102,6 +102,9 @@ def main(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     distinct = len({p.key for p in planned})
     print(f"landing campaign: {spec.name}: {len(planned)} runs ({distinct} distinct) into {out}", file=sys.stderr)
+    command = f"landing campaign {args.spec}" + (f" --scheduler {args.scheduler}" if args.scheduler else
+                                                 f" --workers {args.workers}")
+    stamp = provenance.stamp(command)  # the code the runs are made of: an edit while they run is not theirs
     start = time.monotonic()
     with engine.client(args.workers, args.scheduler) as client:
         workers = len(client.scheduler_info()["workers"])
@@ -113,9 +116,6 @@ def main(args: argparse.Namespace) -> int:
             progress.close()
     reused = len({r.planned.key for r in records if r.reused})
     throughput = {"wall_s": time.monotonic() - start, "workers": workers, "ran": distinct - reused, "reused": reused}
-    command = f"landing campaign {args.spec}" + (f" --scheduler {args.scheduler}" if args.scheduler else
-                                                 f" --workers {args.workers}")
-    stamp = provenance.stamp(command)
     (out / MEASURED).write_text(json.dumps({"stamp": stamp, "throughput": throughput}, indent=2) + "\n")
     return tabulate(spec, planned, records, out, stamp, throughput)
 

@@ -257,6 +257,7 @@ USV = VehicleTable(controller=(
     derived("landing.commit_tilt", "number", "rad^2", "touchdown.max_deck_tilt, learning.commit_risk",
             field_commit_tilt, lo=0, lo_open=True),
     scenario("field_exploration", "learning.exploration"),
+    scenario("field_search_time", "learning.search_time"),
     scenario("strategy", "usv.strategy", enum="UsvStrategy"),
     scenario("tilt.lambda_s", "usv.lambda_s"),
     derived("tilt.period", "number", "s", "wave", lambda cfg: wave.wave_map_period(wave.params(cfg)), lo=0,
