@@ -260,9 +260,9 @@ DECK_FORECAST = {
 
 # experiment -> the figures its page shows: (file, caption); `landing experiments --docs` copies them
 PAGE_FIGURES: dict[str, tuple[tuple[str, str], ...]] = {
-    "sea": (("sea_wave_map.png", "The learned tilt map of the first Calm, learned run (its envelope, what Calm "
-             "minimises, and its value at that time, along y = 0) against the hull's true expected squared tilt "
-             "on the sea, at a quarter, half and the whole of the run"),),
+    "sea": (("sea_wave_map.png", "The learned tilt field of the first Calm, learned run along y = 0 (its median "
+             "exp(mu) and its ±2 sigma band, with the windows it rests on) against the hull's true expected squared "
+             "tilt on the sea, at a quarter, half and the whole of the run"),),
 }
 
 # experiment -> (title, what its table shows, the table from its rows)
