@@ -85,7 +85,8 @@ def test_the_product_of_scenarios_grid_cases_and_seeds(tmp_path):
     runs = campaign_spec.load(_spec(tmp_path, text)).runs("code")
     assert len(runs) == 2 * 2 * 2 * 2 and len({r.key for r in runs}) == 16
     assert runs[0].cell == "cooperative | touchdown.max_deck_tilt=0.01 | ideal link"
-    assert runs[0].label == "ideal link | seed 1"
+    assert runs[0].label == "ideal link | cooperative | touchdown.max_deck_tilt=0.01 | seed 1"
+    assert len({r.label for r in runs}) == len(runs)  # each run named once
     assert runs[0].overrides[-2:] == ("touchdown.max_deck_tilt=0.01", "sim.seed=1")
     assert runs[3].overrides[-2:] == ("touchdown.max_deck_tilt=90.0", "sim.seed=2")  # cases outermost, seeds inner
     assert runs[8].cell == "cooperative | touchdown.max_deck_tilt=0.01 | lossy link"

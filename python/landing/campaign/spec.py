@@ -16,7 +16,8 @@
 
 The campaign is the product cases x scenarios x grid x seeds (without seeds, each run
 keeps its scenario's sim.seed; `scenarios` may be left out when every case names
-its own). A run's label is its case's (else its cell's), with " | seed N" when the
+its own). A run's label is its case's, with its scenario when the case runs on several and
+its grid values (else its cell), with " | seed N" when the
 spec has seeds: the names the studies of `landing experiments` go by. Every run's scenario
 is resolved here, before any run starts, so that a key the schema does not know or
 a value out of its range is refused by name (SpecError: exit 2).
@@ -50,7 +51,7 @@ class PlannedRun:
     """One run of the campaign: its cell, its seed and the `landing run` that makes it."""
 
     cell: str  # "scenario | key=value | ... | case": the runs a success rate is counted over
-    label: str  # the case's label (else the cell), with " | seed N" when the spec has seeds
+    label: str  # the case's label and grid values (else the cell), with " | seed N" when the spec has seeds
     scenario: str
     grid: tuple[tuple[str, Any], ...]  # (key, value) of each grid key, in the spec's order
     case: str  # the case's label, "" without cases
@@ -85,16 +86,18 @@ class CampaignSpec:
         keys = [k for k, _ in self.grid]
         planned = []
         for case in self.cases:
-            for scenario in (case.scenario,) if case.scenario else self.scenarios:
+            scenarios = (case.scenario,) if case.scenario else self.scenarios
+            for scenario in scenarios:
+                spans = [scenario] if len(scenarios) > 1 else []  # a case on several scenarios names each
                 for values in itertools.product(*(v for _, v in self.grid)):
                     grid = tuple(zip(keys, values))
-                    cell = " | ".join([scenario, *(f"{k}={_shown(v)}" for k, v in grid),
-                                       *([case.label] if case.label else [])])
+                    cell_values = [f"{k}={_shown(v)}" for k, v in grid]
+                    cell = " | ".join([scenario, *cell_values, *([case.label] if case.label else [])])
                     base = (*self.fixed, *(f"{k}={_text(v)}" for k, v in grid), *case.overrides)
                     for seed in self.seeds or (None,):
                         overrides = (*base, f"sim.seed={seed}") if seed is not None else base
                         cfg = _resolve(self.path, scenario, overrides)
-                        label = case.label or cell
+                        label = " | ".join([case.label, *spans, *cell_values]) if case.label else cell
                         text = json.dumps(cfg, sort_keys=True) + fingerprint
                         planned.append(PlannedRun(cell, f"{label} | seed {seed}" if seed is not None else label,
                                                   scenario, grid, case.label, cfg["sim"]["seed"], overrides,
