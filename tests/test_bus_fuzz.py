@@ -35,8 +35,9 @@ from landing.bus.channels import MAX_LEAD_US
 
 SEED = 20240604
 RATE = 750  # fuzz messages per second of simulated time (paced by the run, however fast it goes)
-# fuzz ends here, before the touchdown (14.6 s), so that none is in flight when the run ends and its logger stops
-FUZZ_UNTIL_US = 5_000_000
+# fuzz starts once every channel has a template (the camera sees the pad only near it) and ends
+# here, before the touchdown (14.6 s), so that none is in flight when the run ends and its logger stops
+FUZZ_UNTIL_US = 8_000_000
 FUTURE_MARGIN_US = 1_000_000  # beyond the bounds, for the simulated time that passes while a message is on its way
 FAR = 10**12  # us, how far stale and future times may go
 INT8 = range(-128, 128)
@@ -53,10 +54,11 @@ DOUBLES = {  # the fields each channel's rule holds finite
     "sim_event_t": ("position", "f_w", "v_rel"),
     "ocp_problem_t": ("x_init", "p", "w_start", "lambda_start"),
     "wave_map_t": ("weight", "prior_mean", "hyper", "field_weight", "field_prior", "field_hyper"),
+    "deck_detection_t": ("position", "quaternion", "position_std", "range"),
 }
-# both runs record the controllers' problems and learn the wave map (which the Cooperative strategy
-# does not use), so that their channels carry traffic to fuzz too
-RUN_ARGS = ("--set", "ocp.record_problems=true", "--set", "wave_map=learned")
+# both runs record the controllers' problems, learn the wave map (which the Cooperative strategy
+# does not use) and fly the camera, so that their channels carry traffic to fuzz too
+RUN_ARGS = ("--set", "ocp.record_problems=true", "--set", "wave_map=learned", "--set", "camera.enabled=true")
 # the reason each mutation is made for; relayed goals are copies of goals sent or "unsent" for the log reader
 REASON = {"random_bytes": "fingerprint", "other_type": "fingerprint", "truncated": "malformed"}
 # who subscribes to each channel during the run, and must count what it rejects there
@@ -64,7 +66,7 @@ RECEIVER = {"UAV_STATE": ("uav_mpc",), "USV_GOAL_RELAYED": ("uav_mpc",), "USV_ST
             "UAV_GOAL_RELAYED": ("usv_mpc",), "UAV_COMMAND": ("simulator",), "USV_COMMAND": ("simulator",),
             "UAV_GOAL": ("simulator",), "USV_GOAL": ("simulator",), "WAVE_MAP": ("uav_mpc", "usv_mpc")}
 COMPARED = ["UAV_STATE", "USV_STATE", "UAV_COMMAND", "USV_COMMAND", "UAV_GOAL", "USV_GOAL", "UAV_GOAL_RELAYED",
-            "USV_GOAL_RELAYED", "WAVE_MAP"]
+            "USV_GOAL_RELAYED", "WAVE_MAP", "DECK_DETECTION"]
 
 
 def _copy(msg):
@@ -76,7 +78,7 @@ def _copy(msg):
 
 
 def _kind(name: str) -> str:
-    return {"SIM_EVENT": "EVENT", "WAVE_MAP": "MAP"}.get(name) or name.split("_", 1)[1]
+    return {"SIM_EVENT": "EVENT", "WAVE_MAP": "MAP", "DECK_DETECTION": "DETECTION"}.get(name) or name.split("_", 1)[1]
 
 
 class Fuzzer(threading.Thread):
@@ -157,6 +159,8 @@ class Fuzzer(threading.Thread):
             return ["sender", "field"] if kind == "STATUS" else ["field"]
         if kind == "MAP":
             return ["field"]
+        if kind == "DETECTION":
+            return ["quaternion", "field"]
         return ["sender"] if kind == "PROBLEM" else []
 
     def _make(self, name: str, template, mutation: str) -> bytes:
@@ -208,6 +212,10 @@ class Fuzzer(threading.Thread):
                 m.weight = m.weight[:m.n_support] + [0.0] * (m.n_support - len(m.weight))
             elif kind == "MAP":
                 m.hyper[rng.randrange(m.n_hyper)] = -rng.uniform(0.0, 1e3)
+            elif kind == "DETECTION" and rng.random() < 0.5:
+                m.position_std = -rng.uniform(0.0, 1e3)
+            elif kind == "DETECTION":  # an image after its detection
+                m.image_utime = m.utime + rng.randint(1, FAR)
             elif rng.random() < 0.5:
                 m.heave_amplitude = -rng.uniform(1e-9, 1e3)
             else:
@@ -224,6 +232,9 @@ class Fuzzer(threading.Thread):
             m.state_utime = m.utime = rng.randint(-FAR, m.state_utime)
         elif kind in ("STATE", "GOAL", "PROBLEM"):
             m.utime = rng.randint(-FAR, m.utime)  # not newer than the newest: stale
+        elif kind == "DETECTION":  # not newer, of an image at most then (else its field is wrong)
+            m.utime = rng.randint(0, m.utime)
+            m.image_utime = min(m.image_utime, m.utime)
         else:  # relayed goals (same sequence), statuses and events: strictly older
             m.utime = rng.randint(-FAR, m.utime - 1)
 

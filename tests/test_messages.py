@@ -9,6 +9,7 @@ from landing.bus import messages
 from landing.bus.messages import (
     artificial_goal_t,
     controller_status_t,
+    deck_detection_t,
     multirotor_command_t,
     multirotor_state_t,
     ocp_problem_t,
@@ -93,6 +94,11 @@ SAMPLES = {
         utime=12_500_000, n_support=3, support=[[10.0, 0.1, 11.7], [10.4, 0.1, 12.1], [10.8, 0.0, 12.5]],
         weight=[0.4, -0.2, 0.1], prior_mean=0.31, n_hyper=6, hyper=[0.5, 20.0, 0.5, 2.0, 5.0, 1.0],
         n_observations=3, fitted_utime=10_000_000,
+    ),
+    "deck_detection_t": make(
+        deck_detection_t,
+        utime=21_300_000, image_utime=21_260_000, position=[0.12, -0.05, -2.9],
+        quaternion=[math.cos(0.04), math.sin(0.04), 0.0, 0.0], position_std=0.039, range=2.9,
     ),
     "sim_event_t": make(
         sim_event_t,

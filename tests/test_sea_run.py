@@ -2,12 +2,15 @@
 5 m/s wind with gusts, the Otter a 0.3 m/s current across its track; it lands in the lee."""
 import json
 
+import numpy as np
 import pytest
 
 from conftest import finished, landing_run
 from landing import config
+from landing.bus import logs
 from landing.models import otter
 from landing.models.sea import Sea
+from landing.sim.camera import quaternion_to_matrix
 
 pytestmark = pytest.mark.system  # runs of the whole system
 
@@ -38,3 +41,24 @@ def test_calm_on_the_sea_in_wind_and_current_lands_in_the_lee(tmp_path):
     assert prediction["samples"] >= 5
     assert 0 < prediction["rmse_height_still"] < s["sea"]["hs_local"], prediction
     assert all(0 <= prediction[k] < 2.0 for k in ("rmse_height", "rmse_v_z", "rmse_v_z_still")), prediction
+    camera_check(out, cfg, s["t_touchdown"])
+
+
+def camera_check(out, cfg: dict, t_touchdown: float) -> None:
+    """The camera's detections, put back into the world through the multirotor's logged pose, lie
+    on the hull's logged position as their stated noise says (each coordinate's std: the horizontal
+    error is Rayleigh, median 1.18 std), and the pad stays in view down to the last seconds."""
+    run = logs.read(out)
+    seen, uav, usv = run["DECK_DETECTION"], run["UAV_STATE"], run["USV_STATE"]
+    image = seen["image_utime"] * logs.SECONDS_PER_US
+    np.testing.assert_allclose(seen.t - image, cfg["camera"]["latency"], atol=1e-6)
+    at = np.searchsorted(uav.t, image - 1e-9)  # an image is taken at a multirotor state
+    assert np.allclose(uav.t[at], image)
+    turns = np.array([quaternion_to_matrix(q) for q in uav["quaternion"][at]])
+    world = uav["position"][at] + np.einsum("kij,kj->ki", turns, seen["position"])
+    hull = otter.world_xy(np.interp(image, usv.t, usv["eta"][:, 0]), np.interp(image, usv.t, usv["eta"][:, 1]))
+    ratio = np.hypot(world[:, 0] - hull[0], world[:, 1] - hull[1]) / seen["position_std"]
+    print(f"{len(seen)} detections: horizontal error / std median {np.median(ratio):.2f}, max {ratio.max():.2f}")
+    assert len(seen) > 100 and 0.9 < np.median(ratio) < 1.5 and ratio.max() < 5.0
+    final = (image >= t_touchdown - 2.0) & (image <= t_touchdown)
+    assert final.sum() >= 10, final.sum()

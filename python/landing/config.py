@@ -233,6 +233,22 @@ SCHEMA: dict[str, Any] = {
         "direction": F("deg", "where the current flows towards, counter-clockwise from world +x towards +y",
                        -360, 360),
     },
+    "camera": {
+        "enabled": B("the multirotor's downward camera publishes what it sees of the USV's pad on DECK_DETECTION "
+                     "(landing.sim.camera; seeded by sim.seed)"),
+        "rate": F("Hz", "images per second", 1, 200),
+        "latency": F("s", "from an image to its detection on the bus", 0, 1),
+        "field_of_view": F("deg", "full angle of the view's cone about the body's down axis", 1, 179),
+        "range": F("m", "the farthest pad it detects", 0.1, 100),
+        "noise": F("m", "std of each coordinate of a detection's position at zero range", 0, 1),
+        "noise_per_m": F("-", "the std grows by this many metres per metre of range", 0, 1),
+        "attitude_noise": F("rad", "std of a small rotation about each axis on the detected attitude", 0, 1),
+        "max_incidence": F("deg", "the pad is not detected when the line of sight is further than this from "
+                           "its normal", 0, 90),
+        "drop_probability": F("-", "probability that a detection the view allows is lost, each independently",
+                              0, 1),
+        "dropouts": WINDOWS("s", "[start, duration] intervals in which the camera detects nothing", 3600),
+    },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),
         "jitter": F("s", "each goal's delay is max(0, delay + u), u uniform on [-jitter, jitter] (seeded by sim.seed)",

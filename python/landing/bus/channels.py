@@ -20,6 +20,8 @@ CHANNELS = {
     "UAV_STATUS": ("UAV_STATUS", "controller_status_t", "uav_mpc", "simulator, logger"),
     "USV_STATUS": ("USV_STATUS", "controller_status_t", "usv_mpc", "simulator, logger"),
     "SIM_EVENT": ("SIM_EVENT", "sim_event_t", "simulator", "logger"),
+    "DECK_DETECTION": ("DECK_DETECTION", "deck_detection_t", "simulator (the multirotor's camera, [camera])",
+                       "uav_mpc, logger"),
     "WAVE_MAP": ("WAVE_MAP", "wave_map_t", "simulator (USV side, wave_map = learned)", "uav_mpc, usv_mpc, logger"),
     "UAV_PROBLEM": ("UAV_PROBLEM", "ocp_problem_t", "uav_mpc (with ocp.record_problems)", "logger (landing bench)"),
     "USV_PROBLEM": ("USV_PROBLEM", "ocp_problem_t", "usv_mpc (with ocp.record_problems)", "logger (landing bench)"),

@@ -52,6 +52,7 @@ FIELDS = {
     "UAV_STATUS": STATUS_FIELDS,
     "USV_STATUS": STATUS_FIELDS,
     "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "n_observations", "fitted_utime"),
+    "DECK_DETECTION": ("image_utime", "position", "quaternion", "position_std", "range"),
 }
 
 

@@ -15,6 +15,7 @@ if str(_GENERATED) not in sys.path:
 from landing_msgs import (  # noqa: E402  (importable only once the path is set)
     artificial_goal_t,
     controller_status_t,
+    deck_detection_t,
     multirotor_command_t,
     multirotor_state_t,
     ocp_problem_t,
@@ -27,6 +28,7 @@ from landing_msgs import (  # noqa: E402  (importable only once the path is set)
 __all__ = [
     "artificial_goal_t",
     "controller_status_t",
+    "deck_detection_t",
     "multirotor_command_t",
     "multirotor_state_t",
     "ocp_problem_t",

@@ -13,12 +13,15 @@ decoded and compared with the goals sent):
                array lengths the message cannot hold)
   non_finite   a NaN or infinite field (statuses: peer_goal_age and prediction_dt,
                which a failed solve's costs and predictions are not held to)
-  quaternion   a multirotor quaternion whose norm is off 1 by more than QUATERNION_TOLERANCE
+  quaternion   a multirotor's or a detected pad's quaternion whose norm is off 1 by more than
+               QUATERNION_TOLERANCE
   sender       a goal or status naming another vehicle than its channel's
   field        another field outside its domain: a negative heave amplitude or frequency, an
                unknown status mode or event kind, a negative sent count in a status, a
                touchdown event without the contact's metrics, a wave map of an unknown model,
-               whose size is not the OCPs' or with a hyperparameter that is not positive
+               whose size is not the OCPs' or with a hyperparameter that is not positive, a
+               deck detection whose std is not positive, whose range is negative or whose image
+               is not in [0, utime]
   area         a goal outside the scenario's [area] (x, y and z)
   stale        not newer than the last message accepted on the channel (statuses
                and events: older than it, since heartbeats repeat a time; a READY
@@ -41,6 +44,8 @@ A vehicle's clock is the time of the last state accepted on its state channel
   events    at most MAX_LEAD_US after the multirotor's clock (they follow a tick);
   wave maps newer than the last, and at most MAX_LEAD_US after the USV's clock (one is sent just
             before a USV state; the controllers hold it to their own clock);
+  deck detections newer than the last, and at most MAX_LEAD_US after the multirotor's clock
+            (one is sent just before a multirotor state);
   peer goals (the controllers) newer than the last accepted, by time then sequence,
             and at most MAX_LEAD_US after the receiver's clock (0 before its first state).
 A well-formed message that passes them all (a plausible state, command or goal
@@ -176,6 +181,15 @@ class Gate:
                 raise Rejected("field")
             self._newer(channel, msg.utime)
             _not_after(msg.utime, self._clock("USV") + MAX_LEAD_US)
+            self._last[channel] = msg.utime
+        elif channel == channels.channel("DECK_DETECTION"):
+            _finite(msg.position, msg.quaternion, msg.position_std, msg.range)
+            if abs(math.sqrt(sum(q * q for q in msg.quaternion)) - 1.0) > QUATERNION_TOLERANCE:
+                raise Rejected("quaternion")
+            if msg.position_std <= 0 or msg.range < 0 or not 0 <= msg.image_utime <= msg.utime:
+                raise Rejected("field")
+            self._newer(channel, msg.utime)
+            _not_after(msg.utime, self._clock("UAV") + MAX_LEAD_US)
             self._last[channel] = msg.utime
         elif kind == "STATE":
             self._check_state(vehicle, msg)

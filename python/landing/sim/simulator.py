@@ -42,6 +42,7 @@ from landing.bus.messages import (
     usv_state_t,
 )
 from landing.bus.run_end import RunEnd, VehicleEnd
+from landing.sim import camera
 from landing.sim.deadlines import Deadlines
 from landing.sim.plants import Contact, Plants
 from landing.sim.relay import GoalRelay
@@ -94,6 +95,7 @@ class Simulator:
         self.tilt_sensor = TiltSensor(cfg["learning"]["sensor_noise"], cfg["sim"]["seed"], self.plants.attitude)
         self.wave_mapper = (WaveMapper(cfg["learning"], 1.0 / cfg["usv"]["control_rate"])
                             if cfg["wave_map"] == "learned" else None)
+        self.camera = camera.Camera(cfg["camera"], cfg["sim"]["seed"]) if cfg["camera"]["enabled"] else None
         self.wet = False  # the multirotor has touched the water
         self.touched = False  # ... or the deck (once, when the run goes on after it)
         usv_ticks = round(cfg["uav"]["control_rate"] / cfg["usv"]["control_rate"])
@@ -162,6 +164,15 @@ class Simulator:
         v.published_utime = utime
         self.gate.sent(v.state_channel, utime)
         self._publish(v.state_channel, msg.encode())
+
+    def _publish_detections(self, utime: int) -> None:
+        """What the multirotor's camera saw of the pad (the deck's centre, its hull's attitude), due now."""
+        p = self.plants
+        eta = p.usv[0:6]
+        pad = np.array([*p.usv_world_xy(p.usv), p.deck])
+        seen = self.camera.step(utime / US_PER_SECOND, p.uav, pad, camera.pad_rotation(eta, p.attitude(eta, p.t)))
+        for msg in seen:
+            self._publish(channels.channel("DECK_DETECTION"), msg.encode())
 
     def _publish(self, channel: str, data: bytes) -> None:
         self.sent[channel] += 1
@@ -240,6 +251,8 @@ class Simulator:
         if self.realtime and not v.lost and missed >= self.cfg["sim"]["lost_periods"]:
             self._lose(v, f"no command on time for {missed} control periods")
         v.deadlines.open(utime)  # lost or not: the controller may answer it (and so rejoin)
+        if v is self.uav and self.camera is not None:
+            self._publish_detections(utime)
         self._publish_state(v, utime)
         if not self.realtime and not v.lost:
             self._await_command(v)
