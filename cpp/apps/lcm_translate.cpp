@@ -25,6 +25,12 @@ void copy_to(const std::array<double, N>& from, double (&to)[N]) {
   std::copy(from.begin(), from.end(), std::begin(to));
 }
 
+bool unit(const std::array<double, 4>& q) {
+  double norm2 = 0.0;
+  for (double v : q) norm2 += v * v;
+  return std::fabs(std::sqrt(norm2) - 1.0) <= bus::kQuaternionNormTolerance;
+}
+
 }  // namespace
 
 Checked<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg) {
@@ -34,10 +40,35 @@ Checked<MultirotorState> from_lcm(const landing_msgs::multirotor_state_t& msg) {
   s.velocity = to_array(msg.velocity);
   s.quaternion = to_array(msg.quaternion);
   if (!finite(s.position) || !finite(s.velocity) || !finite(s.quaternion)) return Rejection::non_finite;
-  double norm2 = 0.0;
-  for (double q : s.quaternion) norm2 += q * q;
-  if (std::fabs(std::sqrt(norm2) - 1.0) > bus::kQuaternionNormTolerance) return Rejection::quaternion;
+  if (!unit(s.quaternion)) return Rejection::quaternion;
   return s;
+}
+
+Checked<DeckDetection> from_lcm(const landing_msgs::deck_detection_t& msg) {
+  DeckDetection d;
+  d.utime = msg.utime;
+  d.image_utime = msg.image_utime;
+  d.position = to_array(msg.position);
+  d.quaternion = to_array(msg.quaternion);
+  d.position_std = msg.position_std;
+  d.range = msg.range;
+  if (!finite(d.position) || !finite(d.quaternion) || !std::isfinite(d.position_std) || !std::isfinite(d.range)) {
+    return Rejection::non_finite;
+  }
+  if (!unit(d.quaternion)) return Rejection::quaternion;
+  if (d.position_std <= 0 || d.range < 0 || d.image_utime < 0 || d.image_utime > d.utime) return Rejection::field;
+  return d;
+}
+
+landing_msgs::deck_detection_t to_lcm(const DeckDetection& d) {
+  landing_msgs::deck_detection_t msg;
+  msg.utime = d.utime;
+  msg.image_utime = d.image_utime;
+  copy_to(d.position, msg.position);
+  copy_to(d.quaternion, msg.quaternion);
+  msg.position_std = d.position_std;
+  msg.range = d.range;
+  return msg;
 }
 
 Checked<UsvState> from_lcm(const landing_msgs::usv_state_t& msg) {

@@ -3,7 +3,9 @@
 // (fingerprint) or that do not decode (malformed), a NaN or infinite field, a
 // multirotor quaternion off unit length by more than kQuaternionNormTolerance,
 // a goal from an unknown sender or with a negative heave amplitude, a wave map
-// with a hyperparameter that is not positive. Nothing
+// with a hyperparameter that is not positive, a deck detection off unit length,
+// with a std that is not positive, a negative range or an image not in
+// [0, its time]. Nothing
 // downstream ever sees a rejected message. The receiver's own rules (clock,
 // operating area, the peer's identity) are MpcController's.
 #pragma once
@@ -15,6 +17,7 @@
 
 #include "landing_msgs/artificial_goal_t.hpp"
 #include "landing_msgs/controller_status_t.hpp"
+#include "landing_msgs/deck_detection_t.hpp"
 #include "landing_msgs/multirotor_command_t.hpp"
 #include "landing_msgs/multirotor_state_t.hpp"
 #include "landing_msgs/ocp_problem_t.hpp"
@@ -62,10 +65,12 @@ Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg);
 // non_finite, or field: a hyperparameter that is not positive, a negative observation count.
 // Its size is the receiver's rule (MpcController::on_wave_map).
 Checked<WaveMap> from_lcm(const landing_msgs::wave_map_t& msg);
+Checked<DeckDetection> from_lcm(const landing_msgs::deck_detection_t& msg);
 
 landing_msgs::multirotor_state_t to_lcm(const MultirotorState& s);
 landing_msgs::usv_state_t to_lcm(const UsvState& s);
 landing_msgs::wave_map_t to_lcm(const WaveMap& m);
+landing_msgs::deck_detection_t to_lcm(const DeckDetection& d);
 landing_msgs::artificial_goal_t to_lcm(const Goal& g);
 landing_msgs::controller_status_t to_lcm(const Status& s);
 landing_msgs::ocp_problem_t to_lcm(const Problem& p);

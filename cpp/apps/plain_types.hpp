@@ -23,6 +23,16 @@ struct MultirotorState {
   std::array<double, 4> quaternion{1, 0, 0, 0};  // qw, qx, qy, qz: body -> world
 };
 
+// What the multirotor's downward camera saw of the USV's pad (deck_detection_t.lcm).
+struct DeckDetection {
+  int64_t utime = 0;                      // us, when it was published
+  int64_t image_utime = 0;                // us, the image's time, at most utime
+  Vec3 position{};                        // m, the pad's centre in the camera (= body) frame
+  std::array<double, 4> quaternion{1, 0, 0, 0};  // qw, qx, qy, qz: pad -> camera
+  double position_std = 0.0;              // m, of each coordinate of position, > 0
+  double range = 0.0;                     // m, >= 0
+};
+
 struct UsvState {
   int64_t utime = 0;
   std::array<double, 6> eta{};  // NED x, y, z (m); phi, theta, psi (rad)

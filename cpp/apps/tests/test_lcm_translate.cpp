@@ -61,6 +61,18 @@ UsvState usv_sample() {
   return s;
 }
 
+DeckDetection detection_sample() {
+  DeckDetection d;
+  d.utime = kUtime;
+  d.image_utime = kUtime - 40000;
+  d.position = {0.125, -1.0 / 3.0, -2.9000000000000004};
+  const double half = 0.02;  // a rotation of 0.04 rad about x
+  d.quaternion = {std::cos(half), std::sin(half), 0.0, 0.0};
+  d.position_std = 0.039;
+  d.range = 2.93;
+  return d;
+}
+
 // Three support points and the kernel's six hyperparameters, and a tilt field of two windows (the sizes
 // are the controller's concern).
 WaveMap wave_map_sample() {
@@ -117,6 +129,12 @@ bool same(const WaveMap& a, const WaveMap& b) {
          a.fitted_utime == b.fitted_utime;
 }
 
+bool same(const DeckDetection& a, const DeckDetection& b) {
+  return a.utime == b.utime && a.image_utime == b.image_utime && same_bits(a.position, b.position) &&
+         same_bits(a.quaternion, b.quaternion) && same_bits(a.position_std, b.position_std) &&
+         same_bits(a.range, b.range);
+}
+
 bool same(const Goal& a, const Goal& b) {
   return a.utime == b.utime && a.sender == b.sender && a.sequence == b.sequence && same_bits(a.position, b.position) &&
          same_bits(a.heave_amplitude, b.heave_amplitude) && same_bits(a.heave_frequency, b.heave_frequency) &&
@@ -159,6 +177,15 @@ std::vector<double*> doubles(landing_msgs::wave_map_t& m) {
   for (auto& row : m.field_factor) {  // the field's variance: a NaN there is rejected as in its mean
     for (double& v : row) out.push_back(&v);
   }
+  return out;
+}
+
+std::vector<double*> doubles(landing_msgs::deck_detection_t& m) {
+  std::vector<double*> out;
+  for (double& v : m.position) out.push_back(&v);
+  for (double& v : m.quaternion) out.push_back(&v);
+  out.push_back(&m.position_std);
+  out.push_back(&m.range);
   return out;
 }
 
@@ -235,7 +262,35 @@ TEST(wave_map_round_trip_is_exact) {
   CHECK(wire && same(*wire, m));
 }
 
+TEST(deck_detection_round_trip_is_exact) {
+  const DeckDetection d = detection_sample();
+  const auto direct = from_lcm(to_lcm(d));
+  CHECK(direct && same(*direct, d));
+  const auto wire = from_lcm(through_bytes(to_lcm(d)));
+  CHECK(wire && same(*wire, d));
+}
+
+TEST(a_deck_detection_off_unit_length_with_a_bad_std_range_or_image_time_is_rejected) {
+  const landing_msgs::deck_detection_t valid = to_lcm(detection_sample());
+  auto rejection = [&](auto edit) {
+    landing_msgs::deck_detection_t m = valid;
+    edit(m);
+    const auto checked = from_lcm(m);
+    CHECK(!checked);
+    return checked.reason();
+  };
+  CHECK(rejection([](auto& m) { m.quaternion[0] *= 1.01; }) == Rejection::quaternion);
+  CHECK(rejection([](auto& m) { m.position_std = 0.0; }) == Rejection::field);
+  CHECK(rejection([](auto& m) { m.range = -1e-9; }) == Rejection::field);
+  CHECK(rejection([](auto& m) { m.image_utime = m.utime + 1; }) == Rejection::field);
+  CHECK(rejection([](auto& m) { m.image_utime = -1; }) == Rejection::field);
+  landing_msgs::deck_detection_t same_time = valid;
+  same_time.image_utime = same_time.utime;  // no latency at all
+  CHECK(from_lcm(same_time).has_value());
+}
+
 TEST(a_nan_or_infinite_field_is_rejected) {
+  CHECK(accepted_with_a_non_finite_field(to_lcm(detection_sample())) == 0);
   CHECK(accepted_with_a_non_finite_field(to_lcm(multirotor_sample())) == 0);
   CHECK(accepted_with_a_non_finite_field(to_lcm(usv_sample())) == 0);
   CHECK(accepted_with_a_non_finite_field(to_lcm(goal_sample(Sender::Usv))) == 0);
