@@ -16,6 +16,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(landing_controllers STATIC
+  deck_tracker.cpp
   heave_fit.cpp
   landing_conditions.cpp
   mpc_controller.cpp

@@ -48,6 +48,9 @@ add_test(NAME apps_landing_conditions COMMAND apps_test_landing_conditions)
 add_apps_test(heave_fit landing_controllers)
 add_test(NAME apps_heave_fit COMMAND apps_test_heave_fit)
 
+add_apps_test(deck_tracker landing_controllers)
+add_test(NAME apps_deck_tracker COMMAND apps_test_deck_tracker)
+
 add_apps_test(lcm_translate landing_lcm_edge)
 # lcm-gen's controller_status_t::decode() trips -Wmaybe-uninitialized once inlined here.
 target_compile_options(apps_test_lcm_translate PRIVATE -Wno-maybe-uninitialized)
