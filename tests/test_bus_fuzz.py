@@ -64,7 +64,8 @@ REASON = {"random_bytes": "fingerprint", "other_type": "fingerprint", "truncated
 # who subscribes to each channel during the run, and must count what it rejects there
 RECEIVER = {"UAV_STATE": ("uav_mpc",), "USV_GOAL_RELAYED": ("uav_mpc",), "USV_STATE": ("usv_mpc",),
             "UAV_GOAL_RELAYED": ("usv_mpc",), "UAV_COMMAND": ("simulator",), "USV_COMMAND": ("simulator",),
-            "UAV_GOAL": ("simulator",), "USV_GOAL": ("simulator",), "WAVE_MAP": ("uav_mpc", "usv_mpc")}
+            "UAV_GOAL": ("simulator",), "USV_GOAL": ("simulator",), "WAVE_MAP": ("uav_mpc", "usv_mpc"),
+            "DECK_DETECTION": ("uav_mpc",)}
 COMPARED = ["UAV_STATE", "USV_STATE", "UAV_COMMAND", "USV_COMMAND", "UAV_GOAL", "USV_GOAL", "UAV_GOAL_RELAYED",
             "USV_GOAL_RELAYED", "WAVE_MAP", "DECK_DETECTION"]
 

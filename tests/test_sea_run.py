@@ -42,6 +42,11 @@ def test_calm_on_the_sea_in_wind_and_current_lands_in_the_lee(tmp_path):
     assert 0 < prediction["rmse_height_still"] < s["sea"]["hs_local"], prediction
     assert all(0 <= prediction[k] < 2.0 for k in ("rmse_height", "rmse_v_z", "rmse_v_z_still")), prediction
     camera_check(out, cfg, s["t_touchdown"])
+    # uav_mpc's track of the pad over the final approach: within centimetres of the true one
+    track = s["deck_track"]
+    print(f"deck track: {track}")
+    assert track["to"] == s["t_touchdown"] and 0.3 < track["in_view"] <= 1.0
+    assert 0 < track["rms_error"] < 0.1 and 0 <= track["dropouts"] and track["longest_dropout"] < 2.0
 
 
 def camera_check(out, cfg: dict, t_touchdown: float) -> None:

@@ -47,6 +47,7 @@ class ControllerNode {
     lcm_.subscribe(Vehicle::state_channel(), &ControllerNode::on_state, this);
     lcm_.subscribe(Vehicle::peer_goal_channel(), &ControllerNode::on_peer_goal, this);
     lcm_.subscribe(channels::WAVE_MAP, &ControllerNode::on_wave_map, this);
+    if constexpr (Vehicle::kSeesTheDeck) lcm_.subscribe(channels::DECK_DETECTION, &ControllerNode::on_deck_detection, this);
   }
 
   void run() {
@@ -116,6 +117,11 @@ class ControllerNode {
   void on_wave_map(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     const auto map = translate<landing_msgs::wave_map_t>(rbuf);
     if (map) controller_.on_wave_map(*map);
+  }
+
+  void on_deck_detection(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    const auto detection = translate<landing_msgs::deck_detection_t>(rbuf);
+    if (detection) controller_.on_deck_detection(*detection);
   }
 
   void step(const typename Vehicle::State& state) {

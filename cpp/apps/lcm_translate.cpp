@@ -252,6 +252,11 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.inertia_checks = s.inertia_checks;
   msg.inertia_mismatches = s.inertia_mismatches;
   msg.singular_mismatches = s.singular_mismatches;
+  msg.deck_tracked = s.deck_tracked;
+  copy_to(s.deck_track_position, msg.deck_track_position);
+  copy_to(s.deck_track_velocity, msg.deck_track_velocity);
+  msg.deck_track_std = s.deck_track_std;
+  msg.deck_track_age = s.deck_track_age;
   msg.n_sent_channels = 0;  // the process's counts: SentCounts::stamp at the edge that publishes
   return msg;
 }

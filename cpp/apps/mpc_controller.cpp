@@ -173,10 +173,15 @@ bool MpcController::on_wave_map(const WaveMap& map) {
   const WaveMap::Model model =
       settings_.learning_model == LearningModel::field ? WaveMap::Model::field : WaveMap::Model::periodic;
   if (settings_.wave_map == WaveMapKind::learned && map.model != model) return reject(Rejection::field);
-  if (wave_map_utime_ && map.utime <= *wave_map_utime_) return reject(Rejection::stale);
-  if (beyond_lead(map.utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
-  wave_map_utime_ = map.utime;
+  if (!admit(map.utime, wave_map_utime_)) return false;
   if (settings_.wave_map == WaveMapKind::learned) write_wave_map(map);
+  return true;
+}
+
+bool MpcController::admit(int64_t utime, std::optional<int64_t>& last) {
+  if (last && utime <= *last) return reject(Rejection::stale);
+  if (beyond_lead(utime, std::max<int64_t>(clock_, 0))) return reject(Rejection::future);
+  last = utime;
   return true;
 }
 

@@ -94,6 +94,10 @@ class MpcController {
   // Ride the Wave); a weight of 0: no term.
   void set_tilt_over_horizon(double t, double weight);
   void count_rejected(Rejection why) { ++rejections_[static_cast<int>(why)]; }
+  // The rule of a channel the simulator sends just before a state (wave maps, deck detections):
+  // newer than the last accepted (`last`, which it then moves on), and at most the lead after
+  // the clock. A rejection is counted.
+  bool admit(int64_t utime, std::optional<int64_t>& last);
   // The peer's last accepted goal (its initial goal from the settings before any).
   const Goal& peer() const { return peer_; }
   double peer_goal_age(int64_t utime) const;  // s, -1 if none received

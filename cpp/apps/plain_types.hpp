@@ -119,6 +119,11 @@ struct Status {
   int32_t inertia_checks = 0;           // with ocp.check_inertia: factorisations compared with MUMPS's
   int32_t inertia_mismatches = 0;       // ... both factorised, with another inertia
   int32_t singular_mismatches = 0;      // ... only one of them found singular
+  bool deck_tracked = false;            // multirotor: its camera has seen the USV's pad
+  Vec3 deck_track_position{};           // m, world: the tracked pad now
+  Vec3 deck_track_velocity{};           // m/s, world
+  double deck_track_std = 0.0;          // m, the largest std of the position's components
+  double deck_track_age = 0.0;          // s since the last detection taken in
 };
 
 // One solved problem with its start point (see ocp_problem_t.lcm).

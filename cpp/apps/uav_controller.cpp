@@ -11,6 +11,16 @@ namespace {
 
 Vec3 to_vec3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)}; }
 
+constexpr int64_t kStateMemoryUs = 1000000;  // the states kept to put a detection into the world
+
+// v turned from the body into the world frame by the unit quaternion q = [qw, qx, qy, qz].
+Vec3 body_to_world(const std::array<double, 4>& q, const Vec3& v) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  return {(1 - 2 * (y * y + z * z)) * v[0] + 2 * (x * y - w * z) * v[1] + 2 * (x * z + w * y) * v[2],
+          2 * (x * y + w * z) * v[0] + (1 - 2 * (x * x + z * z)) * v[1] + 2 * (y * z - w * x) * v[2],
+          2 * (x * z - w * y) * v[0] + 2 * (y * z + w * x) * v[1] + (1 - 2 * (x * x + y * y)) * v[2]};
+}
+
 }  // namespace
 
 VehicleHooks UavController::hooks() {
@@ -39,7 +49,10 @@ VehicleHooks UavController::hooks() {
 }
 
 UavController::UavController(const landing_ocp_descriptor& ocp, const UavSettings& settings)
-    : mpc_(ocp, settings.controller, Sender::Uav, hooks()), landing_(settings.landing), failsafe_(settings.failsafe) {
+    : mpc_(ocp, settings.controller, Sender::Uav, hooks()),
+      landing_(settings.landing),
+      failsafe_(settings.failsafe),
+      deck_tracker_(DeckTrackerSettings{settings.deck_track.acceleration_std, settings.deck_track.initial_speed_std}) {
   OcpInstance& instance = mpc_.instance();
   instance.set_param(LANDING_UAV_PARAM_H_D, {settings.landing.h_d});  // one key, landing.h_d, for (15) and (25)
   instance.set_samples({}, {});
@@ -91,7 +104,20 @@ void UavController::bound_goal_height(OcpInstance& ocp) const {
   ocp.set_bounds(Block::goal, lower, upper);
 }
 
+bool UavController::on_deck_detection(const DeckDetection& detection) {
+  if (!mpc_.admit(detection.utime, detection_utime_)) return false;
+  // the newest state at or before the image (the camera is fixed to the body)
+  const auto after = std::find_if(recent_states_.rbegin(), recent_states_.rend(),
+                                  [&](const MultirotorState& s) { return s.utime <= detection.image_utime; });
+  if (after == recent_states_.rend()) return false;
+  const Vec3 offset = body_to_world(after->quaternion, detection.position);
+  const Vec3 pad{after->position[0] + offset[0], after->position[1] + offset[1], after->position[2] + offset[2]};
+  return deck_tracker_.update(detection.image_utime * kSecondsPerMicro, pad, detection.position_std);
+}
+
 VehicleStep UavController::step(const MultirotorState& state) {
+  recent_states_.push_back(state);
+  while (recent_states_.front().utime < state.utime - kStateMemoryUs) recent_states_.pop_front();
   std::vector<double> x(state.position.begin(), state.position.end());
   x.insert(x.end(), state.velocity.begin(), state.velocity.end());
   x.insert(x.end(), state.quaternion.begin(), state.quaternion.end());
@@ -118,6 +144,13 @@ VehicleStep UavController::step(const MultirotorState& state) {
   step.status.tilt_active = landing_.active();
   step.status.landing_attempts = landing_.attempts();
   step.status.aborts = landing_.aborts();
+  if (const std::optional<DeckTrack> track = deck_tracker_.at(t)) {
+    step.status.deck_tracked = true;
+    step.status.deck_track_position = track->position;
+    step.status.deck_track_velocity = track->velocity;
+    step.status.deck_track_std = track->position_std;
+    step.status.deck_track_age = *deck_tracker_.age(t);
+  }
   return step;
 }
 

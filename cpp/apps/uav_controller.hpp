@@ -8,7 +8,11 @@
 // have held anew.
 #pragma once
 
+#include <deque>
+#include <optional>
+
 #include "landing_conditions.hpp"
+#include "deck_tracker.hpp"
 #include "mpc_controller.hpp"
 #include "vehicle_step.hpp"
 
@@ -21,6 +25,10 @@ class UavController {
   bool accept_state(int64_t utime, int64_t wall_us) { return mpc_.accept_state(utime, wall_us); }
   bool on_peer_goal(const Goal& goal) { return mpc_.on_peer_goal(goal); }
   bool on_wave_map(const WaveMap& map) { return mpc_.on_wave_map(map); }
+  // What the camera saw of the pad: newer than the last, at most the lead after the clock (else
+  // rejected, stale or future), put into the world by the multirotor's state at the image's time
+  // (none of the last second's states: dropped) and taken into the deck's track.
+  bool on_deck_detection(const DeckDetection& detection);
   void count_rejected(Rejection why) { mpc_.count_rejected(why); }
   VehicleStep step(const MultirotorState& state);
   Status ready_status(int64_t utime) const { return mpc_.ready_status(utime); }
@@ -37,6 +45,9 @@ class UavController {
   MpcController mpc_;
   UavLanding landing_;
   UavSettings::Failsafe failsafe_;
+  DeckTracker deck_tracker_;
+  std::optional<int64_t> detection_utime_;  // us, of the last detection accepted
+  std::deque<MultirotorState> recent_states_;  // the last second's, oldest first
 };
 
 }  // namespace landing

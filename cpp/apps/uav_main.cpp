@@ -11,6 +11,7 @@ struct Uav {
   using State = landing::MultirotorState;
   using StateMsg = landing_msgs::multirotor_state_t;
   static constexpr const char* kName = "uav_mpc";
+  static constexpr bool kSeesTheDeck = true;  // its camera: DECK_DETECTION
   static const char* state_channel() { return landing::channels::UAV_STATE; }
   static const char* peer_goal_channel() { return landing::channels::USV_GOAL_RELAYED; }
   static const char* goal_channel() { return landing::channels::UAV_GOAL; }

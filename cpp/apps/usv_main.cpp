@@ -11,6 +11,7 @@ struct Usv {
   using State = landing::UsvState;
   using StateMsg = landing_msgs::usv_state_t;
   static constexpr const char* kName = "usv_mpc";
+  static constexpr bool kSeesTheDeck = false;
   static const char* state_channel() { return landing::channels::USV_STATE; }
   static const char* peer_goal_channel() { return landing::channels::UAV_GOAL_RELAYED; }
   static const char* goal_channel() { return landing::channels::USV_GOAL; }

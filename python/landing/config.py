@@ -248,6 +248,10 @@ SCHEMA: dict[str, Any] = {
         "drop_probability": F("-", "probability that a detection the view allows is lost, each independently",
                               0, 1),
         "dropouts": WINDOWS("s", "[start, duration] intervals in which the camera detects nothing", 3600),
+        "track_acceleration": F("m/s^2", "uav_mpc's deck tracker: std of the pad's white acceleration, each axis",
+                                0.01, 100),
+        "track_initial_speed": F("m/s", "uav_mpc's deck tracker: std of each of the pad's velocity components at "
+                                 "its first detection", 0.01, 100),
     },
     "link": {
         "delay": F("s", "fixed delay of the goal relay between the vehicles", 0, 10),

@@ -293,6 +293,42 @@ TEST(peer_goals_from_itself_or_not_newer_are_rejected_and_counted) {
 
 int rejected(const Status& s, Rejection why) { return s.rejections[static_cast<int>(why)]; }
 
+TEST(the_multirotor_tracks_the_pad_its_camera_sees_through_its_state_at_the_image) {
+  Uav uav;
+  UavController& c = uav.controller;
+  MultirotorState state = uav_start();  // level at [30, 0, 5]
+  state.utime = 1000000;
+  c.accept_state(state.utime, 0);
+  CHECK(!c.step(state).status.deck_tracked);  // nothing seen yet
+  DeckDetection seen;
+  seen.image_utime = state.utime;  // taken at this state, published a latency later
+  seen.utime = state.utime + 40000;
+  seen.position = {0.5, -0.25, -4.0};  // ahead, to the right, 4 m below: world [30.5, -0.25, 1]
+  seen.position_std = 0.05;
+  seen.range = 4.04;
+  CHECK(c.on_deck_detection(seen));
+  CHECK(!c.on_deck_detection(seen));  // the same again: stale
+  DeckDetection ahead = seen;
+  ahead.utime = state.utime + 3000000;  // beyond the lead after the clock: future
+  CHECK(!c.on_deck_detection(ahead));
+  DeckDetection before = seen;
+  before.utime = seen.utime + 20000;
+  before.image_utime = state.utime - 2000000;  // older than any state kept: not taken in, not counted
+  CHECK(!c.on_deck_detection(before));
+  state.utime += 20000;
+  c.accept_state(state.utime, 20000);
+  const Status status = c.step(state).status;
+  CHECK(status.deck_tracked);
+  const Vec3 expected{30.5, -0.25, 1.0};
+  for (int i = 0; i < 3; ++i) CHECK_NEAR(status.deck_track_position[i], expected[i], 1e-9);
+  // one detection carried 20 ms on: its std, the velocity's (camera.track_initial_speed) and the acceleration's
+  const double v0 = uav.settings.deck_track.initial_speed_std, a = uav.settings.deck_track.acceleration_std;
+  CHECK_NEAR(status.deck_track_std, std::sqrt(0.05 * 0.05 + std::pow(0.02 * v0, 2) + a * a * std::pow(0.02, 4) / 4),
+             1e-12);
+  CHECK_NEAR(status.deck_track_age, 0.02, 1e-9);
+  CHECK(rejected(status, Rejection::stale) == 1 && rejected(status, Rejection::future) == 1);
+}
+
 TEST(a_state_must_be_newer_than_the_last_and_at_most_the_lead_after_the_clock) {
   Uav uav;
   UavController& c = uav.controller;

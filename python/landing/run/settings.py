@@ -232,6 +232,8 @@ UAV = VehicleTable(controller=(
     derived("bounds.u", "bounds", "m/s^2, rad/s", "uav.thrust_bounds, uav.body_rate_bounds", _uav_input_bounds,
             size="nu"),
 ), own=(
+    scenario("deck_track.acceleration_std", "camera.track_acceleration"),
+    scenario("deck_track.initial_speed_std", "camera.track_initial_speed"),
     scenario("landing.h_d"),
     scenario("landing.touchdown_hold_height"),
     scenario("landing.eps2"),
