@@ -33,6 +33,7 @@ def test_calm_with_the_learned_tilt_field_lands_within_every_limit_on_the_sea(ru
     assert s["wave_map"]["model"] == "field" and s["wave_map"]["observations"] >= 4
     assert 0 < s["exploration"] <= s["usv_distance"]
     assert (out / "wave_map.png").stat().st_size > 10_000
+    assert (out / "deck_track.png").stat().st_size > 10_000  # the camera is on at sea
 
 
 def test_the_map_knew_the_water_it_sailed_and_the_spot_it_landed_on(run):

@@ -4,7 +4,9 @@ x_t.png: x over time of both vehicles and both goals (as the paper's Fig. 2);
 altitude.png: multirotor altitude with the deck height (as Fig. 5);
 solve_times.png: each controller's solve time per control step;
 wave_map.png: with a learned wave map only, the map along y = 0 at three times (against
-the true f_W when the run's scenario.json is beside the log).
+the true f_W when the run's scenario.json is beside the log);
+deck_track.png: with the camera only, uav_mpc's tracked pad with its ±2 sigma band against the
+true pad (the hull's position and deck height), each coordinate, and when images were detected.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from landing.bus import logs  # noqa: E402
+from landing.models.otter import world_xy  # noqa: E402
 from landing.sim import waters  # noqa: E402
 from landing.bus.messages import sim_event_t  # noqa: E402
 from landing.bus.wave_map import from_message  # noqa
@@ -135,12 +138,36 @@ def _draw_field(ax, estimate, water, x: np.ndarray, t: float) -> None:
     ax.set(yscale="log", ylabel="E[tilt^2] (rad^2)", title=f"t = {t:.1f} s, {estimate.n_windows} windows")
 
 
+def plot_deck_track(run: logs.RunLog, path: Path) -> None:
+    status, usv, seen = run["UAV_STATUS"], run["USV_STATE"], run["DECK_DETECTION"]
+    tracked = status["deck_tracked"].astype(bool)
+    truth = (*world_xy(usv["eta"][:, 0], usv["eta"][:, 1]), usv["deck_height"])
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    for i, (ax, name) in enumerate(zip(axes, ("x", "y", "z"))):
+        ax.plot(usv.t, truth[i], color=USV_COLOUR, label="true pad")
+        t, value, std = status.t[tracked], status["deck_track_position"][tracked, i], status["deck_track_std"][tracked]
+        ax.plot(t, value, color=UAV_COLOUR, lw=0.8, label="tracked by uav_mpc")
+        ax.fill_between(t, value - 2 * std, value + 2 * std, color=UAV_COLOUR, alpha=0.2, label="±2 sigma")
+        if len(seen) and len(usv):
+            ax.plot(seen["image_utime"] * logs.SECONDS_PER_US, np.full(len(seen), float(np.min(truth[i]))), "|",
+                    color="tab:blue", ms=6, label="images with the pad")
+        _touchdown_marker(ax, run)
+        if len(usv):  # the true pad's range: a band that grows through a long dropout would hide it
+            ax.set_ylim(float(np.min(truth[i])) - 2.0, float(np.max(truth[i])) + 2.0)
+        ax.set(ylabel=f"{name} (m, world)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    axes[-1].set_xlabel("t (s)")
+    save(fig, path)
+
+
 FIGURES = {"x_t.png": plot_x, "altitude.png": plot_altitude, "solve_times.png": plot_solve_times}
 
 
 def plot_run(run: logs.RunLog, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
-    figures = {**FIGURES, **({"wave_map.png": plot_wave_map} if run.messages("WAVE_MAP") else {})}
+    figures = {**FIGURES, **({"wave_map.png": plot_wave_map} if run.messages("WAVE_MAP") else {}),
+               **({"deck_track.png": plot_deck_track} if run.messages("DECK_DETECTION") else {})}
     written = []
     for name, draw in figures.items():
         draw(run, out_dir / name)
