@@ -236,7 +236,7 @@ def tilt_terms(vehicle: str, goal: ca.SX, p: ca.SX, t: ca.SX, x: ca.SX, y: ca.SX
     landing (J_M^tilt): the tilt field, which has no phase to time it by, gives it none.
     """
     on_sea = expected_sea_tilt(x, blocks["sea"])  # the same at any t: its own period mean
-    tilt_field = learned_tilt_upper(x, y, blocks)  # likewise
+    tilt_field = learned_tilt_bound(x, y, blocks)  # likewise
     f_w = {
         TiltGroup("known"): wave.wave_map(x, y, t, blocks["wave"]),
         TiltGroup("known", wave_model="sea"): on_sea,
@@ -325,7 +325,7 @@ def _field_blocks(blocks: dict[str, ca.SX]) -> tuple:
     return tuple(blocks[name] for name, _ in field.FIELD_BLOCKS)
 
 
-def learned_tilt_upper(x, y, blocks: dict[str, ca.SX]):
+def learned_tilt_bound(x, y, blocks: dict[str, ca.SX]):
     """The learned tilt field's bound of E[phi^2] (rad^2) at (x, y), kappa the block field_kappa (field.bound)."""
     return field.bound(x, y, blocks["field_kappa"][0], *_field_blocks(blocks))
 

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from landing.wavemap import layout
+
 # The windows the field rests on: 32 windows of 5 s cover more than a run's minute.
 SUPPORT_POINTS = 32
 HYPER_NAMES = ("s", "l")  # the log field's prior std (-) and its length scale (m), each > 0
@@ -60,11 +62,7 @@ def bound(x, y, kappa, *blocks):
 
 def split_field_params(p):
     """The slices (support, weights, prior, hyper, factor) of a flat field vector p (FIELD_BLOCKS)."""
-    slices, offset = [], 0
-    for _, size in FIELD_BLOCKS:
-        slices.append(p[offset : offset + size])
-        offset += size
-    return tuple(slices)
+    return layout.split(p, FIELD_BLOCKS)
 
 
 @dataclass

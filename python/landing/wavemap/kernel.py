@@ -17,6 +17,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from landing.wavemap import layout
+
 # M. J_M^tilt and Ride the Wave evaluate the map at 20 sample times per solver
 # iteration, i.e. 20 M kernel terms (each two exps and a sin) in the generated
 # OCP; 32 keeps that cheap while holding more than a wave period of the newest
@@ -77,11 +79,7 @@ def envelope(x, y, support, weights, prior_mean, hyper):
 
 def split_map_params(p):
     """The slices (support, weights, prior_mean, hyper) of a flat map parameter vector p (MAP_BLOCKS)."""
-    slices, offset = [], 0
-    for _, size in MAP_BLOCKS:
-        slices.append(p[offset : offset + size])
-        offset += size
-    return tuple(slices)
+    return layout.split(p, MAP_BLOCKS)
 
 
 def map_param_blocks(estimate) -> dict[str, np.ndarray]:
