@@ -43,7 +43,7 @@ std::optional<DeckTrack> DeckTracker::at(double t) const {
   if (!time_) return std::nullopt;
   const double q = settings_.acceleration_std * settings_.acceleration_std;
   DeckTrack track;
-  track.time = t;
+  track.age = t - *time_;
   for (int i = 0; i < 3; ++i) {
     const Axis a = predicted(axes_[i], std::max(0.0, t - *time_), q);
     track.position[i] = a.p;
@@ -51,11 +51,6 @@ std::optional<DeckTrack> DeckTracker::at(double t) const {
     track.position_std = std::max(track.position_std, std::sqrt(a.pp));
   }
   return track;
-}
-
-std::optional<double> DeckTracker::age(double t) const {
-  if (!time_) return std::nullopt;
-  return t - *time_;
 }
 
 }  // namespace landing

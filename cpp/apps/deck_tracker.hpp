@@ -18,10 +18,10 @@ struct DeckTrackerSettings {
 };
 
 struct DeckTrack {
-  double time = 0.0;    // s, simulation time the estimate is for
   Vec3 position{};      // m, world
   Vec3 velocity{};      // m/s, world
   double position_std = 0.0;  // m, the largest std of the position's components
+  double age = 0.0;     // s since the last detection taken in
 };
 
 class DeckTracker {
@@ -34,8 +34,6 @@ class DeckTracker {
   bool update(double image_time, const Vec3& pad, double std);
   // The estimate carried on to time t (s, not before the last detection); none before the first.
   std::optional<DeckTrack> at(double t) const;
-  // s since the last detection taken in; none before the first.
-  std::optional<double> age(double t) const;
 
  private:
   struct Axis {

@@ -149,7 +149,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
     step.status.deck_track_position = track->position;
     step.status.deck_track_velocity = track->velocity;
     step.status.deck_track_std = track->position_std;
-    step.status.deck_track_age = *deck_tracker_.age(t);
+    step.status.deck_track_age = track->age;
   }
   return step;
 }

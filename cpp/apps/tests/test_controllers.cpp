@@ -329,6 +329,28 @@ TEST(the_multirotor_tracks_the_pad_its_camera_sees_through_its_state_at_the_imag
   CHECK(rejected(status, Rejection::stale) == 1 && rejected(status, Rejection::future) == 1);
 }
 
+TEST(a_detection_turns_into_the_world_with_the_body_s_attitude_at_the_image) {
+  Uav uav;
+  UavController& c = uav.controller;
+  MultirotorState state = uav_start();
+  state.utime = 1000000;
+  state.quaternion = {std::cos(M_PI / 4), 0.0, 0.0, std::sin(M_PI / 4)};  // yawed 90 deg: body x is world y
+  c.accept_state(state.utime, 0);
+  c.step(state);
+  DeckDetection seen;
+  seen.image_utime = state.utime;
+  seen.utime = state.utime + 40000;
+  seen.position = {0.5, -0.25, -4.0};  // body: 0.5 m ahead, 0.25 m right, 4 m below
+  seen.position_std = 0.05;
+  seen.range = 4.04;
+  CHECK(c.on_deck_detection(seen));
+  state.utime += 20000;
+  c.accept_state(state.utime, 20000);
+  const Status status = c.step(state).status;
+  const Vec3 expected{30.25, 0.5, 1.0};  // ahead is world +y, right is world +x
+  for (int i = 0; i < 3; ++i) CHECK_NEAR(status.deck_track_position[i], expected[i], 1e-9);
+}
+
 TEST(a_state_must_be_newer_than_the_last_and_at_most_the_lead_after_the_clock) {
   Uav uav;
   UavController& c = uav.controller;

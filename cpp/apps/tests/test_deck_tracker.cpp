@@ -40,7 +40,7 @@ DeckTracker tracked(double seconds, double gap_from = -1, double gap_to = -1) {
 
 TEST(nothing_is_tracked_before_the_first_detection) {
   const DeckTracker tracker{kSettings};
-  CHECK(!tracker.at(1.0) && !tracker.age(1.0));
+  CHECK(!tracker.at(1.0));
 }
 
 TEST(the_track_converges_on_a_moving_heaving_pad_within_its_stated_std) {
@@ -61,7 +61,7 @@ TEST(the_track_converges_on_a_moving_heaving_pad_within_its_stated_std) {
 TEST(through_a_dropout_it_predicts_on_and_its_uncertainty_grows) {
   const DeckTracker tracker = tracked(6.0, 5.0, 6.0);  // nothing from 5 s on
   const double last = 5.0 - 1.0 / kRate;
-  CHECK_NEAR(*tracker.age(5.5), 5.5 - last, 1e-12);
+  CHECK_NEAR(tracker.at(5.5)->age, 5.5 - last, 1e-12);
   double previous = 0.0;
   for (double t : {last, 5.25, 5.5, 5.75, 6.0}) {
     const DeckTrack track = *tracker.at(t);

@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 from landing.bus import logs
+from landing.bus.messages import wave_map_t
 from landing.bus.wave_map import from_message
 from landing.models.otter import world_xy
 from landing.sim import waters
-from landing.wavemap.field import FieldEstimate
 
 PATH_SPACING = 2.0  # m of the USV's path between the points the band is checked at
 MAP_SPACING = 5.0  # s between the maps the band is checked on
@@ -32,7 +32,7 @@ def _path_points(usv: logs.Series) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def field_quality(run: logs.RunLog, t_touchdown: float | None) -> dict | None:
     """The ±BAND sigma band's coverage of the truth along the path sailed, the median |log error|
     there, and the map at the touchdown spot; None if the run's maps carry no field."""
-    maps = [m for m in run.messages("WAVE_MAP") if isinstance(from_message(m), FieldEstimate)]
+    maps = [m for m in run.messages("WAVE_MAP") if m.model == wave_map_t.MODEL_FIELD]
     usv = run["USV_STATE"]
     if not maps or run.scenario is None or not len(usv):
         return None

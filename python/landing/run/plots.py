@@ -24,7 +24,7 @@ from landing.bus import logs  # noqa: E402
 from landing.models.otter import world_xy  # noqa: E402
 from landing.sim import waters  # noqa: E402
 from landing.bus.messages import sim_event_t  # noqa: E402
-from landing.bus.wave_map import from_message  # noqa
+from landing.bus.wave_map import from_message  # noqa: E402
 from landing.wavemap.field import FieldEstimate  # noqa: E402
 
 UAV_COLOUR, USV_COLOUR = "tab:red", "goldenrod"
