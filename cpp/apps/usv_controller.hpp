@@ -12,15 +12,14 @@
 //                  the prediction, t_k = t_c + k dt, k = 1..N: each weight
 //                  lambda_s / (N_W + 1), (20)'s own factor.
 //
-// With the learned tilt field, Calm and Ride the Wave search, then commit. Until it commits, its tilt
-// term takes the field's optimistic bound exp(mu - kappa_e sigma) (learning.exploration):
+// With the learned tilt field, Calm and Ride the Wave search, then commit (docs/learned-wave-map.md).
+// Searching, the tilt term takes the optimistic bound exp(mu - kappa_e sigma) (learning.exploration):
 // water not measured may be calmer, so it goes to look. It commits while the cautious bound
-// exp(mu + kappa sigma) (learning.confidence) where the USV is is at most landing.commit_tilt:
-// then its tilt term takes the cautious bound, which holds it on the water it measured, and it
-// reports landing possible where (21) holds. A map that comes to find that water rougher sends
-// it searching again. A search has learning.search_time: from then on the tilt term takes the
-// cautious bound, which holds the USV on water it measured, and it commits where the map's median
-// is at most landing.commit_tilt, so that a run that found no water calm for sure still lands.
+// exp(mu + kappa sigma) (learning.confidence) where the USV is is at most landing.commit_tilt, and
+// reports landing possible where (21) holds; a map that finds that water rougher sends it searching
+// again. Committed, or past learning.search_time, the tilt term takes the cautious bound, which
+// holds it on water it measured; past the search time it commits on the median (kappa 0), so that
+// a run that found no water calm for sure still lands.
 #pragma once
 
 #include <deque>

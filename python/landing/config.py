@@ -184,8 +184,8 @@ SCHEMA: dict[str, Any] = {
                           "hull at rest on a moving sea, and its motion takes a few of its natural periods to "
                           "settle", 0, 600),
         "confidence": F("-", "field: kappa of the upper confidence bound exp(mu + kappa sigma) of E[tilt^2] that the "
-                        "landing decision takes, and the tilt terms once the USV has committed to a landing (the "
-                        "multirotor's always): caution (0: the posterior median)", 0, 10),
+                        "USV's landing decision takes, and its tilt term once it has committed to a landing or its "
+                        "search time is over: caution (0: the posterior median)", 0, 10),
         "exploration": F("-", "field: kappa_e of the bound exp(mu - kappa_e sigma) that the USV's Calm cost takes "
                          "until it commits to a landing: water not measured may be calmer, so it goes to look "
                          "(0: the posterior median)", 0, 10),

@@ -46,16 +46,6 @@ def hold_reference(start, crest: float, clearance: float, climb_speed: float) ->
     return [float(values[name]) for name in HOLD_REFERENCE_NAMES]
 
 
-def _rotation(q):
-    """R(q): body to world."""
-    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
-    return ca.vertcat(
-        ca.horzcat(1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)),
-        ca.horzcat(2 * (qx * qy + qw * qz), 1 - 2 * (qx**2 + qz**2), 2 * (qy * qz - qw * qx)),
-        ca.horzcat(2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx**2 + qy**2)),
-    )
-
-
 def multirotor_hold() -> ca.Function:
     """(x, [start (3), crest, clearance, vz bound]) -> [thrust, wx, wy, wz] taking the
     multirotor state x = [p, v, q] to the hold point above the start."""
@@ -72,7 +62,7 @@ def multirotor_hold() -> ca.Function:
     horizontal = ca.sqrt(ax**2 + ay**2 + 1e-12)
     scale = ca.fmin(1.0, az * math.tan(MAX_TILT) / horizontal)
     wanted = ca.vertcat(scale * ax, scale * ay, az)
-    rotation = _rotation(q)
+    rotation = multirotor.rotation(q)
     b3 = rotation[:, 2]
     rates = ATTITUDE_GAIN * ca.mtimes(rotation.T, ca.cross(b3, wanted / ca.norm_2(wanted)))
     u = ca.vertcat(ca.dot(wanted, b3), rates[0], rates[1], 0.0)

@@ -16,6 +16,16 @@ STATE_NAMES = ("px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz")
 INPUT_NAMES = ("thrust", "wx", "wy", "wz")
 
 
+def rotation(q):
+    """R(q): body to world, for the unit quaternion q = [qw, qx, qy, qz] (CasADi or numbers)."""
+    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
+    return ca.vertcat(
+        ca.horzcat(1 - 2 * (qy**2 + qz**2), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)),
+        ca.horzcat(2 * (qx * qy + qw * qz), 1 - 2 * (qx**2 + qz**2), 2 * (qy * qz - qw * qx)),
+        ca.horzcat(2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx**2 + qy**2)),
+    )
+
+
 def _derivative(x, u):
     v, q = x[3:6], x[6:10]
     c, w = u[0], u[1:4]

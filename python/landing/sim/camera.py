@@ -21,21 +21,20 @@ from collections import deque
 import numpy as np
 
 from landing.bus.messages import deck_detection_t
-from landing.models import otter
+from landing.bus.wave_map import US_PER_SECOND
+from landing.models import multirotor, otter
 
 STREAM = 4  # this sensor's random stream under the run's seed (tilt sensor 1, sea 2, wind 3)
-US_PER_SECOND = 1_000_000
 # NED body axes (x bow, y starboard, z down) -> pad axes (x bow, y port, z up); the same flip
 # takes NED to the world frame (x north, y west, z up)
 _FLIP = np.diag([1.0, -1.0, -1.0])
 
 
 def quaternion_to_matrix(q) -> np.ndarray:
-    """The rotation matrix of the unit quaternion q = [qw, qx, qy, qz]."""
-    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    """The rotation matrix of the quaternion q = [qw, qx, qy, qz], normalised: the multirotor
+    model's body-to-world rotation (multirotor.rotation)."""
+    q = np.asarray(q, dtype=float)
+    return np.array(multirotor.rotation(q / np.linalg.norm(q)), dtype=float)
 
 
 def matrix_to_quaternion(r: np.ndarray) -> np.ndarray:
