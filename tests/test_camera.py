@@ -83,7 +83,7 @@ def fly(cfg: dict, seconds: float, seed: int = 1, tick: float = 0.02):
     cam = camera.Camera(cfg, seed)
     out = []
     for i in range(round(seconds / tick)):
-        out += cam.step(i * tick, uav_at(PAD + [0.0, 0.0, 3.0]), PAD, FLAT)
+        out += cam.step(i * tick, uav_at(PAD + [0.0, 0.0, 3.0]), lambda: (PAD, FLAT))
     return cam, out
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections import deque
 
+import casadi as ca
 import numpy as np
 
 from landing.bus.messages import deck_detection_t
@@ -30,11 +31,21 @@ STREAM = 4  # this sensor's random stream under the run's seed (tilt sensor 1, s
 _FLIP = np.diag([1.0, -1.0, -1.0])
 
 
+def _rotations() -> tuple[ca.Function, ca.Function]:
+    """The models' rotations as compiled functions: on numbers, each is a call instead of a walk
+    through CasADi's matrix arithmetic (the camera looks every other tick)."""
+    q, roll, pitch, yaw = ca.SX.sym("q", 4), ca.SX.sym("roll"), ca.SX.sym("pitch"), ca.SX.sym("yaw")
+    return (ca.Function("body_to_world", [q], [multirotor.rotation(q / ca.norm_2(q))]),
+            ca.Function("hull_to_ned", [roll, pitch, yaw], [otter.rotation(roll, pitch, yaw)]))
+
+
+_BODY_TO_WORLD, _HULL_TO_NED = _rotations()
+
+
 def quaternion_to_matrix(q) -> np.ndarray:
     """The rotation matrix of the quaternion q = [qw, qx, qy, qz], normalised: the multirotor
     model's body-to-world rotation (multirotor.rotation)."""
-    q = np.asarray(q, dtype=float)
-    return np.array(multirotor.rotation(q / np.linalg.norm(q)), dtype=float)
+    return _BODY_TO_WORLD(np.asarray(q, dtype=float)).full()
 
 
 def matrix_to_quaternion(r: np.ndarray) -> np.ndarray:
@@ -52,7 +63,7 @@ def matrix_to_quaternion(r: np.ndarray) -> np.ndarray:
 def pad_rotation(eta, roll_pitch) -> np.ndarray:
     """Pad axes to world axes, for the hull at the NED pose eta with the attitude roll_pitch (rad)
     that the water gives it (its IMU's, noise-free)."""
-    return _FLIP @ np.array(otter.rotation(roll_pitch[0], roll_pitch[1], eta[5]), dtype=float) @ _FLIP
+    return _FLIP @ _HULL_TO_NED(roll_pitch[0], roll_pitch[1], eta[5]).full() @ _FLIP
 
 
 def _small_rotation(rotvec: np.ndarray) -> np.ndarray:
@@ -95,14 +106,15 @@ class Camera:
             return None
         return seen, body_to_world.T @ pad_to_world
 
-    def step(self, t: float, uav: np.ndarray, pad_position: np.ndarray, pad_to_world: np.ndarray):
+    def step(self, t: float, uav: np.ndarray, pad):
         """One simulator tick at t (s): the image due now, if any, and the detections due for
-        publishing (deck_detection_t, utime t)."""
+        publishing (deck_detection_t, utime t). `pad()`: the pad's world position and its axes'
+        rotation to the world now, asked for only when an image is taken."""
         if t + 1e-9 >= self._next_image:
             while self._next_image <= t + 1e-9:  # one image a tick at most, whatever the rate
                 self._next_image += self.period
             self.images += 1
-            view = None if self.in_dropout(t) else self.observe(uav, pad_position, pad_to_world)
+            view = None if self.in_dropout(t) else self.observe(uav, *pad())
             if view is not None:
                 self.seen += 1
                 lost = self.rng.random() < self.cfg["drop_probability"]

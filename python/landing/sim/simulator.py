@@ -169,9 +169,11 @@ class Simulator:
         """What the multirotor's camera saw of the pad (the deck's centre, its hull's attitude), due now."""
         p = self.plants
         eta = p.usv[0:6]
-        pad = np.array([*p.usv_world_xy(p.usv), p.deck])
-        seen = self.camera.step(utime / US_PER_SECOND, p.uav, pad, camera.pad_rotation(eta, p.attitude(eta, p.t)))
-        for msg in seen:
+
+        def pad():
+            return np.array([*p.usv_world_xy(p.usv), p.deck]), camera.pad_rotation(eta, p.attitude(eta, p.t))
+
+        for msg in self.camera.step(utime / US_PER_SECOND, p.uav, pad):
             self._publish(channels.channel("DECK_DETECTION"), msg.encode())
 
     def _publish(self, channel: str, data: bytes) -> None:
