@@ -17,6 +17,7 @@ add_custom_command(
 
 add_library(landing_controllers STATIC
   deck_tracker.cpp
+  descent_guard.cpp
   heave_fit.cpp
   landing_conditions.cpp
   mpc_controller.cpp

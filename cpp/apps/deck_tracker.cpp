@@ -18,15 +18,16 @@ DeckTracker::Axis DeckTracker::predicted(const Axis& a, double dt, double q) {
   return b;
 }
 
-bool DeckTracker::update(double image_time, const Vec3& pad, double std) {
+bool DeckTracker::update(double image_time, const Vec3& pad, double std, double yaw) {
   const double r = std * std;
+  if (time_ && image_time < *time_) return false;
+  yaw_ = yaw;
   if (!time_) {
     const double vv = settings_.initial_speed_std * settings_.initial_speed_std;
     for (int i = 0; i < 3; ++i) axes_[i] = Axis{pad[i], 0.0, r, 0.0, vv};
     time_ = image_time;
     return true;
   }
-  if (image_time < *time_) return false;
   const double q = settings_.acceleration_std * settings_.acceleration_std;
   for (int i = 0; i < 3; ++i) {
     const Axis a = predicted(axes_[i], image_time - *time_, q);
@@ -44,6 +45,7 @@ std::optional<DeckTrack> DeckTracker::at(double t) const {
   const double q = settings_.acceleration_std * settings_.acceleration_std;
   DeckTrack track;
   track.age = t - *time_;
+  track.yaw = yaw_;
   for (int i = 0; i < 3; ++i) {
     const Axis a = predicted(axes_[i], std::max(0.0, t - *time_), q);
     track.position[i] = a.p;

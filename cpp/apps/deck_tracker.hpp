@@ -22,6 +22,7 @@ struct DeckTrack {
   Vec3 velocity{};      // m/s, world
   double position_std = 0.0;  // m, the largest std of the position's components
   double age = 0.0;     // s since the last detection taken in
+  double yaw = 0.0;     // rad, world: the pad's heading (its bow axis from x towards y), as last detected
 };
 
 class DeckTracker {
@@ -29,9 +30,9 @@ class DeckTracker {
   explicit DeckTracker(const DeckTrackerSettings& settings);
 
   // A detection of the pad at world position `pad` (m) with std `std` (m) per
-  // coordinate, in the image of time `image_time` (s). False (and nothing
-  // changes) if it is older than the last one taken in.
-  bool update(double image_time, const Vec3& pad, double std);
+  // coordinate and heading `yaw` (rad, world), in the image of time `image_time`
+  // (s). False (and nothing changes) if it is older than the last one taken in.
+  bool update(double image_time, const Vec3& pad, double std, double yaw);
   // The estimate carried on to time t (s, not before the last detection); none before the first.
   std::optional<DeckTrack> at(double t) const;
 
@@ -44,6 +45,7 @@ class DeckTracker {
 
   DeckTrackerSettings settings_;
   std::optional<double> time_;  // s, of the last detection taken in
+  double yaw_ = 0.0;            // rad, of the last detection taken in
   std::array<Axis, 3> axes_{};
 };
 

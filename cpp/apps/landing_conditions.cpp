@@ -1,6 +1,7 @@
 #include "landing_conditions.hpp"
 
 #include <cmath>
+#include <numeric>
 
 namespace landing {
 
@@ -21,20 +22,28 @@ double UavLanding::goal_floor(const Goal& usv_goal) const {
   return config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
 }
 
-std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<double>>& states, int z,
-                                                 double dt, double deck_z, const Harmonic& heave) {
+std::optional<std::size_t> planned_contact(const std::vector<std::vector<double>>& states, int z, double dt,
+                                           double deck_z, const Harmonic& heave, double start) {
   for (std::size_t k = 1; k < states.size(); ++k) {
-    const double ahead = k * dt;
-    if (states[k].at(z) <= deck_z + heave.height(ahead)) return heave.rate(ahead);
+    if (states[k].at(z) <= deck_z + heave.height(start + k * dt)) return k;
   }
   return std::nullopt;
 }
 
-void UavLanding::abort() {
+std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<double>>& states, int z,
+                                                 double dt, double deck_z, const Harmonic& heave) {
+  const std::optional<std::size_t> k = planned_contact(states, z, dt, deck_z, heave);
+  if (!k) return std::nullopt;
+  return heave.rate(*k * dt);
+}
+
+void UavLanding::abort(bus::AbortReason why) {
   if (!active_) return;
   active_ = holding_ = false;
-  ++aborts_;
+  count_stop(why);
 }
+
+int UavLanding::aborts() const { return std::accumulate(stops_.begin(), stops_.end(), 0); }
 
 void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position) {
   if (active_) return;

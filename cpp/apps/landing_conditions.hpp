@@ -3,10 +3,12 @@
 // that switches it back.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <vector>
 
 #include "heave_fit.hpp"
+#include "landing/channels.hpp"
 #include "landing/controller_settings.hpp"
 #include "plain_types.hpp"
 
@@ -18,11 +20,17 @@ double distance(const Vec3& a, const Vec3& b);
 bool usv_landing_possible(double x, double y, double goal_x, double goal_y, double eps1);
 
 
-// The deck's vertical speed (m/s) where the plan first meets the deck: at the
-// first predicted state k >= 1 (rows of `states`, height at index `z`, dt s
-// apart) on or below deck_z + heave(k dt); none if the plan stays above it.
+// Where the plan first meets the deck: the first predicted state k >= 1 (rows
+// of `states`, height at index `z`, dt s apart, the first `start` s from the
+// heave's time) on or below deck_z + heave(start + k dt); none if the plan stays above it.
+std::optional<std::size_t> planned_contact(const std::vector<std::vector<double>>& states, int z, double dt,
+                                           double deck_z, const Harmonic& heave, double start = 0.0);
+// The deck's vertical speed (m/s) at the plan's contact; none if the plan stays above the deck.
 std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<double>>& states, int z,
                                                  double dt, double deck_z, const Harmonic& heave);
+
+// Landings stopped since the start, per reason (indexed by bus::AbortReason).
+using AbortCounts = std::array<int32_t, bus::kAbortReasonCount>;
 
 // Latches on when (21)-(23) have held continuously for hold_time, and stays on
 // until the landing is aborted; then (21)-(23) must hold for hold_time again.
@@ -36,12 +44,15 @@ class UavLanding {
   // t: s; usv_goal: the USV's last goal (it reports (21)); own_goal: the
   // multirotor goal of the last solve; position: the multirotor's (world).
   void update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position);
-  // Gives the landing up (if one is under way): back to holding above the deck.
-  void abort();
+  // Gives the landing up (if one is under way) for `why`: back to holding above the deck.
+  void abort(bus::AbortReason why);
+  // A landing under way that the descent guard stops for `why`: counted, and it stays under way.
+  void count_stop(bus::AbortReason why) { ++stops_[static_cast<int>(why)]; }
 
   bool active() const { return active_; }
   int attempts() const { return attempts_; }  // latches so far
-  int aborts() const { return aborts_; }
+  int aborts() const;  // stops of every reason
+  const AbortCounts& abort_counts() const { return stops_; }
   double active_since() const { return active_since_; }  // s, valid once active
   // The holding height of (15) above the USV goal: h_d (plus the heave at the
   // goal if clear_heave) while waiting, the touchdown height once landing
@@ -63,7 +74,7 @@ class UavLanding {
   double holding_since_ = 0.0;
   double active_since_ = 0.0;
   int attempts_ = 0;
-  int aborts_ = 0;
+  AbortCounts stops_{};
 };
 
 }  // namespace landing

@@ -235,6 +235,10 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.tilt_active = s.tilt_active;
   msg.landing_attempts = s.landing_attempts;
   msg.aborts = s.aborts;
+  msg.n_abort_reasons = bus::kAbortReasonCount;
+  msg.abort_reasons.assign(std::begin(bus::kAbortReasonNames), std::end(bus::kAbortReasonNames));
+  msg.aborts_by_reason.assign(s.abort_reasons.begin(), s.abort_reasons.end());
+  msg.guard_holding = s.guard_holding;
   msg.peer_goal_age = s.peer_goal_age;
   msg.n_costs = static_cast<int32_t>(s.cost_names.size());
   msg.cost_names = s.cost_names;
@@ -257,6 +261,7 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   copy_to(s.deck_track_velocity, msg.deck_track_velocity);
   msg.deck_track_std = s.deck_track_std;
   msg.deck_track_age = s.deck_track_age;
+  msg.deck_track_held = s.deck_track_held;
   msg.n_sent_channels = 0;  // the process's counts: SentCounts::stamp at the edge that publishes
   return msg;
 }

@@ -107,6 +107,8 @@ struct Status {
   bool tilt_active = false;
   int32_t landing_attempts = 0;  // multirotor: landings begun and given up
   int32_t aborts = 0;
+  std::array<int32_t, bus::kAbortReasonCount> abort_reasons{};  // the aborts per bus::AbortReason
+  bool guard_holding = false;  // multirotor: the descent guard holds it up now
   double peer_goal_age = -1.0;  // s
   std::vector<std::string> cost_names;
   std::vector<double> cost_values;
@@ -124,6 +126,7 @@ struct Status {
   Vec3 deck_track_velocity{};           // m/s, world
   double deck_track_std = 0.0;          // m, the largest std of the position's components
   double deck_track_age = 0.0;          // s since the last detection taken in
+  bool deck_track_held = false;         // the track places the pad well enough for the descent guard
 };
 
 // One solved problem with its start point (see ocp_problem_t.lcm).

@@ -52,7 +52,9 @@ UavController::UavController(const landing_ocp_descriptor& ocp, const UavSetting
     : mpc_(ocp, settings.controller, Sender::Uav, hooks()),
       landing_(settings.landing),
       failsafe_(settings.failsafe),
-      deck_tracker_(DeckTrackerSettings{settings.deck_track.acceleration_std, settings.deck_track.initial_speed_std}) {
+      sees_deck_(settings.deck_track.enabled),
+      deck_tracker_(DeckTrackerSettings{settings.deck_track.acceleration_std, settings.deck_track.initial_speed_std}),
+      guard_(settings.landing) {
   OcpInstance& instance = mpc_.instance();
   instance.set_param(LANDING_UAV_PARAM_H_D, {settings.landing.h_d});  // one key, landing.h_d, for (15) and (25)
   instance.set_samples({}, {});
@@ -78,21 +80,63 @@ void UavController::set_tilt_samples(double t) { mpc_.set_tilt_over_horizon(t, l
 // crest, or the deck heaves slower than it may climb. Otherwise the landing is
 // committed: a deck rising at up to 1.2 m/s (the paper's wave at x = 7 m) would
 // catch it climbing at its 1 m/s.
+bool UavController::can_climb_away(const Goal& usv, const Harmonic& heave, double z) const {
+  return z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < failsafe_.climb_speed;
+}
+
 void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
-  const bool can_climb_away =
-      z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < failsafe_.climb_speed;
-  if (!landing_.active() || !can_climb_away) return;
+  if (!landing_.active() || !can_climb_away(usv, heave, z)) return;
   const std::optional<double> speed =
       planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2],
                                  heave);
-  const bool rough = speed && std::fabs(*speed) > landing_.config().abort_deck_speed;
-  if (rough || out.status.mode == Mode::Failsafe) landing_.abort();
+  if (speed && std::fabs(*speed) > landing_.config().abort_deck_speed) {
+    landing_.abort(bus::AbortReason::deck_speed);
+  } else if (out.status.mode == Mode::Failsafe) {
+    landing_.abort(bus::AbortReason::failsafe);
+  }
+}
+
+// The pad as the track has it now, carried on to the contact's time by its velocity: the track's
+// std is today's, since detections go on coming in until the contact.
+GuardVerdict UavController::guard_verdict(double t, const Goal& usv, const Harmonic& heave) const {
+  std::optional<DeckTrack> track = deck_tracker_.at(t);
+  if (!guard_.holds(track) || plan_.empty()) return GuardVerdict::deck_lost;
+  const double start = (plan_utime_ * kSecondsPerMicro) - t;
+  const std::size_t k = planned_contact(plan_, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2], heave, start)
+                            .value_or(plan_.size() - 1);
+  const double ahead = std::max(0.0, start + k * mpc_.dt());
+  for (int i = 0; i < 2; ++i) track->position[i] += ahead * track->velocity[i];
+  return guard_.verdict(track, plan_[k][LANDING_UAV_STATE_PX], plan_[k][LANDING_UAV_STATE_PY]);
+}
+
+// Only a landing under way that can still climb away is guarded. A stop is counted when the floor
+// begins to hold the goal up (it would reach it within this step), and again for another reason.
+std::optional<double> UavController::guard_floor(double t, const Goal& usv, const Harmonic& heave, double z) {
+  if (!sees_deck_ || !landing_.active() || !can_climb_away(usv, heave, z)) {
+    holding_for_.reset();
+    return std::nullopt;
+  }
+  const GuardVerdict verdict = guard_verdict(t, usv, heave);
+  if (verdict == GuardVerdict::clear) {
+    holding_for_.reset();
+    return std::nullopt;
+  }
+  const double floor = usv.position[2] + heave.amplitude + guard_.floor(verdict);
+  const double step = landing_.config().goal_z_rate * mpc_.settings().control_period;
+  if (mpc_.goal()[2] - step > floor) {
+    holding_for_.reset();
+  } else {
+    if (holding_for_ != verdict) landing_.count_stop(abort_reason(verdict));
+    holding_for_ = verdict;
+  }
+  return floor;
 }
 
 // Once landing, the goal's height may move only goal_z_rate per control
 // period: the solver then follows the slope of J_M^tilt down to the deck
 // instead of stepping across the barrier of h(e_Gz) in one Newton step.
-void UavController::bound_goal_height(OcpInstance& ocp) const {
+// The guard's floor lifts the goal at that rate too.
+void UavController::bound_goal_height(OcpInstance& ocp, std::optional<double> floor) const {
   const BlockBounds& area = mpc_.settings().bounds.goal;
   std::vector<double> lower = area.lower, upper = area.upper;
   if (landing_.active()) {
@@ -100,6 +144,7 @@ void UavController::bound_goal_height(OcpInstance& ocp) const {
     const double step = landing_.config().goal_z_rate * mpc_.settings().control_period;
     lower[2] = std::max(lower[2], z - step);
     upper[2] = std::min(upper[2], z + step);
+    if (floor) lower[2] = std::min(std::max(lower[2], *floor), upper[2]);
   }
   ocp.set_bounds(Block::goal, lower, upper);
 }
@@ -112,7 +157,12 @@ bool UavController::on_deck_detection(const DeckDetection& detection) {
   if (after == recent_states_.rend()) return false;
   const Vec3 offset = body_to_world(after->quaternion, detection.position);
   const Vec3 pad{after->position[0] + offset[0], after->position[1] + offset[1], after->position[2] + offset[2]};
-  return deck_tracker_.update(detection.image_utime * kSecondsPerMicro, pad, detection.position_std);
+  // the pad's bow axis: its x axis in the camera (body) frame, turned into the world
+  const std::array<double, 4>& p = detection.quaternion;
+  const Vec3 bow = body_to_world(after->quaternion, {1 - 2 * (p[2] * p[2] + p[3] * p[3]),
+                                                      2 * (p[1] * p[2] + p[0] * p[3]), 2 * (p[1] * p[3] - p[0] * p[2])});
+  return deck_tracker_.update(detection.image_utime * kSecondsPerMicro, pad, detection.position_std,
+                              std::atan2(bow[1], bow[0]));
 }
 
 VehicleStep UavController::step(const MultirotorState& state) {
@@ -126,17 +176,24 @@ VehicleStep UavController::step(const MultirotorState& state) {
   const Goal& usv = mpc_.peer();
   const Harmonic heave = deck_heave(usv, state.utime);
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
+  // the flare closes on the pad where the camera's track has it, else on the USV goal
+  const std::optional<DeckTrack> track = deck_tracker_.at(t);
+  const bool on_track = sees_deck_ && landing_.active() && guard_.holds(track);
+  const Vec3 deck = on_track ? Vec3{track->position[0], track->position[1], usv.position[2]} : usv.position;
+  const std::optional<double> floor = guard_floor(t, usv, heave, state.position[2]);
 
   OcpInstance& ocp = mpc_.instance();
-  ocp.set_param(LANDING_UAV_PARAM_PEER_GOAL, {usv.position[0], usv.position[1], usv.position[2]});
+  ocp.set_param(LANDING_UAV_PARAM_PEER_GOAL, {deck[0], deck[1], deck[2]});
   ocp.set_param(LANDING_UAV_PARAM_H_HOLD, {landing_.hold_height(usv)});
   ocp.set_param(LANDING_UAV_PARAM_FLOOR, {landing_.goal_floor(usv)});
   ocp.set_param(LANDING_UAV_PARAM_DECK, {heave.amplitude, heave.frequency, heave.phase});
   set_tilt_samples(t);
-  bound_goal_height(ocp);
+  bound_goal_height(ocp, floor);
 
   StepOutcome out = mpc_.step(state.utime, x);
   check_abort(out, usv, heave, state.position[2]);
+  plan_ = out.status.predicted_states;
+  plan_utime_ = state.utime;
   const Vec3 goal = to_vec3(out.goal);
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
   step.goal.position = goal;
@@ -144,12 +201,15 @@ VehicleStep UavController::step(const MultirotorState& state) {
   step.status.tilt_active = landing_.active();
   step.status.landing_attempts = landing_.attempts();
   step.status.aborts = landing_.aborts();
-  if (const std::optional<DeckTrack> track = deck_tracker_.at(t)) {
+  step.status.abort_reasons = landing_.abort_counts();
+  step.status.guard_holding = holding_for_.has_value();
+  if (track) {
     step.status.deck_tracked = true;
     step.status.deck_track_position = track->position;
     step.status.deck_track_velocity = track->velocity;
     step.status.deck_track_std = track->position_std;
     step.status.deck_track_age = track->age;
+    step.status.deck_track_held = guard_.holds(track);
   }
   return step;
 }

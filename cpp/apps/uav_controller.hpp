@@ -5,7 +5,9 @@
 // goal's height moves at a bounded rate. The OCP's flare keeps every contact
 // with the deck soft (python/landing/ocp/uav.py); a landing whose plan meets
 // the deck while it heaves fast is aborted, and tried again once (21)-(23)
-// have held anew.
+// have held anew. With a camera, the flare closes on the pad as the deck
+// tracker has it, and the descent guard (descent_guard.hpp) holds it up while
+// the track does not place the contact on the pad.
 #pragma once
 
 #include <deque>
@@ -13,6 +15,7 @@
 
 #include "landing_conditions.hpp"
 #include "deck_tracker.hpp"
+#include "descent_guard.hpp"
 #include "mpc_controller.hpp"
 #include "vehicle_step.hpp"
 
@@ -36,16 +39,29 @@ class UavController {
 
  private:
   VehicleHooks hooks();
-  void bound_goal_height(OcpInstance& ocp) const;
+  // floor: m, world, the lowest the goal may go (the descent guard's), if any
+  void bound_goal_height(OcpInstance& ocp, std::optional<double> floor) const;
   // The deck's heave as the USV last sent it, its phase carried on to this state's time.
   static Harmonic deck_heave(const Goal& usv, int64_t utime);
   void set_tilt_samples(double t);
+  // Whether the multirotor at height z can climb away from the deck: it is above the crest, or
+  // the deck heaves slower than it may climb. Below that the landing is committed.
+  bool can_climb_away(const Goal& usv, const Harmonic& heave, double z) const;
   void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
+  // The guard's verdict on the last plan's contact (or its end, if it meets no deck) at time t.
+  GuardVerdict guard_verdict(double t, const Goal& usv, const Harmonic& heave) const;
+  // The descent guard's floor (m, world) for this step, and the stop it counts.
+  std::optional<double> guard_floor(double t, const Goal& usv, const Harmonic& heave, double z);
 
   MpcController mpc_;
   UavLanding landing_;
   UavSettings::Failsafe failsafe_;
+  bool sees_deck_;  // it has a camera (camera.enabled): the deck tracker and the guard act
   DeckTracker deck_tracker_;
+  DescentGuard guard_;
+  std::optional<GuardVerdict> holding_for_;  // the guard holds it up, for this verdict
+  std::vector<std::vector<double>> plan_;  // the last solve's predicted states ...
+  int64_t plan_utime_ = 0;                 // ... from this time (us)
   std::optional<int64_t> detection_utime_;  // us, of the last detection accepted
   std::deque<MultirotorState> recent_states_;  // the last second's, oldest first
 };

@@ -260,6 +260,9 @@ SCHEMA: dict[str, Any] = {
         "drop_probability": F("-", "probability that a goal sent outside the loss windows is dropped, each "
                                    "independently (seeded by sim.seed)", 0, 1),
         "loss_windows": WINDOWS("s", "[start, duration] intervals in which every goal sent is lost", 3600),
+        "usv_goal_offset": V(2, "m", "added to each USV goal the link carries (world x, y): a USV whose navigation "
+                             "is this far off, so that it stays this far from the goal the multirotor receives",
+                             -100, 100),
     },
     "ocp": {
         "goal_costs_per_stage": B("apply the co-operation costs (15), (19) and the Calm tilt cost (20) at each of "
@@ -289,6 +292,13 @@ SCHEMA: dict[str, Any] = {
         "abort_deck_speed": F("m/s", "a landing whose plan meets the deck while it heaves faster than this is "
                               "aborted: the multirotor climbs back to wait above the deck and tries again", 0, 100,
                               lo_open=True),
+        "guard_height": F("m", "with the camera: below this height above the deck's crest the multirotor descends "
+                          "only while its track of the pad places the planned contact on the pad (see "
+                          "docs/touchdown.md)", 0, 20),
+        "search_height": F("m", "with the camera: a landing whose track has lost the deck climbs to this height "
+                           "above the deck's crest, where the camera sees further, until it finds it again", 0, 50),
+        "guard_confidence": F("-", "with the camera: the planned contact must lie this many of the track's std "
+                              "inside the pad's edge less touchdown.footprint_margin", 0, 10),
     },
     "area": {
         "x": V(2, "m", "operating area: [min, max] of x (goal bounds)", -AREA, AREA),
@@ -443,6 +453,9 @@ def _cross_checks(cfg: dict) -> list[str]:
     tick = 1 / cfg["uav"]["control_rate"]
     if abs(tick / cfg["sim"]["step"] - round(tick / cfg["sim"]["step"])) > 1e-6:
         errors.append("sim.step: must divide the multirotor control period 1/uav.control_rate")
+    if cfg["landing"]["search_height"] < cfg["landing"]["guard_height"]:
+        errors.append(f"landing.search_height: {cfg['landing']['search_height']} m must be at least "
+                      f"landing.guard_height {cfg['landing']['guard_height']} m")
     return errors
 
 

@@ -31,7 +31,7 @@ DeckTracker tracked(double seconds, double gap_from = -1, double gap_to = -1) {
     if (t >= gap_from && t < gap_to) continue;
     Vec3 seen = pad(t);
     for (double& v : seen) v += noise(rng);
-    CHECK(tracker.update(t, seen, kStd));
+    CHECK(tracker.update(t, seen, kStd, 0.0));
   }
   return tracker;
 }
@@ -77,10 +77,10 @@ TEST(through_a_dropout_it_predicts_on_and_its_uncertainty_grows) {
 TEST(a_detection_older_than_the_last_changes_nothing) {
   DeckTracker tracker = tracked(2.0);
   const DeckTrack before = *tracker.at(2.0);
-  CHECK(!tracker.update(1.0, {50.0, 50.0, 50.0}, kStd));
+  CHECK(!tracker.update(1.0, {50.0, 50.0, 50.0}, kStd, 0.0));
   const DeckTrack after = *tracker.at(2.0);
   for (int i = 0; i < 3; ++i) CHECK(after.position[i] == before.position[i]);
-  CHECK(tracker.update(2.0 - 1.0 / kRate, pad(2.0 - 1.0 / kRate), kStd));  // the same time again is news
+  CHECK(tracker.update(2.0 - 1.0 / kRate, pad(2.0 - 1.0 / kRate), kStd, 0.0));  // the same time again is news
 }
 
 RUN_TESTS()

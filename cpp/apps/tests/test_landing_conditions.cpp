@@ -110,15 +110,15 @@ TEST(once_latched_stays_latched_until_aborted) {
 TEST(an_abort_waits_for_the_conditions_to_hold_anew_and_counts_the_next_attempt) {
   UavLanding landing(kConfig);
   const double first = run(landing, 0.0, 5.0);
-  landing.abort();
+  landing.abort(bus::AbortReason::deck_speed);
   CHECK(!landing.active() && landing.attempts() == 1 && landing.aborts() == 1);
   CHECK(landing.hold_height(usv_goal(true)) == kConfig.h_d);  // back to waiting above the deck
   CHECK(landing.tilt_weight() == 0.0);
   // (21)-(23) held before the abort count for nothing: hold_time from the next update
   CHECK_NEAR(run(landing, first + kPeriod, 10.0), first + kPeriod + kConfig.hold_time, 1e-9);
   CHECK(landing.attempts() == 2 && landing.aborts() == 1);
-  landing.abort();
-  landing.abort();  // no landing under way: nothing to give up
+  landing.abort(bus::AbortReason::deck_speed);
+  landing.abort(bus::AbortReason::deck_speed);  // no landing under way: nothing to give up
   CHECK(landing.aborts() == 2);
 }
 
@@ -206,7 +206,7 @@ TEST(the_goal_floor_stays_at_the_trough_after_an_abort) {
   const Goal heaving = usv_goal(true, kUsvGoal, 0.5);
   UavLanding clearing(kConfig);
   run(clearing, 0.0, 5.0);
-  clearing.abort();
+  clearing.abort(bus::AbortReason::deck_speed);
   CHECK(!clearing.active());
   CHECK_NEAR(clearing.goal_floor(heaving), 0.5, 1e-12);  // it may be climbing back from below still water
 }

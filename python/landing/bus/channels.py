@@ -31,6 +31,11 @@ CHANNELS = {
 # Why a subscriber rejects a message (landing.bus.rules describes each, and the order of the checks).
 REJECTIONS = ("fingerprint", "malformed", "non_finite", "quaternion", "sender", "field", "area", "stale", "future",
               "unsent")
+# Why the multirotor stopped a landing (controller_status_t.abort_reasons): its plan met a deck heaving
+# faster than landing.abort_deck_speed; it fell back on its failsafe law; the descent guard held it
+# above landing.guard_height because its camera's track no longer placed the deck (deck_lost, and
+# it climbs to landing.search_height to look) or placed the contact too near the pad's edge (off_pad).
+ABORT_REASONS = ("deck_speed", "failsafe", "deck_lost", "off_pad")
 # us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock
 MAX_LEAD_US = 1_000_000
 # a multirotor quaternion's norm may differ from 1 by this much
@@ -58,6 +63,11 @@ def cpp_header() -> str:
         f"inline constexpr int kRejectionCount = {len(REJECTIONS)};",
         "inline constexpr const char* kRejectionNames[kRejectionCount] = {"
         + ", ".join(f'"{r}"' for r in REJECTIONS) + "};",
+        "// Why the multirotor stopped a landing (python/landing/bus/channels.py describes each).",
+        f"enum class AbortReason : int {{ {', '.join(ABORT_REASONS)} }};",
+        f"inline constexpr int kAbortReasonCount = {len(ABORT_REASONS)};",
+        "inline constexpr const char* kAbortReasonNames[kAbortReasonCount] = {"
+        + ", ".join(f'"{r}"' for r in ABORT_REASONS) + "};",
         "// us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock",
         f"inline constexpr int64_t kMaxLeadUs = {MAX_LEAD_US};",
         f"inline constexpr double kQuaternionNormTolerance = {QUATERNION_TOLERANCE!r};",

@@ -38,7 +38,7 @@ STATUS_FIELDS = ("state_utime", "mode", "solve_time_us", "iterations", "return_s
                  "constraint_violation", "failures",
                  "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
                  "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches",
-                 "deck_tracked", "deck_track_position", "deck_track_std", "deck_track_age",
+                 "deck_tracked", "deck_track_position", "deck_track_std", "deck_track_age", "deck_track_held", "guard_holding",
                  "peak_rss_kb")
 # channel key -> fields extracted as arrays
 FIELDS = {
@@ -116,7 +116,8 @@ def read(path: Path | str) -> RunLog:
     if not path.is_file():
         raise FileNotFoundError(f"no log at {path}")
     scenario = _scenario(path)
-    gate = rules.Gate(scenario["area"] if scenario else None, relayed=True)
+    gate = rules.Gate(scenario["area"] if scenario else None, relayed=True,
+                      usv_goal_offset=scenario["link"].get("usv_goal_offset", (0.0, 0.0)) if scenario else (0.0, 0.0))
     by_channel: dict[str, list] = {chan: [] for chan in rules.TYPES}
     held: list[tuple[int, object, str]] = []  # (index, event, reason) of messages that may have come early
 

@@ -53,6 +53,8 @@ at the right time) is taken for the real one: that is what "no authentication" m
 """
 from __future__ import annotations
 
+import copy
+
 import io
 import math
 import struct
@@ -115,16 +117,28 @@ def _not_after(utime: int, limit: int) -> None:
         raise Rejected("future")
 
 
+def relayed_goal(channel: str, msg, data: bytes, usv_goal_offset) -> bytes:
+    """What the link carries of the goal `msg` (encoded: `data`) accepted on `channel`: the USV's
+    moved by usv_goal_offset (m, world x, y; link.usv_goal_offset), every other as it came."""
+    if channel != channels.channel("USV_GOAL") or not any(usv_goal_offset):
+        return data
+    moved = copy.copy(msg)
+    moved.position = [msg.position[0] + usv_goal_offset[0], msg.position[1] + usv_goal_offset[1], msg.position[2]]
+    return moved.encode()
+
+
 class Gate:
     """Applies the rule of each channel to messages in the order they arrive.
 
     `area` is the scenario's [area] ({"x": [min, max], ...}), None to skip that
     check. With `relayed`, every accepted goal is kept until its relayed copy
     comes, so that relayed goals can be checked (the log reader: the simulator
-    relays only what it accepted, byte for byte)."""
+    relays only what it accepted, byte for byte, but for the scenario's
+    link.usv_goal_offset, `usv_goal_offset`, see relayed_goal)."""
 
-    def __init__(self, area: dict | None = None, relayed: bool = False):
+    def __init__(self, area: dict | None = None, relayed: bool = False, usv_goal_offset=(0.0, 0.0)):
         self.area = area
+        self.usv_goal_offset = usv_goal_offset
         self.rejected: Counter = Counter()  # (channel, reason) -> messages
         self._last: dict[str, int] = {}  # channel -> time of its last accepted message
         self._state_clock: dict[str, tuple[int, int]] = {}  # state channel -> (clock, receive time) us
@@ -213,7 +227,7 @@ class Gate:
             _not_after(msg.utime, self._clock(vehicle))
             self._last[channel] = msg.utime
             if self._in_flight is not None:
-                self._in_flight[f"{channel}_RELAYED", data] += 1
+                self._in_flight[f"{channel}_RELAYED", relayed_goal(channel, msg, data, self.usv_goal_offset)] += 1
         elif kind == "GOAL_RELAYED":
             if not self._in_flight or not self._in_flight[channel, data]:
                 raise Rejected("unsent")

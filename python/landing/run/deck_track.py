@@ -5,7 +5,8 @@ The final approach runs from the landing latch (the first tilt_active status) to
 or to the run's end without one (the whole run without a latch). Over it:
   in_view          the fraction of the camera's images that gave a detection (camera.rate);
   rms_error        m, the RMS distance from uav_mpc's tracked pad to the true one (the hull's
-                   logged position and deck height, interpolated to each status);
+                   logged position and deck height, interpolated to each status), while the
+                   track holds the pad (deck_track_held: what the flare and the guard take);
   dropouts         gaps between detections longer than two image periods, and the longest (s).
 """
 from __future__ import annotations
@@ -28,7 +29,7 @@ def deck_track_metrics(run: logs.RunLog, t_latch: float | None, t_end: float | N
     period = 1.0 / camera["rate"]
     expected = max(1, int(np.floor((end - start) / period)))
     gaps = np.diff(np.concatenate([[start], images, [end]]))
-    tracked = (status.t >= start) & (status.t <= end) & status["deck_tracked"].astype(bool) if len(status) else []
+    tracked = (status.t >= start) & (status.t <= end) & status["deck_track_held"].astype(bool) if len(status) else []
     error = None
     if np.any(tracked) and len(usv):
         t = status.t[tracked]

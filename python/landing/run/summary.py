@@ -143,9 +143,14 @@ def path_length(xy: np.ndarray) -> float:
 
 
 def landing_attempts(status: logs.Series) -> dict:
-    """The multirotor's landings begun (latches of (21)-(23)) and given up, as its last solve's status counts them."""
-    solving = np.isin(status["mode"], SOLVING) if len(status) else np.array([], bool)
-    return {k: int(status[k][solving][-1]) if solving.any() else 0 for k in ("landing_attempts", "aborts")}
+    """The multirotor's landings begun (latches of (21)-(23)) and stopped, in all and by reason
+    (landing.bus.channels.ABORT_REASONS, those that happened), as its last solve's status counts them."""
+    solving = np.flatnonzero(np.isin(status["mode"], SOLVING)) if len(status) else np.array([], int)
+    if not solving.size:
+        return {"landing_attempts": 0, "aborts": 0, "abort_reasons": {}}
+    last = status.messages[solving[-1]]
+    return {"landing_attempts": int(last.landing_attempts), "aborts": int(last.aborts),
+            "abort_reasons": {r: int(n) for r, n in zip(last.abort_reasons, last.aborts_by_reason) if n}}
 
 
 def first_time(series: logs.Series, flag: str) -> float | None:
@@ -361,7 +366,9 @@ def format_text(summary: dict) -> str:
                      f"v_rel_z = {td['v_rel_z']:.3f} m/s, v_rel_xy = {td['v_rel_xy']:.3f} m/s, "
                      f"deck tilt {td['deck_tilt_deg']:.1f} deg, {td['edge_margin']:.2f} m inside the deck's edge")
     if summary["landing_attempts"]:
-        lines.append(f"landing attempts {summary['landing_attempts']}, aborted {summary['aborts']}")
+        reasons = ", ".join(f"{r} {n}" for r, n in summary["abort_reasons"].items())
+        lines.append(f"landing attempts {summary['landing_attempts']}, aborted {summary['aborts']}"
+                     + (f" ({reasons})" if reasons else ""))
     ct = summary["consensus_time"]
     lines.append(f"consensus (|dx| < {CONSENSUS_TOLERANCE} m) at t = {ct:.2f} s" if ct is not None else "no consensus")
     lines.append(f"USV travelled {summary['usv_distance']:.2f} m; final goals {summary['final_goals']}")

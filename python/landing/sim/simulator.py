@@ -91,6 +91,7 @@ class Simulator:
         self.sent: Counter = Counter()  # channel -> messages published
         self.relay = GoalRelay(link["delay"], link["jitter"], link["drop_probability"], link["loss_windows"],
                                cfg["sim"]["seed"])
+        self.usv_goal_offset = link["usv_goal_offset"]  # m, world x, y: the USV's navigation error
         self.tick = self.plants.tick
         self.tilt_sensor = TiltSensor(cfg["learning"]["sensor_noise"], cfg["sim"]["seed"], self.plants.attitude)
         self.wave_mapper = (WaveMapper(cfg["learning"], 1.0 / cfg["usv"]["control_rate"])
@@ -141,7 +142,8 @@ class Simulator:
         """A goal the gate rejects is never relayed: the relay carries only goals a controller could have sent."""
         msg = self.gate.accept(channel, data)
         if msg is not None:
-            self.relay.push(msg.utime / US_PER_SECOND, self._peer_relay[channel], data)
+            self.relay.push(msg.utime / US_PER_SECOND, self._peer_relay[channel],
+                            rules.relayed_goal(channel, msg, data, self.usv_goal_offset))
 
     def _on_status(self, channel: str, data: bytes) -> None:
         if self.gate.accept(channel, data) is not None:
