@@ -51,6 +51,9 @@ add_test(NAME apps_heave_fit COMMAND apps_test_heave_fit)
 add_apps_test(deck_tracker landing_controllers)
 add_test(NAME apps_deck_tracker COMMAND apps_test_deck_tracker)
 
+add_apps_test(descent_guard landing_controllers)
+add_test(NAME apps_descent_guard COMMAND apps_test_descent_guard)
+
 add_apps_test(lcm_translate landing_lcm_edge)
 # lcm-gen's controller_status_t::decode() trips -Wmaybe-uninitialized once inlined here.
 target_compile_options(apps_test_lcm_translate PRIVATE -Wno-maybe-uninitialized)

@@ -77,10 +77,13 @@ TEST(through_a_dropout_it_predicts_on_and_its_uncertainty_grows) {
 TEST(a_detection_older_than_the_last_changes_nothing) {
   DeckTracker tracker = tracked(2.0);
   const DeckTrack before = *tracker.at(2.0);
-  CHECK(!tracker.update(1.0, {50.0, 50.0, 50.0}, kStd, 0.0));
+  CHECK(!tracker.update(1.0, {50.0, 50.0, 50.0}, kStd, 1.0));
   const DeckTrack after = *tracker.at(2.0);
   for (int i = 0; i < 3; ++i) CHECK(after.position[i] == before.position[i]);
-  CHECK(tracker.update(2.0 - 1.0 / kRate, pad(2.0 - 1.0 / kRate), kStd, 0.0));  // the same time again is news
+  CHECK(after.yaw == before.yaw);
+  // the same time again is news, and its heading the track's
+  CHECK(tracker.update(2.0 - 1.0 / kRate, pad(2.0 - 1.0 / kRate), kStd, 0.3));
+  CHECK_NEAR(tracker.at(2.0)->yaw, 0.3, 0.0);
 }
 
 RUN_TESTS()

@@ -1,7 +1,8 @@
 """Redraw a run's figures from its log alone: `landing plot DIR_OR_LOG`.
 
 x_t.png: x over time of both vehicles and both goals (as the paper's Fig. 2);
-altitude.png: multirotor altitude with the deck height (as Fig. 5);
+altitude.png: multirotor altitude with the deck height (as Fig. 5), and where the descent guard
+held it up (with the camera);
 solve_times.png: each controller's solve time per control step;
 wave_map.png: with a learned wave map only, the map along y = 0 at three times (against
 the true f_W when the run's scenario.json is beside the log);
@@ -72,6 +73,11 @@ def plot_altitude(run: logs.RunLog, path: Path) -> None:
     ax.plot(uav.t, uav["position"][:, 2], color=UAV_COLOUR, label="multirotor z")
     ax.plot(run["UAV_GOAL"].t, run["UAV_GOAL"]["position"][:, 2], "--", color=UAV_COLOUR, label="multirotor goal z")
     ax.plot(usv.t, usv["deck_height"], color="tab:blue", label="deck height")
+    status = run["UAV_STATUS"]
+    held = status["guard_holding"].astype(bool) if len(status) else np.zeros(0, bool)
+    if held.any():  # with the camera: where the descent guard held the multirotor up
+        ax.fill_between(status.t, 0, 1, where=held, transform=ax.get_xaxis_transform(), color="tab:red",
+                        alpha=0.15, lw=0, label="descent guard holding")
     _touchdown_marker(ax, run)
     _finish(fig, ax, path, xlabel="t (s)", ylabel="z (m)", title="Multirotor altitude and deck height")
 
