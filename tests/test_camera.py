@@ -69,6 +69,16 @@ def test_the_view_is_a_cone_about_the_body_down_axis_that_tilts_with_the_body():
     assert math.degrees(math.acos(-seen[2] / np.linalg.norm(seen))) < CFG["field_of_view"] / 2
 
 
+def test_up_close_the_pad_is_seen_while_the_view_s_axis_meets_it_though_its_centre_is_out_of_the_cone():
+    cam = camera.Camera(CFG, seed=1)
+    low = 0.2  # m above the pad, 0.6 m behind its centre: 72 deg off the axis, over the pad
+    assert cam.observe(uav_at(PAD + [-0.6, 0.0, low]), PAD, FLAT) is not None
+    turned = camera.pad_rotation([0, 0, 0, 0, 0, math.pi / 2], [0.0, 0.0])  # heading east: bow along world -y
+    assert cam.observe(uav_at(PAD + [-0.6, 0.0, low]), PAD, turned) is None  # across it: beside the pad
+    assert cam.observe(uav_at(PAD + [0.0, -0.6, low]), PAD, turned) is not None
+    assert cam.observe(uav_at(PAD + [-1.1, 0.0, low]), PAD, FLAT) is None  # beyond its end
+
+
 def test_a_pad_too_far_or_too_steep_to_the_line_of_sight_is_not_seen():
     cam = camera.Camera(CFG, seed=1)
     assert cam.observe(uav_at(PAD + [0.0, 0.0, CFG["range"] + 0.1]), PAD, FLAT) is None

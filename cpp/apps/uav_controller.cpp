@@ -96,45 +96,45 @@ void UavController::check_abort(const StepOutcome& out, const Goal& usv, const H
   }
 }
 
-// The pad as the track has it now, carried on to the contact's time by its velocity: the track's
-// std is today's, since detections go on coming in until the contact.
-GuardVerdict UavController::guard_verdict(double t, const Goal& usv, const Harmonic& heave) const {
-  std::optional<DeckTrack> track = deck_tracker_.at(t);
-  if (!guard_.holds(track) || plan_.empty()) return GuardVerdict::deck_lost;
+double UavController::time_to_contact(double t, const Goal& usv, const Harmonic& heave) const {
   const double start = (plan_utime_ * kSecondsPerMicro) - t;
   const std::size_t k = planned_contact(plan_, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2], heave, start)
                             .value_or(plan_.size() - 1);
-  const double ahead = std::max(0.0, start + k * mpc_.dt());
-  for (int i = 0; i < 2; ++i) track->position[i] += ahead * track->velocity[i];
-  return guard_.verdict(track, plan_[k][LANDING_UAV_STATE_PX], plan_[k][LANDING_UAV_STATE_PY]);
+  return std::max(0.0, start + k * mpc_.dt());
 }
 
-// Only a landing under way that can still climb away is guarded. A stop is counted when the floor
-// begins to hold the goal up (it would reach it within this step), and again for another reason.
-std::optional<double> UavController::guard_floor(double t, const Goal& usv, const Harmonic& heave, double z) {
-  if (!sees_deck_ || !landing_.active() || !can_climb_away(usv, heave, z)) {
+// The contact relative to the pad as the multirotor and the pad, each at its velocity now, will be
+// when the last plan meets the deck (the plan's own x, y take its goal as standing still, where a
+// moving pad's goal moves on with it).
+GuardVerdict UavController::guard_verdict(double t, const MultirotorState& state, const Goal& usv,
+                                          const Harmonic& heave) const {
+  const std::optional<DeckTrack> track = deck_tracker_.at(t);
+  if (plan_.empty() || !guard_.holds(track)) return GuardVerdict::deck_lost;
+  const double ahead = time_to_contact(t, usv, heave);
+  const double x = state.position[0] + (state.velocity[0] - track->velocity[0]) * ahead;
+  const double y = state.position[1] + (state.velocity[1] - track->velocity[1]) * ahead;
+  return guard_.verdict(track, x, y);
+}
+
+// A stop is counted when the floor begins to hold the goal up (it would reach it within this step),
+// and again when it holds it for another reason.
+std::optional<double> UavController::guard_floor(std::optional<GuardVerdict> verdict, const Goal& usv,
+                                                 const Harmonic& heave) {
+  if (!verdict || *verdict == GuardVerdict::clear) {
     holding_for_.reset();
     return std::nullopt;
   }
-  const GuardVerdict verdict = guard_verdict(t, usv, heave);
-  if (verdict == GuardVerdict::clear) {
-    holding_for_.reset();
-    return std::nullopt;
-  }
-  const double floor = usv.position[2] + heave.amplitude + guard_.floor(verdict);
+  const double floor = usv.position[2] + heave.amplitude + guard_.floor(*verdict);
   const double step = landing_.config().goal_z_rate * mpc_.settings().control_period;
   if (mpc_.goal()[2] - step > floor) {
     holding_for_.reset();
   } else {
-    if (holding_for_ != verdict) landing_.count_stop(abort_reason(verdict));
+    if (holding_for_ != verdict) landing_.count_stop(abort_reason(*verdict));
     holding_for_ = verdict;
   }
   return floor;
 }
 
-// Once landing, the goal's height may move only goal_z_rate per control
-// period: the solver then follows the slope of J_M^tilt down to the deck
-// instead of stepping across the barrier of h(e_Gz) in one Newton step.
 // The guard's floor lifts the goal at that rate too.
 void UavController::bound_goal_height(OcpInstance& ocp, std::optional<double> floor) const {
   const BlockBounds& area = mpc_.settings().bounds.goal;
@@ -176,11 +176,18 @@ VehicleStep UavController::step(const MultirotorState& state) {
   const Goal& usv = mpc_.peer();
   const Harmonic heave = deck_heave(usv, state.utime);
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
-  // the flare closes on the pad where the camera's track has it, else on the USV goal
-  const std::optional<DeckTrack> track = deck_tracker_.at(t);
-  const bool on_track = sees_deck_ && landing_.active() && guard_.holds(track);
-  const Vec3 deck = on_track ? Vec3{track->position[0], track->position[1], usv.position[2]} : usv.position;
-  const std::optional<double> floor = guard_floor(t, usv, heave, state.position[2]);
+  // Only a landing under way that can still climb away is guarded. Its flare closes on the USV
+  // goal, which the co-operation costs agree on, until the guard finds that goal's contact off the
+  // pad the camera sees; from then on, while the track holds the pad, on the tracked pad.
+  std::optional<GuardVerdict> verdict;
+  if (sees_deck_ && landing_.active() && can_climb_away(usv, heave, state.position[2])) {
+    verdict = guard_verdict(t, state, usv, heave);
+  }
+  closes_on_track_ = landing_.active() && (closes_on_track_ || verdict == GuardVerdict::off_pad);
+  const std::optional<DeckTrack> pad = deck_tracker_.at(t);
+  const bool on_track = closes_on_track_ && guard_.holds(pad);
+  const Vec3 deck = on_track ? Vec3{pad->position[0], pad->position[1], usv.position[2]} : usv.position;
+  const std::optional<double> floor = guard_floor(verdict, usv, heave);
 
   OcpInstance& ocp = mpc_.instance();
   ocp.set_param(LANDING_UAV_PARAM_PEER_GOAL, {deck[0], deck[1], deck[2]});
@@ -203,7 +210,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
   step.status.aborts = landing_.aborts();
   step.status.abort_reasons = landing_.abort_counts();
   step.status.guard_holding = holding_for_.has_value();
-  if (track) {
+  if (const std::optional<DeckTrack> track = deck_tracker_.at(t)) {
     step.status.deck_tracked = true;
     step.status.deck_track_position = track->position;
     step.status.deck_track_velocity = track->velocity;

@@ -48,10 +48,13 @@ class UavController {
   // the deck heaves slower than it may climb. Below that the landing is committed.
   bool can_climb_away(const Goal& usv, const Harmonic& heave, double z) const;
   void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
-  // The guard's verdict on the last plan's contact (or its end, if it meets no deck) at time t.
-  GuardVerdict guard_verdict(double t, const Goal& usv, const Harmonic& heave) const;
-  // The descent guard's floor (m, world) for this step, and the stop it counts.
-  std::optional<double> guard_floor(double t, const Goal& usv, const Harmonic& heave, double z);
+  // s from t until the last plan first meets the predicted deck (its end, if it meets none).
+  double time_to_contact(double t, const Goal& usv, const Harmonic& heave) const;
+  // The guard's verdict at time t on the multirotor in `state`.
+  GuardVerdict guard_verdict(double t, const MultirotorState& state, const Goal& usv, const Harmonic& heave) const;
+  // The descent guard's floor (m, world) for this step under `verdict` (none: the guard does not
+  // act), and the stop it counts.
+  std::optional<double> guard_floor(std::optional<GuardVerdict> verdict, const Goal& usv, const Harmonic& heave);
 
   MpcController mpc_;
   UavLanding landing_;
@@ -60,6 +63,8 @@ class UavController {
   DeckTracker deck_tracker_;
   DescentGuard guard_;
   std::optional<GuardVerdict> holding_for_;  // the guard holds it up, for this verdict
+  // This landing closes on the tracked pad: the guard found the plan's contact off it.
+  bool closes_on_track_ = false;
   std::vector<std::vector<double>> plan_;  // the last solve's predicted states ...
   int64_t plan_utime_ = 0;                 // ... from this time (us)
   std::optional<int64_t> detection_utime_;  // us, of the last detection accepted

@@ -3,9 +3,11 @@
 The camera is fixed to the multirotor's body and looks along its -z axis, so its view tilts
 with the body. At `rate` it takes an image; the pad (the deck's centre, with the hull's
 attitude) is detected in it when
-  - it lies within the cone of `field_of_view` about the down axis, at most `range` away;
-  - the line of sight is at most `max_incidence` from the pad's normal (a pad seen edge-on
-    is no pad);
+  - it lies within the cone of `field_of_view` about the down axis, at most `range` away, or
+    the down axis meets the deck's L x B pad (the pad fills the image: its nested markers' inner
+    ones give its pose up close, as on the landing pads of the field);
+  - the line of sight (to the centre, or the view's axis where it meets the pad) is at most
+    `max_incidence` from the pad's normal (a pad seen edge-on is no pad);
   - the image is outside every `dropouts` window, and the detection is not lost (each with
     `drop_probability`).
 A detection carries the pad's position in the camera frame with Gaussian noise of std
@@ -75,6 +77,19 @@ def _small_rotation(rotvec: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * skew + (1 - np.cos(angle)) * skew @ skew
 
 
+def _axis_meets_pad(camera: np.ndarray, axis: np.ndarray, pad_position, pad_to_world: np.ndarray) -> bool:
+    """Whether the view's axis (world direction `axis` from `camera`) meets the deck's L x B pad:
+    then the pad fills the image, and its inner markers give its pose though its centre is out of
+    the view's cone (the last decimetres, over the pad but off its centre)."""
+    normal = pad_to_world[:, 2]
+    towards = float(axis @ normal)
+    if towards >= 0.0:
+        return False
+    hit = camera + axis * float((np.asarray(pad_position) - camera) @ normal) / towards
+    along, across, _ = pad_to_world.T @ (hit - pad_position)
+    return abs(along) <= otter.PARAMS.L / 2 and abs(across) <= otter.PARAMS.B / 2
+
+
 class Camera:
     """Images at the camera's rate, detections published `latency` after their image."""
 
@@ -102,7 +117,12 @@ class Camera:
         off_axis = np.degrees(np.arccos(np.clip(-seen[2] / distance, -1.0, 1.0)))
         to_camera = (uav[0:3] - pad_position) / distance  # world, from the pad
         incidence = np.degrees(np.arccos(np.clip(to_camera @ pad_to_world[:, 2], -1.0, 1.0)))
-        if off_axis > self.cfg["field_of_view"] / 2 or incidence > self.cfg["max_incidence"]:
+        centre_seen = off_axis <= self.cfg["field_of_view"] / 2 and incidence <= self.cfg["max_incidence"]
+        axis = -body_to_world[:, 2]
+        axis_incidence = np.degrees(np.arccos(np.clip(-axis @ pad_to_world[:, 2], -1.0, 1.0)))
+        fills_view = (axis_incidence <= self.cfg["max_incidence"]
+                      and _axis_meets_pad(uav[0:3], axis, pad_position, pad_to_world))
+        if not (centre_seen or fills_view):
             return None
         return seen, body_to_world.T @ pad_to_world
 
