@@ -47,6 +47,7 @@ def test_builtin_scenario_loads_with_paper_values():
         ({"strategy": 'strategy = "sideways"'}, "usv.strategy: 'sideways' is not one of"),
         ({"initial_attitude": "initial_attitude = [1.0, 0.5, 0.0, 0.0]"}, "uav.initial_attitude"),
         ({"x = ": "x = [5.0, -5.0]"}, "area.x: min 5.0 must be below max -5.0"),
+        ({"search_height": "search_height = 0.2"}, "landing.search_height: 0.2 m must be at least landing.guard_height"),
     ],
 )
 def test_each_kind_of_mistake_names_file_and_key(tmp_path, edits, message):

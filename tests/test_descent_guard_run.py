@@ -65,6 +65,8 @@ def test_a_usv_away_from_its_goal_is_landed_on_not_its_goal(runs):
     assert np.linalg.norm(contact - received) > np.linalg.norm(LIE) - 0.5
     # the pad was out of view above the goal: the guard climbed to find it
     assert s["abort_reasons"].get("deck_lost", 0) >= 1, s["abort_reasons"]
+    # the log accounts for every goal the link moved
+    assert s["log_complete"], s["log"]
 
 
 def test_a_blind_multirotor_never_descends_below_the_guard_and_says_why(runs):

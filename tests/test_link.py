@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import Run, execute_runs
-from landing.bus import logs
+from landing.bus import channels, logs, rules
+from landing.bus.messages import artificial_goal_t
 from landing.bus.run_end import LinkEnd
 from landing.sim.relay import GoalRelay
 
@@ -124,6 +125,25 @@ def test_the_counts_add_up():
     f = r.metrics()
     assert f.in_flight > 0 and f.lost > 0 and f.dropped > 0
     assert f.sent == 200 == f.delivered + f.dropped + f.lost + f.in_flight
+
+
+def test_a_usv_goal_crosses_the_link_moved_by_the_offset_and_the_log_reader_takes_the_moved_copy():
+    goal = artificial_goal_t()
+    goal.utime, goal.sender, goal.sequence, goal.position = 0, artificial_goal_t.SENDER_USV, 1, [20.0, 0.0, 0.0]
+    sent, offset = goal.encode(), (0.0, 3.0)
+    channel = channels.channel("USV_GOAL")
+    moved = artificial_goal_t.decode(rules.relayed_goal(channel, goal, sent, offset))
+    assert list(moved.position) == [20.0, 3.0, 0.0] and moved.sequence == 1
+    uav_goal = channels.channel("UAV_GOAL")
+    assert rules.relayed_goal(uav_goal, goal, sent, offset) == sent  # the multirotor's goals cross as they are
+    assert rules.relayed_goal(channel, goal, sent, (0.0, 0.0)) == sent
+    reader = rules.Gate(relayed=True, usv_goal_offset=offset)
+    reader.sent(channels.channel("USV_STATE"), 0)  # the USV's clock, which a goal may not pass
+    assert reader.accept(channel, sent) is not None
+    relayed = channels.channel("USV_GOAL_RELAYED")
+    assert reader.accept(relayed, sent) is None  # the unmoved copy is no goal the link carried
+    assert reader.accept(relayed, rules.relayed_goal(channel, goal, sent, offset)) is not None
+    assert rules.counts(reader.rejected) == {relayed: {"unsent": 1}}
 
 
 # --- real runs over a faulty link ---------------------------------------------------

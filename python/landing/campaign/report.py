@@ -7,6 +7,8 @@ controller's solve p99 per cell.
 """
 from __future__ import annotations
 
+from collections import Counter
+
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -78,6 +80,15 @@ def _fmt(stats: dict | None, digits: int) -> str:
     return "-" if stats is None else f"{stats['median']:.{digits}f} / {stats['p90']:.{digits}f} / {stats['max']:.{digits}f}"
 
 
+def _counts(counts: dict) -> str:
+    return ", ".join(f"{k} {n}" for k, n in counts.items()) or "-"
+
+
+def _outcomes(not_landed: list[dict]) -> str:
+    """How the runs that did not land ended, e.g. 'hard_landing 2, no_touchdown 1'."""
+    return _counts(dict(sorted(Counter(m["outcome"] for m in not_landed).items())))
+
+
 def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict | None) -> str:
     """report.md: what was run, the success rates, the distributions and the runs that did not land."""
     failed = sum(1 for r in rows if r["status"] != "ok")
@@ -87,10 +98,11 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict |
              f"{len(rows)} runs ({len({r['key'] for r in rows})} distinct), {failed} failed to run; {how}. "
              "Every run's metrics: `runs.csv`.", "",
              "## Success rate", "", "![success rate](success_rate.png)", "",
-             "| cell | runs | landed | rate | Wilson 95 % |", "|---|---|---|---|---|"]
+             "| cell | runs | landed | rate | Wilson 95 % | not landed |", "|---|---|---|---|---|---|"]
     for c, v in cells.items():
         low, high = v["interval"]
-        lines.append(f"| {_md(c)} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] |")
+        lines.append(f"| {_md(c)} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] | "
+                     f"{_outcomes(v['not_landed'])} |")
     lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the metric.", "",
               "![touchdown CDFs](touchdown_cdf.png)", "", "![distributions](distributions.png)", "",
               "| cell | " + " | ".join(map(_md, DISTRIBUTIONS)) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]
@@ -99,9 +111,9 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict |
     lines += ["", "## Runs that did not land", ""]
     misses = [(c, m) for c, v in cells.items() for m in v["not_landed"]]
     if misses:
-        lines += ["| cell | seed | outcome | failure | folder |", "|---|---|---|---|---|"]
-        lines += [f"| {_md(c)} | {m['seed']} | {m['outcome']} | {_md(m['failure'] or '-')} | {m['folder']} |"
-                  for c, m in misses]
+        lines += ["| cell | seed | outcome | aborts | failure | folder |", "|---|---|---|---|---|---|"]
+        lines += [f"| {_md(c)} | {m['seed']} | {m['outcome']} | {_counts(m.get('aborts') or {})} | "
+                  f"{_md(m['failure'] or '-')} | {m['folder']} |" for c, m in misses]
     else:
         lines.append("None.")
     return "\n".join(lines) + "\n"

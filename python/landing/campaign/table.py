@@ -113,7 +113,8 @@ DISTRIBUTIONS = {
 
 def cells(records: list[RunRecord], base: Path) -> dict[str, dict]:
     """Per cell, in the plan's order: its runs, how many landed, the rate and its Wilson interval,
-    each distribution's values, and the runs that did not land (folders relative to `base`)."""
+    each distribution's values, and the runs that did not land (their outcome, the multirotor's
+    aborts by reason, folders relative to `base`)."""
     out: dict[str, dict] = {}
     for r in records:
         c = out.setdefault(r.planned.cell, {"runs": 0, "landed": 0, "values": {k: [] for k in DISTRIBUTIONS},
@@ -125,7 +126,7 @@ def cells(records: list[RunRecord], base: Path) -> dict[str, dict]:
         else:
             outcome = s.get("outcome") if s else "failed"
             c["not_landed"].append({"seed": r.planned.seed, "outcome": outcome, "failure": r.failure,
-                                    "folder": _folder(r, base)})
+                                    "aborts": (s or {}).get("abort_reasons") or {}, "folder": _folder(r, base)})
         for name, read in DISTRIBUTIONS.items():
             value = read(s) if s else None
             if value is not None:
