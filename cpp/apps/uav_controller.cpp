@@ -125,8 +125,7 @@ std::optional<double> UavController::guard_floor(std::optional<GuardVerdict> ver
     return std::nullopt;
   }
   const double floor = usv.position[2] + heave.amplitude + guard_.floor(*verdict);
-  const double step = landing_.config().goal_z_rate * mpc_.settings().control_period;
-  if (mpc_.goal()[2] - step > floor) {
+  if (mpc_.goal()[2] - goal_z_step() > floor) {
     holding_for_.reset();
   } else {
     if (holding_for_ != verdict) landing_.count_stop(abort_reason(*verdict));
@@ -141,9 +140,8 @@ void UavController::bound_goal_height(OcpInstance& ocp, std::optional<double> fl
   std::vector<double> lower = area.lower, upper = area.upper;
   if (landing_.active()) {
     const double z = mpc_.goal()[2];
-    const double step = landing_.config().goal_z_rate * mpc_.settings().control_period;
-    lower[2] = std::max(lower[2], z - step);
-    upper[2] = std::min(upper[2], z + step);
+    lower[2] = std::max(lower[2], z - goal_z_step());
+    upper[2] = std::min(upper[2], z + goal_z_step());
     if (floor) lower[2] = std::min(std::max(lower[2], *floor), upper[2]);
   }
   ocp.set_bounds(Block::goal, lower, upper);
@@ -210,13 +208,13 @@ VehicleStep UavController::step(const MultirotorState& state) {
   step.status.aborts = landing_.aborts();
   step.status.abort_reasons = landing_.abort_counts();
   step.status.guard_holding = holding_for_.has_value();
-  if (const std::optional<DeckTrack> track = deck_tracker_.at(t)) {
+  if (pad) {
     step.status.deck_tracked = true;
-    step.status.deck_track_position = track->position;
-    step.status.deck_track_velocity = track->velocity;
-    step.status.deck_track_std = track->position_std;
-    step.status.deck_track_age = track->age;
-    step.status.deck_track_held = guard_.holds(track);
+    step.status.deck_track_position = pad->position;
+    step.status.deck_track_velocity = pad->velocity;
+    step.status.deck_track_std = pad->position_std;
+    step.status.deck_track_age = pad->age;
+    step.status.deck_track_held = guard_.holds(pad);
   }
   return step;
 }

@@ -41,6 +41,8 @@ class UavController {
   VehicleHooks hooks();
   // floor: m, world, the lowest the goal may go (the descent guard's), if any
   void bound_goal_height(OcpInstance& ocp, std::optional<double> floor) const;
+  // m: how far the goal's height may move in a control period once landing (landing.goal_z_rate)
+  double goal_z_step() const { return landing_.config().goal_z_rate * mpc_.settings().control_period; }
   // The deck's heave as the USV last sent it, its phase carried on to this state's time.
   static Harmonic deck_heave(const Goal& usv, int64_t utime);
   void set_tilt_samples(double t);
