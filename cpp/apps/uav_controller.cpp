@@ -117,7 +117,7 @@ GuardVerdict UavController::guard_verdict(double t, const MultirotorState& state
 }
 
 // A stop is counted when the floor begins to hold the goal up (it would reach it within this step),
-// and again when it holds it for another reason.
+// and again when it holds it for another reason; a hold lasts while its verdict does.
 std::optional<double> UavController::guard_floor(std::optional<GuardVerdict> verdict, const Goal& usv,
                                                  const Harmonic& heave) {
   if (!verdict || *verdict == GuardVerdict::clear) {
@@ -125,10 +125,11 @@ std::optional<double> UavController::guard_floor(std::optional<GuardVerdict> ver
     return std::nullopt;
   }
   const double floor = usv.position[2] + heave.amplitude + guard_.floor(*verdict);
+  if (holding_for_ == verdict) return floor;  // held until the verdict changes, as the crest moves the floor
   if (mpc_.goal()[2] - goal_z_step() > floor) {
     holding_for_.reset();
   } else {
-    if (holding_for_ != verdict) landing_.count_stop(abort_reason(*verdict));
+    landing_.count_stop(abort_reason(*verdict));
     holding_for_ = verdict;
   }
   return floor;
