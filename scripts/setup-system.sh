@@ -56,7 +56,7 @@ if ! ip route get 239.255.76.67 >/dev/null 2>&1; then
 fi
 
 # --- UDP receive buffers -----------------------------------------------------
-# Runs ask for 2 MiB per process (landing.run.launch.LCM_RECEIVE_BUFFER); the kernel
+# Runs ask for 4 MiB per process (landing.run.launch.LCM_RECEIVE_BUFFER); the kernel
 # grants at most rmem_max. Below that, a fast lockstep run may lose messages.
 want=4194304
 if [[ $(cat /proc/sys/net/core/rmem_max) -lt $want ]]; then

@@ -35,8 +35,11 @@ T = TypeVar("T")
 LCM_GROUP = "239.255.76.67"
 # Each process's UDP receive buffer, B (the kernel caps it at net.core.rmem_max): a
 # lockstep run goes faster than real time, and its bursts overflow the default 208 kB,
-# which drops messages (setup-system.sh raises rmem_max when it may).
-LCM_RECEIVE_BUFFER = 2**21
+# which drops messages (setup-system.sh raises rmem_max when it may). Every process hears
+# every channel (udpm filters by channel in user space), so a niced controller starved of
+# CPU on a loaded machine must buffer the whole bus meanwhile: problems of ~10 kB at 60 Hz,
+# and in the fuzz test their fuzz as well.
+LCM_RECEIVE_BUFFER = 2**22
 # The logger (cpp/apps/landing_logger.cpp) queues without limit what it has not yet
 # written, so a lockstep bus's bursts (some 4000 messages a second) cost it memory, not
 # messages. Where permitted (root, CAP_SYS_NICE) it still runs above everything else, and
