@@ -243,7 +243,13 @@ class Simulator:
         deadline = time.monotonic() + timeout
         while (awaited := v.deadlines.awaiting) is not None:
             if time.monotonic() > deadline:
-                self._lose(v, f"no command for the state of t = {awaited / US_PER_SECOND:.3f} s within {timeout} s")
+                # what came while this process was not running counts: on a loaded machine it may be
+                # the simulator that was starved, with the answer waiting in its socket
+                while v.deadlines.awaiting is not None and self.lc.handle_timeout(0) > 0:
+                    pass
+                if v.deadlines.awaiting is not None:
+                    self._lose(v, f"no command for the state of t = {awaited / US_PER_SECOND:.3f} s within "
+                                  f"{timeout} s")
                 return
             self.lc.handle_timeout(100)
 
