@@ -13,8 +13,8 @@ Vec3 to_vec3(const std::vector<double>& v) { return {v.at(0), v.at(1), v.at(2)};
 
 constexpr int64_t kStateMemoryUs = 1000000;  // the states kept to put a detection into the world
 
-// v turned from the body into the world frame by the unit quaternion q = [qw, qx, qy, qz].
-Vec3 body_to_world(const std::array<double, 4>& q, const Vec3& v) {
+// v turned by the unit quaternion q = [qw, qx, qy, qz] (from its frame into the one q maps to).
+Vec3 rotate(const std::array<double, 4>& q, const Vec3& v) {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
   return {(1 - 2 * (y * y + z * z)) * v[0] + 2 * (x * y - w * z) * v[1] + 2 * (x * z + w * y) * v[2],
           2 * (x * y + w * z) * v[0] + (1 - 2 * (x * x + z * z)) * v[1] + 2 * (y * z - w * x) * v[2],
@@ -81,7 +81,7 @@ void UavController::set_tilt_samples(double t) { mpc_.set_tilt_over_horizon(t, l
 // committed: a deck rising at up to 1.2 m/s (the paper's wave at x = 7 m) would
 // catch it climbing at its 1 m/s.
 bool UavController::can_climb_away(const Goal& usv, const Harmonic& heave, double z) const {
-  return z > usv.position[2] + heave.amplitude || heave.amplitude * heave.frequency < failsafe_.climb_speed;
+  return z > crest(usv, heave) || heave.amplitude * heave.frequency < failsafe_.climb_speed;
 }
 
 void UavController::check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z) {
@@ -106,9 +106,9 @@ double UavController::time_to_contact(double t, const Goal& usv, const Harmonic&
 // The contact relative to the pad as the multirotor and the pad, each at its velocity now, will be
 // when the last plan meets the deck (the plan's own x, y take its goal as standing still, where a
 // moving pad's goal moves on with it).
-GuardVerdict UavController::guard_verdict(double t, const MultirotorState& state, const Goal& usv,
+GuardVerdict UavController::guard_verdict(double t, const MultirotorState& state,
+                                          const std::optional<DeckTrack>& track, const Goal& usv,
                                           const Harmonic& heave) const {
-  const std::optional<DeckTrack> track = deck_tracker_.at(t);
   if (plan_.empty() || !guard_.holds(track)) return GuardVerdict::deck_lost;
   const double ahead = time_to_contact(t, usv, heave);
   const double x = state.position[0] + (state.velocity[0] - track->velocity[0]) * ahead;
@@ -124,7 +124,7 @@ std::optional<double> UavController::guard_floor(std::optional<GuardVerdict> ver
     holding_for_.reset();
     return std::nullopt;
   }
-  const double floor = usv.position[2] + heave.amplitude + guard_.floor(*verdict);
+  const double floor = crest(usv, heave) + guard_.floor(*verdict);
   if (holding_for_ == verdict) return floor;  // held until the verdict changes, as the crest moves the floor
   if (mpc_.goal()[2] - goal_z_step() > floor) {
     holding_for_.reset();
@@ -154,19 +154,19 @@ bool UavController::on_deck_detection(const DeckDetection& detection) {
   const auto after = std::find_if(recent_states_.rbegin(), recent_states_.rend(),
                                   [&](const MultirotorState& s) { return s.utime <= detection.image_utime; });
   if (after == recent_states_.rend()) return false;
-  const Vec3 offset = body_to_world(after->quaternion, detection.position);
+  const Vec3 offset = rotate(after->quaternion, detection.position);
   const Vec3 pad{after->position[0] + offset[0], after->position[1] + offset[1], after->position[2] + offset[2]};
-  // the pad's bow axis: its x axis in the camera (body) frame, turned into the world
-  const std::array<double, 4>& p = detection.quaternion;
-  const Vec3 bow = body_to_world(after->quaternion, {1 - 2 * (p[2] * p[2] + p[3] * p[3]),
-                                                      2 * (p[1] * p[2] + p[0] * p[3]), 2 * (p[1] * p[3] - p[0] * p[2])});
+  // the pad's bow axis: its x axis turned into the camera (body) frame, then into the world
+  const Vec3 bow = rotate(after->quaternion, rotate(detection.quaternion, {1.0, 0.0, 0.0}));
   return deck_tracker_.update(detection.image_utime * kSecondsPerMicro, pad, detection.position_std,
                               std::atan2(bow[1], bow[0]));
 }
 
 VehicleStep UavController::step(const MultirotorState& state) {
-  recent_states_.push_back(state);
-  while (recent_states_.front().utime < state.utime - kStateMemoryUs) recent_states_.pop_front();
+  if (sees_deck_) {
+    recent_states_.push_back(state);
+    while (recent_states_.front().utime < state.utime - kStateMemoryUs) recent_states_.pop_front();
+  }
   std::vector<double> x(state.position.begin(), state.position.end());
   x.insert(x.end(), state.velocity.begin(), state.velocity.end());
   x.insert(x.end(), state.quaternion.begin(), state.quaternion.end());
@@ -178,12 +178,12 @@ VehicleStep UavController::step(const MultirotorState& state) {
   // Only a landing under way that can still climb away is guarded. Its flare closes on the USV
   // goal, which the co-operation costs agree on, until the guard finds that goal's contact off the
   // pad the camera sees; from then on, while the track holds the pad, on the tracked pad.
+  const std::optional<DeckTrack> pad = deck_tracker_.at(t);
   std::optional<GuardVerdict> verdict;
   if (sees_deck_ && landing_.active() && can_climb_away(usv, heave, state.position[2])) {
-    verdict = guard_verdict(t, state, usv, heave);
+    verdict = guard_verdict(t, state, pad, usv, heave);
   }
   closes_on_track_ = landing_.active() && (closes_on_track_ || verdict == GuardVerdict::off_pad);
-  const std::optional<DeckTrack> pad = deck_tracker_.at(t);
   const bool on_track = closes_on_track_ && guard_.holds(pad);
   const Vec3 deck = on_track ? Vec3{pad->position[0], pad->position[1], usv.position[2]} : usv.position;
   const std::optional<double> floor = guard_floor(verdict, usv, heave);
@@ -198,8 +198,10 @@ VehicleStep UavController::step(const MultirotorState& state) {
 
   StepOutcome out = mpc_.step(state.utime, x);
   check_abort(out, usv, heave, state.position[2]);
-  plan_ = out.status.predicted_states;
-  plan_utime_ = state.utime;
+  if (sees_deck_) {  // the guard's next verdict reads it
+    plan_ = out.status.predicted_states;
+    plan_utime_ = state.utime;
+  }
   const Vec3 goal = to_vec3(out.goal);
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
   step.goal.position = goal;

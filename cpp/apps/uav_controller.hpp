@@ -45,6 +45,8 @@ class UavController {
   double goal_z_step() const { return landing_.config().goal_z_rate * mpc_.settings().control_period; }
   // The deck's heave as the USV last sent it, its phase carried on to this state's time.
   static Harmonic deck_heave(const Goal& usv, int64_t utime);
+  // m, world: the deck's highest rise as the USV last sent it
+  static double crest(const Goal& usv, const Harmonic& heave) { return usv.position[2] + heave.amplitude; }
   void set_tilt_samples(double t);
   // Whether the multirotor at height z can climb away from the deck: it is above the crest, or
   // the deck heaves slower than it may climb. Below that the landing is committed.
@@ -52,8 +54,9 @@ class UavController {
   void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
   // s from t until the last plan first meets the predicted deck (its end, if it meets none).
   double time_to_contact(double t, const Goal& usv, const Harmonic& heave) const;
-  // The guard's verdict at time t on the multirotor in `state`.
-  GuardVerdict guard_verdict(double t, const MultirotorState& state, const Goal& usv, const Harmonic& heave) const;
+  // The guard's verdict at time t on the multirotor in `state`, with the pad's track then.
+  GuardVerdict guard_verdict(double t, const MultirotorState& state, const std::optional<DeckTrack>& track,
+                             const Goal& usv, const Harmonic& heave) const;
   // The descent guard's floor (m, world) for this step under `verdict` (none: the guard does not
   // act), and the stop it counts.
   std::optional<double> guard_floor(std::optional<GuardVerdict> verdict, const Goal& usv, const Harmonic& heave);

@@ -45,8 +45,16 @@ UsvState usv_state(const std::vector<double>& x, int64_t utime) {
   return s;
 }
 
+// with_camera: the multirotor has its camera (camera.enabled), as the scenario sea's has
+UavSettings uav_settings_with(bool with_camera) {
+  UavSettings settings = uav_settings("uav", uav_ocp());
+  settings.deck_track.enabled = with_camera;
+  return settings;
+}
+
 struct Uav {
-  Uav() : settings(uav_settings("uav", uav_ocp())), config(settings.controller), controller(uav_ocp(), settings) {}
+  explicit Uav(bool with_camera = false)
+      : settings(uav_settings_with(with_camera)), config(settings.controller), controller(uav_ocp(), settings) {}
   UavSettings settings;
   ControllerSettings config;
   UavController controller;
@@ -291,21 +299,28 @@ TEST(peer_goals_from_itself_or_not_newer_are_rejected_and_counted) {
   CHECK_NEAR(out.status.peer_goal_age, 0.04, 1e-12);
 }
 
+// The pad 0.5 m ahead, 0.25 m right and 4 m below the body (level at uav_start: world [30.5, -0.25, 1]),
+// in an image taken at `state`, published a latency (40 ms) later.
+DeckDetection detection_at(const MultirotorState& state) {
+  DeckDetection seen;
+  seen.image_utime = state.utime;
+  seen.utime = state.utime + 40000;
+  seen.position = {0.5, -0.25, -4.0};
+  seen.position_std = 0.05;
+  seen.range = 4.04;
+  return seen;
+}
+
 int rejected(const Status& s, Rejection why) { return s.rejections[static_cast<int>(why)]; }
 
 TEST(the_multirotor_tracks_the_pad_its_camera_sees_through_its_state_at_the_image) {
-  Uav uav;
+  Uav uav{true};
   UavController& c = uav.controller;
   MultirotorState state = uav_start();  // level at [30, 0, 5]
   state.utime = 1000000;
   c.accept_state(state.utime, 0);
   CHECK(!c.step(state).status.deck_tracked);  // nothing seen yet
-  DeckDetection seen;
-  seen.image_utime = state.utime;  // taken at this state, published a latency later
-  seen.utime = state.utime + 40000;
-  seen.position = {0.5, -0.25, -4.0};  // ahead, to the right, 4 m below: world [30.5, -0.25, 1]
-  seen.position_std = 0.05;
-  seen.range = 4.04;
+  const DeckDetection seen = detection_at(state);
   CHECK(c.on_deck_detection(seen));
   CHECK(!c.on_deck_detection(seen));  // the same again: stale
   DeckDetection ahead = seen;
@@ -329,20 +344,29 @@ TEST(the_multirotor_tracks_the_pad_its_camera_sees_through_its_state_at_the_imag
   CHECK(rejected(status, Rejection::stale) == 1 && rejected(status, Rejection::future) == 1);
 }
 
+TEST(a_multirotor_without_a_camera_takes_no_detection) {
+  Uav uav;  // the paper's multirotor: camera.enabled false
+  UavController& c = uav.controller;
+  MultirotorState state = uav_start();
+  state.utime = 1000000;
+  c.accept_state(state.utime, 0);
+  c.step(state);
+  const DeckDetection seen = detection_at(state);
+  CHECK(!c.on_deck_detection(seen));
+  state.utime += 20000;
+  c.accept_state(state.utime, 20000);
+  CHECK(!c.step(state).status.deck_tracked);
+}
+
 TEST(a_detection_turns_into_the_world_with_the_body_s_attitude_at_the_image) {
-  Uav uav;
+  Uav uav{true};
   UavController& c = uav.controller;
   MultirotorState state = uav_start();
   state.utime = 1000000;
   state.quaternion = {std::cos(M_PI / 4), 0.0, 0.0, std::sin(M_PI / 4)};  // yawed 90 deg: body x is world y
   c.accept_state(state.utime, 0);
   c.step(state);
-  DeckDetection seen;
-  seen.image_utime = state.utime;
-  seen.utime = state.utime + 40000;
-  seen.position = {0.5, -0.25, -4.0};  // body: 0.5 m ahead, 0.25 m right, 4 m below
-  seen.position_std = 0.05;
-  seen.range = 4.04;
+  const DeckDetection seen = detection_at(state);
   CHECK(c.on_deck_detection(seen));
   state.utime += 20000;
   c.accept_state(state.utime, 20000);

@@ -38,7 +38,8 @@ STATUS_FIELDS = ("state_utime", "mode", "solve_time_us", "iterations", "return_s
                  "constraint_violation", "failures",
                  "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
                  "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches",
-                 "deck_tracked", "deck_track_position", "deck_track_std", "deck_track_age", "deck_track_held", "guard_holding",
+                 "deck_tracked", "deck_track_position", "deck_track_std", "deck_track_age", "deck_track_held",
+                 "guard_holding",
                  "peak_rss_kb")
 # channel key -> fields extracted as arrays
 FIELDS = {

@@ -54,7 +54,6 @@ at the right time) is taken for the real one: that is what "no authentication" m
 from __future__ import annotations
 
 import copy
-
 import io
 import math
 import struct
@@ -115,6 +114,11 @@ def _finite(*values) -> None:
 def _not_after(utime: int, limit: int) -> None:
     if utime > limit:
         raise Rejected("future")
+
+
+def _unit_quaternion(q) -> None:
+    if abs(math.sqrt(sum(v * v for v in q)) - 1.0) > QUATERNION_TOLERANCE:
+        raise Rejected("quaternion")
 
 
 def relayed_goal(channel: str, msg, data: bytes, usv_goal_offset) -> bytes:
@@ -198,8 +202,7 @@ class Gate:
             self._last[channel] = msg.utime
         elif channel == channels.channel("DECK_DETECTION"):
             _finite(msg.position, msg.quaternion, msg.position_std, msg.range)
-            if abs(math.sqrt(sum(q * q for q in msg.quaternion)) - 1.0) > QUATERNION_TOLERANCE:
-                raise Rejected("quaternion")
+            _unit_quaternion(msg.quaternion)
             if msg.position_std <= 0 or msg.range < 0 or not 0 <= msg.image_utime <= msg.utime:
                 raise Rejected("field")
             self._newer(channel, msg.utime)
@@ -258,8 +261,7 @@ class Gate:
     def _check_state(vehicle: str, msg) -> None:
         if vehicle == "UAV":
             _finite(msg.position, msg.velocity, msg.quaternion)
-            if abs(math.sqrt(sum(q * q for q in msg.quaternion)) - 1.0) > QUATERNION_TOLERANCE:
-                raise Rejected("quaternion")
+            _unit_quaternion(msg.quaternion)
         else:
             _finite(msg.eta, msg.nu, msg.propeller_speed, msg.deck_height, msg.measured_attitude)
 
