@@ -18,6 +18,7 @@ add_custom_command(
 add_library(landing_controllers STATIC
   deck_tracker.cpp
   descent_guard.cpp
+  deck_motion_forecast.cpp
   heave_fit.cpp
   landing_conditions.cpp
   mpc_controller.cpp

@@ -69,3 +69,7 @@ add_test(NAME apps_controllers COMMAND apps_test_controllers "${params_dir}/uav.
 add_test(NAME apps_failure_policy
          COMMAND apps_test_failure_policy "${params_dir}/uav.params" "${params_dir}/uav_max_iter_1.params"
                  "${params_dir}/usv_max_iter_1.params")
+
+add_apps_test(deck_motion_forecast landing_controllers)
+add_test(NAME apps_deck_motion_forecast
+         COMMAND apps_test_deck_motion_forecast "${CMAKE_SOURCE_DIR}/tests/data/sea_hull_motion.csv")
