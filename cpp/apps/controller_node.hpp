@@ -7,7 +7,8 @@
 // Before the first state it publishes a READY status every kHeartbeat; asked
 // to stop, a STOPPED one. Every status counts what the process has sent.
 //
-// `Vehicle` supplies: Controller, StateMsg, kName, the channel names,
+// `Vehicle` supplies: Controller, StateMsg, kName, the channel names (report_channel: what
+// its step may also report, the USV's deck forecast or the multirotor's landing decisions),
 // ocp() (the generated descriptor), read_settings(file, ocp) (its generated
 // settings reader) and command_message(Command).
 #pragma once
@@ -43,7 +44,7 @@ class ControllerNode {
       : lcm_(lcm),
         controller_(controller),
         sent_({Vehicle::goal_channel(), Vehicle::status_channel(), Vehicle::command_channel(),
-               Vehicle::problem_channel()}) {
+               Vehicle::problem_channel(), Vehicle::report_channel()}) {
     lcm_.subscribe(Vehicle::state_channel(), &ControllerNode::on_state, this);
     lcm_.subscribe(Vehicle::peer_goal_channel(), &ControllerNode::on_peer_goal, this);
     lcm_.subscribe(channels::WAVE_MAP, &ControllerNode::on_wave_map, this);
@@ -133,10 +134,13 @@ class ControllerNode {
     sent_.count(Vehicle::goal_channel());
     sent_.count(Vehicle::command_channel());
     if (out.problem) sent_.count(Vehicle::problem_channel());
+    if (out.deck_forecast || out.decision) sent_.count(Vehicle::report_channel());
     publish(Vehicle::goal_channel(), to_lcm(out.goal));
     publish_status(to_lcm(out.status));
     publish(Vehicle::command_channel(), Vehicle::command_message(out.command));
     if (out.problem) publish(Vehicle::problem_channel(), to_lcm(*out.problem));
+    if (out.deck_forecast) publish(Vehicle::report_channel(), to_lcm(*out.deck_forecast));
+    if (out.decision) publish(Vehicle::report_channel(), to_lcm(*out.decision));
   }
 
   lcm::LCM& lcm_;

@@ -36,12 +36,12 @@ struct HullMotion {
 
 struct DeckMotionForecastSettings {
   double period = 0.1;        // s, between samples (the USV's control period)
-  int lags = 5;               // samples of each channel regressed on ...
-  int lag_stride = 2;         // ... this many periods apart
+  int lags = 3;               // samples of each channel regressed on ...
+  int lag_stride = 3;         // ... this many periods apart
   int horizon_steps = 50;     // forecast points, one period apart
-  double memory = 60.0;       // s, of the regression's weights
+  double memory = 30.0;       // s, of the regression's weights
   double ridge = 1e-2;        // -, relative to the normal equations' mean diagonal
-  double verify_memory = 30;  // s, of the verification's weights
+  double verify_memory = 10;  // s, of the verification's weights
   double min_verified = 3.0;  // s of verified forecasts before a horizon may be usable
   double min_skill = 0.0;     // -, a usable horizon's skill is above this
 };

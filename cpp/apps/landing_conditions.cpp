@@ -15,6 +15,7 @@ bool usv_landing_possible(double x, double y, double goal_x, double goal_y, doub
 
 double UavLanding::hold_height(const Goal& usv_goal) const {
   const double heave = config_.clear_heave ? usv_goal.heave_amplitude : 0.0;
+  if (waiting()) return config_.wait_height + usv_goal.heave_amplitude;  // above the crest, whatever clear_heave
   return active_ ? config_.touchdown_hold_height - heave : config_.h_d + heave;
 }
 
@@ -43,6 +44,12 @@ void UavLanding::abort(bus::AbortReason why) {
   count_stop(why);
 }
 
+void UavLanding::wait_again(bus::AbortReason why) {
+  if (!descending()) return;
+  waiting_ = true;
+  count_stop(why);
+}
+
 int UavLanding::aborts() const { return std::accumulate(stops_.begin(), stops_.end(), 0); }
 
 void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position) {
@@ -55,6 +62,7 @@ void UavLanding::update(double t, const Goal& usv_goal, const Vec3& own_goal, co
   holding_ = now;
   if (holding_ && t - holding_since_ >= config_.hold_time - 1e-9) {
     active_ = true;
+    waiting_ = config_.forecast_timing;
     active_since_ = t;
     ++attempts_;
   }

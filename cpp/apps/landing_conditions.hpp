@@ -48,15 +48,22 @@ class UavLanding {
   void abort(bus::AbortReason why);
   // A landing under way that the descent guard stops for `why`: counted, and it stays under way.
   void count_stop(bus::AbortReason why) { ++stops_[static_cast<int>(why)]; }
+  // With landing.forecast_timing a latched landing first waits wait_height above the deck's crest
+  // (waiting()); commit() sends it down; wait_again(why) stops that descent, counted, back to the wait.
+  void commit() { waiting_ = false; }
+  void wait_again(bus::AbortReason why);
 
   bool active() const { return active_; }
+  bool waiting() const { return active_ && waiting_; }
+  bool descending() const { return active_ && !waiting_; }
   int attempts() const { return attempts_; }  // latches so far
   int aborts() const;  // stops of every reason
   const AbortCounts& abort_counts() const { return stops_; }
   double active_since() const { return active_since_; }  // s, valid once active
   // The holding height of (15) above the USV goal: h_d (plus the heave at the
   // goal if clear_heave) while waiting, the touchdown height once landing
-  // (less the heave if clear_heave: the multirotor descends until it meets the deck).
+  // (less the heave if clear_heave: the multirotor descends until it meets the deck);
+  // with forecast timing, latched but not committed, wait_height above the crest.
   double hold_height(const Goal& usv_goal) const;
   // How far below the USV goal (17) lets the multirotor goal go: with clear_heave
   // the deck's trough, where the landing goal lies, and where a multirotor that
@@ -64,12 +71,13 @@ class UavLanding {
   // above its goal); else 0, the paper's (17). Waiting h_d above the crest, the
   // goal never comes near it.
   double goal_floor(const Goal& usv_goal) const;
-  double tilt_weight() const { return active_ ? config_.lambda_m : 0.0; }
+  double tilt_weight() const { return descending() ? config_.lambda_m : 0.0; }
   const UavSettings::Landing& config() const { return config_; }
 
  private:
   UavSettings::Landing config_;
   bool active_ = false;
+  bool waiting_ = false;  // forecast timing: latched, not committed
   bool holding_ = false;  // conditions hold now
   double holding_since_ = 0.0;
   double active_since_ = 0.0;

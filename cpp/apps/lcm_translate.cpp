@@ -105,6 +105,20 @@ Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   }
   g.sender = static_cast<Sender>(msg.sender);
   if (g.heave_amplitude < 0 || g.heave_frequency < 0) return Rejection::field;
+  Goal::TiltForecast& f = g.tilt_forecast;
+  f.step = msg.tilt_forecast_step;
+  f.roll.assign(msg.roll_forecast.begin(), msg.roll_forecast.end());
+  f.pitch.assign(msg.pitch_forecast.begin(), msg.pitch_forecast.end());
+  f.roll_std.assign(msg.roll_forecast_std.begin(), msg.roll_forecast_std.end());
+  f.pitch_std.assign(msg.pitch_forecast_std.begin(), msg.pitch_forecast_std.end());
+  if (!std::isfinite(f.step) || !finite(f.roll) || !finite(f.pitch) || !finite(f.roll_std) || !finite(f.pitch_std)) {
+    return Rejection::non_finite;
+  }
+  const auto negative = [](const std::vector<double>& v) { return std::any_of(v.begin(), v.end(), [](double x) { return x < 0; }); };
+  if (msg.tilt_forecast_count < 0 || msg.tilt_forecast_count > bus::kMaxTiltForecast ||
+      (msg.tilt_forecast_count > 0 && !(f.step > 0)) || negative(f.roll_std) || negative(f.pitch_std)) {
+    return Rejection::field;
+  }
   return g;
 }
 
@@ -213,6 +227,47 @@ landing_msgs::artificial_goal_t to_lcm(const Goal& g) {
   msg.heave_frequency = g.heave_frequency;
   msg.heave_phase = g.heave_phase;
   msg.landing_possible = g.landing_possible;
+  const Goal::TiltForecast& f = g.tilt_forecast;
+  msg.tilt_forecast_count = static_cast<int8_t>(f.size());
+  msg.tilt_forecast_step = static_cast<float>(f.step);
+  msg.roll_forecast.assign(f.roll.begin(), f.roll.end());
+  msg.pitch_forecast.assign(f.pitch.begin(), f.pitch.end());
+  msg.roll_forecast_std.assign(f.roll_std.begin(), f.roll_std.end());
+  msg.pitch_forecast_std.assign(f.pitch_std.begin(), f.pitch_std.end());
+  return msg;
+}
+
+landing_msgs::deck_forecast_t to_lcm(const DeckMotionForecast& f) {
+  landing_msgs::deck_forecast_t msg;
+  msg.utime = f.utime;
+  msg.step = static_cast<float>(f.step);
+  msg.count = static_cast<int16_t>(f.mean.size());
+  std::vector<float>* means[] = {&msg.heave, &msg.roll, &msg.pitch};
+  std::vector<float>* stds[] = {&msg.heave_std, &msg.roll_std, &msg.pitch_std};
+  for (int o = 0; o < DeckMotionForecast::kOutputs; ++o) {
+    for (std::size_t k = 0; k < f.mean.size(); ++k) {
+      means[o]->push_back(static_cast<float>(f.mean[k][o]));
+      stds[o]->push_back(static_cast<float>(f.std[k][o]));
+    }
+  }
+  msg.usable = static_cast<int16_t>(f.usable);
+  return msg;
+}
+
+landing_msgs::landing_decision_t to_lcm(const LandingDecision& d) {
+  constexpr double kDeg = 180.0 / M_PI;
+  landing_msgs::landing_decision_t msg;
+  msg.utime = d.utime;
+  msg.decision = static_cast<int8_t>(d.kind);
+  msg.forecast_utime = d.forecast_utime;
+  msg.forecast_sequence = d.forecast_sequence;
+  msg.window_start = static_cast<float>(d.window_start);
+  msg.window_end = static_cast<float>(d.window_end);
+  msg.tilt_limit = static_cast<float>(d.tilt_limit * kDeg);
+  msg.confidence = static_cast<float>(d.confidence);
+  msg.count = static_cast<int8_t>(d.tilt_bound.size());
+  for (double b : d.tilt_bound) msg.tilt_bound.push_back(static_cast<float>(b * kDeg));
+  msg.max_tilt_bound = static_cast<float>(d.max_tilt_bound * kDeg);
   return msg;
 }
 

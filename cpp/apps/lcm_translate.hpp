@@ -18,12 +18,15 @@
 #include "landing_msgs/artificial_goal_t.hpp"
 #include "landing_msgs/controller_status_t.hpp"
 #include "landing_msgs/deck_detection_t.hpp"
+#include "landing_msgs/deck_forecast_t.hpp"
+#include "landing_msgs/landing_decision_t.hpp"
 #include "landing_msgs/multirotor_command_t.hpp"
 #include "landing_msgs/multirotor_state_t.hpp"
 #include "landing_msgs/ocp_problem_t.hpp"
 #include "landing_msgs/usv_command_t.hpp"
 #include "landing_msgs/usv_state_t.hpp"
 #include "landing_msgs/wave_map_t.hpp"
+#include "deck_motion_forecast.hpp"
 #include "plain_types.hpp"
 
 namespace landing {
@@ -74,6 +77,8 @@ landing_msgs::deck_detection_t to_lcm(const DeckDetection& d);
 landing_msgs::artificial_goal_t to_lcm(const Goal& g);
 landing_msgs::controller_status_t to_lcm(const Status& s);
 landing_msgs::ocp_problem_t to_lcm(const Problem& p);
+landing_msgs::deck_forecast_t to_lcm(const DeckMotionForecast& f);
+landing_msgs::landing_decision_t to_lcm(const LandingDecision& d);
 landing_msgs::multirotor_command_t to_multirotor_command(const Command& c);
 landing_msgs::usv_command_t to_usv_command(const Command& c);
 

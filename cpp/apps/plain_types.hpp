@@ -76,6 +76,27 @@ struct Goal {
   double heave_frequency = 0.0;  // rad/s, >= 0
   double heave_phase = 0.0;      // rad, at utime
   bool landing_possible = false;
+  // The USV's forecast of its deck's roll and pitch (rad), point k at (k + 1) step s after utime, as
+  // far as its verified skill allows; the std is each horizon's verified RMSE. Empty: none.
+  struct TiltForecast {
+    double step = 0.0;  // s
+    std::vector<double> roll, pitch, roll_std, pitch_std;
+    std::size_t size() const { return roll.size(); }
+  } tilt_forecast;
+};
+
+// A decision of the multirotor's forecast timing (landing_decision_t.lcm).
+struct LandingDecision {
+  enum class Kind : int8_t { commit = 1, abort = 2 };
+  int64_t utime = 0;             // us, of the multirotor state
+  Kind kind = Kind::commit;
+  int64_t forecast_utime = 0;    // us, the USV goal that carried the forecast ...
+  int64_t forecast_sequence = 0; // ... and its sequence
+  double window_start = 0.0, window_end = 0.0;  // s after utime
+  double tilt_limit = 0.0;       // rad
+  double confidence = 0.0;       // -
+  std::vector<double> tilt_bound;  // rad, at each forecast point in the window
+  double max_tilt_bound = 0.0;   // rad; infinite when the forecast did not reach the window
 };
 
 // A command answers one state message (state_utime); `input` is the OCP input:

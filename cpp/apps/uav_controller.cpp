@@ -96,11 +96,17 @@ void UavController::check_abort(const StepOutcome& out, const Goal& usv, const H
   }
 }
 
-double UavController::time_to_contact(double t, const Goal& usv, const Harmonic& heave) const {
+std::optional<double> UavController::planned_contact_time(double t, const Goal& usv, const Harmonic& heave) const {
   const double start = (plan_utime_ * kSecondsPerMicro) - t;
-  const std::size_t k = planned_contact(plan_, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2], heave, start)
-                            .value_or(plan_.size() - 1);
-  return std::max(0.0, start + k * mpc_.dt());
+  const std::optional<std::size_t> k =
+      planned_contact(plan_, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2], heave, start);
+  if (!k) return std::nullopt;
+  return std::max(0.0, start + *k * mpc_.dt());
+}
+
+double UavController::time_to_contact(double t, const Goal& usv, const Harmonic& heave) const {
+  const double end = (plan_utime_ * kSecondsPerMicro) - t + (plan_.size() - 1) * mpc_.dt();
+  return planned_contact_time(t, usv, heave).value_or(std::max(0.0, end));
 }
 
 // The contact relative to the pad as the multirotor and the pad, each at its velocity now, will be
@@ -148,6 +154,58 @@ void UavController::bound_goal_height(OcpInstance& ocp, std::optional<double> fl
   ocp.set_bounds(Block::goal, lower, upper);
 }
 
+LandingDecision UavController::judge(double t, const Goal& usv, double start, double end, double limit) const {
+  const UavSettings::Landing& c = landing_.config();
+  const Goal::TiltForecast& f = usv.tilt_forecast;
+  LandingDecision d;
+  d.utime = static_cast<int64_t>(std::llround(t / kSecondsPerMicro));
+  d.forecast_utime = usv.utime;
+  d.forecast_sequence = usv.sequence;
+  d.window_start = start;
+  d.window_end = end;
+  d.tilt_limit = limit;
+  d.confidence = c.quiescent_confidence;
+  const double age = t - usv.utime * kSecondsPerMicro;
+  double reach = -INFINITY;  // s after t: the forecast's last point
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    const double ahead = (k + 1) * f.step - age;
+    reach = ahead;
+    if (ahead < start - 0.5 * f.step || ahead > end + 0.5 * f.step) continue;
+    const double roll = std::fabs(f.roll[k]) + c.quiescent_confidence * f.roll_std[k];
+    const double pitch = std::fabs(f.pitch[k]) + c.quiescent_confidence * f.pitch_std[k];
+    d.tilt_bound.push_back(std::hypot(roll, pitch));
+  }
+  const bool reaches = !d.tilt_bound.empty() && reach >= end - 0.5 * f.step;
+  d.max_tilt_bound = reaches ? *std::max_element(d.tilt_bound.begin(), d.tilt_bound.end()) : INFINITY;
+  return d;
+}
+
+// Waiting over the crest, it commits once the forecast keeps the tilt under quiescent_tilt through
+// the quiescent window; descending, while it can still climb away, it waits again once the newest
+// forecast reaches the plan's contact and no longer keeps the tilt there under abort_tilt.
+std::optional<LandingDecision> UavController::time_the_touchdown(double t, const MultirotorState& state,
+                                                                 const Goal& usv, const Harmonic& heave) {
+  const UavSettings::Landing& c = landing_.config();
+  if (landing_.waiting()) {
+    const double wait = crest(usv, heave) + c.wait_height;
+    const bool at_wait = std::fabs(state.position[2] - wait) <= c.eps3 && std::fabs(mpc_.goal()[2] - wait) <= c.eps2;
+    if (!at_wait) return std::nullopt;
+    LandingDecision d = judge(t, usv, 0.0, c.quiescent_window, c.quiescent_tilt);
+    if (!(d.max_tilt_bound <= c.quiescent_tilt)) return std::nullopt;
+    landing_.commit();
+    d.kind = LandingDecision::Kind::commit;
+    return d;
+  }
+  if (!landing_.descending() || !can_climb_away(usv, heave, state.position[2])) return std::nullopt;
+  const std::optional<double> contact = planned_contact_time(t, usv, heave);
+  if (!contact) return std::nullopt;
+  LandingDecision d = judge(t, usv, *contact, *contact, c.abort_tilt);
+  if (!std::isfinite(d.max_tilt_bound) || d.max_tilt_bound <= c.abort_tilt) return std::nullopt;
+  landing_.wait_again(bus::AbortReason::tilt_forecast);
+  d.kind = LandingDecision::Kind::abort;
+  return d;
+}
+
 bool UavController::on_deck_detection(const DeckDetection& detection) {
   if (!mpc_.admit(detection.utime, detection_utime_)) return false;
   // the newest state at or before the image (the camera is fixed to the body)
@@ -175,12 +233,14 @@ VehicleStep UavController::step(const MultirotorState& state) {
   const Goal& usv = mpc_.peer();
   const Harmonic heave = deck_heave(usv, state.utime);
   landing_.update(t, usv, to_vec3(mpc_.goal()), state.position);
+  std::optional<LandingDecision> decision;
+  if (landing_.config().forecast_timing) decision = time_the_touchdown(t, state, usv, heave);
   // Only a landing under way that can still climb away is guarded. Its flare closes on the USV
   // goal, which the co-operation costs agree on, until the guard finds that goal's contact off the
   // pad the camera sees; from then on, while the track holds the pad, on the tracked pad.
   const std::optional<DeckTrack> pad = deck_tracker_.at(t);
   std::optional<GuardVerdict> verdict;
-  if (sees_deck_ && landing_.active() && can_climb_away(usv, heave, state.position[2])) {
+  if (sees_deck_ && landing_.descending() && can_climb_away(usv, heave, state.position[2])) {
     verdict = guard_verdict(t, state, pad, usv, heave);
   }
   closes_on_track_ = landing_.active() && (closes_on_track_ || verdict == GuardVerdict::off_pad);
@@ -198,7 +258,7 @@ VehicleStep UavController::step(const MultirotorState& state) {
 
   StepOutcome out = mpc_.step(state.utime, x);
   check_abort(out, usv, heave, state.position[2]);
-  if (sees_deck_) {  // the guard's next verdict reads it
+  if (sees_deck_ || landing_.config().forecast_timing) {  // the guard's next verdict and the timing read it
     plan_ = out.status.predicted_states;
     plan_utime_ = state.utime;
   }
@@ -206,11 +266,12 @@ VehicleStep UavController::step(const MultirotorState& state) {
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
   step.goal.position = goal;
   step.goal.landing_possible = false;
-  step.status.tilt_active = landing_.active();
+  step.status.tilt_active = landing_.descending();
   step.status.landing_attempts = landing_.attempts();
   step.status.aborts = landing_.aborts();
   step.status.abort_reasons = landing_.abort_counts();
   step.status.guard_holding = holding_for_.has_value();
+  step.decision = std::move(decision);
   if (pad) {
     step.status.deck_tracked = true;
     step.status.deck_track_position = pad->position;

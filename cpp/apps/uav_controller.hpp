@@ -7,7 +7,8 @@
 // the deck while it heaves fast is aborted, and tried again once (21)-(23)
 // have held anew. With a camera, the flare closes on the pad as the deck
 // tracker has it, and the descent guard (descent_guard.hpp) holds it up while
-// the track does not place the contact on the pad.
+// the track does not place the contact on the pad. With forecast timing (Ride the Wave on a sea)
+// the latched landing first waits low over the crest and commits in a lull the USV forecasts.
 #pragma once
 
 #include <deque>
@@ -52,7 +53,9 @@ class UavController {
   // the deck heaves slower than it may climb. Below that the landing is committed.
   bool can_climb_away(const Goal& usv, const Harmonic& heave, double z) const;
   void check_abort(const StepOutcome& out, const Goal& usv, const Harmonic& heave, double z);
-  // s from t until the last plan first meets the predicted deck (its end, if it meets none).
+  // s from t until the last plan first meets the predicted deck; none if it meets none.
+  std::optional<double> planned_contact_time(double t, const Goal& usv, const Harmonic& heave) const;
+  // ... or until its end, if it meets none.
   double time_to_contact(double t, const Goal& usv, const Harmonic& heave) const;
   // The guard's verdict at time t on the multirotor in `state`, with the pad's track then.
   GuardVerdict guard_verdict(double t, const MultirotorState& state, const std::optional<DeckTrack>& track,
@@ -60,6 +63,11 @@ class UavController {
   // The descent guard's floor (m, world) for this step under `verdict` (none: the guard does not
   // act), and the stop it counts.
   std::optional<double> guard_floor(std::optional<GuardVerdict> verdict, const Goal& usv, const Harmonic& heave);
+  // The USV's tilt forecast judged over [start, end] s after t against `limit` (rad).
+  LandingDecision judge(double t, const Goal& usv, double start, double end, double limit) const;
+  // Ride the Wave on a sea (landing.forecast_timing): the commit and the abort, when it takes one.
+  std::optional<LandingDecision> time_the_touchdown(double t, const MultirotorState& state, const Goal& usv,
+                                                    const Harmonic& heave);
 
   MpcController mpc_;
   UavLanding landing_;

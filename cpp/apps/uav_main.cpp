@@ -17,6 +17,7 @@ struct Uav {
   static const char* goal_channel() { return landing::channels::UAV_GOAL; }
   static const char* status_channel() { return landing::channels::UAV_STATUS; }
   static const char* problem_channel() { return landing::channels::UAV_PROBLEM; }
+  static const char* report_channel() { return landing::channels::UAV_LANDING_DECISION; }
   static const char* command_channel() { return landing::channels::UAV_COMMAND; }
   static const landing_ocp_descriptor& ocp() { return *uav_ocp_descriptor(); }
   static landing::UavSettings read_settings(landing::ParamsFile& file, const landing_ocp_descriptor& ocp) {

@@ -21,9 +21,33 @@ VehicleHooks UsvController::hooks() {
   return h;
 }
 
+namespace {
+
+DeckMotionForecastSettings forecast_settings(const UsvSettings& s) {
+  const UsvSettings::Forecast& f = s.forecast;
+  return {s.controller.control_period, f.lags,          f.lag_stride,   f.horizon_steps, f.memory,
+          f.ridge,                     f.verify_memory, f.min_verified, f.min_skill};
+}
+
+}  // namespace
+
 UsvController::UsvController(const landing_ocp_descriptor& ocp, const UsvSettings& settings)
     : mpc_(ocp, settings.controller, Sender::Usv, hooks()), settings_(settings) {
+  if (settings.forecast.enabled) forecaster_.emplace(forecast_settings(settings));
   set_tilt_samples(0.0);
+}
+
+Goal::TiltForecast UsvController::tilt_forecast(const DeckMotionForecast& forecast) const {
+  Goal::TiltForecast out;
+  const int stride = settings_.forecast.send_stride;
+  out.step = stride * forecast.step;
+  for (int k = stride; k <= forecast.usable && out.size() < static_cast<std::size_t>(bus::kMaxTiltForecast); k += stride) {
+    out.roll.push_back(forecast.mean[k - 1][DeckMotionForecast::kRoll]);
+    out.pitch.push_back(forecast.mean[k - 1][DeckMotionForecast::kPitch]);
+    out.roll_std.push_back(forecast.std[k - 1][DeckMotionForecast::kRoll]);
+    out.pitch_std.push_back(forecast.std[k - 1][DeckMotionForecast::kPitch]);
+  }
+  return out;
 }
 
 void UsvController::set_tilt_samples(double t) {
@@ -35,8 +59,7 @@ void UsvController::set_tilt_samples(double t) {
     return;
   }
   // Ride the Wave keeps (20)'s factor lambda_s / (N_W + 1) per sample; Cooperative has no term
-  const bool ride = settings_.strategy == UsvStrategy::ride_the_wave;
-  mpc_.set_tilt_over_horizon(t, ride ? tilt.lambda_s / (tilt.samples + 1) : 0.0);
+  mpc_.set_tilt_over_horizon(t, rides_the_wave() ? tilt.lambda_s / (tilt.samples + 1) : 0.0);
 }
 
 Harmonic UsvController::deck_heave(const UsvState& state) {
@@ -90,7 +113,8 @@ VehicleStep UsvController::step(const UsvState& state) {
   // the search time is over the median (the Cooperative strategy is blind to the waves, and so to
   // the map)
   bool calm_here = true;
-  if (mpc_.learned_field() && settings_.strategy != UsvStrategy::cooperative) {
+  const bool tilt_term = settings_.strategy == UsvStrategy::calm || rides_the_wave();
+  if (mpc_.learned_field() && tilt_term) {
     const double mu = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_MEAN, {position.x, position.y}, t);
     const double sigma = mpc_.eval_aux(LANDING_USV_AUX_TILT_LOG_STD, {position.x, position.y}, t);
     const bool searching = t < settings_.field_search_time;
@@ -102,7 +126,7 @@ VehicleStep UsvController::step(const UsvState& state) {
   mpc_.begin_step(state.utime, x);
   const Vec3& peer = mpc_.peer().position;
   mpc_.instance().set_param(LANDING_USV_PARAM_PEER_GOAL, {peer[0], peer[1], peer[2]});
-  if (settings_.strategy == UsvStrategy::ride_the_wave) set_tilt_samples(state.utime * kSecondsPerMicro);
+  if (rides_the_wave()) set_tilt_samples(state.utime * kSecondsPerMicro);
   StepOutcome out = mpc_.step(state.utime, x);
   const std::vector<double> goal = out.goal;
   VehicleStep step = mpc_.vehicle_step(state.utime, std::move(out));
@@ -123,7 +147,13 @@ VehicleStep UsvController::step(const UsvState& state) {
   // (21) with the USV's world position, and with the learned tilt field only where it commits
   step.goal.landing_possible =
       calm_here && usv_landing_possible(position.x, position.y, goal[0], goal[1], settings_.landing.eps1);
-  step.status.tilt_active = settings_.strategy != UsvStrategy::cooperative;
+  step.status.tilt_active = tilt_term;
+  if (forecaster_) {
+    const HullMotion motion{state.utime, state.deck_height - settings_.deck_height, state.measured_attitude[0],
+                            state.measured_attitude[1], state.nu[2], state.nu[3], state.nu[4]};
+    step.deck_forecast = forecaster_->update(motion);
+    step.goal.tilt_forecast = tilt_forecast(*step.deck_forecast);
+  }
   return step;
 }
 

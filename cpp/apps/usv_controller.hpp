@@ -10,7 +10,12 @@
 //                  (the learned map: its envelope, the slow spatial part);
 //   ride_the_wave  (20) with its mean over a period replaced by the sum over
 //                  the prediction, t_k = t_c + k dt, k = 1..N: each weight
-//                  lambda_s / (N_W + 1), (20)'s own factor.
+//                  lambda_s / (N_W + 1), (20)'s own factor. On a sea, none: the
+//                  vehicles meet as in Cooperative, and the multirotor times the
+//                  touchdown by the USV's forecast of its deck's tilt.
+//
+// On a sea the USV forecasts its deck's motion (deck_motion_forecast.hpp) each step, publishes
+// the forecast, and sends roll and pitch with its goal as far ahead as their verified skill allows.
 //
 // With the learned tilt field, Calm and Ride the Wave search, then commit (docs/learned-wave-map.md).
 // Searching, the tilt term takes the optimistic bound exp(mu - kappa_e sigma) (learning.exploration):
@@ -23,9 +28,11 @@
 #pragma once
 
 #include <deque>
+#include <optional>
 #include <string>
 #include <utility>
 
+#include "deck_motion_forecast.hpp"
 #include "heave_fit.hpp"
 #include "landing_conditions.hpp"
 #include "mpc_controller.hpp"
@@ -61,10 +68,15 @@ class UsvController {
   // autoregressive forecast over the next deck_forecast.span s; with too little
   // history for either, the deck standing still at its highest rise.
   Harmonic deck_heave(const UsvState& state);
+  // Ride the Wave with its tilt term: on the paper's wave only.
+  bool rides_the_wave() const { return settings_.strategy == UsvStrategy::ride_the_wave && !forecaster_; }
+  // The goal's share of the forecast: every send_stride-th point, as far as it is usable.
+  Goal::TiltForecast tilt_forecast(const DeckMotionForecast& forecast) const;
 
   MpcController mpc_;
   UsvSettings settings_;
   std::deque<std::pair<int64_t, double>> deck_heights_;  // (utime, deck height above still water) in the window
+  std::optional<DeckMotionForecaster> forecaster_;        // on a sea
 };
 
 }  // namespace landing

@@ -17,6 +17,7 @@ struct Usv {
   static const char* goal_channel() { return landing::channels::USV_GOAL; }
   static const char* status_channel() { return landing::channels::USV_STATUS; }
   static const char* problem_channel() { return landing::channels::USV_PROBLEM; }
+  static const char* report_channel() { return landing::channels::USV_DECK_FORECAST; }
   static const char* command_channel() { return landing::channels::USV_COMMAND; }
   static const landing_ocp_descriptor& ocp() { return *usv_ocp_descriptor(); }
   static landing::UsvSettings read_settings(landing::ParamsFile& file, const landing_ocp_descriptor& ocp) {

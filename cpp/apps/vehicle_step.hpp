@@ -4,6 +4,7 @@
 
 #include <optional>
 
+#include "deck_motion_forecast.hpp"
 #include "plain_types.hpp"
 
 namespace landing {
@@ -13,6 +14,8 @@ struct VehicleStep {
   Goal goal;
   Status status;
   std::optional<Problem> problem;  // when the controller records its problems
+  std::optional<DeckMotionForecast> deck_forecast;  // the USV's, on a sea
+  std::optional<LandingDecision> decision;          // the multirotor's forecast timing, when it decides
 };
 
 }  // namespace landing

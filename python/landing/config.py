@@ -299,6 +299,32 @@ SCHEMA: dict[str, Any] = {
                            "above the deck's crest, where the camera sees further, until it finds it again", 0, 50),
         "guard_confidence": F("-", "with the camera: the planned contact must lie this many of the track's std "
                               "inside the pad's edge less touchdown.footprint_margin", 0, 10),
+        "wait_height": F("m", "Ride the Wave on a sea: once (21)-(23) have held, the multirotor waits this high above "
+                         "the deck's crest until the USV's forecast of the deck's tilt allows the touchdown", 0, 20),
+        "quiescent_tilt": F("deg", "... it commits to the touchdown when the forecast's bound on the tilt stays at most "
+                            "this ...", 0, 90, lo_open=True),
+        "quiescent_window": F("s", "... from now through this long (the descent from the wait to the contact) ...",
+                              0, 30, lo_open=True),
+        "quiescent_confidence": F("-", "... the bound being sqrt((|roll| + c roll_std)^2 + (|pitch| + c pitch_std)^2) "
+                                  "with this c, the forecast's verified std per axis", 0, 10),
+        "abort_tilt": F("deg", "committed, and still able to climb away, it aborts and waits again when the newest "
+                        "forecast reaches the planned contact and its bound there exceeds this", 0, 90, lo_open=True),
+    },
+    "forecast": {
+        "lags": I("-", "the USV's deck-motion forecast on a sea: it regresses on this many past samples of each "
+                  "measured channel (heave, roll, pitch and their rates) ...", 1, 50),
+        "lag_spacing": F("s", "... spaced this far apart (rounded to the USV's control period)", 0, 10, lo_open=True),
+        "horizon": F("s", "how far ahead it forecasts, in steps of the USV's control period", 0, 30, lo_open=True),
+        "memory": F("s", "its least squares weigh a sample by exp(-age / memory)", 1, 3600),
+        "ridge": F("-", "ridge of its least squares, relative to the normal equations' mean diagonal", 0, 10),
+        "verify_memory": F("s", "each horizon's error and skill, verified online on its own past forecasts, weigh an "
+                           "error by exp(-age / verify_memory)", 1, 3600),
+        "min_verified": F("s", "a horizon is used only once this much of its forecasts has been verified", 0, 600),
+        "min_skill": F("-", "the USV's goal carries the forecast of roll and pitch out to the last horizon up to "
+                       "which their verified skill (1 - MSE / MSE_reference) against the climatology and against "
+                       "persistence is above this", -1e3, 1),
+        "send_spacing": F("s", "the forecast points the goal carries are this far apart (rounded to the USV's "
+                          "control period; at most 25 points)", 0, 10, lo_open=True),
     },
     "area": {
         "x": V(2, "m", "operating area: [min, max] of x (goal bounds)", -AREA, AREA),

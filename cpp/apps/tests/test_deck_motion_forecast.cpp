@@ -57,11 +57,21 @@ struct Scores {
 
 std::string g_recording;
 
+// The ridge (forecast.ridge) shrinks the regression a little: within 5 % of each amplitude.
+// Two harmonics in one channel take more lags than the scenario's model has.
+DeckMotionForecastSettings two_harmonics() {
+  DeckMotionForecastSettings s;
+  s.lags = 5;
+  s.lag_stride = 2;
+  s.memory = 60.0;
+  s.verify_memory = 30.0;
+  return s;
+}
+
 }  // namespace
 
-// The ridge (forecast.ridge) shrinks the regression a little: within 5 % of each amplitude.
 TEST(a_motion_of_two_harmonics_is_forecast_five_seconds_ahead_to_within_five_percent) {
-  DeckMotionForecaster f(DeckMotionForecastSettings{});
+  DeckMotionForecaster f(two_harmonics());
   DeckMotionForecast last;
   for (int k = 0; k < 600; ++k) last = f.update(harmonic(k));
   for (int h = 1; h <= 50; ++h) {
@@ -77,7 +87,7 @@ TEST(a_motion_of_two_harmonics_is_forecast_five_seconds_ahead_to_within_five_per
 }
 
 TEST(a_gap_in_the_samples_starts_the_forecast_over) {
-  DeckMotionForecaster f(DeckMotionForecastSettings{});
+  DeckMotionForecaster f(two_harmonics());
   for (int k = 0; k < 300; ++k) f.update(harmonic(k));
   CHECK(f.skill(10).verified > 1.0);
   const HullMotion late = harmonic(305);  // four states lost
@@ -90,7 +100,7 @@ TEST(a_gap_in_the_samples_starts_the_forecast_over) {
 TEST(on_the_recorded_sea_the_forecast_beats_persistence_and_the_climatology_one_and_two_seconds_ahead) {
   const std::vector<HullMotion> motion = recorded(g_recording);
   CHECK(motion.size() >= 1400);
-  DeckMotionForecaster f(DeckMotionForecastSettings{});
+  DeckMotionForecaster f(DeckMotionForecastSettings{});  // the scenario's model (cooperative.toml [forecast])
   std::vector<DeckMotionForecast> issued;
   for (const HullMotion& m : motion) issued.push_back(f.update(m));
   std::array<double, 3> mean{};
@@ -117,7 +127,7 @@ TEST(on_the_recorded_sea_the_forecast_beats_persistence_and_the_climatology_one_
       const double vs_climatology = 1 - s.forecast[o] / s.climatology[o];
       std::printf("  %.0f s ahead, output %d: skill %.2f against persistence, %.2f against the climatology\n",
                   step * 0.1, o, vs_persistence, vs_climatology);
-      // measured on this recording: 0.90-0.95 and 0.67-0.86 at 1 s; 0.59-0.90 and 0.20-0.71 at 2 s
+      // measured on this recording: 0.89-0.94 and 0.65-0.83 at 1 s; 0.57-0.90 and 0.16-0.68 at 2 s
       CHECK(vs_persistence > (step == 10 ? 0.6 : 0.3));
       CHECK(vs_climatology > (step == 10 ? 0.5 : 0.1));
     }

@@ -25,6 +25,9 @@ CHANNELS = {
     "WAVE_MAP": ("WAVE_MAP", "wave_map_t", "simulator (USV side, wave_map = learned)", "uav_mpc, usv_mpc, logger"),
     "UAV_PROBLEM": ("UAV_PROBLEM", "ocp_problem_t", "uav_mpc (with ocp.record_problems)", "logger (landing bench)"),
     "USV_PROBLEM": ("USV_PROBLEM", "ocp_problem_t", "usv_mpc (with ocp.record_problems)", "logger (landing bench)"),
+    "USV_DECK_FORECAST": ("USV_DECK_FORECAST", "deck_forecast_t", "usv_mpc (on a sea)", "logger"),
+    "UAV_LANDING_DECISION": ("UAV_LANDING_DECISION", "landing_decision_t",
+                             "uav_mpc (Ride the Wave on a sea, when it decides)", "logger"),
 }
 
 
@@ -34,10 +37,14 @@ REJECTIONS = ("fingerprint", "malformed", "non_finite", "quaternion", "sender", 
 # Why the multirotor stopped a landing (controller_status_t.abort_reasons): its plan met a deck heaving
 # faster than landing.abort_deck_speed; it fell back on its failsafe law; the descent guard held it
 # above landing.guard_height because its camera's track no longer placed the deck (deck_lost, and
-# it climbs to landing.search_height to look) or placed the contact too near the pad's edge (off_pad).
-ABORT_REASONS = ("deck_speed", "failsafe", "deck_lost", "off_pad")
+# it climbs to landing.search_height to look) or placed the contact too near the pad's edge (off_pad);
+# Ride the Wave on a sea: the USV's newest forecast no longer kept the tilt at the planned contact under
+# landing.abort_tilt (tilt_forecast), and it climbed back to wait.
+ABORT_REASONS = ("deck_speed", "failsafe", "deck_lost", "off_pad", "tilt_forecast")
 # us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock
 MAX_LEAD_US = 1_000_000
+# the most points of the deck's tilt forecast a USV goal carries (artificial_goal_t.tilt_forecast_count)
+MAX_TILT_FORECAST = 25
 # a multirotor quaternion's norm may differ from 1 by this much
 QUATERNION_TOLERANCE = 1e-3
 
@@ -70,6 +77,8 @@ def cpp_header() -> str:
         + ", ".join(f'"{r}"' for r in ABORT_REASONS) + "};",
         "// us: how far a state may come after the last state accepted, and a peer goal after the receiver's clock",
         f"inline constexpr int64_t kMaxLeadUs = {MAX_LEAD_US};",
+        "// the most points of the deck's tilt forecast a USV goal carries",
+        f"inline constexpr int kMaxTiltForecast = {MAX_TILT_FORECAST};",
         f"inline constexpr double kQuaternionNormTolerance = {QUATERNION_TOLERANCE!r};",
         "}  // namespace landing::bus",
     ]

@@ -55,6 +55,10 @@ FIELDS = {
     "USV_STATUS": STATUS_FIELDS,
     "WAVE_MAP": ("support", "weight", "prior_mean", "hyper", "n_observations", "fitted_utime"),
     "DECK_DETECTION": ("image_utime", "position", "quaternion", "position_std", "range"),
+    "USV_DECK_FORECAST": ("step", "heave", "roll", "pitch", "heave_std", "roll_std", "pitch_std", "usable"),
+    # the tilt bounds, one list per decision of its own length, are in the messages
+    "UAV_LANDING_DECISION": ("decision", "forecast_utime", "forecast_sequence", "window_start", "window_end",
+                             "tilt_limit", "confidence", "max_tilt_bound"),
 }
 
 

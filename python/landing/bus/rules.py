@@ -16,7 +16,10 @@ decoded and compared with the goals sent):
   quaternion   a multirotor's or a detected pad's quaternion whose norm is off 1 by more than
                QUATERNION_TOLERANCE
   sender       a goal or status naming another vehicle than its channel's
-  field        another field outside its domain: a negative heave amplitude or frequency, an
+  field        another field outside its domain: a negative heave amplitude or frequency, a
+               goal's tilt forecast of more than MAX_TILT_FORECAST points, without a positive step
+               or with a negative std (a deck forecast's likewise, or more usable points than it has;
+               a landing decision neither COMMIT nor ABORT), an
                unknown status mode or event kind, a negative sent count in a status, a
                touchdown event without the contact's metrics, a wave map of an unknown model,
                whose size is not the OCPs' or with a hyperparameter that is not positive, a
@@ -41,6 +44,7 @@ A vehicle's clock is the time of the last state accepted on its state channel
   commands  answer a state already published: utime and state_utime at most the clock;
   goals     sent in answer to a state: utime at most the sender's clock;
   statuses  utime at most the vehicle's clock (0 before its first state: heartbeats);
+            deck forecasts and landing decisions likewise, never older than the last;
   events    at most MAX_LEAD_US after the multirotor's clock (they follow a tick);
   wave maps newer than the last, and at most MAX_LEAD_US after the USV's clock (one is sent just
             before a USV state; the controllers hold it to their own clock);
@@ -243,6 +247,19 @@ class Gate:
             self._newer(channel, msg.utime)
             _not_after(msg.utime, max(self._clock(vehicle), 0))
             self._last[channel] = msg.utime
+        elif kind in ("DECK_FORECAST", "LANDING_DECISION"):
+            if kind == "DECK_FORECAST":
+                _finite(msg.step, msg.heave, msg.roll, msg.pitch, msg.heave_std, msg.roll_std, msg.pitch_std)
+                bad = (not msg.step > 0 or not 0 <= msg.usable <= msg.count
+                       or min(msg.heave_std + msg.roll_std + msg.pitch_std, default=0) < 0)
+            else:
+                _finite(msg.window_start, msg.window_end, msg.tilt_limit, msg.confidence, msg.tilt_bound)
+                bad = msg.decision not in (messages.landing_decision_t.COMMIT, messages.landing_decision_t.ABORT)
+            if bad:
+                raise Rejected("field")
+            self._newer(channel, msg.utime, strictly=False)
+            _not_after(msg.utime, max(self._clock(vehicle), 0))
+            self._last[channel] = msg.utime
         elif kind == "STATUS":
             _finite(msg.peer_goal_age, msg.prediction_dt)
             if msg.vehicle != SENDERS[vehicle]:
@@ -266,10 +283,14 @@ class Gate:
             _finite(msg.eta, msg.nu, msg.propeller_speed, msg.deck_height, msg.measured_attitude)
 
     def _check_goal(self, vehicle: str, msg) -> None:
-        _finite(msg.position, msg.heave_amplitude, msg.heave_frequency, msg.heave_phase)
+        _finite(msg.position, msg.heave_amplitude, msg.heave_frequency, msg.heave_phase, msg.tilt_forecast_step,
+                msg.roll_forecast, msg.pitch_forecast, msg.roll_forecast_std, msg.pitch_forecast_std)
         if msg.sender != SENDERS[vehicle]:
             raise Rejected("sender")
-        if msg.heave_amplitude < 0 or msg.heave_frequency < 0:
+        if (msg.heave_amplitude < 0 or msg.heave_frequency < 0
+                or not 0 <= msg.tilt_forecast_count <= channels.MAX_TILT_FORECAST
+                or (msg.tilt_forecast_count > 0 and not msg.tilt_forecast_step > 0)
+                or min(msg.roll_forecast_std + msg.pitch_forecast_std, default=0) < 0):
             raise Rejected("field")
         if self.area is not None and not all(
             lo <= p <= hi for p, (lo, hi) in zip(msg.position, (self.area[a] for a in "xyz"))

@@ -151,6 +151,17 @@ def field_commit_tilt(cfg: dict) -> float:
     return INF if risk >= 1 else limit**2 / math.log(1 / risk)
 
 
+def forecast_timing(cfg: dict) -> bool:
+    """Ride the Wave on a sea: the multirotor times the touchdown by the USV's forecast of its deck's
+    tilt (the paper's Ride the Wave, on its wave, keeps its own)."""
+    return cfg["usv"]["strategy"] == "ride_the_wave" and cfg["wave_model"] == "sea"
+
+
+def _usv_steps(cfg: dict, seconds: float) -> int:
+    """`seconds` in the USV's control periods, at least one."""
+    return max(1, round(seconds * cfg["usv"]["control_rate"]))
+
+
 def _ngoal(vehicle: str) -> int:
     return get_definition(vehicle).ngoal
 
@@ -248,6 +259,14 @@ UAV = VehicleTable(controller=(
     scenario("landing.search_height"),
     scenario("landing.guard_confidence"),
     scenario("landing.footprint_margin", "touchdown.footprint_margin"),
+    derived("landing.forecast_timing", "flag", "-", "usv.strategy, wave_model", forecast_timing),
+    scenario("landing.wait_height"),
+    derived("landing.quiescent_tilt", "number", "rad", "landing.quiescent_tilt (deg)",
+            lambda cfg: math.radians(cfg["landing"]["quiescent_tilt"]), lo=0, lo_open=True),
+    scenario("landing.quiescent_window"),
+    scenario("landing.quiescent_confidence"),
+    derived("landing.abort_tilt", "number", "rad", "landing.abort_tilt (deg)",
+            lambda cfg: math.radians(cfg["landing"]["abort_tilt"]), lo=0, lo_open=True),
     derived("landing.deck_length", "number", "m", "the Otter's L: the pad's length, bow to stern",
             lambda cfg: otter.PARAMS.L, lo=0, lo_open=True),
     derived("landing.deck_width", "number", "m", "the Otter's B: the pad's width", lambda cfg: otter.PARAMS.B, lo=0,
@@ -277,6 +296,19 @@ USV = VehicleTable(controller=(
     scenario("heave_window", "learning.heave_window"),
     scenario("deck_forecast.order", "learning.deck_forecast_order"),
     scenario("deck_forecast.span", "learning.deck_forecast_span"),
+    derived("forecast.enabled", "flag", "-", "wave_model: sea", lambda cfg: cfg["wave_model"] == "sea"),
+    scenario("forecast.lags"),
+    derived("forecast.lag_stride", "integer", "USV periods", "forecast.lag_spacing",
+            lambda cfg: _usv_steps(cfg, cfg["forecast"]["lag_spacing"]), lo=1),
+    derived("forecast.horizon_steps", "integer", "USV periods", "forecast.horizon",
+            lambda cfg: _usv_steps(cfg, cfg["forecast"]["horizon"]), lo=1),
+    scenario("forecast.memory"),
+    scenario("forecast.ridge"),
+    scenario("forecast.verify_memory"),
+    scenario("forecast.min_verified"),
+    scenario("forecast.min_skill"),
+    derived("forecast.send_stride", "integer", "USV periods", "forecast.send_spacing",
+            lambda cfg: _usv_steps(cfg, cfg["forecast"]["send_spacing"]), lo=1),
 ))
 
 TABLES = {"uav": UAV, "usv": USV}

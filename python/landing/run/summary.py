@@ -14,7 +14,7 @@ from landing.bus.messages import controller_status_t, sim_event_t, wave_map_t
 from landing.models.otter import world_xy
 from landing.ocp import VEHICLES
 from landing.models.sea import Sea
-from landing.run import deck_track, map_quality
+from landing.run import deck_forecast, deck_track, map_quality
 from landing.wavemap import field as field_map, kernel
 
 CONSENSUS_TOLERANCE = 0.1  # m, |x_G^m - x_G^s| below which the goals agree
@@ -232,6 +232,8 @@ def summarize(run: logs.RunLog) -> dict:
         "sea": sea_metrics(run.scenario, td, usv_xy, end.sim_time if end else None),
         "deck_prediction": deck_prediction_metrics(run, t_touchdown),
         "deck_track": deck_track.deck_track_metrics(run, t_tilt, t_touchdown),
+        "deck_forecast": deck_forecast.deck_forecast_metrics(run),
+        "landing_decisions": deck_forecast.landing_decisions(run),
         "uav_prediction_error": prediction_error_metrics(run, t_touchdown),
         "controller_losses": controller_losses(run),
         "rejected": rejections(run, end),
