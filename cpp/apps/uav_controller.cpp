@@ -90,7 +90,12 @@ void UavController::check_abort(const StepOutcome& out, const Goal& usv, const H
       planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2],
                                  heave);
   if (speed && std::fabs(*speed) > landing_.config().abort_deck_speed) {
-    landing_.abort(bus::AbortReason::deck_speed);
+    // with forecast timing it waits over the crest again for the next lull
+    if (landing_.config().forecast_timing) {
+      landing_.wait_again(bus::AbortReason::deck_speed);
+    } else {
+      landing_.abort(bus::AbortReason::deck_speed);
+    }
   } else if (out.status.mode == Mode::Failsafe) {
     landing_.abort(bus::AbortReason::failsafe);
   }

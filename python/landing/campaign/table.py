@@ -95,6 +95,14 @@ def _touchdown(key: str):
     return lambda s: abs(s["touchdown"][key]) if s.get("touchdown") else None
 
 
+def _forecast_skill(name: str, horizon: float):
+    """The deck forecast's skill against the climatology at `horizon` s (summary deck_forecast)."""
+    def read(s):
+        f = s.get("deck_forecast")
+        return f["skill_climatology"][name][f["horizons"].index(horizon)] if f and horizon in f["horizons"] else None
+    return read
+
+
 def _solve_p99(vehicle: str):
     return lambda s: s["controllers"][vehicle]["solve_ms"]["p99"] if s.get("controllers") else None
 
@@ -103,6 +111,12 @@ DISTRIBUTIONS = {
     "|v_rel,z| at touchdown (m/s)": _touchdown("v_rel_z"),
     "deck tilt at touchdown (deg)": _touchdown("deck_tilt_deg"),
     "time to land (s)": lambda s: s.get("time_to_land"),
+    "consensus to touchdown (s)": lambda s: s.get("consensus_to_touchdown"),
+    "touchdown from the consensus (m)": lambda s: s.get("touchdown_from_consensus"),
+    "deck forecast skill at 1 s, roll (-)": _forecast_skill("roll", 1.0),
+    "deck forecast skill at 1 s, pitch (-)": _forecast_skill("pitch", 1.0),
+    "deck forecast skill at 2 s, roll (-)": _forecast_skill("roll", 2.0),
+    "deck forecast skill at 2 s, pitch (-)": _forecast_skill("pitch", 2.0),
     "USV travel (m)": lambda s: s.get("usv_distance"),
     "USV travel before the landing latch (m)": lambda s: s.get("exploration"),
     "learned map: truth within ±2 sigma (-)": lambda s: ((s.get("wave_map") or {}).get("quality") or {}).get("coverage"),

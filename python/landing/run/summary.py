@@ -43,6 +43,15 @@ def consensus(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> tuple[float
     return float(t[hits[0]]), float((x_uav[hits[0]] + x_usv[hits[0]]) / 2)
 
 
+def distance_from_consensus(run: logs.RunLog, t_consensus: float | None, td: dict | None) -> float | None:
+    """m, horizontal: the touchdown from the USV's goal at the consensus time."""
+    goals = run["USV_GOAL"]
+    if t_consensus is None or td is None or not len(goals):
+        return None
+    goal = goals["position"][max(0, np.searchsorted(goals.t, t_consensus, side="right") - 1)]
+    return float(np.hypot(td["x"] - goal[0], td["y"] - goal[1]))
+
+
 def arrival(run: logs.RunLog, tol: float = CONSENSUS_TOLERANCE) -> float | None:
     """First time (s) the goals' x agree within `tol` and each vehicle is within `tol` of its own
     goal horizontally: both have arrived where they agreed to meet (at the USV's 10 Hz)."""
@@ -219,6 +228,11 @@ def summarize(run: logs.RunLog) -> dict:
         **landing_attempts(run["UAV_STATUS"]),
         # s from the landing latch to touchdown: what lambda_m trades against f_W (Fig. 6)
         "time_to_land": t_touchdown - t_tilt if t_touchdown is not None and t_tilt is not None else None,
+        # from where and when the goals first agreed to the touchdown: s, and m (horizontal, from the
+        # USV's goal then)
+        "consensus_to_touchdown": (t_touchdown - t_consensus
+                                   if t_touchdown is not None and t_consensus is not None else None),
+        "touchdown_from_consensus": distance_from_consensus(run, t_consensus, td),
         "final_goals": {k: list(map(float, g["position"][-1])) if len(g) else None for k, g in goals.items()},
         "complete": end is not None,
         "sim_time": end.sim_time if end else None,
