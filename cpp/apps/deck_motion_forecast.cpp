@@ -84,6 +84,7 @@ DeckMotionForecaster::Row DeckMotionForecaster::regressors() const {
 
 void DeckMotionForecaster::verify(const std::array<double, kOut>& y) {
   for (std::size_t h = 1; h <= issued_.size(); ++h) {
+    if (!issued_[h - 1].regressed) continue;
     Verification& v = verification_[h - 1];
     const std::array<double, kOut>& forecast = issued_[h - 1].mean[h - 1];
     for (int o = 0; o < kOut; ++o) {
@@ -157,13 +158,14 @@ DeckMotionForecast DeckMotionForecaster::update(const HullMotion& sample) {
   out.step = settings_.period;
   out.mean.assign(settings_.horizon_steps, mean_);  // the climatology where no regression is yet possible
   out.std.assign(settings_.horizon_steps, {});
+  out.regressed = !rows_.empty() && mean_weight_ * settings_.period >= settings_.warmup;
   bool usable = true;
   for (int h = 1; h <= settings_.horizon_steps; ++h) {
     const Verification& v = verification_[h - 1];
     if (v.weight > 0) {
       for (int o = 0; o < kOut; ++o) out.std[h - 1][o] = std::sqrt(v.forecast[o] / v.weight);
     }
-    const std::optional<std::vector<double>> b = rows_.empty() ? std::nullopt : coefficients(h);
+    const std::optional<std::vector<double>> b = out.regressed ? coefficients(h) : std::nullopt;
     if (b) {
       const Row& x = rows_.front();
       for (int o = 0; o < kOut; ++o) {

@@ -14,7 +14,10 @@
 // square of its error, and of the errors of the two references, persistence (y(t) held) and the
 // climatology (y's running mean). skill = 1 - MSE / MSE_reference. A horizon is usable while roll's
 // and pitch's skill against both references is above min_skill, with min_verified s of verified
-// forecasts behind it; the usable points are those up to the first horizon that is not.
+// forecasts behind it; the usable points are those up to the first horizon that is not. Until the
+// regression holds `warmup` s of samples it forecasts the climatology, unverified and unused: the
+// first seconds' fits, on too few samples and a hull still settling, are wild, and verified they
+// would hide for many seconds how good the forecast has become.
 #pragma once
 
 #include <array>
@@ -44,6 +47,7 @@ struct DeckMotionForecastSettings {
   double verify_memory = 10;  // s, of the verification's weights
   double min_verified = 3.0;  // s of verified forecasts before a horizon may be usable
   double min_skill = 0.0;     // -, a usable horizon's skill is above this
+  double warmup = 10.0;       // s of samples in the regression (weighted) before it forecasts
 };
 
 // The forecast from one sample: point k (0-based) is (k + 1) period s after utime.
@@ -54,6 +58,7 @@ struct DeckMotionForecast {
   std::vector<std::array<double, kOutputs>> mean;  // m, rad, rad
   std::vector<std::array<double, kOutputs>> std;   // verified RMSE; 0 until verified
   int usable = 0;  // points from the first whose roll and pitch may be used
+  bool regressed = false;  // from the regression; else the climatology (warming up), never verified
 };
 
 // Verified skill at one horizon (1 - MSE / MSE_reference), per output.
@@ -96,7 +101,7 @@ class DeckMotionForecaster {
   std::deque<std::array<double, DeckMotionForecast::kOutputs>> measured_;  // y then, newest first
   std::deque<std::array<double, DeckMotionForecast::kOutputs>> means_;     // running mean then
   std::array<double, DeckMotionForecast::kOutputs> mean_{};
-  double mean_weight_ = 0.0;
+  double mean_weight_ = 0.0;  // the samples' weights summed (the regression's too)
   std::vector<Verification> verification_;  // per horizon
 };
 

@@ -185,8 +185,26 @@ LandingDecision UavController::judge(double t, const Goal& usv, double start, do
   return d;
 }
 
+// s from now until a multirotor at height z, at rest, descending as fast as the flare lets it
+// (v_td + its height above the deck / tau_f closer each second), meets the deck (the USV's heave);
+// at most kFlareHorizon s.
+double UavController::flare_contact(double z, const Goal& usv, const Harmonic& heave) const {
+  constexpr double kStep = 0.01, kFlareHorizon = 5.0;  // s
+  const std::vector<double>& flare = static_param(mpc_.settings().param, LANDING_UAV_PARAM_FLARE);
+  const double speed = flare.at(0), time_constant = flare.at(1);
+  double s = 0.0;
+  while (s < kFlareHorizon) {
+    const double deck = usv.position[2] + heave.height(s);
+    if (z <= deck) break;
+    z += (heave.rate(s) - speed - (z - deck) / time_constant) * kStep;
+    s += kStep;
+  }
+  return s;
+}
+
 // Waiting over the crest, it commits once the forecast keeps the tilt under quiescent_tilt through
-// the quiescent window; descending, while it can still climb away, it waits again once the newest
+// the quiescent window, and the deck heaves slower than abort_deck_speed at the contact the flare
+// would make (else that plan would be aborted); descending, while it can still climb away, it waits again once the newest
 // forecast reaches the plan's contact and no longer keeps the tilt there under abort_tilt.
 std::optional<LandingDecision> UavController::time_the_touchdown(double t, const MultirotorState& state,
                                                                  const Goal& usv, const Harmonic& heave) {
@@ -195,6 +213,8 @@ std::optional<LandingDecision> UavController::time_the_touchdown(double t, const
     const double wait = crest(usv, heave) + c.wait_height;
     const bool at_wait = std::fabs(state.position[2] - wait) <= c.eps3 && std::fabs(mpc_.goal()[2] - wait) <= c.eps2;
     if (!at_wait) return std::nullopt;
+    const double contact = flare_contact(state.position[2], usv, heave);
+    if (std::fabs(heave.rate(contact)) > c.abort_deck_speed) return std::nullopt;  // it would abort on it
     LandingDecision d = judge(t, usv, 0.0, c.quiescent_window, c.quiescent_tilt);
     if (!(d.max_tilt_bound <= c.quiescent_tilt)) return std::nullopt;
     landing_.commit();

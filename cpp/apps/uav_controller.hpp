@@ -63,6 +63,8 @@ class UavController {
   // The descent guard's floor (m, world) for this step under `verdict` (none: the guard does not
   // act), and the stop it counts.
   std::optional<double> guard_floor(std::optional<GuardVerdict> verdict, const Goal& usv, const Harmonic& heave);
+  // s until a multirotor at height z, descending at the flare's bound, meets the deck.
+  double flare_contact(double z, const Goal& usv, const Harmonic& heave) const;
   // The USV's tilt forecast judged over [start, end] s after t against `limit` (rad).
   LandingDecision judge(double t, const Goal& usv, double start, double end, double limit) const;
   // Ride the Wave on a sea (landing.forecast_timing): the commit and the abort, when it takes one.

@@ -26,7 +26,7 @@ namespace {
 DeckMotionForecastSettings forecast_settings(const UsvSettings& s) {
   const UsvSettings::Forecast& f = s.forecast;
   return {s.controller.control_period, f.lags,          f.lag_stride,   f.horizon_steps, f.memory,
-          f.ridge,                     f.verify_memory, f.min_verified, f.min_skill};
+          f.ridge,                     f.verify_memory, f.min_verified, f.min_skill,     f.warmup};
 }
 
 }  // namespace

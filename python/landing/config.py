@@ -316,6 +316,8 @@ SCHEMA: dict[str, Any] = {
         "lag_spacing": F("s", "... spaced this far apart (rounded to the USV's control period)", 0, 10, lo_open=True),
         "horizon": F("s", "how far ahead it forecasts, in steps of the USV's control period", 0, 30, lo_open=True),
         "memory": F("s", "its least squares weigh a sample by exp(-age / memory)", 1, 3600),
+        "warmup": F("s", "until its least squares hold this much of the hull's motion (weighted) it forecasts the "
+                    "motion's mean, and neither verifies nor sends that", 0, 3600),
         "ridge": F("-", "ridge of its least squares, relative to the normal equations' mean diagonal", 0, 10),
         "verify_memory": F("s", "each horizon's error and skill, verified online on its own past forecasts, weigh an "
                            "error by exp(-age / verify_memory)", 1, 3600),

@@ -30,6 +30,8 @@ write_params(usv_calm_learned usv --set usv.strategy=calm --set usv.lambda_s=1e5
 # ... with the learned tilt field (its problems recorded, to read the bound's kappa it solved with).
 write_params(usv_calm_field usv --set usv.strategy=calm --set usv.lambda_s=4e6 --set wave_map=learned
              --set learning.model=field --set ocp.record_problems=true)
+# Ride the Wave on a sea: the USV forecasts its deck's motion, and has no tilt term.
+write_params(usv_sea_ride usv --set wave_model=sea --set usv.strategy=ride_the_wave)
 add_custom_target(apps_test_params ALL DEPENDS ${params_files})
 
 function(add_apps_test name)  # ARGN: libraries
@@ -65,7 +67,7 @@ foreach(name controllers failure_policy)
 endforeach()
 add_test(NAME apps_controllers COMMAND apps_test_controllers "${params_dir}/uav.params" "${params_dir}/usv.params"
                                        "${params_dir}/usv_calm_known.params" "${params_dir}/usv_calm_learned.params"
-                                       "${params_dir}/usv_calm_field.params")
+                                       "${params_dir}/usv_calm_field.params" "${params_dir}/usv_sea_ride.params")
 add_test(NAME apps_failure_policy
          COMMAND apps_test_failure_policy "${params_dir}/uav.params" "${params_dir}/uav_max_iter_1.params"
                  "${params_dir}/usv_max_iter_1.params")

@@ -690,4 +690,38 @@ TEST(once_its_search_time_is_over_the_usv_commits_on_the_median_and_stays_on_wat
   }
 }
 
-RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned", "usv_calm_field")
+// On a sea the USV forecasts its deck's motion each step and its goal carries the roll and pitch of
+// every send_stride-th point as far as the forecast is usable; Ride the Wave there has no tilt term.
+TEST(on_a_sea_the_usv_sends_the_usable_part_of_its_deck_forecast_with_its_goal) {
+  Usv ride{"usv_sea_ride"};
+  CHECK(ride.settings.forecast.enabled);
+  UsvState s = usv_start();
+  VehicleStep step;
+  for (int k = 0; k <= 400; ++k) {  // 40 s of a regular roll and pitch at the USV's 10 Hz
+    const double t = k * 0.1;
+    s.utime = k * 100000;
+    s.deck_height = 0.2 * std::sin(1.8 * t);
+    s.measured_attitude = {0.05 * std::sin(1.8 * t + 1.0), 0.04 * std::cos(1.8 * t)};
+    s.nu = {0.0, 0.0, -0.36 * std::cos(1.8 * t), 0.09 * std::cos(1.8 * t + 1.0), -0.072 * std::sin(1.8 * t), 0.0};
+    step = ride.controller.step(s);
+    CHECK(step.deck_forecast.has_value());
+  }
+  CHECK(!step.status.tilt_active);
+  const DeckMotionForecast& f = *step.deck_forecast;
+  const int stride = ride.settings.forecast.send_stride;
+  const Goal::TiltForecast& sent = step.goal.tilt_forecast;
+  CHECK(f.usable >= stride);
+  CHECK(sent.size() == std::min<std::size_t>(f.usable / stride, bus::kMaxTiltForecast));
+  CHECK_NEAR(sent.step, stride * 0.1, 1e-12);
+  for (std::size_t k = 0; k < sent.size(); ++k) {
+    CHECK(sent.roll[k] == f.mean[(k + 1) * stride - 1][DeckMotionForecast::kRoll]);
+    CHECK(sent.pitch_std[k] == f.std[(k + 1) * stride - 1][DeckMotionForecast::kPitch]);
+    // a second ahead it knows a regular roll to within a tenth of its amplitude
+    const double ahead = 40.0 + (k + 1) * sent.step;
+    if ((k + 1) * sent.step <= 1.0) CHECK_NEAR(sent.roll[k], 0.05 * std::sin(1.8 * ahead + 1.0), 0.005);
+  }
+  Usv paper{"usv"};  // the paper's wave: no forecast
+  CHECK(!paper.controller.step(usv_start()).deck_forecast);
+}
+
+RUN_TESTS_WITH_PARAMS("uav", "usv", "usv_calm_known", "usv_calm_learned", "usv_calm_field", "usv_sea_ride")

@@ -80,9 +80,9 @@ TEST(a_motion_of_two_harmonics_is_forecast_five_seconds_ahead_to_within_five_per
     CHECK(std::fabs(last.mean[h - 1][kRoll] - truth.roll) < 0.05 * 0.07);
     CHECK(std::fabs(last.mean[h - 1][kPitch] - truth.pitch) < 0.05 * 0.04);
   }
-  // Usable up to the pitch's period (3.5 s), where persisting a lone harmonic is exact and no
-  // forecast can beat it; skilful against the climatology all the way.
-  CHECK(last.usable >= 30 && last.usable < 35);
+  // Usable at every horizon: even at the pitch's period (3.5 s), where persisting a lone harmonic
+  // is nearly exact, the forecast of a motion it can represent is closer.
+  CHECK(last.usable == 50);
   CHECK(f.skill(50).climatology[kRoll] > 0.85 && f.skill(50).climatology[kPitch] > 0.85);
 }
 

@@ -159,6 +159,31 @@ TEST(hold_height_and_tilt_weight_switch_at_the_latch) {
   CHECK(landing.tilt_weight() == kConfig.lambda_m);
 }
 
+// Ride the Wave on a sea: latched, it waits above the crest; committed, it descends; a forecast
+// that turns against the contact sends it back to the wait, counted, and still latched.
+TEST(with_forecast_timing_the_latch_waits_above_the_crest_until_the_commit) {
+  UavSettings::Landing config = kConfig;
+  config.forecast_timing = true;
+  config.wait_height = 0.15;
+  UavLanding landing(config);
+  run(landing, 0.0, 5.0);
+  const Goal heaving = usv_goal(true, kUsvGoal, 0.4);
+  CHECK(landing.active() && landing.waiting() && !landing.descending());
+  CHECK(std::fabs(landing.hold_height(heaving) - (0.15 + 0.4)) < 1e-12);  // wait_height above the crest
+  CHECK(landing.tilt_weight() == 0.0);
+  landing.commit();
+  CHECK(landing.descending());
+  CHECK(std::fabs(landing.hold_height(heaving) - (config.touchdown_hold_height - 0.4)) < 1e-12);
+  CHECK(landing.tilt_weight() == config.lambda_m);
+  landing.wait_again(bus::AbortReason::tilt_forecast);
+  CHECK(landing.waiting() && landing.attempts() == 1);
+  CHECK(landing.abort_counts()[static_cast<int>(bus::AbortReason::tilt_forecast)] == 1);
+  landing.wait_again(bus::AbortReason::tilt_forecast);  // not descending: nothing to stop
+  CHECK(landing.aborts() == 1);
+  landing.abort(bus::AbortReason::failsafe);  // unlatched, as without forecast timing
+  CHECK(!landing.active() && !landing.waiting());
+}
+
 TEST(condition_22_is_measured_from_h_d_above_the_usv_goal) {
   // The multirotor goal on the USV goal itself is h_d away from the holding point.
   Situation on_the_usv_goal;

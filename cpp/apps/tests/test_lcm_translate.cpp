@@ -103,6 +103,13 @@ Goal goal_sample(Sender sender) {
   g.heave_frequency = sender == Sender::Usv ? 0.6283185307179586 : 0.0;
   g.heave_phase = sender == Sender::Usv ? -2.9000000000000004 : 0.0;
   g.landing_possible = sender == Sender::Usv;
+  if (sender == Sender::Usv) {  // float32 on the wire: values a float holds exactly
+    g.tilt_forecast.step = 0.25;
+    g.tilt_forecast.roll = {0.0625, -0.03125};
+    g.tilt_forecast.pitch = {-0.125, 0.5};
+    g.tilt_forecast.roll_std = {0.015625, 0.0};
+    g.tilt_forecast.pitch_std = {0.03125, 0.0625};
+  }
   return g;
 }
 
@@ -138,7 +145,10 @@ bool same(const DeckDetection& a, const DeckDetection& b) {
 bool same(const Goal& a, const Goal& b) {
   return a.utime == b.utime && a.sender == b.sender && a.sequence == b.sequence && same_bits(a.position, b.position) &&
          same_bits(a.heave_amplitude, b.heave_amplitude) && same_bits(a.heave_frequency, b.heave_frequency) &&
-         same_bits(a.heave_phase, b.heave_phase) && a.landing_possible == b.landing_possible;
+         same_bits(a.heave_phase, b.heave_phase) && a.landing_possible == b.landing_possible &&
+         same_bits(a.tilt_forecast.step, b.tilt_forecast.step) && a.tilt_forecast.roll == b.tilt_forecast.roll &&
+         a.tilt_forecast.pitch == b.tilt_forecast.pitch && a.tilt_forecast.roll_std == b.tilt_forecast.roll_std &&
+         a.tilt_forecast.pitch_std == b.tilt_forecast.pitch_std;
 }
 
 // Every double of a message, to corrupt one at a time.
@@ -361,6 +371,25 @@ TEST(a_goal_with_a_negative_heave_amplitude_or_frequency_is_rejected) {
     m.*field = 0.0;
     CHECK(from_lcm(m));
   }
+}
+
+TEST(a_goal_whose_tilt_forecast_is_too_long_stepless_negative_or_not_finite_is_rejected) {
+  const landing_msgs::artificial_goal_t good = to_lcm(goal_sample(Sender::Usv));
+  CHECK(from_lcm(good));
+  landing_msgs::artificial_goal_t m = good;
+  m.tilt_forecast_count = bus::kMaxTiltForecast + 1;
+  m.roll_forecast.assign(m.tilt_forecast_count, 0.0f);
+  m.pitch_forecast = m.roll_forecast_std = m.pitch_forecast_std = m.roll_forecast;
+  CHECK(from_lcm(m).reason() == Rejection::field);
+  m = good;
+  m.tilt_forecast_step = 0.0f;
+  CHECK(from_lcm(m).reason() == Rejection::field);
+  m = good;
+  m.pitch_forecast_std[1] = -1e-6f;
+  CHECK(from_lcm(m).reason() == Rejection::field);
+  m = good;
+  m.roll_forecast[0] = std::numeric_limits<float>::quiet_NaN();
+  CHECK(from_lcm(m).reason() == Rejection::non_finite);
 }
 
 TEST(decode_tells_bytes_of_another_type_from_bytes_that_do_not_decode) {

@@ -194,6 +194,32 @@ def _wave_map_figures(results, out: Path) -> None:
 def _sea_figures(results, out: Path) -> None:
     _touchdown_figure(results, out / "sea.png")
     _learned_against_true(results, out / "sea_wave_map.png", "Calm, learned | seed")
+    _forecast_skill_figure(results, out / "sea_forecast_skill.png")
+
+
+def _forecast_skill_figure(results, path: Path) -> None:
+    """The USV's deck-motion forecast against the horizon, over every run (summary deck_forecast):
+    the skill against the climatology and against persistence, the median over the runs and the
+    band between their 10th and 90th percentiles."""
+    forecasts = [s["deck_forecast"] for _, _, s in results if s.get("deck_forecast")]
+    if not forecasts:
+        return
+    horizons = forecasts[0]["horizons"]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), sharey=True)
+    for ax, name in zip(axes, ("heave", "roll", "pitch")):
+        for key, label, color in (("skill_climatology", "against the climatology", "tab:blue"),
+                                  ("skill_persistence", "against persistence", "tab:orange")):
+            values = np.array([[np.nan if v is None else v for v in f[key][name]] for f in forecasts])
+            low, median, high = np.nanpercentile(values, [10, 50, 90], axis=0)
+            ax.plot(horizons, median, "o-", color=color, ms=3, label=f"{label}: median")
+            ax.fill_between(horizons, low, high, color=color, alpha=0.2, label=f"{label}: 10-90 %")
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set(title=name, xlabel="horizon (s)", ylim=(-1.0, 1.0))
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("skill 1 - MSE / MSE_reference")
+    axes[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"The USV's deck-motion forecast over {len(forecasts)} runs on the sea")
+    plots.save(fig, path)
 
 
 def _loss(results) -> float:

@@ -303,6 +303,7 @@ USV = VehicleTable(controller=(
     derived("forecast.horizon_steps", "integer", "USV periods", "forecast.horizon",
             lambda cfg: _usv_steps(cfg, cfg["forecast"]["horizon"]), lo=1),
     scenario("forecast.memory"),
+    scenario("forecast.warmup"),
     scenario("forecast.ridge"),
     scenario("forecast.verify_memory"),
     scenario("forecast.min_verified"),
