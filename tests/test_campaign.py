@@ -58,6 +58,7 @@ def _campaign(*args, timeout=600, env=None) -> subprocess.CompletedProcess:
     (lambda s: s.replace("seeds = [1, 2]", "seeds = 0"), "seeds: empty"),
     (lambda s: s.replace('scenarios = ["cooperative"]', 'scenarios = ["nowhere"]'), "no scenario named 'nowhere'"),
     (lambda s: s.replace('"sim.duration=12.0"', '"sim.durations=12.0"'), "set: --set sim.durations: unknown key"),
+    (lambda s: 'baseline = "Calm"\n' + s, "baseline: 'Calm' is not the label of one of its cases"),
 ])
 def test_a_malformed_spec_is_refused_by_name(tmp_path, edit, named):
     path = _spec(tmp_path, edit(SHORT))
@@ -123,6 +124,15 @@ def test_the_wilson_interval_is_scipys():
     for k, n in ((0, 1), (0, 20), (7, 20), (19, 20), (20, 20), (50, 500)):
         ci = stats.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
         assert wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+
+
+def test_the_difference_of_two_rates_has_newcombes_interval_and_a_median_difference_a_bootstrap_one():
+    # Newcombe (1998), Statistics in Medicine 17, table II, example (a): 56/70 against 48/80
+    d, low, high = report.rate_difference(56, 70, 48, 80)
+    assert (d, low, high) == pytest.approx((0.2, 0.0524, 0.3339), abs=1e-4)
+    # paired differences 1 apart everywhere: the median and every resample's median are 1
+    assert report.median_difference([(3.0, 2.0)] * 9) == pytest.approx((1.0, 1.0, 1.0))
+    assert report.median_difference([]) is None
 
 
 def test_the_success_rate_figure_draws_a_cell_that_always_landed(tmp_path):

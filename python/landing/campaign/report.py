@@ -7,6 +7,7 @@ controller's solve p99 per cell.
 """
 from __future__ import annotations
 
+import math
 from collections import Counter
 
 from pathlib import Path
@@ -15,7 +16,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from landing.run import plots  # selects the Agg backend
-from landing.campaign.table import DISTRIBUTIONS
+from landing.campaign.table import DISTRIBUTIONS, wilson
+
+BOOTSTRAP_RESAMPLES = 10000  # of the seeds, for the interval of a median paired difference
+BOOTSTRAP_SEED = 0
 
 CDFS = ("|v_rel,z| at touchdown (m/s)", "deck tilt at touchdown (deg)")
 LIMIT_OF = {"|v_rel,z| at touchdown (m/s)": "max_v_rel_z", "deck tilt at touchdown (deg)": "max_deck_tilt"}
@@ -89,6 +93,58 @@ def _outcomes(not_landed: list[dict]) -> str:
     return _counts(dict(sorted(Counter(m["outcome"] for m in not_landed).items())))
 
 
+def rate_difference(landed: int, n: int, landed_0: int, n_0: int) -> tuple[float, float, float]:
+    """p - p_0 of two success rates and Newcombe's 95 % interval of it, from the two Wilson intervals
+    (his method 10, for independent samples: at the same seeds it is conservative)."""
+    p, p0 = landed / n, landed_0 / n_0
+    (low, high), (low0, high0) = wilson(landed, n), wilson(landed_0, n_0)
+    d = p - p0
+    return d, d - math.hypot(p - low, high0 - p0), d + math.hypot(high - p, p0 - low0)
+
+
+def median_difference(pairs: list[tuple[float, float]]) -> tuple[float, float, float] | None:
+    """The median of the paired differences a - b and its 95 % bootstrap interval over the pairs
+    (percentile method, a seeded generator); None without pairs."""
+    if not pairs:
+        return None
+    d = np.array([a - b for a, b in pairs])
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    medians = np.median(d[rng.integers(0, d.size, (BOOTSTRAP_RESAMPLES, d.size))], axis=1)
+    low, high = np.percentile(medians, [2.5, 97.5])
+    return float(np.median(d)), float(low), float(high)
+
+
+def comparison(spec, cells: dict) -> list[str]:
+    """Each cell against its spec's baseline case in the same scenario and grid, at the seeds both ran."""
+    if not spec.baseline:
+        return []
+    lines = ["", f"## Against {spec.baseline}", "",
+             f"Each cell against the case `{spec.baseline}` of the same scenario and grid, at the seeds both ran: "
+             "the difference in success rate with Newcombe's 95 % interval, and the median of the paired "
+             "differences in the deck's tilt at touchdown (seeds where both touched down) with its 95 % bootstrap "
+             f"interval ({BOOTSTRAP_RESAMPLES} resamples of the seeds).", "",
+             "| cell | baseline | seeds | landed | baseline landed | success rate difference [95 %] | "
+             "deck tilt difference (deg), median [95 %] |", "|---|---|---|---|---|---|---|"]
+    for name, c in cells.items():
+        if c["case"] == spec.baseline:
+            continue
+        base_name = name[: len(name) - len(c["case"])] + spec.baseline
+        base = cells.get(base_name)
+        if base is None:
+            continue
+        seeds = sorted(set(c["by_seed"]) & set(base["by_seed"]))
+        landed = sum(c["by_seed"][k]["landed"] for k in seeds)
+        landed_0 = sum(base["by_seed"][k]["landed"] for k in seeds)
+        d, low, high = rate_difference(landed, len(seeds), landed_0, len(seeds))
+        pairs = [(c["by_seed"][k]["tilt"], base["by_seed"][k]["tilt"]) for k in seeds
+                 if c["by_seed"][k]["tilt"] is not None and base["by_seed"][k]["tilt"] is not None]
+        tilt = median_difference(pairs)
+        tilt_text = "-" if tilt is None else f"{tilt[0]:+.2f} [{tilt[1]:+.2f}, {tilt[2]:+.2f}] ({len(pairs)} seeds)"
+        lines.append(f"| {_md(name)} | {_md(base_name)} | {len(seeds)} | {landed} | {landed_0} | "
+                     f"{d:+.2f} [{low:+.2f}, {high:+.2f}] | {tilt_text} |")
+    return lines
+
+
 def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict | None) -> str:
     """report.md: what was run, the success rates, the distributions and the runs that did not land."""
     failed = sum(1 for r in rows if r["status"] != "ok")
@@ -103,6 +159,7 @@ def markdown(spec, cells: dict, stamp: str, rows: list[dict], throughput: dict |
         low, high = v["interval"]
         lines.append(f"| {_md(c)} | {v['runs']} | {v['landed']} | {v['rate']:.2f} | [{low:.2f}, {high:.2f}] | "
                      f"{_outcomes(v['not_landed'])} |")
+    lines += comparison(spec, cells)
     lines += ["", "## Distributions", "", "Median / p90 / max over the cell's runs that have the metric.", "",
               "![touchdown CDFs](touchdown_cdf.png)", "", "![distributions](distributions.png)", "",
               "| cell | " + " | ".join(map(_md, DISTRIBUTIONS)) + " |", "|---" * (len(DISTRIBUTIONS) + 1) + "|"]

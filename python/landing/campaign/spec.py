@@ -9,6 +9,7 @@
     wave_map = ["known", "learned"]
     "usv.lambda_s" = [1e4, 1e5]
 
+    baseline = "Cooperative"               # optional: a case's label; the report compares the others with it
     [[case]]                               # optional: named sets of overrides, one axis of the product
     label = "50 % of goals dropped"
     set = ["link.drop_probability=0.5"]
@@ -35,7 +36,7 @@ from typing import Any
 from landing import config
 
 TOP_KEYS = {"name": str, "description": str, "scenarios": list, "seeds": (int, list), "set": list, "grid": dict,
-            "case": list}
+            "case": list, "baseline": str}
 REQUIRED = ("name", "description")
 CASE_KEYS = {"label": str, "set": list, "scenario": str}
 CASE_REQUIRED = ("label", "set")
@@ -80,6 +81,7 @@ class CampaignSpec:
     fixed: tuple[str, ...]
     grid: tuple[tuple[str, tuple[Any, ...]], ...]
     cases: tuple[Case, ...] = field(default=(Case("", (), None),))
+    baseline: str = ""  # a case's label: the report compares every other case with it, seed for seed
 
     def runs(self, fingerprint: str) -> list[PlannedRun]:
         """Every run, in the order case, scenario, grid (last key fastest), seed."""
@@ -235,9 +237,12 @@ def load(path: Path | str) -> CampaignSpec:
     cases = _cases(path, data["case"]) if "case" in data else (Case("", (), None),)
     if "scenarios" not in data and any(c.scenario is None for c in cases):
         raise SpecError(f"{path}: scenarios: missing (a case names no scenario of its own)")
+    baseline = data.get("baseline", "")
+    if baseline and baseline not in {c.label for c in cases}:
+        raise SpecError(f"{path}: baseline: {baseline!r} is not the label of one of its cases")
     return CampaignSpec(
         path=path, name=data["name"], description=data["description"],
         scenarios=_strings(path, "scenarios", data["scenarios"], allow_empty=False) if "scenarios" in data else (),
         seeds=_seeds(path, data["seeds"]) if "seeds" in data else None,
         fixed=_overrides(path, "set", data.get("set", [])),
-        grid=_grid(path, data["grid"]) if "grid" in data else (), cases=cases)
+        grid=_grid(path, data["grid"]) if "grid" in data else (), cases=cases, baseline=baseline)

@@ -127,14 +127,17 @@ DISTRIBUTIONS = {
 
 def cells(records: list[RunRecord], base: Path) -> dict[str, dict]:
     """Per cell, in the plan's order: its runs, how many landed, the rate and its Wilson interval,
-    each distribution's values, and the runs that did not land (their outcome, the multirotor's
-    aborts by reason, folders relative to `base`)."""
+    each distribution's values, the runs that did not land (their outcome, the multirotor's
+    aborts by reason, folders relative to `base`), its case, and by seed whether it landed and
+    the deck's tilt at its touchdown."""
     out: dict[str, dict] = {}
     for r in records:
         c = out.setdefault(r.planned.cell, {"runs": 0, "landed": 0, "values": {k: [] for k in DISTRIBUTIONS},
-                                            "not_landed": []})
+                                            "not_landed": [], "case": r.planned.case, "by_seed": {}})
         c["runs"] += 1
         s = r.summary if r.status == "ok" else None
+        c["by_seed"][r.planned.seed] = {"landed": bool(s and s.get("outcome") == "landed"),
+                                        "tilt": _touchdown("deck_tilt_deg")(s) if s else None}
         if s is not None and s.get("outcome") == "landed":
             c["landed"] += 1
         else:
