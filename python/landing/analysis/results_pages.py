@@ -265,9 +265,9 @@ PAGE_FIGURES: dict[str, tuple[tuple[str, str], ...]] = {
              "tilt on the sea, at a quarter, half and the whole of the run"),
             ("sea_forecast_skill.png", "The USV's forecast of its deck's heave, roll and pitch (summary.json "
              "deck_forecast) at each horizon, over every run of the page: its skill against the climatology and "
-             "against persistence, the median over the runs and the band of their 10th to 90th percentiles. Roll "
-             "and pitch are forecast well for about a second; the goal carries the forecast only as far as the "
-             "USV's own verification finds it skilful"),),
+             "against persistence, the median over the runs and the band of their 10th to 90th percentiles. Each "
+             "run's forecasts count from learning.field_settle on, its first 10 s (forecast.warmup) forecasting the "
+             "mean; the goal carries the forecast only as far as the USV's own verification finds it skilful"),),
 }
 
 # experiment -> (title, what its table shows, the table from its rows)
