@@ -7,7 +7,8 @@ valid encodings with a NaN or an infinity, stale and far-future times, goals
 outside the operating area, non-unit quaternions, goals and statuses naming the
 wrong vehicle, negative heave amplitudes and frequencies, unknown status modes, negative sent counts and
 unknown event kinds,
-wave maps of the wrong size or with a hyperparameter that is not positive.
+wave maps of the wrong size or with a hyperparameter that is not positive, deck forecasts with more
+usable points than they have and landing decisions of an unknown kind.
 Each is made from the newest real message of its channel and breaks exactly one
 rule. The run must still touch down softly with consensus; every process must count what it
 rejected; the log reader must leave out exactly the fuzz, each message for the
@@ -55,7 +56,12 @@ DOUBLES = {  # the fields each channel's rule holds finite
     "ocp_problem_t": ("x_init", "p", "w_start", "lambda_start"),
     "wave_map_t": ("weight", "prior_mean", "hyper", "field_weight", "field_prior", "field_hyper"),
     "deck_detection_t": ("position", "quaternion", "position_std", "range"),
+    "deck_forecast_t": ("step", "heave", "roll", "pitch", "heave_std", "roll_std", "pitch_std"),
+    "landing_decision_t": ("window_start", "window_end", "tilt_limit", "confidence", "tilt_bound"),
 }
+# channels the run may carry nothing on (the forecast and its decisions: a sea's), whose fuzz starts
+# from a message made here until a real one comes
+MADE_HERE = ("SIM_EVENT", "USV_DECK_FORECAST", "UAV_LANDING_DECISION")
 # both runs record the controllers' problems, learn the wave map (which the Cooperative strategy
 # does not use) and fly the camera, so that their channels carry traffic to fuzz too
 RUN_ARGS = ("--set", "ocp.record_problems=true", "--set", "wave_map=learned", "--set", "camera.enabled=true")
@@ -113,7 +119,7 @@ class Fuzzer(threading.Thread):
     def run(self) -> None:
         try:
             # until both controllers have answered a state and every channel but SIM_EVENT has a template
-            while set(CHANNEL_NAMES) - self.latest.keys() - {"SIM_EVENT"} and not self.stop.is_set():
+            while set(CHANNEL_NAMES) - self.latest.keys() - set(MADE_HERE) and not self.stop.is_set():
                 self.lc.handle_timeout(10)
             start_us, published = self._clock("UAV"), 0
             while not self.stop.is_set():
@@ -127,9 +133,9 @@ class Fuzzer(threading.Thread):
 
     def _publish_one(self) -> None:
         name = self.rng.choice(CHANNEL_NAMES)
-        template = self.latest.get(name) if name != "SIM_EVENT" else self._event_template()
+        template = self._made_here(name) if name in MADE_HERE else self.latest[name]
         mutations = ["random_bytes", "other_type", "truncated", "non_finite", "future", *self._content(name)]
-        if name != "SIM_EVENT" or template.utime:  # a stale event needs a real one before it
+        if name not in MADE_HERE or template.utime:  # a stale message needs a real one before it
             mutations.append("stale")
         mutation = self.rng.choice(mutations)
         data = self._make(name, template, mutation)
@@ -137,10 +143,21 @@ class Fuzzer(threading.Thread):
         self.lc.publish(channels.channel(name), data)
         self.sent[name, mutation] += 1
 
-    def _event_template(self):
-        real = self.latest.get("SIM_EVENT")
+    def _made_here(self, name: str):
+        real = self.latest.get(name)
         if real is not None:
             return _copy(real)
+        if name == "USV_DECK_FORECAST":
+            forecast = messages.deck_forecast_t()
+            forecast.step, forecast.count, forecast.usable = 0.1, 2, 1
+            forecast.heave = forecast.roll = forecast.pitch = [0.0, 0.0]
+            forecast.heave_std, forecast.roll_std, forecast.pitch_std = [0.01, 0.02], [0.01, 0.02], [0.01, 0.02]
+            return forecast
+        if name == "UAV_LANDING_DECISION":
+            decision = messages.landing_decision_t()
+            decision.decision, decision.window_end, decision.tilt_limit = messages.landing_decision_t.COMMIT, 0.7, 7.0
+            decision.count, decision.tilt_bound, decision.max_tilt_bound = 2, [5.0, 6.0], 6.0
+            return decision
         event = messages.sim_event_t()
         event.utime, event.kind, event.description = 0, messages.sim_event_t.TOUCHDOWN, "fuzz"
         # a valid touchdown carries its contact's metrics: without them every mutation would be a "field"
@@ -162,6 +179,8 @@ class Fuzzer(threading.Thread):
             return ["field"]
         if kind == "DETECTION":
             return ["quaternion", "field"]
+        if kind in ("DECK_FORECAST", "LANDING_DECISION"):
+            return ["field"]
         return ["sender"] if kind == "PROBLEM" else []
 
     def _make(self, name: str, template, mutation: str) -> bytes:
@@ -217,6 +236,12 @@ class Fuzzer(threading.Thread):
                 m.position_std = -rng.uniform(0.0, 1e3)
             elif kind == "DETECTION":  # an image after its detection
                 m.image_utime = m.utime + rng.randint(1, FAR)
+            elif kind == "DECK_FORECAST" and rng.random() < 0.5:  # more usable points than it has
+                m.usable = m.count + rng.randint(1, 1000)
+            elif kind == "DECK_FORECAST":
+                m.roll_std[rng.randrange(m.count)] = -rng.uniform(1e-3, 1e3)
+            elif kind == "LANDING_DECISION":
+                m.decision = rng.choice([v for v in INT8 if v not in (1, 2)])
             elif rng.random() < 0.5:
                 m.heave_amplitude = -rng.uniform(1e-9, 1e3)
             else:

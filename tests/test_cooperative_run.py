@@ -137,8 +137,9 @@ def test_the_log_holds_every_message_each_process_sent(run_dir, run):
     s = json.loads((run_dir / "summary.json").read_text())
     assert s["log_complete"] is True
     assert set(s["log"]) == set(channels.CHANNELS)
-    # wave_map = known, ocp.record_problems = false, camera.enabled = false
-    unused = {"WAVE_MAP", "UAV_PROBLEM", "USV_PROBLEM", "DECK_DETECTION"}
+    # wave_map = known, ocp.record_problems = false, camera.enabled = false, the paper's wave (no deck
+    # forecast, no forecast-timed landing)
+    unused = {"WAVE_MAP", "UAV_PROBLEM", "USV_PROBLEM", "DECK_DETECTION", "USV_DECK_FORECAST", "UAV_LANDING_DECISION"}
     for channel, counts in s["log"].items():
         assert counts["sent"] == counts["recorded"], channel
         assert (counts["sent"] > 0) == (channel not in unused), channel
@@ -167,10 +168,11 @@ def test_a_log_that_misses_messages_says_so(run_dir, tmp_path):
 
 
 def test_the_log_holds_every_channel(run):
-    """Every channel but WAVE_MAP, which carries a learned map only (wave_map = learned), and
-    DECK_DETECTION, which carries the camera's (camera.enabled)."""
+    """Every channel but WAVE_MAP, which carries a learned map only (wave_map = learned),
+    DECK_DETECTION, which carries the camera's (camera.enabled), and the deck forecast and the
+    landing decisions, which only a sea has."""
     for key in logs.FIELDS:
-        carried = key not in ("WAVE_MAP", "DECK_DETECTION")
+        carried = key not in ("WAVE_MAP", "DECK_DETECTION", "USV_DECK_FORECAST", "UAV_LANDING_DECISION")
         assert (len(run[key]) > 0) == carried, f"{key}: {len(run[key])} messages in the log"
     assert run.undecodable == 0
     assert run.event(sim_event_t.RUN_END) is not None
