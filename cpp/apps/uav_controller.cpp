@@ -203,8 +203,8 @@ double UavController::flare_contact(double z, const Goal& usv, const Harmonic& h
 }
 
 // Waiting over the crest, it commits once the forecast keeps the tilt under quiescent_tilt through
-// the quiescent window, and the deck heaves slower than abort_deck_speed at the contact the flare
-// would make (else that plan would be aborted); descending, while it can still climb away, it waits again once the newest
+// the quiescent window, and the contact the flare would make comes within that window on a deck
+// heaving slower than abort_deck_speed (else that plan would be aborted); descending, while it can still climb away, it waits again once the newest
 // forecast reaches the plan's contact and no longer keeps the tilt there under abort_tilt.
 std::optional<LandingDecision> UavController::time_the_touchdown(double t, const MultirotorState& state,
                                                                  const Goal& usv, const Harmonic& heave) {
@@ -214,7 +214,8 @@ std::optional<LandingDecision> UavController::time_the_touchdown(double t, const
     const bool at_wait = std::fabs(state.position[2] - wait) <= c.eps3 && std::fabs(mpc_.goal()[2] - wait) <= c.eps2;
     if (!at_wait) return std::nullopt;
     const double contact = flare_contact(state.position[2], usv, heave);
-    if (std::fabs(heave.rate(contact)) > c.abort_deck_speed) return std::nullopt;  // it would abort on it
+    // the contact within the window the forecast vouches for, on a deck slow enough not to abort on
+    if (contact > c.quiescent_window || std::fabs(heave.rate(contact)) > c.abort_deck_speed) return std::nullopt;
     LandingDecision d = judge(t, usv, 0.0, c.quiescent_window, c.quiescent_tilt);
     if (!(d.max_tilt_bound <= c.quiescent_tilt)) return std::nullopt;
     landing_.commit();

@@ -303,8 +303,8 @@ SCHEMA: dict[str, Any] = {
                          "the deck's crest until the USV's forecast of the deck's tilt allows the touchdown", 0, 20),
         "quiescent_tilt": F("deg", "... it commits to the touchdown when the forecast's bound on the tilt stays at most "
                             "this ...", 0, 90, lo_open=True),
-        "quiescent_window": F("s", "... from now through this long (the descent from the wait to the contact) ...",
-                              0, 30, lo_open=True),
+        "quiescent_window": F("s", "... from now through this long, and the contact its flare would make from the "
+                              "wait comes within it ...", 0, 30, lo_open=True),
         "quiescent_confidence": F("-", "... the bound being sqrt((|roll| + c roll_std)^2 + (|pitch| + c pitch_std)^2) "
                                   "with this c, the forecast's verified std per axis", 0, 10),
         "abort_tilt": F("deg", "committed, and still able to climb away, it aborts and waits again when the newest "
