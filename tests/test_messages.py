@@ -5,7 +5,7 @@ import zipfile
 
 import pytest
 
-from landing.bus import messages
+from landing.bus import channels, messages
 from landing.bus.messages import (
     artificial_goal_t,
     controller_status_t,
@@ -20,6 +20,7 @@ from landing.bus.messages import (
     usv_state_t,
     wave_map_t,
 )
+from landing import config
 from landing.paths import REPO_ROOT, lcm_types_jar
 
 HORIZON = 20  # steps of the multirotor OCP (2 s at 0.1 s)
@@ -163,3 +164,19 @@ def test_jar_has_a_class_per_type():
     with zipfile.ZipFile(jar) as archive:
         classes = set(archive.namelist())
     assert {f"landing_msgs/{name}.class" for name in TYPES} <= classes
+
+
+def test_the_readme_states_the_goal_s_size_without_and_with_the_longest_forecast():
+    """The radio budget in the README is the encoding's: the goal with no forecast and with the most points."""
+    empty = artificial_goal_t()
+    longest = artificial_goal_t()
+    longest.tilt_forecast_count = channels.MAX_TILT_FORECAST
+    for name in ("roll_forecast", "pitch_forecast", "roll_forecast_std", "pitch_forecast_std"):
+        setattr(longest, name, [0.0] * channels.MAX_TILT_FORECAST)
+    text = " ".join((REPO_ROOT / "README.md").read_text().split())
+    assert (f"an `artificial_goal_t` of {len(empty.encode())} bytes in LCM's encoding without a tilt forecast, "
+            f"and at most {len(longest.encode())} bytes with one") in text
+    rates = config.load("sea")
+    usv, uav = rates["usv"]["control_rate"], rates["uav"]["control_rate"]
+    assert (f"at the USV's {usv:g} Hz, {len(longest.encode()) * usv / 1000:.1f} kB/s from the USV, and at "
+            f"{uav:g} Hz, {len(empty.encode()) * uav / 1000:.1f} kB/s, from the multirotor") in text

@@ -51,8 +51,10 @@ DeckMotionForecaster::DeckMotionForecaster(const DeckMotionForecastSettings& set
       dim_(kChannels * settings.lags + 1),
       forget_(std::exp(-settings.period / settings.memory)),
       verify_forget_(std::exp(-settings.period / settings.verify_memory)) {
-  if (!(settings.period > 0) || settings.lags < 1 || settings.lag_stride < 1 || settings.horizon_steps < 1) {
-    throw std::invalid_argument("deck motion forecast: period, lags, lag_stride and horizon_steps must be positive");
+  if (!(settings.period > 0) || settings.lags < 1 || settings.lag_stride < 1 || settings.horizon_steps < 1 ||
+      !(settings.memory > 0) || !(settings.verify_memory > 0)) {
+    throw std::invalid_argument(
+        "deck motion forecast: period, lags, lag_stride, horizon_steps, memory and verify_memory must be positive");
   }
   reset();
 }

@@ -37,17 +37,18 @@ struct HullMotion {
   double heave_rate = 0, roll_rate = 0, pitch_rate = 0;  // m/s, rad/s: body w, p, q
 };
 
+// Every member must be set (usv_controller.hpp's forecast_settings takes them from [forecast]).
 struct DeckMotionForecastSettings {
-  double period = 0.1;        // s, between samples (the USV's control period)
-  int lags = 3;               // samples of each channel regressed on ...
-  int lag_stride = 3;         // ... this many periods apart
-  int horizon_steps = 50;     // forecast points, one period apart
-  double memory = 30.0;       // s, of the regression's weights
-  double ridge = 1e-2;        // -, relative to the normal equations' mean diagonal
-  double verify_memory = 10;  // s, of the verification's weights
-  double min_verified = 3.0;  // s of verified forecasts before a horizon may be usable
-  double min_skill = 0.0;     // -, a usable horizon's skill is above this
-  double warmup = 10.0;       // s of samples in the regression (weighted) before it forecasts
+  double period = 0.0;         // s, between samples (the USV's control period), > 0
+  int lags = 0;                // samples of each channel regressed on, >= 1 ...
+  int lag_stride = 0;          // ... this many periods apart, >= 1
+  int horizon_steps = 0;       // forecast points, one period apart, >= 1
+  double memory = 0.0;         // s, of the regression's weights, > 0
+  double ridge = 0.0;          // -, relative to the normal equations' mean diagonal
+  double verify_memory = 0.0;  // s, of the verification's weights, > 0
+  double min_verified = 0.0;   // s of verified forecasts before a horizon may be usable
+  double min_skill = 0.0;      // -, a usable horizon's skill is above this
+  double warmup = 0.0;         // s of samples in the regression (weighted) before it forecasts
 };
 
 // The forecast from one sample: point k (0-based) is (k + 1) period s after utime.

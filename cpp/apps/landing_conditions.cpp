@@ -39,14 +39,13 @@ std::optional<double> planned_contact_deck_speed(const std::vector<std::vector<d
 }
 
 void UavLanding::abort(bus::AbortReason why) {
-  if (!active_) return;
-  active_ = holding_ = false;
-  count_stop(why);
-}
-
-void UavLanding::wait_again(bus::AbortReason why) {
-  if (!descending()) return;
-  waiting_ = true;
+  if (config_.forecast_timing && why != bus::AbortReason::failsafe) {
+    if (!descending()) return;
+    waiting_ = true;
+  } else {
+    if (!active_) return;
+    active_ = holding_ = false;
+  }
   count_stop(why);
 }
 

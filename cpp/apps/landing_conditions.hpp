@@ -44,14 +44,15 @@ class UavLanding {
   // t: s; usv_goal: the USV's last goal (it reports (21)); own_goal: the
   // multirotor goal of the last solve; position: the multirotor's (world).
   void update(double t, const Goal& usv_goal, const Vec3& own_goal, const Vec3& position);
-  // Gives the landing up (if one is under way) for `why`: back to holding above the deck.
+  // Gives the landing up (if one is under way) for `why`: back to holding above the deck. With
+  // landing.forecast_timing a descent stopped for any reason but the failsafe goes back to the
+  // wait over the crest instead, still latched, for the next lull (waiting: nothing to stop).
   void abort(bus::AbortReason why);
   // A landing under way that the descent guard stops for `why`: counted, and it stays under way.
   void count_stop(bus::AbortReason why) { ++stops_[static_cast<int>(why)]; }
   // With landing.forecast_timing a latched landing first waits wait_height above the deck's crest
-  // (waiting()); commit() sends it down; wait_again(why) stops that descent, counted, back to the wait.
+  // (waiting()); commit() sends it down.
   void commit() { waiting_ = false; }
-  void wait_again(bus::AbortReason why);
 
   bool active() const { return active_; }
   bool waiting() const { return active_ && waiting_; }

@@ -90,12 +90,7 @@ void UavController::check_abort(const StepOutcome& out, const Goal& usv, const H
       planned_contact_deck_speed(out.status.predicted_states, LANDING_UAV_STATE_PZ, mpc_.dt(), usv.position[2],
                                  heave);
   if (speed && std::fabs(*speed) > landing_.config().abort_deck_speed) {
-    // with forecast timing it waits over the crest again for the next lull
-    if (landing_.config().forecast_timing) {
-      landing_.wait_again(bus::AbortReason::deck_speed);
-    } else {
-      landing_.abort(bus::AbortReason::deck_speed);
-    }
+    landing_.abort(bus::AbortReason::deck_speed);
   } else if (out.status.mode == Mode::Failsafe) {
     landing_.abort(bus::AbortReason::failsafe);
   }
@@ -171,15 +166,14 @@ LandingDecision UavController::judge(double t, const Goal& usv, double start, do
   d.tilt_limit = limit;
   d.confidence = c.quiescent_confidence;
   const double age = t - usv.utime * kSecondsPerMicro;
-  double reach = -INFINITY;  // s after t: the forecast's last point
   for (std::size_t k = 0; k < f.size(); ++k) {
     const double ahead = (k + 1) * f.step - age;
-    reach = ahead;
     if (ahead < start - 0.5 * f.step || ahead > end + 0.5 * f.step) continue;
     const double roll = std::fabs(f.roll[k]) + c.quiescent_confidence * f.roll_std[k];
     const double pitch = std::fabs(f.pitch[k]) + c.quiescent_confidence * f.pitch_std[k];
     d.tilt_bound.push_back(std::hypot(roll, pitch));
   }
+  const double reach = f.size() * f.step - age;  // s after t: the forecast's last point
   const bool reaches = !d.tilt_bound.empty() && reach >= end - 0.5 * f.step;
   d.max_tilt_bound = reaches ? *std::max_element(d.tilt_bound.begin(), d.tilt_bound.end()) : INFINITY;
   return d;
@@ -227,7 +221,7 @@ std::optional<LandingDecision> UavController::time_the_touchdown(double t, const
   if (!contact) return std::nullopt;
   LandingDecision d = judge(t, usv, *contact, *contact, c.abort_tilt);
   if (!std::isfinite(d.max_tilt_bound) || d.max_tilt_bound <= c.abort_tilt) return std::nullopt;
-  landing_.wait_again(bus::AbortReason::tilt_forecast);
+  landing_.abort(bus::AbortReason::tilt_forecast);
   d.kind = LandingDecision::Kind::abort;
   return d;
 }

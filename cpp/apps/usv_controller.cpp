@@ -21,15 +21,21 @@ VehicleHooks UsvController::hooks() {
   return h;
 }
 
-namespace {
-
-DeckMotionForecastSettings forecast_settings(const UsvSettings& s) {
-  const UsvSettings::Forecast& f = s.forecast;
-  return {s.controller.control_period, f.lags,          f.lag_stride,   f.horizon_steps, f.memory,
-          f.ridge,                     f.verify_memory, f.min_verified, f.min_skill,     f.warmup};
+DeckMotionForecastSettings forecast_settings(const UsvSettings& settings) {
+  const UsvSettings::Forecast& f = settings.forecast;
+  DeckMotionForecastSettings s;
+  s.period = settings.controller.control_period;
+  s.lags = f.lags;
+  s.lag_stride = f.lag_stride;
+  s.horizon_steps = f.horizon_steps;
+  s.memory = f.memory;
+  s.ridge = f.ridge;
+  s.verify_memory = f.verify_memory;
+  s.min_verified = f.min_verified;
+  s.min_skill = f.min_skill;
+  s.warmup = f.warmup;
+  return s;
 }
-
-}  // namespace
 
 UsvController::UsvController(const landing_ocp_descriptor& ocp, const UsvSettings& settings)
     : mpc_(ocp, settings.controller, Sender::Usv, hooks()), settings_(settings) {

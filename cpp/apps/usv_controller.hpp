@@ -40,6 +40,9 @@
 
 namespace landing {
 
+// The deck-motion forecast's settings from the USV's ([forecast], its control period).
+DeckMotionForecastSettings forecast_settings(const UsvSettings& settings);
+
 class UsvController {
  public:
   UsvController(const landing_ocp_descriptor& ocp, const UsvSettings& settings);
@@ -68,8 +71,10 @@ class UsvController {
   // autoregressive forecast over the next deck_forecast.span s; with too little
   // history for either, the deck standing still at its highest rise.
   Harmonic deck_heave(const UsvState& state);
-  // Ride the Wave with its tilt term: on the paper's wave only.
-  bool rides_the_wave() const { return settings_.strategy == UsvStrategy::ride_the_wave && !forecaster_; }
+  // Ride the Wave with its tilt term; with forecast timing (on a sea) the multirotor times it instead.
+  bool rides_the_wave() const {
+    return settings_.strategy == UsvStrategy::ride_the_wave && !settings_.forecast_timing;
+  }
   // The goal's share of the forecast: every send_stride-th point, as far as it is usable.
   Goal::TiltForecast tilt_forecast(const DeckMotionForecast& forecast) const;
 

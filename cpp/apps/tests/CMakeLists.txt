@@ -72,6 +72,8 @@ add_test(NAME apps_failure_policy
          COMMAND apps_test_failure_policy "${params_dir}/uav.params" "${params_dir}/uav_max_iter_1.params"
                  "${params_dir}/usv_max_iter_1.params")
 
-add_apps_test(deck_motion_forecast landing_controllers)
+add_apps_test(deck_motion_forecast landing_controllers ocp_vehicles)
+add_dependencies(apps_test_deck_motion_forecast apps_test_params)
 add_test(NAME apps_deck_motion_forecast
-         COMMAND apps_test_deck_motion_forecast "${CMAKE_SOURCE_DIR}/tests/data/sea_hull_motion.csv")
+         COMMAND apps_test_deck_motion_forecast "${CMAKE_SOURCE_DIR}/tests/data/sea_hull_motion.csv"
+                 "${params_dir}/usv_sea_ride.params")

@@ -11,6 +11,9 @@
 
 #include "check.hpp"
 #include "deck_motion_forecast.hpp"
+#include "params_file.hpp"
+#include "usv_controller.hpp"
+#include "vehicles.hpp"
 
 using namespace landing;
 
@@ -61,11 +64,24 @@ std::string g_recording;
 // Two harmonics in one channel take more lags than the scenario's model has.
 DeckMotionForecastSettings two_harmonics() {
   DeckMotionForecastSettings s;
+  s.period = kPeriodUs * 1e-6;
   s.lags = 5;
   s.lag_stride = 2;
+  s.horizon_steps = 50;
   s.memory = 60.0;
+  s.ridge = 1e-2;
   s.verify_memory = 30.0;
+  s.min_verified = 3.0;
+  s.warmup = 10.0;
   return s;
+}
+
+std::string g_params;  // usv_mpc's params file of Ride the Wave on the sea
+
+// The scenario's model: the sea scenario's [forecast], as usv_mpc reads it.
+DeckMotionForecastSettings scenario_settings() {
+  ParamsFile file = ParamsFile::read(g_params);
+  return forecast_settings(read_usv_settings(file, ocp_descriptor("usv")));
 }
 
 }  // namespace
@@ -100,7 +116,7 @@ TEST(a_gap_in_the_samples_starts_the_forecast_over) {
 TEST(on_the_recorded_sea_the_forecast_beats_persistence_and_the_climatology_one_and_two_seconds_ahead) {
   const std::vector<HullMotion> motion = recorded(g_recording);
   CHECK(motion.size() >= 1400);
-  DeckMotionForecaster f(DeckMotionForecastSettings{});  // the scenario's model (cooperative.toml [forecast])
+  DeckMotionForecaster f(scenario_settings());
   std::vector<DeckMotionForecast> issued;
   for (const HullMotion& m : motion) issued.push_back(f.update(m));
   std::array<double, 3> mean{};
@@ -141,10 +157,11 @@ TEST(on_the_recorded_sea_the_forecast_beats_persistence_and_the_climatology_one_
 }
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s SEA_HULL_MOTION_CSV\n", argv[0]);
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: %s SEA_HULL_MOTION_CSV USV_PARAMS\n", argv[0]);
     return 2;
   }
   g_recording = argv[1];
+  g_params = argv[2];
   return landing::test::run_all();
 }

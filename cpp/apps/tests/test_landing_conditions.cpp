@@ -175,10 +175,10 @@ TEST(with_forecast_timing_the_latch_waits_above_the_crest_until_the_commit) {
   CHECK(landing.descending());
   CHECK(std::fabs(landing.hold_height(heaving) - (config.touchdown_hold_height - 0.4)) < 1e-12);
   CHECK(landing.tilt_weight() == config.lambda_m);
-  landing.wait_again(bus::AbortReason::tilt_forecast);
+  landing.abort(bus::AbortReason::tilt_forecast);
   CHECK(landing.waiting() && landing.attempts() == 1);
   CHECK(landing.abort_counts()[static_cast<int>(bus::AbortReason::tilt_forecast)] == 1);
-  landing.wait_again(bus::AbortReason::tilt_forecast);  // not descending: nothing to stop
+  landing.abort(bus::AbortReason::tilt_forecast);  // not descending: nothing to stop
   CHECK(landing.aborts() == 1);
   landing.abort(bus::AbortReason::failsafe);  // unlatched, as without forecast timing
   CHECK(!landing.active() && !landing.waiting());

@@ -22,10 +22,10 @@ import math
 import numpy as np
 
 from landing.bus import logs, messages
+from landing.run.settings import forecast_timing
 
 HORIZONS = tuple(round(0.5 * k, 1) for k in range(1, 11))  # s
 OUTPUTS = ("heave", "roll", "pitch")
-UNITS = {"heave": "m", "roll": "deg", "pitch": "deg"}
 DECISIONS = {messages.landing_decision_t.COMMIT: "commit", messages.landing_decision_t.ABORT: "abort"}
 
 
@@ -39,7 +39,7 @@ def _truth(run: logs.RunLog) -> tuple[np.ndarray, np.ndarray]:
 
 def deck_forecast_metrics(run: logs.RunLog) -> dict | None:
     forecasts = run["USV_DECK_FORECAST"]
-    if run.scenario.get("wave_model") != "sea" or not len(forecasts):
+    if not len(forecasts):
         return None
     t, truth = _truth(run)
     settle = run.scenario["learning"]["field_settle"]
@@ -76,7 +76,7 @@ def deck_forecast_metrics(run: logs.RunLog) -> dict | None:
 
 def landing_decisions(run: logs.RunLog) -> dict | None:
     """The multirotor's forecast-timed decisions (None unless it timed by the forecast)."""
-    if run.scenario["usv"]["strategy"] != "ride_the_wave" or run.scenario.get("wave_model") != "sea":
+    if not forecast_timing(run.scenario):
         return None
     decisions = [{"t": m.utime * logs.SECONDS_PER_US, "decision": DECISIONS.get(m.decision, str(m.decision)),
                   "forecast_age": (m.utime - m.forecast_utime) * logs.SECONDS_PER_US,

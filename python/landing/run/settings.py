@@ -289,6 +289,7 @@ USV = VehicleTable(controller=(
     scenario("field_exploration", "learning.exploration"),
     scenario("field_search_time", "learning.search_time"),
     scenario("strategy", "usv.strategy", enum="UsvStrategy"),
+    derived("forecast_timing", "flag", "-", "usv.strategy, wave_model", forecast_timing),
     scenario("tilt.lambda_s", "usv.lambda_s"),
     derived("tilt.period", "number", "s", "wave", lambda cfg: wave.wave_map_period(wave.params(cfg)), lo=0,
             lo_open=True),
