@@ -114,7 +114,9 @@ Checked<Goal> from_lcm(const landing_msgs::artificial_goal_t& msg) {
   if (!std::isfinite(f.step) || !finite(f.roll) || !finite(f.pitch) || !finite(f.roll_std) || !finite(f.pitch_std)) {
     return Rejection::non_finite;
   }
-  const auto negative = [](const std::vector<double>& v) { return std::any_of(v.begin(), v.end(), [](double x) { return x < 0; }); };
+  const auto negative = [](const std::vector<double>& v) {
+    return std::any_of(v.begin(), v.end(), [](double x) { return x < 0; });
+  };
   if (msg.tilt_forecast_count < 0 || msg.tilt_forecast_count > bus::kMaxTiltForecast ||
       (msg.tilt_forecast_count > 0 && !(f.step > 0)) || negative(f.roll_std) || negative(f.pitch_std)) {
     return Rejection::field;

@@ -47,7 +47,7 @@ from landing.analysis import results_pages
 from landing.bus import logs
 from landing.campaign import cli as campaign_cli, engine, spec as campaign_spec
 from landing.campaign.spec import PlannedRun
-from landing.run import plots
+from landing.run import deck_forecast, plots
 import matplotlib.pyplot as plt  # noqa: E402,I001 - after landing.run.plots, which selects the Agg backend
 
 SPEC_DIR = Path(__file__).resolve().parent.parent / "campaign" / "specs"
@@ -206,7 +206,7 @@ def _forecast_skill_figure(results, path: Path) -> None:
         return
     horizons = forecasts[0]["horizons"]
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), sharey=True)
-    for ax, name in zip(axes, ("heave", "roll", "pitch")):
+    for ax, name in zip(axes, deck_forecast.OUTPUTS):
         for key, label, color in (("skill_climatology", "against the climatology", "tab:blue"),
                                   ("skill_persistence", "against persistence", "tab:orange")):
             values = np.array([[np.nan if v is None else v for v in f[key][name]] for f in forecasts])
