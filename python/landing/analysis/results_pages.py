@@ -266,7 +266,7 @@ PAGE_FIGURES: dict[str, tuple[tuple[str, str], ...]] = {
             ("sea_forecast_skill.png", "The USV's forecast of its deck's heave, roll and pitch (summary.json "
              "deck_forecast) at each horizon, over every run of the page: its skill against the climatology and "
              "against persistence, the median over the runs and the band of their 10th to 90th percentiles. Each "
-             "run's forecasts count from learning.field_settle on, its first 10 s (forecast.warmup) forecasting the "
+             "run's forecasts count from learning.field_settle on, its first forecast.warmup s forecasting the "
              "mean; the goal carries the forecast only as far as the USV's own verification finds it skilful"),),
 }
 
