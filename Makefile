@@ -3,7 +3,7 @@ VENV := .venv
 PYTHON := $(abspath $(VENV))/bin/python
 VENV_STAMP := $(VENV)/.installed
 
-.PHONY: venv system build run test check clean
+.PHONY: venv system acados build run test check clean
 
 venv: $(VENV_STAMP)
 
@@ -17,7 +17,18 @@ $(VENV_STAMP): requirements.txt pyproject.toml
 system:
 	scripts/setup-system.sh
 
-build: venv
+ACADOS_DIR := build/acados
+ACADOS_STAMP := $(ACADOS_DIR)/.installed
+
+acados: $(ACADOS_STAMP)
+
+$(ACADOS_STAMP): requirements-acados.txt | $(VENV_STAMP)
+	rm -rf $(ACADOS_DIR)
+	$(PYTHON) -m pip install --no-deps --target $(ACADOS_DIR) -r requirements-acados.txt
+	rm -rf $(ACADOS_DIR)/casadi
+	touch $@
+
+build: venv acados
 	cmake -S . -B build -DLANDING_PYTHON=$(PYTHON)
 	cmake --build build -j2
 

@@ -1,0 +1,255 @@
+"""A vehicle's OCP in acados's form, from the same definition as every other solver of it.
+
+acados solves an OCP stage by stage: states x_k, inputs u_k, one parameter vector per stage,
+discrete dynamics x_{k+1} = phi(x_k, u_k, p_k), a stage cost, bounds and nonlinear rows
+lh <= h(x_k, u_k, p_k) <= uh, and their terminal counterparts. definition.py's OCP takes that
+form as `build_stagewise_nlp` does for FATROP:
+- the goal is carried as extra states (goal_{k+1} = goal_k), so every stage sees its own copy;
+- stage k's parameters are [p, s_k, t_0..t_{S-1}, weight_0..weight_{S-1}]; the stages read p and
+  s_k, the terminal stage p and the samples;
+- the terminal cost is the terminal term, the goal's own cost and the tilt samples, all of which
+  take the goal; the goal's bounds and rows sit on the terminal stage too;
+- x_0 is pinned to x_init and goal_0 is free, as build_nlp leaves the goal.
+acados scales each stage's cost by its time step; the grid is one unit per stage, so the cost is
+definition.py's own (the model's time step dt is a parameter of the dynamics, not acados's).
+
+The Hessian is the exact one of the Lagrangian, made positive definite stage by stage by
+`regularize_method` (PROJECT: each stage block's eigenvalues below `reg_epsilon` raised to it),
+so that every QP is convex; a converged SQP still solves the original KKT conditions, since the
+regularisation changes only the step.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from landing import paths
+from landing.ocp.definition import OcpDefinition
+
+# HPIPM, as this acados passes it, has no one-sided rows: h >= 0 is 0 <= h <= ROW_UPPER, and a
+# bound is clipped to +-BOUND. A side much larger leaves the QP a slack whose complementarity
+# never meets its tolerance (at 1e9, acados's own infinity, every QP of the multirotor stopped at
+# its iteration limit); these are beyond any value the rows (m, m/s) and the coordinates (m,
+# landing.config.AREA) take.
+ROW_UPPER = 1e3
+BOUND = 1e4
+_LIBRARIES = ("libblasfeo.so", "libhpipm.so", "libqpOASES_e.so", "libacados.so")  # dependencies first
+
+
+def acados_root() -> Path:
+    """acados as `make acados` installs it in the build tree; raises if it is missing or cannot run here."""
+    root = paths.build_dir() / "acados" / "acados"
+    if not (root / "install" / "lib" / "libacados.so").is_file():
+        raise FileNotFoundError(f"acados is not installed in {root}: run make build (or make acados)")
+    if "avx2" not in Path("/proc/cpuinfo").read_text():
+        raise RuntimeError("this acados is built for X64_INTEL_HASWELL (AVX2, FMA) and this CPU has no AVX2: "
+                           "use solver = \"ipopt\"")
+    return root
+
+
+def load_acados() -> Path:
+    """Make acados_template importable and its libraries loadable; returns the acados root."""
+    root = acados_root()
+    lib = root / "install" / "lib"
+    os.environ.setdefault("ACADOS_SOURCE_DIR", str(root / "install"))
+    os.environ.setdefault("ACADOS_PYTHON_INTERFACE_PATH", str(root / "acados_template"))
+    os.environ.setdefault("TERA_PATH", str(root / "install" / "bin" / "t_renderer"))
+    for name in _LIBRARIES:  # the generated solver finds them by soname once they are loaded
+        ctypes.CDLL(str(lib / name), mode=ctypes.RTLD_GLOBAL)
+    if str(root) not in sys.path:
+        sys.path.append(str(root))
+    return root
+
+
+@dataclass(frozen=True)
+class AcadosSettings:
+    """The options of acados's SQP that the OCP's form does not fix."""
+
+    nlp_solver_type: str = "SQP_RTI"  # or "SQP": iterate to tol
+    max_iter: int = 1  # SQP iterations (an RTI takes one)
+    tol: float = 1e-8  # SQP stationarity, equality, inequality and complementarity tolerance
+    qp_tol: float = 1e-10
+    qp_max_iter: int = 100
+    regularize_method: str = "PROJECT"
+    reg_epsilon: float = 1e-4
+    globalization: str = "FIXED_STEP"  # or "MERIT_BACKTRACKING"
+    exact_hess_dyn: bool = True  # the dynamics' second derivatives in the Hessian (else Gauss-Newton-like)
+    exact_hess_constr: bool = True  # the path rows' second derivatives
+    print_level: int = 0
+
+
+@dataclass
+class AcadosForm:
+    """The shapes acados's solver of one definition, horizon and sample count was generated for."""
+
+    definition: OcpDefinition
+    horizon: int
+    n_samples: int
+    sample_group: str
+
+    @property
+    def nx(self) -> int:  # acados's state: x and the goal
+        return self.definition.nx + self.definition.ngoal
+
+    def stage_parameters(self, p: np.ndarray, s: np.ndarray, times, weights) -> np.ndarray:
+        """[p, s_k, t, weight] of one stage."""
+        return np.concatenate([p, s, np.asarray(times, float), np.asarray(weights, float)])
+
+
+def _finite(bounds: tuple | None, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The indices of a block's finite bounds, and those bounds."""
+    lower, upper = (np.full(n, -np.inf), np.full(n, np.inf)) if bounds is None else map(np.asarray, bounds)
+    index = np.flatnonzero(np.isfinite(lower) | np.isfinite(upper))
+    return index, np.maximum(lower[index], -BOUND), np.minimum(upper[index], BOUND)
+
+
+def acados_ocp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str, bounds: dict,
+               settings: AcadosSettings, name: str):
+    """The AcadosOcp of definition `d`; `bounds` per block (state, input, goal) as (lower, upper),
+    a missing block or an infinite entry unbounded. Which entries are bounded is fixed here, their
+    values and every parameter can be set per problem on the solver."""
+    load_acados()
+    from acados_template import AcadosModel, AcadosOcp
+
+    x, u = ca.SX.sym("x", d.nx), ca.SX.sym("u", d.nu)
+    goal, p, s = ca.SX.sym("goal", d.ngoal), ca.SX.sym("p", d.np), ca.SX.sym("s", d.ns)
+    times, weights = ca.SX.sym("t", n_samples), ca.SX.sym("weight", n_samples)
+    l, f, h = d.stage(x, u, goal, p, s)
+    l_terminal, h_terminal = d.terminal(x, goal, p)
+    l_goal, h_goal = d.goal(goal, p)
+    sample = d.tilt_function(sample_group)
+    tilt = sum((weights[j] * sample(goal, p, times[j]) for j in range(n_samples)), ca.SX(0))
+
+    model = AcadosModel()
+    model.name = name
+    model.x, model.u, model.p = ca.vertcat(x, goal), u, ca.vertcat(p, s, times, weights)
+    model.disc_dyn_expr = ca.vertcat(f, goal)
+    model.cost_expr_ext_cost = l
+    model.cost_expr_ext_cost_e = l_terminal + l_goal + tilt
+    rows_terminal = ca.vertcat(h_terminal, h_goal)
+
+    ocp = AcadosOcp()
+    ocp.model = model
+    ocp.dims.N = horizon
+    ocp.cost.cost_type = ocp.cost.cost_type_e = "EXTERNAL"
+    if d.nh_stage:
+        model.con_h_expr = h
+        ocp.constraints.lh, ocp.constraints.uh = np.zeros(d.nh_stage), np.full(d.nh_stage, ROW_UPPER)
+    if rows_terminal.numel():
+        model.con_h_expr_e = rows_terminal
+        n = rows_terminal.numel()
+        ocp.constraints.lh_e, ocp.constraints.uh_e = np.zeros(n), np.full(n, ROW_UPPER)
+    ocp.constraints.idxbx_0 = np.arange(d.nx)  # x_0 = x_init; goal_0 free
+    ocp.constraints.lbx_0 = ocp.constraints.ubx_0 = np.zeros(d.nx)
+    c = ocp.constraints
+    c.idxbu, c.lbu, c.ubu = _finite(bounds.get("input"), d.nu)
+    c.idxbx, c.lbx, c.ubx = _finite(bounds.get("state"), d.nx)
+    goal_index, goal_lower, goal_upper = _finite(bounds.get("goal"), d.ngoal)
+    c.idxbx_e = np.concatenate([c.idxbx, d.nx + goal_index]).astype(int)
+    c.lbx_e, c.ubx_e = np.concatenate([c.lbx, goal_lower]), np.concatenate([c.ubx, goal_upper])
+    ocp.parameter_values = np.zeros(model.p.numel())
+
+    o = ocp.solver_options
+    o.tf = float(horizon)  # one unit per stage: acados's cost scaling is 1
+    o.integrator_type = "DISCRETE"
+    o.hessian_approx = "EXACT"
+    o.regularize_method = settings.regularize_method
+    o.exact_hess_dyn, o.exact_hess_constr = int(settings.exact_hess_dyn), int(settings.exact_hess_constr)
+    o.reg_epsilon = settings.reg_epsilon
+    o.qp_solver = "PARTIAL_CONDENSING_HPIPM"
+    o.qp_solver_cond_N = horizon
+    o.qp_solver_tol_stat = o.qp_solver_tol_eq = o.qp_solver_tol_ineq = o.qp_solver_tol_comp = settings.qp_tol
+    o.qp_solver_iter_max = settings.qp_max_iter
+    o.nlp_solver_type = settings.nlp_solver_type
+    o.nlp_solver_max_iter = settings.max_iter
+    o.tol = settings.tol
+    o.globalization = settings.globalization
+    o.print_level = settings.print_level
+    return ocp
+
+
+def _solver_directory(ocp, key: dict) -> Path:
+    """The build-tree folder of one generated solver, named by what it was generated from (this
+    module's own text included: it decides what the generated code holds)."""
+    text = json.dumps(key, sort_keys=True, default=str) + Path(__file__).read_text()
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    return paths.build_dir() / "acados_solvers" / f"{ocp.model.name}_{digest}"
+
+
+@dataclass
+class AcadosSolution:
+    status: int  # acados's: 0 converged, 2 at max_iter, 4 QP failure ...
+    iterations: int
+    objective: float
+    w: np.ndarray  # build_nlp's layout: [goal, x_0, u_0, ..., x_N], the goal from the last stage
+    u0: np.ndarray
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+
+class AcadosReference:
+    """acados's solver of one `landing.ocp.nlp.Instance` shape, generated and compiled once into the
+    build tree (a later one of the same shape loads it)."""
+
+    def __init__(self, instance, settings: AcadosSettings):
+        from landing.ocp import get_definition
+
+        load_acados()
+        from acados_template import AcadosOcpSolver
+
+        d = get_definition(instance.vehicle)
+        self.form = AcadosForm(d, instance.horizon, len(instance.samples), instance.sample_group)
+        self.settings = settings
+        ocp = acados_ocp(d, instance.horizon, len(instance.samples), instance.sample_group, instance.bounds,
+                         settings, f"{d.name}_ocp")
+        key = {"vehicle": d.name, "horizon": instance.horizon, "samples": len(instance.samples),
+               "group": instance.sample_group, "bounds": {b: [list(map(np.isfinite, side)) for side in v]
+                                                           for b, v in sorted(instance.bounds.items())},
+               "settings": settings.__dict__}
+        folder = _solver_directory(ocp, key)
+        ocp.code_export_directory = str(folder / "c_generated_code")
+        built = (folder / "c_generated_code" / f"libacados_ocp_solver_{ocp.model.name}.so").is_file()
+        folder.mkdir(parents=True, exist_ok=True)
+        cwd = os.getcwd()
+        try:  # acados_template writes its json and builds in the current directory's terms
+            os.chdir(folder)
+            self.solver = AcadosOcpSolver(ocp, json_file=str(folder / "ocp.json"), build=not built,
+                                          generate=not built, verbose=False)
+        finally:
+            os.chdir(cwd)
+
+    def solve(self, instance, start_w: np.ndarray) -> AcadosSolution:
+        """Solve `instance` from `start_w` (build_nlp's layout), multipliers zero."""
+        d, n, solver = self.form.definition, self.form.horizon, self.solver
+        p = np.zeros(d.np)
+        for name, values in instance.params.items():
+            p[d.param_offset(name):d.param_offset(name) + d.param_block(name).size] = values
+        stage = np.array([instance.stage_params[name] for name in d.stage_params]).T.reshape(n, d.ns)
+        times = [t for t, _ in instance.samples]
+        weights = [w for _, w in instance.samples]
+        goal = start_w[:d.ngoal]
+        for k in range(n + 1):
+            s = stage[k] if k < n else np.zeros(d.ns)
+            solver.set(k, "p", self.form.stage_parameters(p, s, times, weights))
+            x_k = start_w[d.ngoal + k * (d.nx + d.nu):][:d.nx]
+            solver.set(k, "x", np.concatenate([x_k, goal]))
+            if k < n:
+                solver.set(k, "u", start_w[d.ngoal + k * (d.nx + d.nu) + d.nx:][:d.nu])
+        solver.constraints_set(0, "lbx", np.asarray(instance.x_init, float))
+        solver.constraints_set(0, "ubx", np.asarray(instance.x_init, float))
+        status = solver.solve()
+        xs = [solver.get(k, "x") for k in range(n + 1)]
+        us = [solver.get(k, "u") for k in range(n)]
+        w = np.concatenate([xs[n][d.nx:], *[np.concatenate([xs[k][:d.nx], us[k]]) for k in range(n)], xs[n][:d.nx]])
+        return AcadosSolution(status=int(status), iterations=int(np.ravel(solver.get_stats("sqp_iter"))[0]),
+                              objective=float(solver.get_cost()), w=w, u0=us[0])
