@@ -90,8 +90,23 @@ def _ipopt_schema() -> dict:
     }
 
 
+def _rti_schema() -> dict:
+    return {
+        "qp_tol": F("-", "sqp_rti: HPIPM's tolerance on each QP's stationarity, equality, inequality and "
+                    "complementarity residuals", 0, 1, lo_open=True),
+        "qp_max_iter": I("iterations", "sqp_rti: HPIPM's interior-point iterations per QP at most (a QP stopped "
+                         "there is a failed solve)", 1, 1000),
+        "reg_epsilon": F("-", "sqp_rti: each stage's Hessian block is made positive definite by raising its "
+                         "eigenvalues below this to it (acados's PROJECT)", 0, 1e6, lo_open=True),
+        "hpipm_mode": S("sqp_rti: HPIPM's preset (acados hpipm_mode)", ("SPEED_ABS", "SPEED", "BALANCE", "ROBUST")),
+    }
+
+
 def _horizon_schema() -> dict:
     return {
+        "solver": S("the solver of each control period: ipopt (interior point, to ipopt.tol) or sqp_rti (acados's "
+                    "SQP real-time iteration: one convexified SQP step a period, its QP by HPIPM; cold starts by Ipopt)",
+                    ("ipopt", "sqp_rti")),
         "horizon_steps": I("steps", "prediction steps N over the look-ahead", 1, 400),
         "horizon": F("s", "look-ahead time; the prediction step is horizon / horizon_steps", 0, 60, lo_open=True),
         "control_rate": F("Hz", "control (and state message) rate", 0, 1000, lo_open=True),
@@ -349,6 +364,7 @@ SCHEMA: dict[str, Any] = {
                           0, 100),
         "realtime": _realtime_schema(),
         "ipopt": _ipopt_schema(),
+        "rti": _rti_schema(),
     },
     "usv": {
         **_horizon_schema(),
@@ -368,6 +384,7 @@ SCHEMA: dict[str, Any] = {
         "calm_samples": I("-", "N_W of (20): f_W samples over one wave period (N_W + 1 points)", 1, 10000),
         "realtime": _realtime_schema(),
         "ipopt": _ipopt_schema(),
+        "rti": _rti_schema(),
     },
 }
 

@@ -21,6 +21,7 @@ regularisation changes only the step.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import hashlib
 import json
 import os
@@ -86,22 +87,34 @@ class AcadosSettings:
     print_level: int = 0
 
 
-@dataclass
-class AcadosForm:
-    """The shapes acados's solver of one definition, horizon and sample count was generated for."""
+@dataclass(frozen=True)
+class SampleSlot:
+    """Room in the parameters for the samples of one tilt group: `capacity` times and weights (a
+    shorter list of samples leaves the rest at weight 0)."""
 
-    definition: OcpDefinition
-    horizon: int
-    n_samples: int
-    sample_group: str
+    group: str
+    capacity: int
 
-    @property
-    def nx(self) -> int:  # acados's state: x and the goal
-        return self.definition.nx + self.definition.ngoal
 
-    def stage_parameters(self, p: np.ndarray, s: np.ndarray, times, weights) -> np.ndarray:
-        """[p, s_k, t, weight] of one stage."""
-        return np.concatenate([p, s, np.asarray(times, float), np.asarray(weights, float)])
+def sample_slots(d: OcpDefinition, wave_map: str, wave_model: str, learning: str, capacity: int) -> tuple:
+    """The slots of every tilt group a controller with these scenario choices may give samples
+    (MpcController::tilt_group picks among them): the map's groups of its learning model, on any
+    wave model or on this one; a period mean takes one sample, the others `capacity`."""
+    return tuple(SampleSlot(g.name, 1 if g.period_mean else capacity) for g, _ in d.tilt
+                 if g.wave_map == wave_map and g.learning in (None, learning) and g.wave_model in (None, wave_model))
+
+
+def stage_parameters(d: OcpDefinition, slots: tuple, p: np.ndarray, s: np.ndarray, group: str, times,
+                     weights) -> np.ndarray:
+    """acados's parameters of one stage: [p, s_k, then per slot its times and weights], the samples
+    in `group`'s slot."""
+    out = [np.asarray(p, float), np.asarray(s, float)]
+    for slot in slots:
+        t, w = np.zeros(slot.capacity), np.zeros(slot.capacity)
+        if slot.group == group:
+            t[:len(times)], w[:len(weights)] = times, weights
+        out += [t, w]
+    return np.concatenate(out)
 
 
 def _finite(bounds: tuple | None, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -111,8 +124,7 @@ def _finite(bounds: tuple | None, n: int) -> tuple[np.ndarray, np.ndarray, np.nd
     return index, np.maximum(lower[index], -BOUND), np.minimum(upper[index], BOUND)
 
 
-def acados_ocp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str, bounds: dict,
-               settings: AcadosSettings, name: str):
+def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, settings: AcadosSettings, name: str):
     """The AcadosOcp of definition `d`; `bounds` per block (state, input, goal) as (lower, upper),
     a missing block or an infinite entry unbounded. Which entries are bounded is fixed here, their
     values and every parameter can be set per problem on the solver."""
@@ -121,16 +133,19 @@ def acados_ocp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str
 
     x, u = ca.SX.sym("x", d.nx), ca.SX.sym("u", d.nu)
     goal, p, s = ca.SX.sym("goal", d.ngoal), ca.SX.sym("p", d.np), ca.SX.sym("s", d.ns)
-    times, weights = ca.SX.sym("t", n_samples), ca.SX.sym("weight", n_samples)
+    samples = [(ca.SX.sym(f"t_{slot.group}", slot.capacity), ca.SX.sym(f"weight_{slot.group}", slot.capacity))
+               for slot in slots]
     l, f, h = d.stage(x, u, goal, p, s)
     l_terminal, h_terminal = d.terminal(x, goal, p)
     l_goal, h_goal = d.goal(goal, p)
-    sample = d.tilt_function(sample_group)
-    tilt = sum((weights[j] * sample(goal, p, times[j]) for j in range(n_samples)), ca.SX(0))
+    tilt = ca.SX(0)
+    for slot, (times, weights) in zip(slots, samples):
+        sample = d.tilt_function(slot.group)
+        tilt += sum((weights[j] * sample(goal, p, times[j]) for j in range(slot.capacity)), ca.SX(0))
 
     model = AcadosModel()
     model.name = name
-    model.x, model.u, model.p = ca.vertcat(x, goal), u, ca.vertcat(p, s, times, weights)
+    model.x, model.u, model.p = ca.vertcat(x, goal), u, ca.vertcat(p, s, *[ca.vertcat(*ts) for ts in samples])
     model.disc_dyn_expr = ca.vertcat(f, goal)
     model.cost_expr_ext_cost = l
     model.cost_expr_ext_cost_e = l_terminal + l_goal + tilt
@@ -176,12 +191,45 @@ def acados_ocp(d: OcpDefinition, horizon: int, n_samples: int, sample_group: str
     return ocp
 
 
-def _solver_directory(ocp, key: dict) -> Path:
+def _solver_directory(name: str, key: dict) -> Path:
     """The build-tree folder of one generated solver, named by what it was generated from (this
     module's own text included: it decides what the generated code holds)."""
     text = json.dumps(key, sort_keys=True, default=str) + Path(__file__).read_text()
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    return paths.build_dir() / "acados_solvers" / f"{ocp.model.name}_{digest}"
+    return paths.build_dir() / "acados_solvers" / f"{name}_{digest}"
+
+
+def model_name(vehicle: str) -> str:
+    """The acados model's name: the prefix of its generated solver's functions (<name>_acados_solve ...)."""
+    return f"landing_{vehicle}"
+
+
+def generate_solver(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, settings: AcadosSettings):
+    """acados's solver of these shapes, generated and compiled into the build tree once (a later
+    call with the same shapes finds it): (the AcadosOcp, its folder, the solver library)."""
+    name = model_name(d.name)
+    ocp = acados_ocp(d, horizon, slots, bounds, settings, name)
+    key = {"vehicle": d.name, "horizon": horizon, "slots": [dataclasses.astuple(slot) for slot in slots],
+           "bounded": {b: [list(map(bool, np.isfinite(side))) for side in v] for b, v in sorted(bounds.items())},
+           "settings": dataclasses.asdict(settings)}
+    folder = _solver_directory(name, key)
+    code = folder / "c_generated_code"
+    library = code / f"libacados_ocp_solver_{name}.so"
+    ocp.code_export_directory = str(code)
+    if not library.is_file():
+        from acados_template import AcadosOcpSolver
+
+        folder.mkdir(parents=True, exist_ok=True)
+        cwd = os.getcwd()
+        try:  # acados_template builds in the folder it is run from
+            os.chdir(folder)
+            AcadosOcpSolver.generate(ocp, json_file=str(folder / "ocp.json"))
+            AcadosOcpSolver.build(str(code), with_cython=False, verbose=False)
+        finally:
+            os.chdir(cwd)
+        if not library.is_file():
+            raise RuntimeError(f"acados's solver did not build in {code}: run make -C {code} shared_lib to see why")
+    return ocp, folder, library
 
 
 @dataclass
@@ -198,8 +246,8 @@ class AcadosSolution:
 
 
 class AcadosReference:
-    """acados's solver of one `landing.ocp.nlp.Instance` shape, generated and compiled once into the
-    build tree (a later one of the same shape loads it)."""
+    """acados's solver of one `landing.ocp.nlp.Instance` shape, through acados_template's Python
+    interface (the controllers load the same library, see cpp/ocp/sqp_rti_solver.hpp)."""
 
     def __init__(self, instance, settings: AcadosSettings):
         from landing.ocp import get_definition
@@ -207,30 +255,21 @@ class AcadosReference:
         load_acados()
         from acados_template import AcadosOcpSolver
 
-        d = get_definition(instance.vehicle)
-        self.form = AcadosForm(d, instance.horizon, len(instance.samples), instance.sample_group)
-        self.settings = settings
-        ocp = acados_ocp(d, instance.horizon, len(instance.samples), instance.sample_group, instance.bounds,
-                         settings, f"{d.name}_ocp")
-        key = {"vehicle": d.name, "horizon": instance.horizon, "samples": len(instance.samples),
-               "group": instance.sample_group, "bounds": {b: [list(map(np.isfinite, side)) for side in v]
-                                                           for b, v in sorted(instance.bounds.items())},
-               "settings": settings.__dict__}
-        folder = _solver_directory(ocp, key)
-        ocp.code_export_directory = str(folder / "c_generated_code")
-        built = (folder / "c_generated_code" / f"libacados_ocp_solver_{ocp.model.name}.so").is_file()
-        folder.mkdir(parents=True, exist_ok=True)
+        self.definition = d = get_definition(instance.vehicle)
+        self.horizon = instance.horizon
+        self.slots = (SampleSlot(instance.sample_group, len(instance.samples)),)
+        ocp, folder, _ = generate_solver(d, instance.horizon, self.slots, instance.bounds, settings)
         cwd = os.getcwd()
-        try:  # acados_template writes its json and builds in the current directory's terms
+        try:
             os.chdir(folder)
-            self.solver = AcadosOcpSolver(ocp, json_file=str(folder / "ocp.json"), build=not built,
-                                          generate=not built, verbose=False)
+            self.solver = AcadosOcpSolver(ocp, json_file=str(folder / "ocp.json"), build=False, generate=False,
+                                          verbose=False)
         finally:
             os.chdir(cwd)
 
     def solve(self, instance, start_w: np.ndarray) -> AcadosSolution:
         """Solve `instance` from `start_w` (build_nlp's layout), multipliers zero."""
-        d, n, solver = self.form.definition, self.form.horizon, self.solver
+        d, n, solver = self.definition, self.horizon, self.solver
         p = np.zeros(d.np)
         for name, values in instance.params.items():
             p[d.param_offset(name):d.param_offset(name) + d.param_block(name).size] = values
@@ -240,7 +279,7 @@ class AcadosReference:
         goal = start_w[:d.ngoal]
         for k in range(n + 1):
             s = stage[k] if k < n else np.zeros(d.ns)
-            solver.set(k, "p", self.form.stage_parameters(p, s, times, weights))
+            solver.set(k, "p", stage_parameters(d, self.slots, p, s, instance.sample_group, times, weights))
             x_k = start_w[d.ngoal + k * (d.nx + d.nu):][:d.nx]
             solver.set(k, "x", np.concatenate([x_k, goal]))
             if k < n:
