@@ -13,7 +13,20 @@ add_subdirectory(blas)
 
 # Executables find libipopt (and its MUMPS) in the casadi wheel without LD_LIBRARY_PATH, and
 # the reference BLAS's stand-in (blas/CMakeLists.txt) before the wheel's OpenBLAS.
-set(CMAKE_BUILD_RPATH "${LANDING_BLAS_DIR};${CASADI_DIR}")
+# acados (the sqp_rti backend) as `make acados` installs it into the build tree.
+set(ACADOS_DIR "${CMAKE_BINARY_DIR}/acados/acados/install")
+if(NOT EXISTS "${ACADOS_DIR}/lib/libacados.so")
+  message(FATAL_ERROR "acados is not in ${ACADOS_DIR}: run make acados (make build does)")
+endif()
+set(CMAKE_BUILD_RPATH "${LANDING_BLAS_DIR};${CASADI_DIR};${ACADOS_DIR}/lib")
+
+add_library(landing_acados INTERFACE)
+target_include_directories(landing_acados INTERFACE "${ACADOS_DIR}/include" "${ACADOS_DIR}/include/acados"
+                           "${ACADOS_DIR}/include/blasfeo/include" "${ACADOS_DIR}/include/hpipm/include")
+# The build rpath as DT_RPATH, which (unlike DT_RUNPATH) also serves libacados's own dependencies
+# and the generated solver the controller opens.
+target_link_libraries(landing_acados INTERFACE "${ACADOS_DIR}/lib/libacados.so" dl)
+target_link_options(landing_acados INTERFACE "LINKER:--disable-new-dtags")
 
 add_library(landing_ipopt SHARED IMPORTED)
 set_target_properties(landing_ipopt PROPERTIES
@@ -60,11 +73,12 @@ add_library(landing_ocp STATIC
   ocp/ocp_solver.cpp
   ocp/primal_dual.cpp
   ocp/shooting_nlp.cpp
-  ocp/sparsity.cpp)
+  ocp/sparsity.cpp
+  ocp/sqp_rti_solver.cpp)
 target_include_directories(landing_ocp PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/ocp")
 # The stand-in first, kept though no symbol of it is used (blas/CMakeLists.txt).
 target_link_libraries(landing_ocp PUBLIC "-Wl,--push-state,--no-as-needed" landing_reference_blas
-                      "-Wl,--pop-state" landing_ipopt)
+                      "-Wl,--pop-state" landing_ipopt landing_acados)
 target_compile_options(landing_ocp PRIVATE -Wall -Wextra)
 
 # The headers of code that serves every vehicle: the names their OCPs share, and

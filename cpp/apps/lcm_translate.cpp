@@ -280,8 +280,11 @@ landing_msgs::controller_status_t to_lcm(const Status& s) {
   msg.vehicle = static_cast<int8_t>(s.vehicle);
   msg.mode = static_cast<int8_t>(s.mode);
   msg.solve_time_us = s.solve_time_us;
+  msg.solver = static_cast<int8_t>(s.solver);
+  msg.outcome = static_cast<int8_t>(s.outcome);
   msg.iterations = s.iterations;
   msg.return_status = s.return_status;
+  msg.preparation_time_us = s.preparation_time_us;
   msg.capped = s.capped;
   msg.constraint_violation = s.constraint_violation;
   msg.failures = s.failures;

@@ -91,6 +91,51 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
                                 to_string(settings.wave_map));
   }
   init_wave_map();
+  if (settings.solver == Solver::sqp_rti) {
+    rti_.emplace(solver_.problem(), settings.horizon_steps, settings.rti.library, sample_slots());
+  }
+}
+
+std::vector<RtiSlot> MpcController::sample_slots() const {
+  const OcpProblem& problem = solver_.problem();
+  const std::string map = to_string(settings_.wave_map), model = to_string(settings_.wave_model);
+  const std::string learning = to_string(settings_.learning_model);
+  std::vector<RtiSlot> slots;
+  for (int which = LANDING_OCP_FIRST_SAMPLE; which < problem.n_groups(); ++which) {
+    for (const landing_ocp_tilt_group& g : landing_ocp_tilt_groups) {
+      if (problem.group(which).info.name != std::string(g.name) || map != g.wave_map) continue;
+      if ((g.learning && learning != g.learning) || (g.wave_model && model != g.wave_model)) continue;
+      slots.push_back({which, g.period_mean ? 1 : settings_.rti.sample_capacity});
+    }
+  }
+  return slots;
+}
+
+const SolveResult& MpcController::solve(const std::vector<double>& x_init, double shift, Status& s) {
+  if (!rti_ || !rti_->seeded()) {
+    const SolveResult& r = solver_.solve(x_init, shift);
+    if (rti_ && r.success()) rti_->seed(r.w);
+    s.solver = StepSolver::ipopt;
+    s.outcome = r.success() ? Outcome::solved : r.capped() ? Outcome::capped : Outcome::failed;
+    s.return_status = static_cast<int32_t>(r.status);
+    s.preparation_time_us = 0;
+    return r;
+  }
+  const RtiResult& step = rti_->solve(solver_.instance(), x_init, shift);
+  rti_result_ = solver_.evaluate(x_init, step.w);
+  if (!step.success()) {
+    rti_result_.status = Ipopt::Error_In_Step_Computation;
+    solver_.reset();  // Ipopt's last solution is long gone: its next solve is cold
+  }
+  rti_result_.warm = true;
+  rti_result_.iterations = step.qp_iterations;
+  rti_result_.solve_time_us = step.preparation_us + step.feedback_us;
+  rti_result_.eval_time_us = 0;
+  s.solver = StepSolver::sqp_rti;
+  s.outcome = rti_result_.success() ? Outcome::solved : Outcome::failed;
+  s.return_status = step.status;
+  s.preparation_time_us = static_cast<int32_t>(step.preparation_us);
+  return rti_result_;
 }
 
 bool MpcController::accept_state(int64_t utime, int64_t wall_us) {
@@ -266,8 +311,7 @@ Problem MpcController::record_problem(int64_t utime, const std::vector<double>& 
   return p;
 }
 
-void MpcController::fill_prediction(Status& status) const {
-  const SolveResult& r = solver_.result();
+void MpcController::fill_prediction(const SolveResult& r, Status& status) const {
   for (const CostValue& c : r.costs) {
     status.cost_names.push_back(c.name);
     status.cost_values.push_back(c.value);
@@ -288,10 +332,9 @@ void MpcController::begin_step(int64_t utime, const std::vector<double>& x_init)
 StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init) {
   const double shift = last_utime_ < 0 ? 0.0 : (utime - last_utime_) * kSecondsPerMicro / dt_;
   last_utime_ = utime;
-  const SolveResult& r = solver_.solve(x_init, shift);
-
   StepOutcome out;
   Status& s = out.status;
+  const SolveResult& r = solve(x_init, shift, s);
   s.utime = utime;
   s.state_utime = utime;
   s.vehicle = self_;
@@ -302,7 +345,6 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   s.peak_rss_kb = peak_rss_kb_;
   if (settings_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
-  s.return_status = static_cast<int32_t>(r.status);
   s.capped = r.capped();
   s.constraint_violation = r.constraint_violation;
   const LinearSolverCounts linear = solver_.linear_solver_counts();
@@ -337,7 +379,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
     }
     s.mode = consecutive_failures_ > kMaxHeldSolves || plan_inputs_.empty() ? Mode::Failsafe : Mode::HoldPrevious;
   }
-  fill_prediction(s);
+  fill_prediction(r, s);
   s.failures = failures_;
   s.rejections = rejections_;
   out.command.utime = utime;

@@ -12,6 +12,7 @@
 #include "landing/controller_settings.hpp"
 #include "ocp_solver.hpp"
 #include "plain_types.hpp"
+#include "sqp_rti_solver.hpp"
 #include "vehicle_step.hpp"
 
 namespace landing {
@@ -130,7 +131,13 @@ class MpcController {
     return false;
   }
   std::vector<double> held_input(int64_t utime, const std::vector<double>& x_init);
-  void fill_prediction(Status& status) const;
+  // The solve of this step: Ipopt's, or with solver = sqp_rti one real-time iteration from the
+  // plan (Ipopt's cold solve gives the first, and the next after a failed iteration).
+  const SolveResult& solve(const std::vector<double>& x_init, double shift, Status& status);
+  // The tilt groups this controller may give samples, each with its room in acados's parameters
+  // (landing.ocp.acados_ocp.sample_slots says the same).
+  std::vector<RtiSlot> sample_slots() const;
+  void fill_prediction(const SolveResult& r, Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);
   void init_wave_map();
   // The OCP's sample group of f_W as the wave map has it on this wave model, else on any wave model
@@ -144,6 +151,8 @@ class MpcController {
   VehicleHooks hooks_;
   std::optional<std::vector<double>> failsafe_reference_;  // set while the failsafe flies
   OcpSolver solver_;
+  std::optional<SqpRtiSolver> rti_;  // solver = sqp_rti
+  SolveResult rti_result_;
   Goal peer_;
   bool peer_received_ = false;
   std::vector<double> goal_;

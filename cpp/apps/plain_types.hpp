@@ -108,6 +108,9 @@ struct Command {
 };
 
 enum class Mode : int8_t { Ready = 0, Running = 1, HoldPrevious = 2, Failsafe = 3, Stopped = 4 };
+// The solver of a step and what it gave (controller_status_t's SOLVER_* and OUTCOME_*).
+enum class StepSolver : int8_t { ipopt = 0, sqp_rti = 1 };
+enum class Outcome : int8_t { solved = 0, capped = 1, failed = 2 };
 
 using bus::Rejection;
 // Messages rejected since the start, per reason (indexed by Rejection).
@@ -119,8 +122,11 @@ struct Status {
   Sender vehicle = Sender::Uav;
   Mode mode = Mode::Ready;
   int32_t solve_time_us = 0;
+  StepSolver solver = StepSolver::ipopt;
+  Outcome outcome = Outcome::solved;
   int32_t iterations = 0;
-  int32_t return_status = 0;
+  int32_t return_status = 0;       // the solver's own (Ipopt's ApplicationReturnStatus, or acados's)
+  int32_t preparation_time_us = 0;  // sqp_rti: of solve_time_us, the preparation phase
   bool capped = false;              // stopped at its iteration or wall-time cap
   double constraint_violation = 0;  // the largest, at the solution or iterate (the constraints' units)
   int32_t failures = 0;

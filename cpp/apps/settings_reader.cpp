@@ -40,6 +40,8 @@ std::string SettingsReader::vehicle(const std::string& key) {
   return v;
 }
 
+std::string SettingsReader::text(const std::string& key) { return file_.text(key); }
+
 std::vector<double> SettingsReader::numbers(const std::string& key, int size, Range range) {
   std::vector<double> v = file_.numbers(key, size);
   for (double x : v) check(key, x, range);

@@ -42,6 +42,7 @@ class SettingsReader {
   bool flag(const std::string& key);  // 0 or 1
   // The file's vehicle, which must be the OCP's.
   std::string vehicle(const std::string& key);
+  std::string text(const std::string& key);
   std::vector<double> numbers(const std::string& key, int size, Range range);
   // `<key>_lower` and `<key>_upper`, lower <= upper.
   BlockBounds bounds(const std::string& key, int size);

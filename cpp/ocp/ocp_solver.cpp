@@ -172,21 +172,33 @@ Ipopt::ApplicationReturnStatus OcpSolver::optimize() {
 
 void OcpSolver::fill_result(Ipopt::ApplicationReturnStatus status, bool warm,
                             std::chrono::steady_clock::duration elapsed) {
-  const NlpLayout& l = nlp_->layout();
-  const std::vector<double>& w = nlp_->solution().w;
   result_.status = status;
   result_.warm = warm;
   result_.iterations = nlp_->iterations();
   result_.eval_time_us = static_cast<long long>(nlp_->eval_seconds() * 1e6);
   result_.solve_time_us = std::chrono::duration_cast<std::chrono::microseconds>(elapsed).count();
-  result_.objective = nlp_->objective();
-  result_.constraint_violation = nlp_->constraint_violation();
-  result_.w = w;
-  copy_block(w, l.goal(), l.ngoal, result_.goal.data());
-  copy_block(w, l.u(0), l.nu, result_.u0.data());
-  for (int k = 0; k <= l.horizon; ++k) copy_block(w, l.x(k), l.nx, result_.states.data() + k * l.nx);
-  for (int k = 0; k < l.horizon; ++k) copy_block(w, l.u(k), l.nu, result_.inputs.data() + k * l.nu);
-  for (std::size_t i = 0; i < result_.costs.size(); ++i) result_.costs[i].value = nlp_->costs()[i];
+  fill_point(nlp_->solution().w, result_);
+}
+
+void OcpSolver::fill_point(const std::vector<double>& w, SolveResult& r) const {
+  const NlpLayout& l = nlp_->layout();
+  r.objective = nlp_->objective();
+  r.constraint_violation = nlp_->constraint_violation();
+  r.w = w;
+  copy_block(w, l.goal(), l.ngoal, r.goal.data());
+  copy_block(w, l.u(0), l.nu, r.u0.data());
+  for (int k = 0; k <= l.horizon; ++k) copy_block(w, l.x(k), l.nx, r.states.data() + k * l.nx);
+  for (int k = 0; k < l.horizon; ++k) copy_block(w, l.u(k), l.nu, r.inputs.data() + k * l.nu);
+  for (std::size_t i = 0; i < r.costs.size(); ++i) r.costs[i].value = nlp_->costs()[i];
+}
+
+SolveResult OcpSolver::evaluate(const std::vector<double>& x_init, const std::vector<double>& w) {
+  prepare(x_init);
+  if (static_cast<int>(w.size()) != nlp_->layout().n_w()) throw std::invalid_argument("evaluate: w has the wrong size");
+  SolveResult r = result_;  // sized as every result
+  r.status = nlp_->evaluate_point(w) ? Ipopt::Solve_Succeeded : Ipopt::Invalid_Number_Detected;
+  fill_point(w, r);
+  return r;
 }
 
 double OcpSolver::eval_aux(const std::string& name, const std::vector<double>& goal, double t) {

@@ -132,6 +132,10 @@ class OcpSolver {
   const SolveResult& result() const { return result_; }
   // The auxiliary function `name` of the problem at `goal`, the instance's parameters and time t (s).
   double eval_aux(const std::string& name, const std::vector<double>& goal, double t = 0.0);
+  // Another solver's plan `w` (NlpLayout order) for x_init as this one reports its own solutions:
+  // its objective, costs, constraint violation, goal, inputs and states, with `status`, `warm`,
+  // `iterations` and the times left to the caller.
+  SolveResult evaluate(const std::vector<double>& x_init, const std::vector<double>& w);
   // The primal-dual point of the last solve (what the next warm start shifts).
   const PrimalDual& primal_dual() const { return nlp_->solution(); }
 
@@ -142,6 +146,7 @@ class OcpSolver {
   void use_options(bool warm);
   Ipopt::ApplicationReturnStatus optimize();
   void fill_result(Ipopt::ApplicationReturnStatus status, bool warm, std::chrono::steady_clock::duration elapsed);
+  void fill_point(const std::vector<double>& w, SolveResult& r) const;
 
   OcpProblem problem_;
   OcpInstance instance_;

@@ -293,6 +293,15 @@ void ShootingNlp::finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, 
   constraint_violation_ = violation_of_g();
 }
 
+bool ShootingNlp::evaluate_point(const std::vector<double>& w) {
+  values_valid_ = derivatives_valid_ = false;  // Ipopt's caches are of its own iterate
+  if (!evaluate_values(w.data())) return false;
+  values_valid_ = false;
+  objective_ = f_;
+  constraint_violation_ = violation_of_g();
+  return true;
+}
+
 double ShootingNlp::violation_of_g() const {
   double v = 0.0;
   for (double g : g_) v = std::max(v, -g);  // every row is h >= 0 or an equality

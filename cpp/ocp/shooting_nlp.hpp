@@ -36,6 +36,9 @@ class ShootingNlp : public Ipopt::TNLP {
   double constraint_violation() const { return constraint_violation_; }
   // Wall time spent in the generated functions since the last prepare(), s.
   double eval_seconds() const { return eval_seconds_; }
+  // Sets objective(), costs() and constraint_violation() to their values at w (false if the
+  // generated code failed there).
+  bool evaluate_point(const std::vector<double>& w);
   // The bounds on w that get_bounds_info hands to Ipopt.
   void w_bounds(std::vector<double>& lower, std::vector<double>& upper);
 

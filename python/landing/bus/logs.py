@@ -34,7 +34,8 @@ class Series:
 
 
 # a controller's status (controller_status_t), either vehicle's
-STATUS_FIELDS = ("state_utime", "mode", "solve_time_us", "iterations", "return_status", "capped",
+STATUS_FIELDS = ("state_utime", "mode", "solver", "outcome", "solve_time_us", "preparation_time_us", "iterations",
+                 "return_status", "capped",
                  "constraint_violation", "failures",
                  "rejected_messages", "tilt_active", "landing_attempts", "aborts", "peer_goal_age",
                  "linear_solver_fallbacks", "inertia_checks", "inertia_mismatches", "singular_mismatches",

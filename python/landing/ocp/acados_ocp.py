@@ -80,6 +80,8 @@ class AcadosSettings:
     qp_tol: float = 1e-10
     qp_max_iter: int = 100
     regularize_method: str = "PROJECT"
+    hpipm_mode: str = "BALANCE"
+    cost_scale: float = 1.0  # acados minimises this times the OCP's objective (HPIPM's tolerances are absolute)
     reg_epsilon: float = 1e-4
     globalization: str = "FIXED_STEP"  # or "MERIT_BACKTRACKING"
     exact_hess_dyn: bool = True  # the dynamics' second derivatives in the Hessian (else Gauss-Newton-like)
@@ -147,8 +149,8 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     model.name = name
     model.x, model.u, model.p = ca.vertcat(x, goal), u, ca.vertcat(p, s, *[ca.vertcat(*ts) for ts in samples])
     model.disc_dyn_expr = ca.vertcat(f, goal)
-    model.cost_expr_ext_cost = l
-    model.cost_expr_ext_cost_e = l_terminal + l_goal + tilt
+    model.cost_expr_ext_cost = settings.cost_scale * l
+    model.cost_expr_ext_cost_e = settings.cost_scale * (l_terminal + l_goal + tilt)
     rows_terminal = ca.vertcat(h_terminal, h_goal)
 
     ocp = AcadosOcp()
@@ -183,6 +185,7 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     o.qp_solver_cond_N = horizon
     o.qp_solver_tol_stat = o.qp_solver_tol_eq = o.qp_solver_tol_ineq = o.qp_solver_tol_comp = settings.qp_tol
     o.qp_solver_iter_max = settings.qp_max_iter
+    o.hpipm_mode = settings.hpipm_mode
     o.nlp_solver_type = settings.nlp_solver_type
     o.nlp_solver_max_iter = settings.max_iter
     o.tol = settings.tol
@@ -255,6 +258,7 @@ class AcadosReference:
         load_acados()
         from acados_template import AcadosOcpSolver
 
+        self.settings = settings
         self.definition = d = get_definition(instance.vehicle)
         self.horizon = instance.horizon
         self.slots = (SampleSlot(instance.sample_group, len(instance.samples)),)
@@ -291,4 +295,4 @@ class AcadosReference:
         us = [solver.get(k, "u") for k in range(n)]
         w = np.concatenate([xs[n][d.nx:], *[np.concatenate([xs[k][:d.nx], us[k]]) for k in range(n)], xs[n][:d.nx]])
         return AcadosSolution(status=int(status), iterations=int(np.ravel(solver.get_stats("sqp_iter"))[0]),
-                              objective=float(solver.get_cost()), w=w, u0=us[0])
+                              objective=float(solver.get_cost()) / self.settings.cost_scale, w=w, u0=us[0])

@@ -34,6 +34,7 @@ CPP_TYPES = {
     "integer": "int",
     "flag": "bool",
     "vehicle": "std::string",
+    "text": "std::string",
     "numbers": "std::vector<double>",
     "bounds": "BlockBounds",
     "params": "StaticParams",
@@ -138,7 +139,39 @@ def common(vehicle: str) -> tuple[Setting, ...]:
                 lambda cfg: tuple([cfg["area"][a][i] for a in ("x", "y", "z")[:_ngoal(vehicle)]] for i in (0, 1)),
                 size="ngoal"),
         derived("ipopt", "options", "-", f"{vehicle}.ipopt", lambda cfg: cfg[vehicle]["ipopt"]),
+        scenario("solver", f"{vehicle}.solver", enum="Solver"),
+        derived("rti.sample_capacity", "integer", "samples", f"{vehicle}.horizon_steps, usv.calm_samples",
+                lambda cfg: sample_capacity(cfg, vehicle), lo=1),
+        derived("rti.library", "text", "-", f"{vehicle}.solver, {vehicle}.rti and the OCP's shapes",
+                lambda cfg: rti_library(cfg, vehicle)),
     )
+
+
+def sample_capacity(cfg: dict, vehicle: str) -> int:
+    """The most tilt samples a controller gives one group: a sample per stage (Ride the Wave, the
+    multirotor's J_M^tilt), or the USV's N_W + 1 over a period (Calm, without a period-mean group)."""
+    horizon = cfg[vehicle]["horizon_steps"]
+    return max(horizon, cfg["usv"]["calm_samples"] + 1) if vehicle == "usv" else horizon
+
+
+def rti_library(cfg: dict, vehicle: str) -> str:
+    """With solver = sqp_rti, acados's solver of this controller's OCP (generated and compiled once
+    per shape into the build tree, landing.ocp.acados_ocp); `none` with ipopt."""
+    if cfg[vehicle]["solver"] != "sqp_rti":
+        return "none"
+    from landing.ocp import acados_ocp
+
+    rows = {row.key: row for row in table(vehicle)}
+    bounds = {block: rows[key].value(cfg) for block, key in
+              (("state", "bounds.x"), ("input", "bounds.u"), ("goal", "bounds.goal"))}
+    d = get_definition(vehicle)
+    rti = cfg[vehicle]["rti"]
+    options = acados_ocp.AcadosSettings(qp_tol=rti["qp_tol"], qp_max_iter=rti["qp_max_iter"],
+                                        reg_epsilon=rti["reg_epsilon"], hpipm_mode=rti["hpipm_mode"],
+                                        cost_scale=rti["cost_scale"])
+    slots = acados_ocp.sample_slots(d, cfg["wave_map"], cfg["wave_model"], cfg["learning"]["model"],
+                                    sample_capacity(cfg, vehicle))
+    return str(acados_ocp.generate_solver(d, cfg[vehicle]["horizon_steps"], slots, bounds, options)[2])
 
 
 def field_commit_tilt(cfg: dict) -> float:

@@ -262,7 +262,7 @@ def prediction_error_metrics(run: logs.RunLog, t_end: float | None) -> dict | No
     position = {round(t * 1e6): p for t, p in zip(states.t, states["position"])}
     errors = []
     for msg in run["UAV_STATUS"].messages:
-        if msg.mode != controller_status_t.MODE_RUNNING or msg.return_status not in (0, 1) or msg.n_predicted < 2:
+        if msg.mode != controller_status_t.MODE_RUNNING or msg.outcome != controller_status_t.OUTCOME_SOLVED or msg.n_predicted < 2:
             continue
         at = msg.state_utime + round(msg.prediction_dt * 1e6)
         if (t_end is None or at * logs.SECONDS_PER_US <= t_end) and at in position:

@@ -1,0 +1,212 @@
+#include "sqp_rti_solver.hpp"
+
+#include <dlfcn.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+extern "C" {
+#include "acados_c/ocp_nlp_interface.h"
+}
+
+#include "primal_dual.hpp"
+
+namespace landing {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+long long microseconds(Clock::duration d) { return std::chrono::duration_cast<std::chrono::microseconds>(d).count(); }
+
+constexpr int kPreparation = 1, kFeedback = 2;  // acados's rti_phase
+// What a preparation returns: ACADOS_READY on the first, ACADOS_SUCCESS on later ones.
+constexpr int kSuccess = 0, kReady = 5;
+
+}  // namespace
+
+// The generated solver's entry points (acados_template's acados_solver_<name>.h), by name.
+struct SqpRtiSolver::Library {
+  void* handle = nullptr;
+  void* capsule = nullptr;
+  int (*free_solver)(void*) = nullptr;
+  int (*free_capsule)(void*) = nullptr;
+  int (*update_params)(void*, int, double*, int) = nullptr;
+  int (*solve)(void*) = nullptr;
+  ocp_nlp_config* config = nullptr;
+  ocp_nlp_dims* dims = nullptr;
+  ocp_nlp_in* in = nullptr;
+  ocp_nlp_out* out = nullptr;
+  ocp_nlp_solver* solver = nullptr;
+  void* opts = nullptr;
+
+  template <class F>
+  F symbol(const std::string& path, const std::string& name) {
+    void* s = dlsym(handle, name.c_str());
+    if (!s) throw std::runtime_error(path + " has no " + name + ": not acados's solver of this OCP");
+    return reinterpret_cast<F>(s);
+  }
+};
+
+SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library,
+                           std::vector<RtiSlot> slots)
+    : problem_(problem), layout_(problem, horizon), slots_(std::move(slots)), lib_(new Library) {
+  lib_->handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!lib_->handle) {
+    const std::string why = dlerror();
+    delete lib_;
+    throw std::runtime_error("cannot load acados's solver " + library + ": " + why);
+  }
+  try {
+    const std::string prefix = std::string("landing_") + problem.descriptor().vehicle + "_acados_";
+    Library& l = *lib_;
+    l.capsule = l.symbol<void* (*)()>(library, prefix + "create_capsule")();
+    const auto create = l.symbol<int (*)(void*, int, double*)>(library, prefix + "create_with_discretization");
+    l.free_solver = l.symbol<int (*)(void*)>(library, prefix + "free");
+    l.free_capsule = l.symbol<int (*)(void*)>(library, prefix + "free_capsule");
+    l.update_params = l.symbol<int (*)(void*, int, double*, int)>(library, prefix + "update_params");
+    l.solve = l.symbol<int (*)(void*)>(library, prefix + "solve");
+    std::vector<double> steps(horizon, 1.0);  // one unit a stage: acados's cost scaling is 1 (acados_ocp.py)
+    if (create(l.capsule, horizon, steps.data()) != 0) {
+      throw std::runtime_error("acados's solver " + library + " did not initialise for N = " + std::to_string(horizon));
+    }
+    l.config = l.symbol<ocp_nlp_config* (*)(void*)>(library, prefix + "get_nlp_config")(l.capsule);
+    l.dims = l.symbol<ocp_nlp_dims* (*)(void*)>(library, prefix + "get_nlp_dims")(l.capsule);
+    l.in = l.symbol<ocp_nlp_in* (*)(void*)>(library, prefix + "get_nlp_in")(l.capsule);
+    l.out = l.symbol<ocp_nlp_out* (*)(void*)>(library, prefix + "get_nlp_out")(l.capsule);
+    l.solver = l.symbol<ocp_nlp_solver* (*)(void*)>(library, prefix + "get_nlp_solver")(l.capsule);
+    l.opts = l.symbol<void* (*)(void*)>(library, prefix + "get_nlp_opts")(l.capsule);
+  } catch (...) {
+    if (lib_->capsule && lib_->free_capsule) lib_->free_capsule(lib_->capsule);
+    dlclose(lib_->handle);
+    delete lib_;
+    throw;
+  }
+  plan_.assign(layout_.n_w(), 0.0);
+}
+
+SqpRtiSolver::~SqpRtiSolver() {
+  lib_->free_solver(lib_->capsule);
+  lib_->free_capsule(lib_->capsule);
+  dlclose(lib_->handle);
+  delete lib_;
+}
+
+void SqpRtiSolver::seed(const std::vector<double>& w) {
+  if (static_cast<int>(w.size()) != layout_.n_w()) throw std::invalid_argument("seed: w has the wrong size");
+  plan_ = w;
+  write_plan();
+  seeded_ = true;
+}
+
+// acados's stage k holds [x_k, goal] and u_k; every stage takes the one goal of the plan.
+void SqpRtiSolver::write_plan() {
+  const NlpLayout& l = layout_;
+  std::vector<double> z(l.nx + l.ngoal);
+  std::copy(plan_.begin() + l.goal(), plan_.begin() + l.goal() + l.ngoal, z.begin() + l.nx);
+  for (int k = 0; k <= l.horizon; ++k) {
+    std::copy(plan_.begin() + l.x(k), plan_.begin() + l.x(k) + l.nx, z.begin());
+    ocp_nlp_out_set(lib_->config, lib_->dims, lib_->out, k, "x", z.data());
+    if (k < l.horizon) ocp_nlp_out_set(lib_->config, lib_->dims, lib_->out, k, "u", plan_.data() + l.u(k));
+  }
+}
+
+void SqpRtiSolver::read_plan() {
+  const NlpLayout& l = layout_;
+  std::vector<double> z(l.nx + l.ngoal);
+  for (int k = 0; k <= l.horizon; ++k) {
+    ocp_nlp_out_get(lib_->config, lib_->dims, lib_->out, k, "x", z.data());
+    std::copy(z.begin(), z.begin() + l.nx, plan_.begin() + l.x(k));
+    if (k < l.horizon) ocp_nlp_out_get(lib_->config, lib_->dims, lib_->out, k, "u", plan_.data() + l.u(k));
+  }
+  std::copy(z.begin() + l.nx, z.end(), plan_.begin() + l.goal());  // the last stage's: its goal rows bind it
+}
+
+void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
+  const int np = problem_.np(), ns = problem_.ns();
+  int size = np + ns;
+  for (const RtiSlot& s : slots_) size += 2 * s.capacity;
+  std::vector<double> values(size, 0.0);
+  std::copy(instance.p().begin(), instance.p().end(), values.begin());
+  int offset = np + ns;
+  const int samples = instance.n_samples();
+  bool placed = samples == 0;
+  for (const RtiSlot& s : slots_) {
+    if (s.group == instance.sample_group() && samples > 0) {
+      if (samples > s.capacity) {
+        throw std::invalid_argument("sqp_rti: " + std::to_string(samples) + " samples of group " +
+                                    problem_.group(s.group).info.name + " exceed its slot of " +
+                                    std::to_string(s.capacity) + " (rti.sample_capacity)");
+      }
+      std::copy(instance.sample_times().begin(), instance.sample_times().end(), values.begin() + offset);
+      std::copy(instance.sample_weights().begin(), instance.sample_weights().end(),
+                values.begin() + offset + s.capacity);
+      placed = true;
+    }
+    offset += 2 * s.capacity;
+  }
+  if (!placed) {
+    throw std::invalid_argument(std::string("sqp_rti: acados's solver has no slot for the samples of group ") +
+                                problem_.group(instance.sample_group()).info.name);
+  }
+  for (int k = 0; k <= layout_.horizon; ++k) {
+    if (k < layout_.horizon) {
+      std::copy(instance.stage_params(k), instance.stage_params(k) + ns, values.begin() + np);
+    } else {
+      std::fill(values.begin() + np, values.begin() + np + ns, 0.0);
+    }
+    if (lib_->update_params(lib_->capsule, k, values.data(), size) != 0) {
+      throw std::runtime_error("sqp_rti: acados's solver takes another number of parameters than " +
+                               std::to_string(size) + ": it was generated for other sample slots");
+    }
+  }
+}
+
+const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vector<double>& x_init,
+                                     double shift_stages) {
+  if (!seeded_) throw std::logic_error("sqp_rti: a real-time iteration needs a plan to start from (seed)");
+  const auto start = Clock::now();
+  if (shift_stages > 0.0) {
+    PrimalDual in, out;
+    in.resize(layout_);
+    in.w = plan_;
+    shift_primal_dual(layout_, in, shift_stages, out);
+    plan_ = out.w;
+    write_plan();
+  }
+  write_parameters(instance);
+  int phase = kPreparation;
+  ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
+  int status = lib_->solve(lib_->capsule);
+  const auto prepared = Clock::now();
+  if (status == kReady || status == kSuccess) {
+    std::vector<double> x0 = x_init;
+    ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, 0, "lbx", x0.data());
+    ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, 0, "ubx", x0.data());
+    phase = kFeedback;
+    ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
+    status = lib_->solve(lib_->capsule);
+  }
+  const auto done = Clock::now();
+  result_.status = status;
+  result_.preparation_us = microseconds(prepared - start);
+  result_.feedback_us = microseconds(done - prepared);
+  ocp_nlp_get(lib_->config, lib_->solver, "qp_status", &result_.qp_status);
+  // acados's statistics: one column per iteration (0 and this one), row 2 the QP's iterations
+  int rows = 0, columns = 0;
+  ocp_nlp_get(lib_->config, lib_->solver, "stat_n", &rows);
+  ocp_nlp_get(lib_->config, lib_->solver, "stat_m", &columns);
+  const int iterations = std::min(columns, 2);
+  std::vector<double> statistics((rows + 1) * std::max(iterations, 1), 0.0);
+  ocp_nlp_get(lib_->config, lib_->solver, "statistics", statistics.data());
+  result_.qp_iterations = rows >= 2 && iterations > 1 ? static_cast<int>(statistics[2 * iterations + 1]) : 0;
+  read_plan();
+  result_.w = plan_;
+  bool finite = true;
+  for (double v : plan_) finite = finite && std::isfinite(v);
+  if (!finite) result_.status = -1;
+  if (!result_.success()) seeded_ = false;  // the next step starts again from a converged plan
+  return result_;
+}
+
+}  // namespace landing

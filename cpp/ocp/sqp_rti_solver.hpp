@@ -1,0 +1,74 @@
+// The real-time backend: acados's SQP real-time iteration on one vehicle's OCP.
+//
+// landing.ocp.acados_ocp gives acados the OCP of definition.py with the goal carried as stage
+// states, the exact Hessian made convex stage by stage (acados's PROJECT), the path rows as HPIPM's
+// general constraints; it generates and compiles acados's solver for the controller's shapes
+// (horizon, sample slots, bounded entries) and names it in the controller's settings
+// (rti.library). This class loads that library and runs one SQP step a control period:
+//   preparation  the plan shifted to the new time, the parameters of every stage written, and
+//                the QP linearised around it (acados rti_phase 1): nothing here waits on the state;
+//   feedback     the measured state pinned as x_0 and the QP solved by HPIPM (rti_phase 2).
+// Its first plan comes from elsewhere (seed, an Ipopt solve): an RTI step is good only near a plan.
+//
+// The stage parameters are [p, s_k, then per sample slot its times and weights]; the slots are the
+// tilt groups the controller may give samples (MpcController::sample_slots), each with room for
+// `capacity` samples; unused room has weight 0.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "nlp_layout.hpp"
+#include "ocp_instance.hpp"
+
+namespace landing {
+
+struct RtiSlot {
+  int group;     // the OCP's sample group
+  int capacity;  // samples it holds
+};
+
+struct RtiResult {
+  int status = 0;          // acados's: 0 a step taken, 4 its QP failed (ACADOS_QP_FAILURE), ...
+  int qp_status = 0;       // HPIPM's: 0 solved, 1 at its iteration limit, ...
+  int qp_iterations = 0;
+  long long preparation_us = 0, feedback_us = 0;  // wall time of each phase
+  std::vector<double> w;   // the new plan, NlpLayout order (the goal from the last stage)
+  bool success() const { return status == 0 && qp_status == 0; }
+};
+
+class SqpRtiSolver {
+ public:
+  // Loads `library` (throws std::runtime_error naming it, or naming what it lacks).
+  SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library, std::vector<RtiSlot> slots);
+  ~SqpRtiSolver();
+  SqpRtiSolver(const SqpRtiSolver&) = delete;
+  SqpRtiSolver& operator=(const SqpRtiSolver&) = delete;
+
+  // The plan the next step starts from (NlpLayout order); until one is given, solve() refuses.
+  void seed(const std::vector<double>& w);
+  bool seeded() const { return seeded_; }
+  void reset() { seeded_ = false; }
+
+  // One real-time iteration for the instance's parameters and x_init, from the plan shifted by
+  // `shift_stages`. Throws std::logic_error before a seed, std::invalid_argument if the
+  // instance's samples do not fit their slot.
+  const RtiResult& solve(const OcpInstance& instance, const std::vector<double>& x_init, double shift_stages);
+  const NlpLayout& layout() const { return layout_; }
+
+ private:
+  struct Library;
+  void write_plan();
+  void write_parameters(const OcpInstance& instance);
+  void read_plan();
+
+  const OcpProblem& problem_;
+  NlpLayout layout_;
+  std::vector<RtiSlot> slots_;
+  Library* lib_ = nullptr;
+  bool seeded_ = false;
+  std::vector<double> plan_;  // NlpLayout order
+  RtiResult result_;
+};
+
+}  // namespace landing
