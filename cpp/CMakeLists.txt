@@ -18,7 +18,9 @@ set(ACADOS_DIR "${CMAKE_BINARY_DIR}/acados/acados/install")
 if(NOT EXISTS "${ACADOS_DIR}/lib/libacados.so")
   message(FATAL_ERROR "acados is not in ${ACADOS_DIR}: run make acados (make build does)")
 endif()
-set(CMAKE_BUILD_RPATH "${LANDING_BLAS_DIR};${CASADI_DIR};${ACADOS_DIR}/lib")
+# acados's before the casadi wheel's: the wheel ships its own libhpipm and libblasfeo (BLASFEO for
+# TARGET_GENERIC), which acados would otherwise load in place of its own (X64_INTEL_HASWELL).
+set(CMAKE_BUILD_RPATH "${LANDING_BLAS_DIR};${ACADOS_DIR}/lib;${CASADI_DIR}")
 
 add_library(landing_acados INTERFACE)
 target_include_directories(landing_acados INTERFACE "${ACADOS_DIR}/include" "${ACADOS_DIR}/include/acados"

@@ -99,6 +99,8 @@ def _rti_schema() -> dict:
         "reg_epsilon": F("-", "sqp_rti: each stage's Hessian block is made positive definite by raising its "
                          "eigenvalues below this to it (acados's PROJECT)", 0, 1e6, lo_open=True),
         "hpipm_mode": S("sqp_rti: HPIPM's preset (acados hpipm_mode)", ("SPEED_ABS", "SPEED", "BALANCE", "ROBUST")),
+        "condense": I("stages", "sqp_rti: HPIPM solves the QP partially condensed into blocks of this many stages "
+                      "(1: the stages as they are)", 1, 400),
         "cost_scale": F("-", "sqp_rti: acados minimises this times the objective, which brings HPIPM's absolute "
                         "tolerances to the objective's size (the solution is the same)", 0, 1e6, lo_open=True),
     }

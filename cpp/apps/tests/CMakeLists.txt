@@ -24,6 +24,8 @@ write_params(usv usv)
 # Ipopt stops after one iteration: every solve fails (Maximum_Iterations_Exceeded).
 write_params(uav_max_iter_1 uav --set uav.ipopt.max_iter=1)
 write_params(usv_max_iter_1 usv --set usv.ipopt.max_iter=1)
+# The real-time iteration (its acados solver generated and built here, into the build tree).
+write_params(uav_rti uav --set uav.solver=sqp_rti)
 # The Calm strategy with the analytic and with the learned wave map.
 write_params(usv_calm_known usv --set usv.strategy=calm --set usv.lambda_s=1e5)
 write_params(usv_calm_learned usv --set usv.strategy=calm --set usv.lambda_s=1e5 --set wave_map=learned)
@@ -70,7 +72,7 @@ add_test(NAME apps_controllers COMMAND apps_test_controllers "${params_dir}/uav.
                                        "${params_dir}/usv_calm_field.params" "${params_dir}/usv_sea_ride.params")
 add_test(NAME apps_failure_policy
          COMMAND apps_test_failure_policy "${params_dir}/uav.params" "${params_dir}/uav_max_iter_1.params"
-                 "${params_dir}/usv_max_iter_1.params")
+                 "${params_dir}/usv_max_iter_1.params" "${params_dir}/uav_rti.params")
 
 add_apps_test(deck_motion_forecast landing_controllers ocp_vehicles)
 add_dependencies(apps_test_deck_motion_forecast apps_test_params)

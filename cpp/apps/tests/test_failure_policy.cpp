@@ -141,4 +141,27 @@ TEST(every_command_is_finite_and_within_the_input_bounds) {
   }
 }
 
-RUN_TESTS_WITH_PARAMS("uav", "uav_max_iter_1", "usv_max_iter_1")
+// solver = sqp_rti: Ipopt's cold solve gives the first plan, real-time iterations follow; a QP
+// that has no solution (from 30 m/s) fails the step, the plan is replayed, and Ipopt starts again.
+TEST(a_real_time_iteration_whose_qp_has_no_solution_is_a_failed_solve) {
+  const UavSettings settings = uav_settings("uav_rti", uav_ocp());
+  CHECK(settings.controller.solver == Solver::sqp_rti);
+  UavController uav(uav_ocp(), settings);
+  const VehicleStep first = uav.step(uav_start());
+  CHECK(first.status.solver == StepSolver::ipopt && first.status.outcome == Outcome::solved);
+  MultirotorState next = uav_start();
+  next.utime = kDtUs / 5;
+  const VehicleStep rti = uav.step(next);
+  CHECK(rti.status.solver == StepSolver::sqp_rti && rti.status.outcome == Outcome::solved);
+  CHECK(rti.status.mode == Mode::Running && rti.status.iterations > 0 && rti.status.preparation_time_us > 0);
+  const std::vector<std::vector<double>> plan = rti.status.predicted_inputs;
+  const VehicleStep failed = uav.step(too_fast(kDtUs / 5 + kDtUs / 2));  // half a stage after the RTI step
+  CHECK(failed.status.solver == StepSolver::sqp_rti && failed.status.outcome == Outcome::failed);
+  CHECK(failed.status.mode == Mode::HoldPrevious && failed.status.failures == 1);
+  for (std::size_t i = 0; i < failed.command.input.size(); ++i) CHECK_NEAR(failed.command.input[i], plan[0][i], 1e-6);
+  MultirotorState again = uav_start();
+  again.utime = kDtUs;
+  CHECK(uav.step(again).status.solver == StepSolver::ipopt);  // the next plan is Ipopt's
+}
+
+RUN_TESTS_WITH_PARAMS("uav", "uav_max_iter_1", "usv_max_iter_1", "uav_rti")

@@ -82,6 +82,7 @@ class AcadosSettings:
     regularize_method: str = "PROJECT"
     hpipm_mode: str = "BALANCE"
     cost_scale: float = 1.0  # acados minimises this times the OCP's objective (HPIPM's tolerances are absolute)
+    condense: int = 1  # stages per block of HPIPM's partially condensed QP (1: none)
     reg_epsilon: float = 1e-4
     globalization: str = "FIXED_STEP"  # or "MERIT_BACKTRACKING"
     exact_hess_dyn: bool = True  # the dynamics' second derivatives in the Hessian (else Gauss-Newton-like)
@@ -182,7 +183,7 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     o.exact_hess_dyn, o.exact_hess_constr = int(settings.exact_hess_dyn), int(settings.exact_hess_constr)
     o.reg_epsilon = settings.reg_epsilon
     o.qp_solver = "PARTIAL_CONDENSING_HPIPM"
-    o.qp_solver_cond_N = horizon
+    o.qp_solver_cond_N = -(-horizon // settings.condense)
     o.qp_solver_tol_stat = o.qp_solver_tol_eq = o.qp_solver_tol_ineq = o.qp_solver_tol_comp = settings.qp_tol
     o.qp_solver_iter_max = settings.qp_max_iter
     o.hpipm_mode = settings.hpipm_mode

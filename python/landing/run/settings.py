@@ -168,7 +168,7 @@ def rti_library(cfg: dict, vehicle: str) -> str:
     rti = cfg[vehicle]["rti"]
     options = acados_ocp.AcadosSettings(qp_tol=rti["qp_tol"], qp_max_iter=rti["qp_max_iter"],
                                         reg_epsilon=rti["reg_epsilon"], hpipm_mode=rti["hpipm_mode"],
-                                        cost_scale=rti["cost_scale"])
+                                        cost_scale=rti["cost_scale"], condense=rti["condense"])
     slots = acados_ocp.sample_slots(d, cfg["wave_map"], cfg["wave_model"], cfg["learning"]["model"],
                                     sample_capacity(cfg, vehicle))
     return str(acados_ocp.generate_solver(d, cfg[vehicle]["horizon_steps"], slots, bounds, options)[2])
