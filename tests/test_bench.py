@@ -29,6 +29,10 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     assert done.returncode == 0, done.stdout + done.stderr
     assert "ratio nlpsol baseline / uav_mpc" in done.stdout and "ratio FATROP reference / uav_mpc" in done.stdout
     results = json.loads((tmp_path / "bench.json").read_text())
+    rti = results["sqp_rti"]["cooperative, N = 20"]["controllers"]
+    for vehicle in ("uav", "usv"):  # after Ipopt's first plan, real-time iterations
+        assert rti[vehicle]["rti"]["steps"] > 0 and rti[vehicle]["rti"]["ipopt_solves"] >= 1
+    assert "solver = sqp_rti" in done.stdout
     entry = results["horizons"]["20"]
     assert entry["sim_time_s"] == pytest.approx(2.0) and entry["outcome"] == "no_touchdown"  # --set reached the run
     for vehicle in ("uav", "usv"):
@@ -121,7 +125,13 @@ def test_the_targets_are_met_or_missed_by_the_metrics_and_not_run_where_nothing_
                "budget": {bench.budget_label("calm", 2): _run(1.5, 4.5, 3.5)},
                "learned_map": _run(2.5, 5.0, 3.0), "command": "landing bench", "realtime": {
                    "command": "landing run --scenario calm --realtime --controller-cpus 0",
-                   "controllers": {"uav": {"deadline_misses": 0}, "usv": {"deadline_misses": 2}}}}
+                   "controllers": {"uav": {"deadline_misses": 0}, "usv": {"deadline_misses": 2}}},
+               "sqp_rti": {"calm, N = 20": {"scenario": "calm", "horizon_steps": 20, "controllers": {
+                   "uav": {"rti": {"feedback_ms": {"median": 0.25}, "total_ms": {"p99": 1.2, "max": 2.0}},
+                           "peak_rss_mb": 30.0},
+                   "usv": {"rti": {"total_ms": {"p99": 0.9, "max": 1.5}}, "peak_rss_mb": 30.0}}}},
+               "realtime_rti": {"command": "landing run --scenario calm --realtime --controller-cpus 0 --set ...",
+                                "controllers": {"uav": {"deadline_misses": 0}, "usv": {"deadline_misses": 0}}}}
     verdicts = {(row["target"], row["scenario"]): row["met"] for row in bench.targets(results)}
     assert verdicts == {
         ("uav_mpc p99 at N = 20 <= 2 ms", "calm"): True, ("uav_mpc p99 at N = 20 <= 2 ms", "cooperative"): True,
@@ -135,9 +145,20 @@ def test_the_targets_are_met_or_missed_by_the_metrics_and_not_run_where_nothing_
         ("usv_mpc peak resident memory <= 40 MB", "every lockstep run"): False,
         ("uav_mpc deadline misses <= 0 periods", "calm, real time, controllers on core 0"): True,
         ("usv_mpc deadline misses <= 0 periods", "calm, real time, controllers on core 0"): False,
+        ("uav_mpc sqp_rti feedback median at N = 20 <= 0.3 ms", "calm"): True,
+        ("uav_mpc sqp_rti total p99 at N = 20 <= 1 ms", "calm"): False,
+        ("uav_mpc sqp_rti total max at N = 20 <= 3 ms", "calm"): True,
+        ("usv_mpc sqp_rti total p99 at N = 20 <= 1 ms", "calm"): True,
+        ("uav_mpc sqp_rti total p99 at N = 100 <= 4 ms", "calm"): None,  # no sqp_rti run at N = 100
+        ("uav_mpc deadline misses <= 0 periods", "calm, real time, controllers on core 0, sqp_rti at 4x the control "
+                                                 "rates"): True,
+        ("usv_mpc deadline misses <= 0 periods", "calm, real time, controllers on core 0, sqp_rti at 4x the control "
+                                                 "rates"): True,
     }
     table = "\n".join(bench.target_table(results))
     assert "| uav_mpc p99 at N = 100 <= 10 ms | cooperative | not run | - |" in table
     assert "| usv_mpc deadline misses <= 0 periods | calm, real time, controllers on core 0 | 2 | **missed** |" in table
-    failed = bench.targets({**results, "realtime": {"command": "landing run", "failure": "exit status 1: boom"}})
+    failed = bench.targets({**results, "realtime_rti": {"command": "landing run", "failure": "exit status 1: boom"}})
     assert [(r["shown"], r["met"]) for r in failed[-2:]] == [("run failed: exit status 1: boom", False)] * 2
+    unrun = bench.targets({**results, "realtime_rti": None})
+    assert [(r["shown"], r["met"]) for r in unrun[-2:]] == [("not run (--no-realtime)", None)] * 2

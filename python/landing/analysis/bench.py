@@ -78,6 +78,7 @@ import numpy as np
 
 from landing import config, paths, provenance
 from landing.bus import logs
+from landing.bus.messages import controller_status_t
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import build_nlp, build_stagewise_nlp
 from landing.run import launch, plots
@@ -106,7 +107,23 @@ def speed_metrics(status: logs.Series, period_s: float) -> dict:
         "over_period": int((ms > period_s * 1000.0).sum()),
         "period_ms": period_s * 1000.0,
         "peak_rss_mb": peak / 1024.0,
+        **rti_metrics(status, solving),
     }
+
+
+def rti_metrics(status: logs.Series, solving: np.ndarray) -> dict:
+    """With solver = sqp_rti, its real-time iterations apart: preparation, feedback, their sum, HPIPM's iterations."""
+    rti = solving & (status["solver"] == controller_status_t.SOLVER_SQP_RTI)
+    if not rti.any():
+        return {}
+    total = status["solve_time_us"][rti] / 1000.0
+    preparation = status["preparation_time_us"][rti] / 1000.0
+    qp = status["iterations"][rti]
+    return {"rti": {"steps": int(rti.sum()), "ipopt_solves": int((solving & ~rti).sum()),
+                    "preparation_ms": percentiles(preparation, SPEED_PERCENTILES),
+                    "feedback_ms": percentiles(total - preparation, SPEED_PERCENTILES),
+                    "total_ms": percentiles(total, SPEED_PERCENTILES),
+                    "qp_iterations": {"median": float(np.median(qp)), "max": int(qp.max())}}}
 
 
 @dataclass
@@ -265,9 +282,19 @@ REALTIME_SCENARIO = "calm"  # the target's real-time run
 PINNED_CPUS = "0"  # both controllers on one core, as on an onboard computer
 
 
+SQP_RTI = [f"{v}.solver=sqp_rti" for v in VEHICLES]
+RTI_RATE_FACTOR = 4  # the pinned real-time run of sqp_rti: both controllers at four times their rates
+
+
+def _rti_realtime_overrides(scenario: str) -> list[str]:
+    cfg = config.load(scenario)
+    return [*SQP_RTI, *(f"{v}.control_rate={RTI_RATE_FACTOR * cfg[v]['control_rate']:g}" for v in VEHICLES)]
+
+
 def _pinned_realtime_run(run_dir: Path, overrides: list[str]) -> dict:
     """`landing run --realtime` of Calm with both controllers pinned to one core; its periods, or why it failed."""
-    entry = {"command": f"landing run --scenario {REALTIME_SCENARIO} --realtime --controller-cpus {PINNED_CPUS}",
+    shown = "".join(f" --set {o}" for o in overrides if o in SQP_RTI or "control_rate" in o)
+    entry = {"command": f"landing run --scenario {REALTIME_SCENARIO} --realtime --controller-cpus {PINNED_CPUS}{shown}",
              "run": str(run_dir)}
     print(f"landing bench: {entry['command']}", file=sys.stderr)
     try:
@@ -318,7 +345,15 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
         **_bench_run(s, [*_overrides(n, False), *limit], out / f"{Path(s).stem}_N{n}_budget{budget}", [],
                      f"N = {n}, {budget} iterations a warm solve"), "horizon_steps": n}
         for s in (scenarios if budget else [])}
+    # sqp_rti: the first scenario's horizons, the other scenarios at the first
+    rti = {f"{scenario}, N = {h}": (scenario, h) for h in horizons} | {f"{s}, N = {n}": (s, n) for s in scenarios[1:]}
+    results["sqp_rti"] = {label: {**_bench_run(s, [*_overrides(h, False), *SQP_RTI], out / f"{Path(s).stem}_N{h}_rti",
+                                               [], f"N = {h}, solver = sqp_rti"), "scenario": s, "horizon_steps": h}
+                          for label, (s, h) in rti.items()}
     results["realtime"] = _pinned_realtime_run(out / "realtime_pinned", list(overrides)) if realtime else None
+    results["realtime_rti"] = (_pinned_realtime_run(out / "realtime_pinned_rti",
+                                                    [*overrides, *_rti_realtime_overrides(REALTIME_SCENARIO)])
+                               if realtime else None)
     return results
 
 
@@ -330,6 +365,14 @@ SPEED_TARGETS = (
     ("uav_mpc p99", "uav", 100, "p99", 10.0),
 )
 RSS_TARGET_MB = 40.0
+# (what, vehicle, horizon steps, phase, metric, limit in ms): sqp_rti, lockstep, the first scenario
+RTI_TARGETS = (
+    ("uav_mpc sqp_rti feedback median", "uav", 20, "feedback_ms", "median", 0.3),
+    ("uav_mpc sqp_rti total p99", "uav", 20, "total_ms", "p99", 1.0),
+    ("uav_mpc sqp_rti total max", "uav", 20, "total_ms", "max", 3.0),
+    ("usv_mpc sqp_rti total p99", "usv", 20, "total_ms", "p99", 1.0),
+    ("uav_mpc sqp_rti total p99", "uav", 100, "total_ms", "p99", 4.0),
+)
 
 
 def _lockstep_runs(results: dict) -> dict[tuple[str, int], dict]:
@@ -356,23 +399,29 @@ def targets(results: dict) -> list[dict]:
                     else None, limit, "ms")
             for what, v, n, metric, limit in SPEED_TARGETS
             for s in [*results["scenarios"], *(b for b in budgets if (b, n) in runs)]]
-    lockstep = [*runs.values(), results["mumps"], results["learned_map"]]
+    lockstep = [*runs.values(), results["mumps"], results["learned_map"], *results.get("sqp_rti", {}).values()]
     for v in VEHICLES:
         peak = max(e["controllers"][v]["peak_rss_mb"] for e in lockstep)
         rows.append(_target(f"{v}_mpc peak resident memory", "every lockstep run", peak, RSS_TARGET_MB, "MB"))
-    realtime = results["realtime"]
-    missing = "not run (--no-realtime)" if realtime is None else f"run failed: {realtime.get('failure')}"
-    for v in VEHICLES:
-        misses = realtime["controllers"][v]["deadline_misses"] if realtime and "controllers" in realtime else None
-        rows.append(_target(f"{v}_mpc deadline misses", f"{REALTIME_SCENARIO}, real time, controllers on core 0", misses, 0,
-                            "periods", missing, failed=bool(realtime and "failure" in realtime)))
+    rti = {(e["scenario"], e["horizon_steps"]): e for e in results.get("sqp_rti", {}).values()}
+    for what, v, n, phase, metric, limit in RTI_TARGETS:
+        entry = rti.get((results["scenario"], n))
+        measured = entry["controllers"][v].get("rti", {}).get(phase, {}).get(metric) if entry else None
+        rows.append(_target(f"{what} at N = {n}", results["scenario"], measured, limit, "ms"))
+    for key, what in (("realtime", ""), ("realtime_rti", f", sqp_rti at {RTI_RATE_FACTOR}x the control rates")):
+        realtime = results.get(key)
+        missing = "not run (--no-realtime)" if realtime is None else f"run failed: {realtime.get('failure')}"
+        for v in VEHICLES:
+            misses = realtime["controllers"][v]["deadline_misses"] if realtime and "controllers" in realtime else None
+            rows.append(_target(f"{v}_mpc deadline misses", f"{REALTIME_SCENARIO}, real time, controllers on core 0{what}",
+                                misses, 0, "periods", missing, failed=bool(realtime and "failure" in realtime)))
     return rows
 
 
 def target_table(results: dict) -> list[str]:
     """The targets table: target, where it was measured, measured value, met / missed."""
-    realtime = results["realtime"]
-    lines = ["Speed targets, lockstep" + (f", and `{realtime['command']}`" if realtime else "") + ":", "",
+    commands = [r["command"] for r in (results["realtime"], results.get("realtime_rti")) if r]
+    lines = ["Speed targets, lockstep" + "".join(f", and `{c}`" for c in commands) + ":", "",
              "| target | run | measured | |", "|---|---|---|---|"]
     for row in targets(results):
         verdict = {True: "met", False: "**missed**", None: "-"}[row["met"]]
@@ -450,7 +499,44 @@ def tables(results: dict) -> str:
     for label, entry in results["budget"].items():
         lines += _run_table(f"{label} a warm solve (`realtime.max_iterations`), N = {entry['horizon_steps']}",
                             entry, None)
+    if results.get("sqp_rti"):
+        lines += rti_table(results)
     return "\n".join(lines)
+
+
+def _ipopt_run(results: dict, scenario: str, n: int) -> dict | None:
+    """The ordinary (Ipopt) lockstep run of `scenario` at N = n."""
+    return _lockstep_runs(results).get((scenario, n))
+
+
+def rti_table(results: dict) -> list[str]:
+    """solver = sqp_rti: per run and controller its phases, their sum, HPIPM's iterations, and the ratios
+    of Ipopt's warm solves (the run of the same scenario and N) and of the FATROP reference (the first
+    horizon's replay of the recorded problems) to its total."""
+    lines = ["solver = sqp_rti (acados's SQP real-time iteration; its first plan, and the plan after a failed "
+             "step, from one cold Ipopt solve, counted under Ipopt solves):", "",
+             "| run | controller | RTI steps (Ipopt solves) | preparation median/p99 ms | feedback median/p99 ms | "
+             "total median/p99/max ms | QP iterations median/max | Ipopt / sqp_rti median, p99 | "
+             "FATROP / sqp_rti median, p99 |", "|---|---|---|---|---|---|---|---|---|"]
+    first = str(results["mumps"]["horizon_steps"])
+    for label, entry in results["sqp_rti"].items():
+        ipopt = _ipopt_run(results, entry["scenario"], entry["horizon_steps"])
+        for v, c in entry["controllers"].items():
+            r = c.get("rti")
+            if not r:
+                lines.append(f"| {label} | {v}_mpc | 0 ({c['solves']}) | - | - | - | - | - | - |")
+                continue
+            p, f, t = r["preparation_ms"], r["feedback_ms"], r["total_ms"]
+            w = ipopt["controllers"][v]["warm_ms"] if ipopt else None
+            fatrop = (results["horizons"][first]["controllers"][v].get("fatrop", {})
+                      if entry["scenario"] == results["scenario"] and str(entry["horizon_steps"]) == first else {})
+            fw = fatrop.get("warm_ms") if fatrop.get("solves") else None
+            ratio = (lambda x: f"{x['median'] / t['median']:.1f}x, {x['p99'] / t['p99']:.1f}x" if x else "-")
+            lines.append(f"| {label} | {v}_mpc | {r['steps']} ({r['ipopt_solves']}) | {_cell(p['median'], '{:.3f}')}/"
+                         f"{_cell(p['p99'], '{:.3f}')} | {_cell(f['median'], '{:.3f}')}/{_cell(f['p99'], '{:.3f}')} | "
+                         f"{_cell(t['median'], '{:.3f}')}/{_cell(t['p99'], '{:.3f}')}/{_cell(t['max'], '{:.3f}')} | "
+                         f"{r['qp_iterations']['median']:.0f}/{r['qp_iterations']['max']} | {ratio(w)} | {ratio(fw)} |")
+    return [*lines, ""]
 
 
 def horizon_plot(results: dict, path: Path) -> None:
