@@ -30,8 +30,8 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     assert "ratio nlpsol baseline / uav_mpc" in done.stdout and "ratio FATROP reference / uav_mpc" in done.stdout
     results = json.loads((tmp_path / "bench.json").read_text())
     rti = results["sqp_rti"]["cooperative, N = 20"]["controllers"]
-    for vehicle in ("uav", "usv"):  # after Ipopt's first plan, real-time iterations
-        assert rti[vehicle]["rti"]["steps"] > 0 and rti[vehicle]["rti"]["ipopt_solves"] >= 1
+    for vehicle in ("uav", "usv"):  # real-time iterations from the first period
+        assert rti[vehicle]["rti"]["steps"] > 0
     assert "solver = sqp_rti" in done.stdout
     entry = results["horizons"]["20"]
     assert entry["sim_time_s"] == pytest.approx(2.0) and entry["outcome"] == "no_touchdown"  # --set reached the run

@@ -1,7 +1,7 @@
 """solver = sqp_rti through the real processes: Calm, both controllers on acados's real-time iteration.
 
-Ipopt's cold solve gives each controller its first plan; every later period takes one SQP step
-(docs/speed.md). The run lands within the limits and reaches consensus when Ipopt's Calm does."""
+Each period takes one SQP step, the first from the cold guess (docs/speed.md). The run lands
+within the limits and reaches consensus when Ipopt's Calm does."""
 from __future__ import annotations
 
 import numpy as np
@@ -34,14 +34,13 @@ def test_it_reaches_consensus_when_ipopts_calm_does(runs):
     assert abs(rti["touchdown"]["v_rel_z"] - ipopt["touchdown"]["v_rel_z"]) <= 0.1
 
 
-def test_after_its_first_plan_every_period_is_one_solved_real_time_iteration(runs):
+def test_every_period_is_one_solved_real_time_iteration(runs):
     log = runs["rti"][1]
     for vehicle in ("UAV", "USV"):
         status = log[f"{vehicle}_STATUS"]
         running = status["mode"] == controller_status_t.MODE_RUNNING
         solver, outcome = status["solver"][running], status["outcome"][running]
-        assert solver[0] == controller_status_t.SOLVER_IPOPT
-        assert np.all(solver[1:] == controller_status_t.SOLVER_SQP_RTI), vehicle
+        assert np.all(solver == controller_status_t.SOLVER_SQP_RTI), vehicle
         assert np.all(outcome == controller_status_t.OUTCOME_SOLVED), vehicle
         rti = status["solver"] == controller_status_t.SOLVER_SQP_RTI
         preparation, total = status["preparation_time_us"][rti], status["solve_time_us"][rti]

@@ -112,6 +112,10 @@ std::vector<RtiSlot> MpcController::sample_slots() const {
 }
 
 const SolveResult& MpcController::solve(const std::vector<double>& x_init, double shift, Status& s) {
+  if (rti_ && !rti_->seeded() && !rti_started_) {  // the first iterations start from the cold guess
+    rti_->seed(solver_.cold_point(x_init));
+    rti_started_ = true;
+  }
   if (!rti_ || !rti_->seeded()) {
     const SolveResult& r = solver_.solve(x_init, shift);
     if (rti_ && r.success()) rti_->seed(r.w);

@@ -152,6 +152,7 @@ class MpcController {
   std::optional<std::vector<double>> failsafe_reference_;  // set while the failsafe flies
   OcpSolver solver_;
   std::optional<SqpRtiSolver> rti_;  // solver = sqp_rti
+  bool rti_started_ = false;  // the real-time iterations have begun (from the cold guess)
   SolveResult rti_result_;
   Goal peer_;
   bool peer_received_ = false;

@@ -114,6 +114,12 @@ void OcpSolver::set_cold_start_point() {
   for (int k = 0; k < l.horizon; ++k) std::copy(cold_input_.begin(), cold_input_.end(), w.begin() + l.u(k));
 }
 
+std::vector<double> OcpSolver::cold_point(const std::vector<double>& x_init) {
+  prepare(x_init);
+  set_cold_start_point();
+  return nlp_->start().w;
+}
+
 void OcpSolver::use_options(bool warm) {
   if (warm == options_warm_) return;
   *app_->Options() = warm ? warm_options_ : cold_options_;

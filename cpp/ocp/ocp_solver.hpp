@@ -102,6 +102,8 @@ class OcpSolver {
   void set_cold_start(const std::vector<double>& input, const std::vector<double>& goal);
   // The next solve is cold.
   void reset() { has_warm_start_ = false; }
+  // The cold start's primal point for x_init (NlpLayout order), what a cold solve starts from.
+  std::vector<double> cold_point(const std::vector<double>& x_init);
 
   // With block_ldl: also factorise every KKT system with MUMPS and compare the inertias
   // (counts()); without it, a no-op.

@@ -141,14 +141,14 @@ TEST(every_command_is_finite_and_within_the_input_bounds) {
   }
 }
 
-// solver = sqp_rti: Ipopt's cold solve gives the first plan, real-time iterations follow; a QP
-// that has no solution (from 30 m/s) fails the step, the plan is replayed, and Ipopt starts again.
+// solver = sqp_rti: the real-time iterations start from the cold guess; a QP that has no solution
+// (from 30 m/s) fails the step, the plan is replayed, and Ipopt's cold solve gives the next plan.
 TEST(a_real_time_iteration_whose_qp_has_no_solution_is_a_failed_solve) {
   const UavSettings settings = uav_settings("uav_rti", uav_ocp());
   CHECK(settings.controller.solver == Solver::sqp_rti);
   UavController uav(uav_ocp(), settings);
   const VehicleStep first = uav.step(uav_start());
-  CHECK(first.status.solver == StepSolver::ipopt && first.status.outcome == Outcome::solved);
+  CHECK(first.status.solver == StepSolver::sqp_rti && first.status.outcome == Outcome::solved);
   MultirotorState next = uav_start();
   next.utime = kDtUs / 5;
   const VehicleStep rti = uav.step(next);

@@ -287,20 +287,24 @@ RTI_RATE_FACTOR = 4  # the pinned real-time run of sqp_rti: both controllers at 
 
 
 def _rti_realtime_overrides(scenario: str) -> list[str]:
+    """sqp_rti at RTI_RATE_FACTOR times the control rates, the plant's step dividing the shorter period."""
     cfg = config.load(scenario)
-    return [*SQP_RTI, *(f"{v}.control_rate={RTI_RATE_FACTOR * cfg[v]['control_rate']:g}" for v in VEHICLES)]
+    tick = 1.0 / (RTI_RATE_FACTOR * cfg["uav"]["control_rate"])
+    step = tick / np.ceil(tick / cfg["sim"]["step"] - 1e-9)
+    return [*SQP_RTI, *(f"{v}.control_rate={RTI_RATE_FACTOR * cfg[v]['control_rate']:g}" for v in VEHICLES),
+            f"sim.step={step:.9g}"]
 
 
 def _pinned_realtime_run(run_dir: Path, overrides: list[str]) -> dict:
     """`landing run --realtime` of Calm with both controllers pinned to one core; its periods, or why it failed."""
-    shown = "".join(f" --set {o}" for o in overrides if o in SQP_RTI or "control_rate" in o)
+    shown = "".join(f" --set {o}" for o in overrides if o in SQP_RTI or "control_rate" in o or "sim.step" in o)
     entry = {"command": f"landing run --scenario {REALTIME_SCENARIO} --realtime --controller-cpus {PINNED_CPUS}{shown}",
              "run": str(run_dir)}
     print(f"landing bench: {entry['command']}", file=sys.stderr)
     try:
         s, _, _ = launch.run(REALTIME_SCENARIO, overrides, run_dir, realtime=True, controller_cpus=PINNED_CPUS,
                              figures=False)
-    except launch.LaunchError as exc:  # e.g. no taskset here
+    except (launch.LaunchError, config.ConfigError) as exc:  # e.g. no taskset here
         return {**entry, "failure": str(exc)}
     return {**entry, "outcome": s["outcome"],
             "controllers": {v: {k: s["controllers"][v][k] for k in PERIODS} for v in VEHICLES}}
@@ -513,8 +517,8 @@ def rti_table(results: dict) -> list[str]:
     """solver = sqp_rti: per run and controller its phases, their sum, HPIPM's iterations, and the ratios
     of Ipopt's warm solves (the run of the same scenario and N) and of the FATROP reference (the first
     horizon's replay of the recorded problems) to its total."""
-    lines = ["solver = sqp_rti (acados's SQP real-time iteration; its first plan, and the plan after a failed "
-             "step, from one cold Ipopt solve, counted under Ipopt solves):", "",
+    lines = ["solver = sqp_rti (acados's SQP real-time iteration, the first from the cold guess; the plan after a "
+             "failed step from one cold Ipopt solve, counted under Ipopt solves):", "",
              "| run | controller | RTI steps (Ipopt solves) | preparation median/p99 ms | feedback median/p99 ms | "
              "total median/p99/max ms | QP iterations median/max | Ipopt / sqp_rti median, p99 | "
              "FATROP / sqp_rti median, p99 |", "|---|---|---|---|---|---|---|---|---|"]
