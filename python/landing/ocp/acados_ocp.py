@@ -20,9 +20,12 @@ regularisation changes only the step.
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import dataclasses
+import fcntl
 import hashlib
+import io
 import json
 import os
 import sys
@@ -220,20 +223,29 @@ def generate_solver(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, 
     code = folder / "c_generated_code"
     library = code / f"libacados_ocp_solver_{name}.so"
     ocp.code_export_directory = str(code)
+    folder.mkdir(parents=True, exist_ok=True)
+    # runs started together (a campaign's workers, the tests' processes) may want the same solver
+    with open(folder.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not library.is_file():
+            _build(ocp, folder, code)
     if not library.is_file():
-        from acados_template import AcadosOcpSolver
+        raise RuntimeError(f"acados's solver did not build in {code}: run make -C {code} shared_lib to see why")
+    return ocp, folder, library
 
-        folder.mkdir(parents=True, exist_ok=True)
-        cwd = os.getcwd()
-        try:  # acados_template builds in the folder it is run from
-            os.chdir(folder)
+
+def _build(ocp, folder: Path, code: Path) -> None:
+    """acados_template's code generation and build of `ocp` into `code`, its messages kept quiet."""
+    from acados_template import AcadosOcpSolver
+
+    cwd = os.getcwd()
+    try:  # acados_template builds in the folder it is run from, and prints as it goes
+        os.chdir(folder)
+        with contextlib.redirect_stdout(io.StringIO()):
             AcadosOcpSolver.generate(ocp, json_file=str(folder / "ocp.json"))
             AcadosOcpSolver.build(str(code), with_cython=False, verbose=False)
-        finally:
-            os.chdir(cwd)
-        if not library.is_file():
-            raise RuntimeError(f"acados's solver did not build in {code}: run make -C {code} shared_lib to see why")
-    return ocp, folder, library
+    finally:
+        os.chdir(cwd)
 
 
 @dataclass
