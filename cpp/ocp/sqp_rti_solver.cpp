@@ -32,6 +32,7 @@ struct SqpRtiSolver::Library {
   int (*free_solver)(void*) = nullptr;
   int (*free_capsule)(void*) = nullptr;
   int (*update_params)(void*, int, double*, int) = nullptr;
+  int (*update_params_sparse)(void*, int, int*, double*, int) = nullptr;
   int (*solve)(void*) = nullptr;
   ocp_nlp_config* config = nullptr;
   ocp_nlp_dims* dims = nullptr;
@@ -65,6 +66,8 @@ SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::st
     l.free_solver = l.symbol<int (*)(void*)>(library, prefix + "free");
     l.free_capsule = l.symbol<int (*)(void*)>(library, prefix + "free_capsule");
     l.update_params = l.symbol<int (*)(void*, int, double*, int)>(library, prefix + "update_params");
+    l.update_params_sparse =
+        l.symbol<int (*)(void*, int, int*, double*, int)>(library, prefix + "update_params_sparse");
     l.solve = l.symbol<int (*)(void*)>(library, prefix + "solve");
     std::vector<double> steps(horizon, 1.0);  // one unit a stage: acados's cost scaling is 1 (acados_ocp.py)
     if (create(l.capsule, horizon, steps.data()) != 0) {
@@ -149,15 +152,37 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
     throw std::invalid_argument(std::string("sqp_rti: acados's solver has no slot for the samples of group ") +
                                 problem_.group(instance.sample_group()).info.name);
   }
+  // Each stage's functions keep their own copy of the parameters: only what changed is sent (most
+  // of p, the wave map's blocks above all, stays as it was from one period to the next).
+  const bool first = written_.empty();
+  if (first) written_.assign(layout_.horizon + 1, {});
   for (int k = 0; k <= layout_.horizon; ++k) {
     if (k < layout_.horizon) {
       std::copy(instance.stage_params(k), instance.stage_params(k) + ns, values.begin() + np);
     } else {
       std::fill(values.begin() + np, values.begin() + np + ns, 0.0);
     }
-    if (lib_->update_params(lib_->capsule, k, values.data(), size) != 0) {
-      throw std::runtime_error("sqp_rti: acados's solver takes another number of parameters than " +
-                               std::to_string(size) + ": it was generated for other sample slots");
+    std::vector<double>& written = written_[k];
+    if (first || written.size() != values.size()) {
+      if (lib_->update_params(lib_->capsule, k, values.data(), size) != 0) {
+        throw std::runtime_error("sqp_rti: acados's solver takes another number of parameters than " +
+                                 std::to_string(size) + ": it was generated for other sample slots");
+      }
+      written = values;
+      continue;
+    }
+    changed_index_.clear();
+    changed_value_.clear();
+    for (int i = 0; i < size; ++i) {
+      if (values[i] != written[i]) {
+        changed_index_.push_back(i);
+        changed_value_.push_back(values[i]);
+        written[i] = values[i];
+      }
+    }
+    if (!changed_index_.empty()) {
+      lib_->update_params_sparse(lib_->capsule, k, changed_index_.data(), changed_value_.data(),
+                                 static_cast<int>(changed_index_.size()));
     }
   }
 }

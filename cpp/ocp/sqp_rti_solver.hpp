@@ -68,6 +68,9 @@ class SqpRtiSolver {
   Library* lib_ = nullptr;
   bool seeded_ = false;
   std::vector<double> plan_;  // NlpLayout order
+  std::vector<std::vector<double>> written_;  // the parameters each stage's functions hold
+  std::vector<int> changed_index_;
+  std::vector<double> changed_value_;
   RtiResult result_;
 };
 
