@@ -32,7 +32,10 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     rti = results["sqp_rti"]["cooperative, N = 20"]["controllers"]
     for vehicle in ("uav", "usv"):  # real-time iterations from the first period
         assert rti[vehicle]["rti"]["steps"] > 0
-    assert "solver = sqp_rti" in done.stdout
+        # every problem an iteration stepped on, solved again to convergence by nlpsol
+        assert rti[vehicle]["baseline"]["solves"] == rti[vehicle]["solves"]
+        assert rti[vehicle]["baseline"]["u0_difference"]["max"] >= 0
+    assert "solver = sqp_rti" in done.stdout and "Where one real-time iteration got" in done.stdout
     entry = results["horizons"]["20"]
     assert entry["sim_time_s"] == pytest.approx(2.0) and entry["outcome"] == "no_touchdown"  # --set reached the run
     for vehicle in ("uav", "usv"):

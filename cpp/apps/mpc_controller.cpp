@@ -116,7 +116,8 @@ const SolveResult& MpcController::solve(const std::vector<double>& x_init, doubl
     rti_->seed(solver_.cold_point(x_init));
     rti_started_ = true;
   }
-  if (!rti_ || !rti_->seeded()) {
+  rti_step_ = rti_ && rti_->seeded();
+  if (!rti_step_) {
     const SolveResult& r = solver_.solve(x_init, shift);
     if (rti_ && r.success()) rti_->seed(r.w);
     s.solver = StepSolver::ipopt;
@@ -307,6 +308,14 @@ Problem MpcController::record_problem(int64_t utime, const std::vector<double>& 
   p.sample_weights = instance.sample_weights();
   p.sample_group = solver_.problem().group(instance.sample_group()).info.name;
   solver_.w_bounds(p.w_lower, p.w_upper);
+  if (rti_step_) {  // the plan the real-time iteration started from, without multipliers
+    p.warm = false;
+    p.w_start = rti_->start();
+    p.z_lower_start.assign(start.z_lower.size(), 0.0);
+    p.z_upper_start.assign(start.z_upper.size(), 0.0);
+    p.lambda_start.assign(start.lambda.size(), 0.0);
+    return p;
+  }
   p.warm = solver_.started_warm();
   p.w_start = start.w;
   p.z_lower_start = start.z_lower;

@@ -153,6 +153,7 @@ class MpcController {
   OcpSolver solver_;
   std::optional<SqpRtiSolver> rti_;  // solver = sqp_rti
   bool rti_started_ = false;  // the real-time iterations have begun (from the cold guess)
+  bool rti_step_ = false;     // this step's solve is a real-time iteration
   SolveResult rti_result_;
   Goal peer_;
   bool peer_received_ = false;

@@ -199,6 +199,7 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
     plan_ = out.w;
     write_plan();
   }
+  start_ = plan_;
   write_parameters(instance);
   int phase = kPreparation;
   ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);

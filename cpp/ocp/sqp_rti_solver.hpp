@@ -55,6 +55,8 @@ class SqpRtiSolver {
   // instance's samples do not fit their slot.
   const RtiResult& solve(const OcpInstance& instance, const std::vector<double>& x_init, double shift_stages);
   const NlpLayout& layout() const { return layout_; }
+  // The plan the last step started from (shifted), NlpLayout order.
+  const std::vector<double>& start() const { return start_; }
 
  private:
   struct Library;
@@ -68,6 +70,7 @@ class SqpRtiSolver {
   Library* lib_ = nullptr;
   bool seeded_ = false;
   std::vector<double> plan_;  // NlpLayout order
+  std::vector<double> start_;
   std::vector<std::vector<double>> written_;  // the parameters each stage's functions hold
   std::vector<int> changed_index_;
   std::vector<double> changed_value_;

@@ -349,11 +349,16 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
         **_bench_run(s, [*_overrides(n, False), *limit], out / f"{Path(s).stem}_N{n}_budget{budget}", [],
                      f"N = {n}, {budget} iterations a warm solve"), "horizon_steps": n}
         for s in (scenarios if budget else [])}
-    # sqp_rti: the first scenario's horizons, the other scenarios at the first
+    # sqp_rti: the first scenario's horizons, the other scenarios at the first; at the first horizon
+    # nlpsol solves every problem an iteration stepped on to convergence, as the reference of where it got
     rti = {f"{scenario}, N = {h}": (scenario, h) for h in horizons} | {f"{s}, N = {n}": (s, n) for s in scenarios[1:]}
-    results["sqp_rti"] = {label: {**_bench_run(s, [*_overrides(h, False), *SQP_RTI], out / f"{Path(s).stem}_N{h}_rti",
-                                               [], f"N = {h}, solver = sqp_rti"), "scenario": s, "horizon_steps": h}
-                          for label, (s, h) in rti.items()}
+    converged = [r for r in replays if r == "baseline"]
+    results["sqp_rti"] = {}
+    for label, (s, h) in rti.items():
+        compared = converged if (s, h) == (scenario, n) else []
+        results["sqp_rti"][label] = {
+            **_bench_run(s, [*_overrides(h, bool(compared)), *SQP_RTI], out / f"{Path(s).stem}_N{h}_rti", compared,
+                         f"N = {h}, solver = sqp_rti"), "scenario": s, "horizon_steps": h}
     results["realtime"] = _pinned_realtime_run(out / "realtime_pinned", list(overrides)) if realtime else None
     results["realtime_rti"] = (_pinned_realtime_run(out / "realtime_pinned_rti",
                                                     [*overrides, *_rti_realtime_overrides(REALTIME_SCENARIO)])
@@ -522,6 +527,7 @@ def rti_table(results: dict) -> list[str]:
              "| run | controller | RTI steps (Ipopt solves) | preparation median/p99 ms | feedback median/p99 ms | "
              "total median/p99/max ms | QP iterations median/max | Ipopt / sqp_rti median, p99 | "
              "FATROP / sqp_rti median, p99 |", "|---|---|---|---|---|---|---|---|---|"]
+    differences = []
     first = str(results["mumps"]["horizon_steps"])
     for label, entry in results["sqp_rti"].items():
         ipopt = _ipopt_run(results, entry["scenario"], entry["horizon_steps"])
@@ -540,6 +546,21 @@ def rti_table(results: dict) -> list[str]:
                          f"{_cell(p['p99'], '{:.3f}')} | {_cell(f['median'], '{:.3f}')}/{_cell(f['p99'], '{:.3f}')} | "
                          f"{_cell(t['median'], '{:.3f}')}/{_cell(t['p99'], '{:.3f}')}/{_cell(t['max'], '{:.3f}')} | "
                          f"{r['qp_iterations']['median']:.0f}/{r['qp_iterations']['max']} | {ratio(w)} | {ratio(fw)} |")
+            b = c.get("baseline", {})
+            if b.get("solves"):
+                du, dj = b["u0_difference"] or {}, b["objective_difference"] or {}
+                differences.append(
+                    f"| {label} | {v}_mpc | {b['solves']} ({b['failures']} failed) | {_cell(du.get('median'), '{:.1e}')} | "
+                    f"{_cell(du.get('max'), '{:.1e}')} | {_cell(dj.get('median'), '{:.1e}')} | "
+                    f"{_cell(dj.get('min'), '{:.1e}')} .. {_cell(dj.get('max'), '{:.1e}')} |")
+    if differences:
+        lines += ["", "Where one real-time iteration got against a converged solve of the same problem: every problem "
+                  "an iteration stepped on (its state, parameters and starting plan), solved again by nlpsol Ipopt "
+                  "from that plan to the scenario's tol; the difference of the iteration's first input and, "
+                  "relative, of its objective ((converged - iteration) / max(1, |iteration|): below 0 where the "
+                  "iteration's plan costs more):", "",
+                  "| run | controller | problems (nlpsol failed) | abs u_0 difference median | max | "
+                  "objective difference median | min .. max |", "|---|---|---|---|---|---|---|", *differences]
     return [*lines, ""]
 
 
