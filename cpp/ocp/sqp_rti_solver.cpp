@@ -153,7 +153,9 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
                                 problem_.group(instance.sample_group()).info.name);
   }
   // Each stage's functions keep their own copy of the parameters: only what changed is sent (most
-  // of p, the wave map's blocks above all, stays as it was from one period to the next).
+  // of p, the wave map's blocks above all, stays as it was from one period to the next). A library
+  // generated for other slots ends the process at the first write, printing both counts (acados's
+  // update_params): the slots here and landing.ocp.acados_ocp.sample_slots must agree.
   const bool first = written_.empty();
   if (first) written_.assign(layout_.horizon + 1, {});
   for (int k = 0; k <= layout_.horizon; ++k) {
@@ -163,11 +165,8 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
       std::fill(values.begin() + np, values.begin() + np + ns, 0.0);
     }
     std::vector<double>& written = written_[k];
-    if (first || written.size() != values.size()) {
-      if (lib_->update_params(lib_->capsule, k, values.data(), size) != 0) {
-        throw std::runtime_error("sqp_rti: acados's solver takes another number of parameters than " +
-                                 std::to_string(size) + ": it was generated for other sample slots");
-      }
+    if (first) {
+      lib_->update_params(lib_->capsule, k, values.data(), size);
       written = values;
       continue;
     }
