@@ -97,17 +97,9 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
 }
 
 std::vector<RtiSlot> MpcController::sample_slots() const {
-  const OcpProblem& problem = solver_.problem();
-  const std::string map = to_string(settings_.wave_map), model = to_string(settings_.wave_model);
-  const std::string learning = to_string(settings_.learning_model);
   std::vector<RtiSlot> slots;
-  for (int which = LANDING_OCP_FIRST_SAMPLE; which < problem.n_groups(); ++which) {
-    for (const landing_ocp_tilt_group& g : landing_ocp_tilt_groups) {
-      if (problem.group(which).info.name != std::string(g.name) || map != g.wave_map) continue;
-      if ((g.learning && learning != g.learning) || (g.wave_model && model != g.wave_model)) continue;
-      slots.push_back({which, g.period_mean ? 1 : settings_.rti.sample_capacity});
-    }
-  }
+  if (tilt_at_times_ >= 0) slots.push_back({tilt_at_times_, settings_.rti.sample_capacity});
+  if (tilt_period_mean_ >= 0) slots.push_back({tilt_period_mean_, 1});
   return slots;
 }
 

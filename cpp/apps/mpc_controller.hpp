@@ -134,8 +134,8 @@ class MpcController {
   // The solve of this step: Ipopt's, or with solver = sqp_rti one real-time iteration from the
   // plan (Ipopt's cold solve gives the first, and the next after a failed iteration).
   const SolveResult& solve(const std::vector<double>& x_init, double shift, Status& status);
-  // The tilt groups this controller may give samples, each with its room in acados's parameters
-  // (landing.ocp.acados_ocp.sample_slots says the same).
+  // The tilt groups this controller gives samples (tilt_group), each with its room in acados's
+  // parameters (landing.ocp.acados_ocp.sample_slots says the same).
   std::vector<RtiSlot> sample_slots() const;
   void fill_prediction(const SolveResult& r, Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);

@@ -102,12 +102,23 @@ class SampleSlot:
     capacity: int
 
 
+def tilt_groups(d: OcpDefinition, wave_map: str, wave_model: str, learning: str) -> list:
+    """The tilt groups a controller with these scenario choices gives samples, as
+    MpcController::tilt_group picks them: at the sample times, then for a period's mean, each the
+    map's group of its learning model on this wave model if it has one, else on any."""
+    chosen = []
+    for period_mean in (False, True):
+        matching = [g for g, _ in d.tilt if g.wave_map == wave_map and g.period_mean == period_mean
+                    and g.learning in (None, learning) and g.wave_model in (None, wave_model)]
+        own = [g for g in matching if g.wave_model == wave_model]
+        chosen += (own or matching)[:1]
+    return chosen
+
+
 def sample_slots(d: OcpDefinition, wave_map: str, wave_model: str, learning: str, capacity: int) -> tuple:
-    """The slots of every tilt group a controller with these scenario choices may give samples
-    (MpcController::tilt_group picks among them): the map's groups of its learning model, on any
-    wave model or on this one; a period mean takes one sample, the others `capacity`."""
-    return tuple(SampleSlot(g.name, 1 if g.period_mean else capacity) for g, _ in d.tilt
-                 if g.wave_map == wave_map and g.learning in (None, learning) and g.wave_model in (None, wave_model))
+    """A slot for each of those groups: a period mean takes one sample, the other `capacity`."""
+    return tuple(SampleSlot(g.name, 1 if g.period_mean else capacity)
+                 for g in tilt_groups(d, wave_map, wave_model, learning))
 
 
 def stage_parameters(d: OcpDefinition, slots: tuple, p: np.ndarray, s: np.ndarray, group: str, times,

@@ -148,10 +148,16 @@ def common(vehicle: str) -> tuple[Setting, ...]:
 
 
 def sample_capacity(cfg: dict, vehicle: str) -> int:
-    """The most tilt samples a controller gives one group: a sample per stage (Ride the Wave, the
-    multirotor's J_M^tilt), or the USV's N_W + 1 over a period (Calm, without a period-mean group)."""
+    """The most tilt samples a controller gives its group at the sample times: a sample per stage
+    (Ride the Wave, the multirotor's J_M^tilt), or the USV's N_W + 1 over a period (Calm, where the
+    map has no period-mean group)."""
+    from landing.ocp import acados_ocp
+
     horizon = cfg[vehicle]["horizon_steps"]
-    return max(horizon, cfg["usv"]["calm_samples"] + 1) if vehicle == "usv" else horizon
+    groups = acados_ocp.tilt_groups(get_definition(vehicle), cfg["wave_map"], cfg["wave_model"],
+                                    cfg["learning"]["model"])
+    mean_sampled = vehicle == "usv" and not any(g.period_mean for g in groups)
+    return max(horizon, cfg["usv"]["calm_samples"] + 1) if mean_sampled else horizon
 
 
 def rti_library(cfg: dict, vehicle: str) -> str:
