@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -98,8 +99,14 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
 
 std::vector<RtiSlot> MpcController::sample_slots() const {
   std::vector<RtiSlot> slots;
-  if (tilt_at_times_ >= 0) slots.push_back({tilt_at_times_, settings_.rti.sample_capacity});
-  if (tilt_period_mean_ >= 0) slots.push_back({tilt_period_mean_, 1});
+  std::istringstream text(settings_.rti.slots);
+  std::string slot;
+  while (text >> slot) {
+    if (slot == "none") continue;
+    const std::size_t colon = slot.rfind(':');
+    if (colon == std::string::npos) throw std::invalid_argument("rti.slots: '" + slot + "' is not group:samples");
+    slots.push_back({solver_.problem().group_index(slot.substr(0, colon)), std::stoi(slot.substr(colon + 1))});
+  }
   return slots;
 }
 
@@ -113,7 +120,6 @@ const SolveResult& MpcController::solve(const std::vector<double>& x_init, doubl
     const SolveResult& r = solver_.solve(x_init, shift);
     if (rti_ && r.success()) rti_->seed(r.w);
     s.solver = StepSolver::ipopt;
-    s.outcome = r.success() ? Outcome::solved : r.capped() ? Outcome::capped : Outcome::failed;
     s.return_status = static_cast<int32_t>(r.status);
     s.preparation_time_us = 0;
     return r;
@@ -129,7 +135,6 @@ const SolveResult& MpcController::solve(const std::vector<double>& x_init, doubl
   rti_result_.solve_time_us = step.preparation_us + step.feedback_us;
   rti_result_.eval_time_us = 0;
   s.solver = StepSolver::sqp_rti;
-  s.outcome = rti_result_.success() ? Outcome::solved : Outcome::failed;
   s.return_status = step.status;
   s.preparation_time_us = static_cast<int32_t>(step.preparation_us);
   return rti_result_;
@@ -350,6 +355,7 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   s.peak_rss_kb = peak_rss_kb_;
   if (settings_.record_problems) out.problem = record_problem(utime, x_init);
   s.iterations = r.iterations;
+  s.outcome = r.success() ? Outcome::solved : r.capped() ? Outcome::capped : Outcome::failed;
   s.capped = r.capped();
   s.constraint_violation = r.constraint_violation;
   const LinearSolverCounts linear = solver_.linear_solver_counts();

@@ -132,10 +132,10 @@ class MpcController {
   }
   std::vector<double> held_input(int64_t utime, const std::vector<double>& x_init);
   // The solve of this step: Ipopt's, or with solver = sqp_rti one real-time iteration from the
-  // plan (Ipopt's cold solve gives the first, and the next after a failed iteration).
+  // plan (the first from the cold guess; after a failed iteration, Ipopt's cold solve gives the
+  // next plan). Sets the status's solver, return_status and preparation time.
   const SolveResult& solve(const std::vector<double>& x_init, double shift, Status& status);
-  // The tilt groups this controller gives samples (tilt_group), each with its room in acados's
-  // parameters (landing.ocp.acados_ocp.sample_slots says the same).
+  // acados's sample slots as the settings name them (rti.slots: group:samples ...).
   std::vector<RtiSlot> sample_slots() const;
   void fill_prediction(const SolveResult& r, Status& status) const;
   Problem record_problem(int64_t utime, const std::vector<double>& x_init);

@@ -10,8 +10,6 @@ extern "C" {
 #include "acados_c/ocp_nlp_interface.h"
 }
 
-#include "primal_dual.hpp"
-
 namespace landing {
 namespace {
 
@@ -19,9 +17,7 @@ using Clock = std::chrono::steady_clock;
 
 long long microseconds(Clock::duration d) { return std::chrono::duration_cast<std::chrono::microseconds>(d).count(); }
 
-constexpr int kPreparation = 1, kFeedback = 2;  // acados's rti_phase
-// What a preparation returns: ACADOS_READY on the first, ACADOS_SUCCESS on later ones.
-constexpr int kSuccess = 0, kReady = 5;
+constexpr int kPreparation = 1, kFeedback = 2;  // acados's rti_phase (ocp_nlp_sqp_rti.h)
 
 }  // namespace
 
@@ -51,13 +47,9 @@ struct SqpRtiSolver::Library {
 
 SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library,
                            std::vector<RtiSlot> slots)
-    : problem_(problem), layout_(problem, horizon), slots_(std::move(slots)), lib_(new Library) {
+    : problem_(problem), layout_(problem, horizon), slots_(std::move(slots)), lib_(std::make_unique<Library>()) {
   lib_->handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib_->handle) {
-    const std::string why = dlerror();
-    delete lib_;
-    throw std::runtime_error("cannot load acados's solver " + library + ": " + why);
-  }
+  if (!lib_->handle) throw std::runtime_error("cannot load acados's solver " + library + ": " + dlerror());
   try {
     const std::string prefix = std::string("landing_") + problem.descriptor().vehicle + "_acados_";
     Library& l = *lib_;
@@ -69,9 +61,10 @@ SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::st
     l.update_params_sparse =
         l.symbol<int (*)(void*, int, int*, double*, int)>(library, prefix + "update_params_sparse");
     l.solve = l.symbol<int (*)(void*)>(library, prefix + "solve");
-    std::vector<double> steps(horizon, 1.0);  // one unit a stage: acados's cost scaling is 1 (acados_ocp.py)
-    if (create(l.capsule, horizon, steps.data()) != 0) {
-      throw std::runtime_error("acados's solver " + library + " did not initialise for N = " + std::to_string(horizon));
+    // the time steps it was generated with (acados_ocp.py: one unit a stage, so that acados's cost
+    // scaling is 1); a library of another horizon refuses
+    if (create(l.capsule, horizon, nullptr) != 0) {
+      throw std::runtime_error("acados's solver " + library + " was not generated for N = " + std::to_string(horizon));
     }
     l.config = l.symbol<ocp_nlp_config* (*)(void*)>(library, prefix + "get_nlp_config")(l.capsule);
     l.dims = l.symbol<ocp_nlp_dims* (*)(void*)>(library, prefix + "get_nlp_dims")(l.capsule);
@@ -82,17 +75,17 @@ SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::st
   } catch (...) {
     if (lib_->capsule && lib_->free_capsule) lib_->free_capsule(lib_->capsule);
     dlclose(lib_->handle);
-    delete lib_;
     throw;
   }
   plan_.assign(layout_.n_w(), 0.0);
+  shift_in_.resize(layout_);
+  stage_.resize(layout_.nx + layout_.ngoal);
 }
 
 SqpRtiSolver::~SqpRtiSolver() {
   lib_->free_solver(lib_->capsule);
   lib_->free_capsule(lib_->capsule);
   dlclose(lib_->handle);
-  delete lib_;
 }
 
 void SqpRtiSolver::seed(const std::vector<double>& w) {
@@ -105,7 +98,7 @@ void SqpRtiSolver::seed(const std::vector<double>& w) {
 // acados's stage k holds [x_k, goal] and u_k; every stage takes the one goal of the plan.
 void SqpRtiSolver::write_plan() {
   const NlpLayout& l = layout_;
-  std::vector<double> z(l.nx + l.ngoal);
+  std::vector<double>& z = stage_;
   std::copy(plan_.begin() + l.goal(), plan_.begin() + l.goal() + l.ngoal, z.begin() + l.nx);
   for (int k = 0; k <= l.horizon; ++k) {
     std::copy(plan_.begin() + l.x(k), plan_.begin() + l.x(k) + l.nx, z.begin());
@@ -116,7 +109,7 @@ void SqpRtiSolver::write_plan() {
 
 void SqpRtiSolver::read_plan() {
   const NlpLayout& l = layout_;
-  std::vector<double> z(l.nx + l.ngoal);
+  std::vector<double>& z = stage_;
   for (int k = 0; k <= l.horizon; ++k) {
     ocp_nlp_out_get(lib_->config, lib_->dims, lib_->out, k, "x", z.data());
     std::copy(z.begin(), z.begin() + l.nx, plan_.begin() + l.x(k));
@@ -129,7 +122,8 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
   const int np = problem_.np(), ns = problem_.ns();
   int size = np + ns;
   for (const RtiSlot& s : slots_) size += 2 * s.capacity;
-  std::vector<double> values(size, 0.0);
+  std::vector<double>& values = values_;
+  values.assign(size, 0.0);
   std::copy(instance.p().begin(), instance.p().end(), values.begin());
   int offset = np + ns;
   const int samples = instance.n_samples();
@@ -139,7 +133,7 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
       if (samples > s.capacity) {
         throw std::invalid_argument("sqp_rti: " + std::to_string(samples) + " samples of group " +
                                     problem_.group(s.group).info.name + " exceed its slot of " +
-                                    std::to_string(s.capacity) + " (rti.sample_capacity)");
+                                    std::to_string(s.capacity) + " (rti.slots)");
       }
       std::copy(instance.sample_times().begin(), instance.sample_times().end(), values.begin() + offset);
       std::copy(instance.sample_weights().begin(), instance.sample_weights().end(),
@@ -190,12 +184,10 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
                                      double shift_stages) {
   if (!seeded_) throw std::logic_error("sqp_rti: a real-time iteration needs a plan to start from (seed)");
   const auto start = Clock::now();
-  if (shift_stages > 0.0) {
-    PrimalDual in, out;
-    in.resize(layout_);
-    in.w = plan_;
-    shift_primal_dual(layout_, in, shift_stages, out);
-    plan_ = out.w;
+  if (shift_stages > 0.0) {  // the plan alone: acados keeps its multipliers
+    shift_in_.w = plan_;
+    shift_primal_dual(layout_, shift_in_, shift_stages, shift_out_);
+    plan_ = shift_out_.w;
     write_plan();
   }
   start_ = plan_;
@@ -204,7 +196,7 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
   ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
   int status = lib_->solve(lib_->capsule);
   const auto prepared = Clock::now();
-  if (status == kReady || status == kSuccess) {
+  if (status == ACADOS_READY || status == ACADOS_SUCCESS) {  // the first preparation is READY, later ones SUCCESS
     std::vector<double> x0 = x_init;
     ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, 0, "lbx", x0.data());
     ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, 0, "ubx", x0.data());
@@ -222,9 +214,9 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
   ocp_nlp_get(lib_->config, lib_->solver, "stat_n", &rows);
   ocp_nlp_get(lib_->config, lib_->solver, "stat_m", &columns);
   const int iterations = std::min(columns, 2);
-  std::vector<double> statistics((rows + 1) * std::max(iterations, 1), 0.0);
-  ocp_nlp_get(lib_->config, lib_->solver, "statistics", statistics.data());
-  result_.qp_iterations = rows >= 2 && iterations > 1 ? static_cast<int>(statistics[2 * iterations + 1]) : 0;
+  statistics_.assign((rows + 1) * std::max(iterations, 1), 0.0);
+  ocp_nlp_get(lib_->config, lib_->solver, "statistics", statistics_.data());
+  result_.qp_iterations = rows >= 2 && iterations > 1 ? static_cast<int>(statistics_[2 * iterations + 1]) : 0;
   read_plan();
   result_.w = plan_;
   bool finite = true;

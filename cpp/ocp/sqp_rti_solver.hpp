@@ -4,22 +4,25 @@
 // states, the exact Hessian made convex stage by stage (acados's PROJECT), the path rows as HPIPM's
 // general constraints; it generates and compiles acados's solver for the controller's shapes
 // (horizon, sample slots, bounded entries) and names it in the controller's settings
-// (rti.library). This class loads that library and runs one SQP step a control period:
-//   preparation  the plan shifted to the new time, the parameters of every stage written, and
+// (rti.library). This class loads that library, at the horizon it was generated for, and runs one
+// SQP step a control period:
+//   preparation  the plan shifted to the new time, the stage parameters that changed written, and
 //                the QP linearised around it (acados rti_phase 1): nothing here waits on the state;
 //   feedback     the measured state pinned as x_0 and the QP solved by HPIPM (rti_phase 2).
-// Its first plan comes from elsewhere (seed, an Ipopt solve): an RTI step is good only near a plan.
+// Its first plan comes from elsewhere (seed: the cold guess, or an Ipopt solve).
 //
 // The stage parameters are [p, s_k, then per sample slot its times and weights]; the slots are the
-// tilt groups the controller may give samples (MpcController::sample_slots), each with room for
-// `capacity` samples; unused room has weight 0.
+// tilt groups the controller gives samples, each with room for `capacity` samples, as the library
+// was generated for them (rti.slots, landing.run.settings.rti_slots); unused room has weight 0.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "nlp_layout.hpp"
 #include "ocp_instance.hpp"
+#include "primal_dual.hpp"
 
 namespace landing {
 
@@ -67,10 +70,14 @@ class SqpRtiSolver {
   const OcpProblem& problem_;
   NlpLayout layout_;
   std::vector<RtiSlot> slots_;
-  Library* lib_ = nullptr;
+  std::unique_ptr<Library> lib_;
   bool seeded_ = false;
   std::vector<double> plan_;  // NlpLayout order
   std::vector<double> start_;
+  PrimalDual shift_in_, shift_out_;  // the shift's buffers (its multipliers stay zero)
+  std::vector<double> stage_;        // one stage's [x, goal], to and from acados
+  std::vector<double> values_;       // one stage's parameters, as written this step
+  std::vector<double> statistics_;   // acados's table of the last step
   std::vector<std::vector<double>> written_;  // the parameters each stage's functions hold
   std::vector<int> changed_index_;
   std::vector<double> changed_value_;

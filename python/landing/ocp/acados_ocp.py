@@ -82,15 +82,10 @@ class AcadosSettings:
     tol: float = 1e-8  # SQP stationarity, equality, inequality and complementarity tolerance
     qp_tol: float = 1e-10
     qp_max_iter: int = 100
-    regularize_method: str = "PROJECT"
     hpipm_mode: str = "BALANCE"
     cost_scale: float = 1.0  # acados minimises this times the OCP's objective (HPIPM's tolerances are absolute)
     condense: int = 1  # stages per block of HPIPM's partially condensed QP (1: none)
     reg_epsilon: float = 1e-4
-    globalization: str = "FIXED_STEP"  # or "MERIT_BACKTRACKING"
-    exact_hess_dyn: bool = True  # the dynamics' second derivatives in the Hessian (else Gauss-Newton-like)
-    exact_hess_constr: bool = True  # the path rows' second derivatives
-    print_level: int = 0
 
 
 @dataclass(frozen=True)
@@ -115,10 +110,9 @@ def tilt_groups(d: OcpDefinition, wave_map: str, wave_model: str, learning: str)
     return chosen
 
 
-def sample_slots(d: OcpDefinition, wave_map: str, wave_model: str, learning: str, capacity: int) -> tuple:
+def sample_slots(groups: list, capacity: int) -> tuple:
     """A slot for each of those groups: a period mean takes one sample, the other `capacity`."""
-    return tuple(SampleSlot(g.name, 1 if g.period_mean else capacity)
-                 for g in tilt_groups(d, wave_map, wave_model, learning))
+    return tuple(SampleSlot(g.name, 1 if g.period_mean else capacity) for g in groups)
 
 
 def stage_parameters(d: OcpDefinition, slots: tuple, p: np.ndarray, s: np.ndarray, group: str, times,
@@ -193,8 +187,7 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     o.tf = float(horizon)  # one unit per stage: acados's cost scaling is 1
     o.integrator_type = "DISCRETE"
     o.hessian_approx = "EXACT"
-    o.regularize_method = settings.regularize_method
-    o.exact_hess_dyn, o.exact_hess_constr = int(settings.exact_hess_dyn), int(settings.exact_hess_constr)
+    o.regularize_method = "PROJECT"  # the module docstring's rule
     o.reg_epsilon = settings.reg_epsilon
     o.qp_solver = "PARTIAL_CONDENSING_HPIPM"
     o.qp_solver_cond_N = -(-horizon // settings.condense)
@@ -204,8 +197,6 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     o.nlp_solver_type = settings.nlp_solver_type
     o.nlp_solver_max_iter = settings.max_iter
     o.tol = settings.tol
-    o.globalization = settings.globalization
-    o.print_level = settings.print_level
     return ocp
 
 

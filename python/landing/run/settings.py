@@ -140,24 +140,27 @@ def common(vehicle: str) -> tuple[Setting, ...]:
                 size="ngoal"),
         derived("ipopt", "options", "-", f"{vehicle}.ipopt", lambda cfg: cfg[vehicle]["ipopt"]),
         scenario("solver", f"{vehicle}.solver", enum="Solver"),
-        derived("rti.sample_capacity", "integer", "samples", f"{vehicle}.horizon_steps, usv.calm_samples",
-                lambda cfg: sample_capacity(cfg, vehicle), lo=1),
+        derived("rti.slots", "text", "group:samples", "wave_map, wave_model, learning.model, "
+                f"{vehicle}.horizon_steps, usv.calm_samples",
+                lambda cfg: " ".join(f"{s.group}:{s.capacity}" for s in rti_slots(cfg, vehicle)) or "none"),
         derived("rti.library", "text", "-", f"{vehicle}.solver, {vehicle}.rti and the OCP's shapes",
                 lambda cfg: rti_library(cfg, vehicle)),
     )
 
 
-def sample_capacity(cfg: dict, vehicle: str) -> int:
-    """The most tilt samples a controller gives its group at the sample times: a sample per stage
-    (Ride the Wave, the multirotor's J_M^tilt), or the USV's N_W + 1 over a period (Calm, where the
-    map has no period-mean group)."""
+def rti_slots(cfg: dict, vehicle: str) -> tuple:
+    """The sample slots of acados's parameters: the tilt groups the controller gives samples, the
+    one at the sample times with room for a sample per stage (Ride the Wave, the multirotor's
+    J_M^tilt) or for the USV's N_W + 1 over a period (Calm, where the map has no period-mean group),
+    the period mean's for one."""
     from landing.ocp import acados_ocp
 
     horizon = cfg[vehicle]["horizon_steps"]
-    groups = acados_ocp.tilt_groups(get_definition(vehicle), cfg["wave_map"], cfg["wave_model"],
-                                    cfg["learning"]["model"])
+    d = get_definition(vehicle)
+    groups = acados_ocp.tilt_groups(d, cfg["wave_map"], cfg["wave_model"], cfg["learning"]["model"])
     mean_sampled = vehicle == "usv" and not any(g.period_mean for g in groups)
-    return max(horizon, cfg["usv"]["calm_samples"] + 1) if mean_sampled else horizon
+    capacity = max(horizon, cfg["usv"]["calm_samples"] + 1) if mean_sampled else horizon
+    return acados_ocp.sample_slots(groups, capacity)
 
 
 def rti_library(cfg: dict, vehicle: str) -> str:
@@ -175,9 +178,8 @@ def rti_library(cfg: dict, vehicle: str) -> str:
     options = acados_ocp.AcadosSettings(qp_tol=rti["qp_tol"], qp_max_iter=rti["qp_max_iter"],
                                         reg_epsilon=rti["reg_epsilon"], hpipm_mode=rti["hpipm_mode"],
                                         cost_scale=rti["cost_scale"], condense=rti["condense"])
-    slots = acados_ocp.sample_slots(d, cfg["wave_map"], cfg["wave_model"], cfg["learning"]["model"],
-                                    sample_capacity(cfg, vehicle))
-    return str(acados_ocp.generate_solver(d, cfg[vehicle]["horizon_steps"], slots, bounds, options)[2])
+    return str(acados_ocp.generate_solver(d, cfg[vehicle]["horizon_steps"], rti_slots(cfg, vehicle), bounds,
+                                          options)[2])
 
 
 def field_commit_tilt(cfg: dict) -> float:
