@@ -213,33 +213,33 @@ def model_name(vehicle: str) -> str:
     return f"landing_{vehicle}"
 
 
-def generate_solver(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, settings: AcadosSettings):
+def generate_solver(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, settings: AcadosSettings
+                    ) -> tuple[Path, Path]:
     """acados's solver of these shapes, generated and compiled into the build tree once (a later
-    call with the same shapes finds it): (the AcadosOcp, its folder, the solver library)."""
+    call with the same shapes finds it, and builds no model): (its folder, the solver library)."""
     name = model_name(d.name)
-    ocp = acados_ocp(d, horizon, slots, bounds, settings, name)
     key = {"vehicle": d.name, "horizon": horizon, "slots": [dataclasses.astuple(slot) for slot in slots],
            "bounded": {b: [list(map(bool, np.isfinite(side))) for side in v] for b, v in sorted(bounds.items())},
            "settings": dataclasses.asdict(settings)}
     folder = _solver_directory(name, key)
     code = folder / "c_generated_code"
     library = code / f"libacados_ocp_solver_{name}.so"
-    ocp.code_export_directory = str(code)
     folder.mkdir(parents=True, exist_ok=True)
     # runs started together (a campaign's workers, the tests' processes) may want the same solver
     with open(folder.with_suffix(".lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not library.is_file():
-            _build(ocp, folder, code)
+            _build(acados_ocp(d, horizon, slots, bounds, settings, name), folder, code)
     if not library.is_file():
         raise RuntimeError(f"acados's solver did not build in {code}: run make -C {code} shared_lib to see why")
-    return ocp, folder, library
+    return folder, library
 
 
 def _build(ocp, folder: Path, code: Path) -> None:
     """acados_template's code generation and build of `ocp` into `code`, its messages kept quiet."""
     from acados_template import AcadosOcpSolver
 
+    ocp.code_export_directory = str(code)
     cwd = os.getcwd()
     try:  # acados_template builds in the folder it is run from, and prints as it goes
         os.chdir(folder)
@@ -277,7 +277,9 @@ class AcadosReference:
         self.definition = d = get_definition(instance.vehicle)
         self.horizon = instance.horizon
         self.slots = (SampleSlot(instance.sample_group, len(instance.samples)),)
-        ocp, folder, _ = generate_solver(d, instance.horizon, self.slots, instance.bounds, settings)
+        folder, _ = generate_solver(d, instance.horizon, self.slots, instance.bounds, settings)
+        ocp = acados_ocp(d, instance.horizon, self.slots, instance.bounds, settings, model_name(d.name))
+        ocp.code_export_directory = str(folder / "c_generated_code")
         cwd = os.getcwd()
         try:
             os.chdir(folder)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,7 @@ from typing import Any, Callable
 
 from landing import config
 from landing.models import otter, sea, wave
-from landing.ocp import get_definition
+from landing.ocp import get_definition as _build_definition
 
 INF = math.inf
 
@@ -40,6 +41,7 @@ CPP_TYPES = {
     "params": "StaticParams",
     "options": "IpoptOptions",
 }
+get_definition = functools.cache(_build_definition)  # building a definition is slow, and many rows read it
 OCP_SIZES = ("nx", "nu", "ngoal")  # sizes a row may take from the OCP descriptor
 
 
@@ -179,7 +181,7 @@ def rti_library(cfg: dict, vehicle: str) -> str:
                                         reg_epsilon=rti["reg_epsilon"], hpipm_mode=rti["hpipm_mode"],
                                         cost_scale=rti["cost_scale"], condense=rti["condense"])
     return str(acados_ocp.generate_solver(d, cfg[vehicle]["horizon_steps"], rti_slots(cfg, vehicle), bounds,
-                                          options)[2])
+                                          options)[1])
 
 
 def field_commit_tilt(cfg: dict) -> float:
