@@ -40,9 +40,8 @@ from landing.ocp.definition import OcpDefinition
 
 # HPIPM, as this acados passes it, has no one-sided rows: h >= 0 is 0 <= h <= ROW_UPPER, and a
 # bound is clipped to +-BOUND. A side much larger leaves the QP a slack whose complementarity
-# never meets its tolerance (at 1e9, acados's own infinity, every QP of the multirotor stopped at
-# its iteration limit); these are beyond any value the rows (m, m/s) and the coordinates (m,
-# landing.config.AREA) take.
+# never meets its tolerance (acados's own infinity, 1e9, is such a side); these are beyond any
+# value the rows (m, m/s) and the coordinates (m, landing.config.AREA) take.
 ROW_UPPER = 1e3
 BOUND = 1e4
 _LIBRARIES = ("libblasfeo.so", "libhpipm.so", "libqpOASES_e.so", "libacados.so")  # dependencies first
