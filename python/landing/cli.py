@@ -10,6 +10,7 @@ import sys
 SUBCOMMANDS = {
     "run": ("landing.run.launch", "run one scenario: logger, both controllers and the simulator"),
     "plot": ("landing.run.plots", "redraw a run's figures from its log"),
+    "export": ("landing.viz.export", "write a run's log as an MCAP file for Foxglove (3-D scene, plots, events)"),
     "experiments": ("landing.analysis.experiments", "rerun the paper's studies (Figs. 2-6) and tabulate them"),
     "campaign": ("landing.campaign.cli", "many seeded runs over a grid of overrides on Dask: success rates with intervals"),
     "bench": ("landing.analysis.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),

@@ -29,6 +29,7 @@ from landing import config, paths
 from landing.ocp import VEHICLES
 from landing.run import controller_params, summary
 from landing.bus import logs
+from landing.viz import live
 
 T = TypeVar("T")
 
@@ -222,14 +223,16 @@ def cpu_list(text: str) -> set[int]:
 
 def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         restarts: int = 0, controller_cpus: str | None = None,
-        controller_env: dict[str, str] | None = None, figures: bool = True) -> tuple[dict, Path, logs.RunLog]:
+        controller_env: dict[str, str] | None = None, figures: bool = True,
+        foxglove: tuple[str, int] | None = None) -> tuple[dict, Path, logs.RunLog]:
     """Run a scenario end to end; returns (summary, run folder, its log as read). Raises LaunchError.
 
     A controller that exits is restarted up to `restarts` times (its vehicle flies
     the simulator's failsafe meanwhile); any other exit ends the run. `controller_cpus`
     (a CPU list) pins both controllers to those CPUs, as on an onboard computer's cores;
     `controller_env` adds to their environment (the bench preloads a library with it).
-    Without `figures` the run folder holds no PNGs (`landing plot` draws them from the log)."""
+    Without `figures` the run folder holds no PNGs (`landing plot` draws them from the log).
+    `foxglove` (host, port) serves the run live to Foxglove meanwhile (landing.viz.live)."""
     pinned = ["taskset", "-c", ",".join(map(str, sorted(cpu_list(controller_cpus))))] if controller_cpus else []
     cfg = config.load(scenario, overrides)
     if realtime:
@@ -247,6 +250,11 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
         (out_dir / f"{vehicle}.params").write_text(text)
     url = lcm_url(free_port())
     (out_dir / "lcm_url").write_text(url + "\n")
+    try:
+        viewer = live.start(out_dir / "scenario.json", url, *foxglove, out_dir / "foxglove.log",
+                            _die_with_parent) if foxglove else None
+    except live.LiveViewError as exc:
+        raise LaunchError(str(exc)) from None
     children = Children(out_dir)
     failure = None
     restarted: dict[str, int] = {}
@@ -284,6 +292,8 @@ def run(scenario: str, overrides: list[str], out: Path | None, realtime: bool,
     finally:
         time.sleep(0.2)  # let the logger receive the last messages
         children.stop_all(["simulator", "uav_mpc", "usv_mpc", LOGGER])
+        if viewer:
+            live.stop(viewer)
         for s, handler in previous.items():
             signal.signal(s, handler)
     run_log = logs.read(out_dir / "log.lcm")
@@ -316,6 +326,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--controller-cpus", metavar="CPUS",
                         help="pin both controllers to these CPUs (taskset's list: 0, 0,2, 0-3), e.g. one core as "
                              "on an onboard computer; the simulator and logger stay free")
+    parser.add_argument("--foxglove", nargs="?", type=int, const=live.DEFAULT_PORT, metavar="PORT",
+                        help=f"serve the run live to Foxglove's WebSocket client while it goes on, on "
+                             f"ws://HOST:PORT (port {live.DEFAULT_PORT} if none given; docs/visualising.md)")
+    parser.add_argument("--foxglove-host", default=live.DEFAULT_HOST, metavar="HOST",
+                        help=f"the address --foxglove binds (default {live.DEFAULT_HOST}: this machine only; "
+                             "any other serves the run, unencrypted and to anyone, on that network)")
 
 
 def guarded(command: str, work: Callable[[], T]) -> tuple[T | None, int]:
@@ -338,7 +354,8 @@ def main(args: argparse.Namespace) -> int:
         if args.restarts < 0:
             raise LaunchError("--restarts must be 0 or more")
         return run(args.scenario, overrides, args.out, args.realtime, args.restarts, args.controller_cpus,
-                   figures=not args.no_figures)
+                   figures=not args.no_figures,
+                   foxglove=(args.foxglove_host, args.foxglove) if args.foxglove is not None else None)
 
     done, status = guarded("run", start)
     if done is None:
