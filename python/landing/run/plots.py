@@ -8,6 +8,7 @@ wave_map.png: with a learned wave map only, the map along y = 0 at three times (
 the true f_W when the run's scenario.json is beside the log);
 deck_track.png: with the camera only, uav_mpc's tracked pad with its ±2 sigma band against the
 true pad (the hull's position and deck height), each coordinate, and when images were detected.
+With --animate, animation.gif instead: the run's side view moving (landing.run.animate).
 """
 from __future__ import annotations
 
@@ -183,7 +184,23 @@ def plot_run(run: logs.RunLog, out_dir: Path) -> list[Path]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("source", type=Path, metavar="DIR_OR_LOG", help="a run folder or its log.lcm")
-    parser.add_argument("--out", type=Path, help="folder for the PNGs (default: beside the log)")
+    parser.add_argument("--out", type=Path, help="folder for the PNGs or the GIF (default: beside the log)")
+    parser.add_argument("--animate", action="store_true",
+                        help="write animation.gif, the run's side view moving, instead of the PNGs")
+    parser.add_argument("--fps", type=_positive, default=10.0,
+                        help="--animate: frames per second of the GIF (1/s, default 10; GIF delays are whole "
+                             "hundredths of a second)")
+    parser.add_argument("--speed", type=_positive, default=1.0,
+                        help="--animate: simulated seconds per second of the GIF (s/s, default 1: real time)")
+    parser.add_argument("--window", type=_positive, metavar="SECONDS",
+                        help="--animate: only the last SECONDS of simulated time (s, default: the whole run)")
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, not {text}")
+    return value
 
 
 def main(args: argparse.Namespace) -> int:
@@ -192,6 +209,18 @@ def main(args: argparse.Namespace) -> int:
     except FileNotFoundError as exc:
         print(f"landing plot: {exc}")
         return 2
-    for path in plot_run(run, args.out or run.path.parent):
-        print(path)
+    out_dir = args.out or run.path.parent
+    if not args.animate:
+        for path in plot_run(run, out_dir):
+            print(path)
+        return 0
+    from landing.run import animate  # it builds on this module's colours
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        frames = animate.animate(run, out_dir / "animation.gif", args.fps, args.speed, args.window)
+    except ValueError as exc:
+        print(f"landing plot: {exc}")
+        return 2
+    print(f"{out_dir / 'animation.gif'}: {frames} frames")
     return 0
