@@ -21,7 +21,7 @@ from landing.bus.messages import multirotor_state_t, usv_state_t
 from landing.models import otter, wave
 from landing.paths import REPO_ROOT
 from landing.sim import waters
-from landing.viz import scene, stream
+from landing.viz import plain, scene, stream
 
 EXPORT = [sys.executable, "-m", "landing.cli", "export"]
 SHORT = Run("calm for 3 s", "calm", ("sim.duration=3",))
@@ -227,3 +227,29 @@ def test_a_message_that_breaks_its_rule_is_kept_apart_once():
     assert out.topic == "/rejected/UAV_STATE" and out.message["reason"] == "quaternion"
     (out,) = s.message("NOT_A_CHANNEL", b"\x01\x02", 0)
     assert out.topic == "/rejected/NOT_A_CHANNEL" and out.message["reason"] == stream.UNKNOWN_CHANNEL
+
+
+def test_the_layout_shows_what_the_export_writes():
+    layout = json.loads((REPO_ROOT / "docs" / "foxglove" / "landing_layout.json").read_text())
+    panels = layout["configById"]
+
+    def leaves(node):
+        return [node] if isinstance(node, str) else [*leaves(node["first"]), *leaves(node["second"])]
+
+    assert sorted(leaves(layout["layout"])) == sorted(panels)
+    assert {p.split("!")[0] for p in panels} == {"3D", "Plot", "RosOut"}
+    schemas = {stream.topic(c): plain.schema(t) for c, t in rules.TYPES.items()}
+    schemas[scene.WATER_AT_VEHICLES] = scene.WATER_SCHEMA
+    for name, panel in panels.items():
+        if name.startswith("3D!"):
+            assert set(panel["topics"]) == set(SCENE_TOPICS) and panel["followTf"] in FRAMES
+        elif name.startswith("RosOut!"):
+            assert panel["topicToRender"] == scene.EVENTS
+        else:
+            for series in panel["paths"]:
+                topic, *path = series["value"].split(".")
+                node = schemas[topic]
+                for field in path:
+                    node = node["properties"][field.split("[")[0]]
+                    node = node["items"] if "[" in field else node
+                assert node["type"] in ("integer", "number", ["number", "null"]), series["value"]
