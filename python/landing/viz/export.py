@@ -24,9 +24,10 @@ SCENARIO = "scenario.json"  # the resolved scenario `landing run` writes beside 
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("run", type=Path, metavar="RUN_DIR_OR_LOG", help=f"a run folder, or its {LOG}")
+    parser.add_argument("runs", type=Path, nargs="+", metavar="RUN_DIR_OR_LOG",
+                        help=f"a run folder, or its {LOG}; several are exported one after another")
     parser.add_argument("--mcap", type=Path, metavar="OUT",
-                        help="the MCAP file to write (default: log.mcap beside the log; overwritten)")
+                        help="the MCAP file to write, for a single run (default: log.mcap beside each log; overwritten)")
     parser.add_argument("--scenario", metavar="SCENARIO",
                         help=f"the run's scenario, for its water and sizes (default: the {SCENARIO} beside the log)")
 
@@ -41,16 +42,27 @@ def _scenario(log: Path, name: str | None) -> dict:
 
 
 def main(args: argparse.Namespace) -> int:
-    log = args.run / LOG if args.run.is_dir() else args.run
+    if args.mcap and len(args.runs) > 1:
+        print("landing export: --mcap names the file of a single run", file=sys.stderr)
+        return 2
+    for run in args.runs:
+        status = _export(run, args.mcap, args.scenario)
+        if status:
+            return status
+    return 0
+
+
+def _export(run: Path, mcap: Path | None, scenario: str | None) -> int:
+    log = run / LOG if run.is_dir() else run
     if not log.is_file():
         print(f"landing export: no log at {log}", file=sys.stderr)
         return 2
     try:
-        cfg = _scenario(log, args.scenario)
+        cfg = _scenario(log, scenario)
     except config.ConfigError as exc:
         print(f"landing export: {exc}", file=sys.stderr)
         return 2
-    out = args.mcap or log.with_suffix(".mcap")
+    out = mcap or log.with_suffix(".mcap")
     start = time.monotonic()
     try:
         done = export(log, out, cfg)
