@@ -1,8 +1,8 @@
 """An animated side view of a run from its log alone: `landing plot DIR_OR_LOG --animate`.
 
 The world's x-z plane (x north, z up) seen from the side, in two panels. The top one holds
-the whole run: both vehicles with their paths so far, both artificial goals and the water
-along x, and the clock. The bottom one follows the USV, centred on its deck, with equal
+all the frames' span: both vehicles, the multirotor's path so far, both artificial goals,
+the water along x at the USV's y, and the clock. The bottom one follows the USV, centred on its deck, with equal
 axes: the hull's side outline tilted by its attitude on the water, the multirotor's arms
 tilted by its quaternion, and the goals. A touchdown or water contact (SIM_EVENT) is
 marked from the moment it happens.
@@ -79,7 +79,10 @@ class Scene:
     uav_goal: np.ndarray
     usv_goal: np.ndarray  # z: the nominal deck height
     events: list  # (t, label, position) of each touchdown and water contact
-    surface: object  # (x, y, t) -> the water's height (m) at each x, a numpy row in, out
+    overview_x: np.ndarray  # the top panel's x range, WATER_POINTS samples of it
+    overview_water: np.ndarray  # the water's height at them, a row a frame
+    close_x: np.ndarray  # the bottom panel's x range in each frame (it follows the deck), sampled
+    close_water: np.ndarray
 
 
 def scene(run: logs.RunLog, fps: float, speed: float, window: float | None = None) -> Scene:
@@ -95,24 +98,30 @@ def scene(run: logs.RunLog, fps: float, speed: float, window: float | None = Non
     t = frame_times(t_first, t_last, fps, speed)
     i, j = np.maximum(_latest(uav.t, t), 0), np.maximum(_latest(usv.t, t), 0)
     eta = usv["eta"][j]
+    deck = np.column_stack([*otter.world_xy(eta[:, 0], eta[:, 1]), usv["deck_height"][j]])
+    uav_position = uav["position"][i]
+    xs = np.concatenate([uav_position[:, 0], deck[:, 0] - CLOSE_HALF_WIDTH, deck[:, 0] + CLOSE_HALF_WIDTH])
+    overview_x = np.linspace(xs.min(), xs.max(), WATER_POINTS)
+    close_x = deck[:, :1] + np.linspace(-CLOSE_HALF_WIDTH, CLOSE_HALF_WIDTH, WATER_POINTS)
     if run.scenario:
         water, w = waters.water(run.scenario), wave.params(run.scenario)
         attitude = np.array([water.attitude(e, s) for e, s in zip(eta, t)])
 
-        def surface(x, y, s):
-            return np.ravel(water.elevation(x[None, :], y, s, w))
+        def heights(x: np.ndarray) -> np.ndarray:
+            """The water's height (m) at x, a row a frame, at the USV's y: where the side view cuts it."""
+            return np.array([np.ravel(water.elevation(row[None, :], y, s, w)) for row, y, s in zip(x, deck[:, 1], t)])
+
+        overview_water, close_water = heights(np.broadcast_to(overview_x, close_x.shape)), heights(close_x)
     else:  # without its scenario the run's water is unknown: the hull as its IMU read it, still water
         attitude = usv["measured_attitude"][j]
-
-        def surface(x, y, s):
-            return np.zeros_like(x)
+        overview_water, close_water = np.zeros_like(close_x), np.zeros_like(close_x)
     return Scene(
-        t=t, uav=uav["position"][i],
+        t=t, uav=uav_position,
         uav_rotation=np.array([np.array(multirotor.rotation(q)) for q in uav["quaternion"][i]]),
-        deck=np.column_stack([*otter.world_xy(eta[:, 0], eta[:, 1]), usv["deck_height"][j]]),
-        hull_rotation=np.array([np.array(otter.rotation(a[0], a[1], e[5])) for a, e in zip(attitude, eta)]),
+        deck=deck, hull_rotation=np.array([np.array(otter.rotation(a[0], a[1], e[5])) for a, e in zip(attitude, eta)]),
         uav_goal=_held(run["UAV_GOAL"], "position", t), usv_goal=_held(run["USV_GOAL"], "position", t),
-        events=events, surface=surface)
+        events=events, overview_x=overview_x, overview_water=overview_water, close_x=close_x,
+        close_water=close_water)
 
 
 def _hull_xz(scene_: Scene, k: int) -> np.ndarray:
@@ -137,7 +146,8 @@ def _multirotor_xz(scene_: Scene, k: int) -> np.ndarray:
 
 @dataclass
 class _Panel:
-    ax: object
+    """The artists of one panel, which each frame moves."""
+
     water: Polygon
     hull: Polygon
     deck: object
@@ -156,12 +166,11 @@ def _panel(ax, bottom: float) -> _Panel:
     uav_goal, = ax.plot([], [], "x", color=UAV_COLOUR, ms=8, mew=2, zorder=6, label="multirotor goal")
     usv_goal, = ax.plot([], [], "+", color=USV_COLOUR, ms=11, mew=2, zorder=6, label="USV goal")
     events, = ax.plot([], [], "*", color="k", ms=12, zorder=7, ls="none")
-    return _Panel(ax, water, hull, deck, uav, uav_goal, usv_goal, events, bottom)
+    return _Panel(water, hull, deck, uav, uav_goal, usv_goal, events, bottom)
 
 
-def _draw_panel(panel: _Panel, scene_: Scene, k: int, x_range: tuple[float, float]) -> None:
-    x = np.linspace(*x_range, WATER_POINTS)
-    z = scene_.surface(x, scene_.deck[k, 1], scene_.t[k])
+def _draw_panel(panel: _Panel, scene_: Scene, k: int, x: np.ndarray, z: np.ndarray) -> None:
+    """Frame k in one panel, its water `z` (m) at `x` (m)."""
     panel.water.set_xy(np.vstack([np.column_stack([x, z]), [[x[-1], panel.bottom], [x[0], panel.bottom]]]))
     hull = _hull_xz(scene_, k)
     panel.hull.set_xy(hull)
@@ -178,15 +187,13 @@ def animate(run: logs.RunLog, path: Path, fps: float, speed: float, window: floa
     """Write the run's animation to `path` (a GIF); the number of frames written."""
     s = scene(run, fps, speed, window)
     heights = np.concatenate([s.uav[:, 2], s.deck[:, 2]])
-    xs = np.concatenate([s.uav[:, 0], s.deck[:, 0] - CLOSE_HALF_WIDTH, s.deck[:, 0] + CLOSE_HALF_WIDTH]).ravel()
-    overview = (float(np.nanmin(xs)), float(np.nanmax(xs)))
     z_low, z_high = float(heights.min()) - 1.0, float(heights.max()) + 0.8
     deck_level = float(np.median(s.deck[:, 2]))
     fig, (top, bottom) = plt.subplots(2, 1, figsize=FIGSIZE, gridspec_kw={"height_ratios": (1.0, 1.5)})
     panels = (_panel(top, z_low), _panel(bottom, deck_level - CLOSE_BELOW))
     path_line, = top.plot([], [], color=UAV_COLOUR, lw=0.8, alpha=0.6, label="multirotor's path")
     uav_dot, = top.plot([], [], "o", color=UAV_COLOUR, ms=4)  # at the overview's scale the arms are a dash
-    top.set(xlim=overview, ylim=(z_low, z_high), ylabel="z (m)")
+    top.set(xlim=s.overview_x[[0, -1]], ylim=(z_low, z_high), ylabel="z (m)")
     clock = top.text(0.01, 0.95, "", transform=top.transAxes, va="top", family="monospace", fontsize=10)
     event_text = top.text(0.01, 0.05, "", transform=top.transAxes, fontsize=9)
     bottom.set(ylim=(deck_level - CLOSE_BELOW, deck_level + CLOSE_ABOVE), xlabel="x (m, world)", ylabel="z (m)",
@@ -198,10 +205,9 @@ def animate(run: logs.RunLog, path: Path, fps: float, speed: float, window: floa
     fig.tight_layout(rect=(0, 0.04, 1, 1))
 
     def frame(k: int):
-        _draw_panel(panels[0], s, k, overview)
-        centre = s.deck[k, 0]
-        bottom.set_xlim(centre - CLOSE_HALF_WIDTH, centre + CLOSE_HALF_WIDTH)
-        _draw_panel(panels[1], s, k, (centre - CLOSE_HALF_WIDTH, centre + CLOSE_HALF_WIDTH))
+        _draw_panel(panels[0], s, k, s.overview_x, s.overview_water[k])
+        bottom.set_xlim(s.close_x[k, [0, -1]])
+        _draw_panel(panels[1], s, k, s.close_x[k], s.close_water[k])
         path_line.set_data(s.uav[: k + 1, 0], s.uav[: k + 1, 2])
         uav_dot.set_data(s.uav[k : k + 1, 0], s.uav[k : k + 1, 2])
         clock.set_text(f"t = {s.t[k]:5.1f} s")
