@@ -167,8 +167,8 @@ def test_the_sea_is_the_scenarios_water_about_the_usv(exported):
     for t, update in meshes:
         mesh = update.entities[0].triangles[0]
         x, y = usv[t]["eta"][0], -usv[t]["eta"][1]
-        xs = [p.x for p in mesh.points]
-        assert min(xs) <= x <= max(xs)
+        assert min(p.x for p in mesh.points) <= x <= max(p.x for p in mesh.points)
+        assert min(p.y for p in mesh.points) <= y <= max(p.y for p in mesh.points)
         for p in mesh.points[::97]:
             assert abs(p.z - float(water.elevation(p.x, p.y, t * 1e-9, wave.params(cfg)))) <= TOL
 

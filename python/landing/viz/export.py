@@ -27,7 +27,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("runs", type=Path, nargs="+", metavar="RUN_DIR_OR_LOG",
                         help=f"a run folder, or its {LOG}; several are exported one after another")
     parser.add_argument("--mcap", type=Path, metavar="OUT",
-                        help="the MCAP file to write, for a single run (default: log.mcap beside each log; overwritten)")
+                        help="the MCAP file to write, of a single run (default: log.mcap beside each log; "
+                             "overwritten)")
     parser.add_argument("--scenario", metavar="SCENARIO",
                         help=f"the run's scenario, for its water and sizes (default: the {SCENARIO} beside the log)")
 

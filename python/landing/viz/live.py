@@ -1,7 +1,7 @@
 """The live view of `landing run --foxglove`: the run's bus as Foxglove's WebSocket server serves it.
 
-A process of its own, started by the launcher before the run and niced, so that it never takes
-CPU from the run: it only listens on the run's LCM URL, and builds the same messages as
+A process of its own, started by the launcher before the run and niced, so that it yields the CPU
+to the run's processes: it only listens on the run's LCM URL, and builds the same messages as
 `landing export` (landing.viz.stream) as they come. When the server is bound it prints READY on
 its standard output; a server it cannot start (an address in use) is an error on its standard
 error and exit status 2, before the run starts.
@@ -72,6 +72,7 @@ def stop(proc: subprocess.Popen) -> None:
 
 def serve(url: str, cfg: dict, host: str, port: int) -> None:
     """Serve the run on `url` (resolved scenario `cfg`) on ws://host:port until SIGTERM or SIGINT."""
+    # imported here, not above: the launcher imports this module for `start`, with or without the SDK
     import foxglove
     import lcm
 
@@ -79,7 +80,10 @@ def serve(url: str, cfg: dict, host: str, port: int) -> None:
     from landing.viz.stream import Stream
 
     context = foxglove.Context()
-    server = foxglove.start_server(name="landing", host=host, port=port, context=context)
+    try:
+        server = foxglove.start_server(name="landing", host=host, port=port, context=context)
+    except RuntimeError as exc:  # the SDK's error when it cannot bind
+        raise LiveViewError(f"cannot serve on {host}:{port}: {exc}") from None
     topics, stream = Topics(context), Stream(cfg)
     bus = lcm.LCM(url)
 
@@ -109,8 +113,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         serve(args.lcm_url, json.loads(args.scenario.read_text()), args.host, args.port)
-    except RuntimeError as exc:  # the SDK's error when it cannot bind
-        print(f"cannot serve on {args.host}:{args.port}: {exc}", file=sys.stderr)
+    except LiveViewError as exc:
+        print(exc, file=sys.stderr)
         return 2
     return 0
 

@@ -68,8 +68,9 @@ SEA_SPACING = 0.5  # m
 SEA_RATE = 5.0  # Hz
 STATIC_PERIOD = 1.0  # s of simulated time between redraws of what does not move (a viewer may join late)
 
-_GREY, _ORANGE, _BLUE = Color(r=0.6, g=0.6, b=0.65, a=1.0), Color(r=1.0, g=0.55, b=0.1, a=1.0), Color(
-    r=0.2, g=0.5, b=1.0, a=1.0)
+_GREY = Color(r=0.6, g=0.6, b=0.65, a=1.0)
+_ORANGE = Color(r=1.0, g=0.55, b=0.1, a=1.0)  # the multirotor's goal and plan
+_BLUE = Color(r=0.2, g=0.5, b=1.0, a=1.0)  # the USV's
 _DECK = Color(r=0.2, g=0.8, b=0.3, a=0.8)
 _WATER = Color(r=0.1, g=0.35, b=0.7, a=0.6)
 _CALM = Color(r=1.0, g=0.9, b=0.2, a=1.0)
