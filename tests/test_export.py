@@ -3,6 +3,7 @@ decoded with the schemas it carries (Foxglove's protobuf ones, and the JSON Sche
 from __future__ import annotations
 
 import base64
+import dataclasses
 import json
 import subprocess
 import sys
@@ -16,12 +17,13 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from conftest import Run, execute
 from landing import config
-from landing.bus import rules
+from landing.bus import rules, wave_map
 from landing.bus.messages import multirotor_state_t, usv_state_t
 from landing.models import otter, wave
 from landing.paths import REPO_ROOT
 from landing.sim import waters
 from landing.viz import plain, scene, stream
+from landing.wavemap.gp import WaveMapEstimate
 
 EXPORT = [sys.executable, "-m", "landing.cli", "export"]
 SHORT = Run("calm for 3 s", "calm", ("sim.duration=3",))
@@ -253,3 +255,18 @@ def test_the_layout_shows_what_the_export_writes():
                     node = node["properties"][field.split("[")[0]]
                     node = node["items"] if "[" in field else node
                 assert node["type"] in ("integer", "number", ["number", "null"]), series["value"]
+
+
+def test_the_learned_map_is_evaluated_at_the_vehicles():
+    cfg = config.load("calm", [])
+    built = scene.Scene(cfg)
+    state = usv_state_t()
+    state.utime, state.eta = 1_000_000, [10.0, -2.0, 0.0, 0.0, 0.0, 0.0]
+    (before,) = [o.message for o in built.message("USV_STATE", state) if o.topic == scene.WATER_AT_VEHICLES]
+    assert "f_w_learned" not in before[scene.USV]
+    estimate = dataclasses.replace(WaveMapEstimate.empty(), prior_mean=0.25)  # 0.25 m^2/s^2 everywhere
+    built.message("WAVE_MAP", wave_map.to_message(estimate, 1_000_000))
+    state.utime += 100_000
+    (after,) = [o.message for o in built.message("USV_STATE", state) if o.topic == scene.WATER_AT_VEHICLES]
+    assert after[scene.USV]["f_w_learned"] == pytest.approx(0.25)
+    assert after[scene.USV]["f_w"] == pytest.approx(float(waters.water(cfg).f_w(10.0, 2.0, 1.1)))

@@ -33,10 +33,11 @@ from foxglove.messages import (
     Vector3,
 )
 
-from landing.bus import channels
+from landing.bus import channels, wave_map
 from landing.bus.messages import landing_decision_t, sim_event_t
 from landing.models import otter, wave
 from landing.sim import waters
+from landing.wavemap.field import FieldEstimate
 
 NS_PER_US = 1000
 WORLD, UAV, USV, DECK = "world", "uav", "usv", "deck"
@@ -95,7 +96,8 @@ WATER_SCHEMA = {
         "utime": {"type": "integer"},
         "f_w_unit": {"type": "string"},
         **{vehicle: {"type": "object", "properties": {
-            "f_w": {"type": "number"}, "elevation": {"type": "number"}, "height_above_water": {"type": "number"}}}
+            "f_w": {"type": "number"}, "f_w_learned": {"type": "number"}, "elevation": {"type": "number"},
+            "height_above_water": {"type": "number"}}}
            for vehicle in (UAV, USV)},
     },
 }
@@ -211,6 +213,7 @@ class Scene:
         self.area_y = cfg["area"]["y"]
         self.grid = SeaGrid(self.water, self.wave_params)
         self._uav_position: np.ndarray | None = None
+        self._learned = None  # the newest WAVE_MAP's map
         self._next_sea_ns = 0
         self._next_static_ns = 0
         self._aborts: dict[str, int] = {}
@@ -218,7 +221,8 @@ class Scene:
         self._handlers = {c("UAV_STATE"): self._uav_state, c("USV_STATE"): self._usv_state,
                           c("UAV_GOAL"): self._goal, c("USV_GOAL"): self._goal,
                           c("UAV_STATUS"): self._status, c("USV_STATUS"): self._status,
-                          c("SIM_EVENT"): self._event, c("UAV_LANDING_DECISION"): self._decision}
+                          c("SIM_EVENT"): self._event, c("UAV_LANDING_DECISION"): self._decision,
+                          c("WAVE_MAP"): self._wave_map}
 
     def message(self, channel: str, msg) -> list[Out]:
         handler = self._handlers.get(channel)
@@ -267,7 +271,19 @@ class Scene:
             surface = float(self.water.elevation(p[0], p[1], t, self.wave_params))
             values[name] = {"f_w": self.water.f_w(p[0], p[1], t), "elevation": surface,
                             "height_above_water": float(p[2]) - surface}
+            if self._learned is not None:
+                values[name]["f_w_learned"] = self._learned_f_w(p[0], p[1], t)
         return Out(WATER_AT_VEHICLES, values, utime * NS_PER_US, WATER_SCHEMA)
+
+    def _learned_f_w(self, x: float, y: float, t: float) -> float:
+        """The learned map at (x, y) and t: the periodic map's mean, or the tilt field's median."""
+        if isinstance(self._learned, FieldEstimate):
+            return float(np.exp(self._learned.log_mean_and_std([[x, y]])[0][0]))
+        return float(self._learned.mean([[x, y, t]])[0])
+
+    def _wave_map(self, _channel: str, msg) -> list[Out]:
+        self._learned = wave_map.from_message(msg)
+        return []
 
     def _goal(self, channel: str, msg) -> list[Out]:
         t = msg.utime * NS_PER_US
