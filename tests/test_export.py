@@ -270,3 +270,11 @@ def test_the_learned_map_is_evaluated_at_the_vehicles():
     (after,) = [o.message for o in built.message("USV_STATE", state) if o.topic == scene.WATER_AT_VEHICLES]
     assert after[scene.USV]["f_w_learned"] == pytest.approx(0.25)
     assert after[scene.USV]["f_w"] == pytest.approx(float(waters.water(cfg).f_w(10.0, 2.0, 1.1)))
+
+
+def test_the_hulls_quaternion_is_its_rotation_in_the_world():
+    flip = np.diag([1.0, -1.0, -1.0])
+    rng = np.random.default_rng(7)
+    for phi, theta, psi in rng.uniform(-np.pi, np.pi, (20, 3)) * [0.5, 0.4, 1.0]:
+        expected = flip @ np.array(otter.rotation(phi, theta, psi)) @ flip
+        np.testing.assert_allclose(_matrix(scene.hull_quaternion(phi, theta, psi)), expected, atol=1e-12)
