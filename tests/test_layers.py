@@ -18,6 +18,7 @@ LAYERS = (
     {"bus"},
     {"ocp"},
     {"sim"},
+    {"viz"},
     {"run"},
     {"campaign"},
     {"analysis"},
