@@ -37,7 +37,8 @@ def exported(tmp_path_factory):
     """(run folder, every MCAP message as (topic, log time ns, decoded) in file order, the log's events)."""
     out = tmp_path_factory.mktemp("export") / "run"
     out.mkdir()
-    execute(SHORT, out)
+    summary = execute(SHORT, out)
+    assert summary["complete"] and summary["failure"] is None, summary["failure"]
     done = subprocess.run([*EXPORT, str(out)], capture_output=True, text=True, cwd=REPO_ROOT)
     assert done.returncode == 0, done.stderr
     assert (out / "log.mcap").is_file() and "log events" in done.stdout
@@ -254,7 +255,7 @@ def test_the_layout_shows_what_the_export_writes():
                 for field in path:
                     node = node["properties"][field.split("[")[0]]
                     node = node["items"] if "[" in field else node
-                assert node["type"] in ("integer", "number", ["number", "null"]), series["value"]
+                assert node["type"] in ("integer", "number"), series["value"]
 
 
 def test_the_learned_map_is_evaluated_at_the_vehicles():

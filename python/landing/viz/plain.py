@@ -26,8 +26,8 @@ def schema(msg_type) -> dict:
     """The JSON Schema of message(msg) for an lcm-gen type: its fields, their types and array depth."""
     properties = {}
     for name, typename, dims in zip(msg_type.__slots__, msg_type.__typenames__, msg_type.__dimensions__):
-        kind = _JSON_TYPES.get(typename, "integer")
-        prop: dict = {"type": [kind, "null"] if kind == "number" else kind}
+        # one type a field: Foxglove's reader of JSON Schemas takes no list of types (a null is a gap)
+        prop: dict = {"type": _JSON_TYPES.get(typename, "integer")}
         for _ in dims or ():
             prop = {"type": "array", "items": prop}
         properties[name] = prop
