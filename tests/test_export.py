@@ -76,9 +76,12 @@ def test_every_event_of_the_log_appears_once_in_time_order(exported):
 
 
 def _encode(topic: str, fields: dict) -> bytes:
-    """The LCM bytes of a JSON message: each field set back on the channel's type."""
+    """The LCM bytes of a JSON message: each field set back on the channel's type, the rows of a
+    2-D array unwrapped."""
     msg = rules.TYPES[topic.removeprefix("/")]()
     for name, value in fields.items():
+        if isinstance(value, list) and value and isinstance(value[0], dict):
+            value = [row[plain.ROW] for row in value]
         setattr(msg, name, value)
     return msg.encode()
 
@@ -156,7 +159,7 @@ def test_the_plan_is_the_multirotors_predicted_trajectory(exported):
     for (t, plan), (t_status, status) in zip(plans, planned):
         assert t == t_status
         points = [[p.x, p.y, p.z] for p in plan.lines[0].points]
-        np.testing.assert_allclose(points, [row[0:3] for row in status["predicted_states"]], atol=TOL, rtol=0)
+        np.testing.assert_allclose(points, [row["values"][0:3] for row in status["predicted_states"]], atol=TOL, rtol=0)
 
 
 @pytest.mark.system
