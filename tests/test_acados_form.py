@@ -4,11 +4,16 @@ acados's full SQP (exact Hessian, each stage's block projected to be convex), it
 reaches the KKT point nlpsol('ipopt') reaches on build_nlp: the same first input and objective."""
 from __future__ import annotations
 
+import dataclasses
+
+import casadi as ca
 import numpy as np
 import pytest
 
+from landing import config
 from landing.ocp import get_definition
 from landing.ocp.acados_ocp import AcadosReference, AcadosSettings
+from landing.ocp.kkt import KktResidual
 from landing.ocp.nlp import build_nlp
 from test_solver_matches_casadi import CASES, solve_with_casadi
 
@@ -41,3 +46,76 @@ def test_ipopts_solution_is_a_solution_of_the_acados_form():
     assert solution.success, solution.status
     assert np.max(np.abs(solution.u0 - u0)) < 1e-6
     assert abs(solution.objective - objective) < 1e-8 * abs(objective)
+
+
+# The next period's state: one step on along the converged plan, pushed off it as a gust or a wave would.
+DISTURBANCE = {"uav": 0.05, "usv": 0.05}  # m or m/s on each position and velocity, rad or rad/s on the rest
+
+
+def _shift(blocks: np.ndarray, first: int, size: int, count: int) -> np.ndarray:
+    """`count` blocks of `size` from `first`, each taking the next one's values, the last kept."""
+    out = blocks.copy()
+    for k in range(count - 1):
+        out[first + k * size:][:size] = blocks[first + (k + 1) * size:][:size]
+    return out
+
+
+def _shifted(nlp, w: np.ndarray, lam_g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The warm start one stage on, as cpp/ocp/primal_dual.cpp shifts it: w (and lam_x) block by
+    block, and the costates and path rows' multipliers of lam_g."""
+    d, n = nlp.definition, nlp.horizon
+    shifted_w = w.copy()
+    for first, size, count in ((d.ngoal, d.nx + d.nu, n), (d.ngoal + d.nx, d.nx + d.nu, n)):
+        moved = _shift(w, first, d.nx + d.nu, count)
+        for k in range(count):
+            block = slice(first + k * (d.nx + d.nu), first + k * (d.nx + d.nu) + (d.nx if first == d.ngoal else d.nu))
+            shifted_w[block] = moved[block]
+    shifted_w[nlp.state_slice(n)] = w[nlp.state_slice(n)]
+    shifted_w[nlp.state_slice(n - 1)] = w[nlp.state_slice(n)]
+    stage = d.nx + d.nh_stage
+    lam = _shift(lam_g, d.nx, stage, n)
+    lam[:d.nx] = -lam_g[d.nx:2 * d.nx]  # the costate of x_1 moves onto the rows x_0 - x_init
+    return shifted_w, lam
+
+
+@pytest.mark.parametrize("name", ["usv_calm", "uav_flare"])
+def test_one_real_time_iteration_from_the_shifted_plan_ends_nearer_a_kkt_point_than_ipopts_first(name):
+    """A period of each backend from the same warm start: the converged plan of one problem, shifted
+    a stage, for the problem of the next (disturbed) state. The controllers' acados keeps its
+    multipliers from one period to the next, Ipopt's warm start shifts its own. The KKT residual of
+    either end point is landing.ocp.kkt's, at the multipliers that fit it best."""
+    instance = CASES[name]
+    cfg = config.load("calm")[instance.vehicle]
+    d = get_definition(instance.vehicle)
+    nlp = build_nlp(d, instance.horizon, len(instance.samples), instance.sample_group)
+    lbx, ubx = nlp.bounds(instance)
+    ipopt = {k: v for k, v in cfg["ipopt"].items() if k != "max_wall_time"} | {"linear_solver": "mumps", "sb": "yes"}
+    converged = ca.nlpsol("converged", "ipopt", nlp.nlp(), {"ipopt": ipopt | {"tol": 1e-10}, "print_time": False})(
+        x0=nlp.cold_guess(instance), p=nlp.parameters(instance), lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+    w, lam_g, lam_x = (np.array(converged[k]).ravel() for k in ("x", "lam_g", "lam_x"))
+
+    x_next = w[nlp.state_slice(1)] + DISTURBANCE[instance.vehicle]
+    following = dataclasses.replace(instance, x_init=list(x_next))
+    start, start_lam_g = _shifted(nlp, w, lam_g)
+    start_lam_x, _ = _shifted(nlp, lam_x, lam_g)
+
+    acados = AcadosReference(instance, CONVERGED)
+    assert acados.solve(instance, w).success
+    rti = AcadosReference(instance, AcadosSettings.of(cfg["rti"]))
+    rti.set_multipliers(acados.multipliers())
+    rti.load(following, start)
+    step = rti.iterate()
+    assert step.status == 0, step.status
+
+    first = ca.nlpsol("first", "ipopt", nlp.nlp(),
+                      {"ipopt": ipopt | {"warm_start_init_point": "yes", "max_iter": 1}, "print_time": False})(
+        x0=start, lam_x0=start_lam_x, lam_g0=start_lam_g, p=nlp.parameters(following), lbx=lbx, ubx=ubx,
+        lbg=nlp.lbg, ubg=nlp.ubg)
+
+    residual = KktResidual(nlp)
+    P = nlp.parameters(following)
+    at_start = residual(start, P, lbx, ubx)
+    after_rti = residual(step.w, P, lbx, ubx)
+    after_ipopt = residual(np.array(first["x"]).ravel(), P, lbx, ubx)
+    assert after_rti.value < at_start.value
+    assert after_rti.value <= after_ipopt.value, (after_rti, after_ipopt)

@@ -58,6 +58,7 @@ def usv_problem():
         n_samples=2, sample_times=[0.0, 5.0], sample_weights=[500.0, 500.0], sample_group="tilt_learned_period_mean",
         n_w=n_w, w_lower=[-1e19] * n_w, w_upper=[1e19] * n_w, warm=True,
         w_start=[0.5] * n_w, z_lower_start=[0.0] * n_w, z_upper_start=[0.0] * n_w, n_g=n_g, lambda_start=[-1.0] * n_g,
+        w_end=[0.25] * n_w,
     )
 
 

@@ -350,6 +350,7 @@ landing_msgs::ocp_problem_t to_lcm(const Problem& p) {
   msg.z_upper_start = p.z_upper_start;
   msg.n_g = static_cast<int32_t>(p.lambda_start.size());
   msg.lambda_start = p.lambda_start;
+  msg.w_end = p.w_end;
   return msg;
 }
 

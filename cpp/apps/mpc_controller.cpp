@@ -93,7 +93,8 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   }
   init_wave_map();
   if (settings.solver == Solver::sqp_rti) {
-    rti_.emplace(solver_.problem(), settings.horizon_steps, settings.rti.library, sample_slots());
+    rti_.emplace(solver_.problem(), settings.horizon_steps, settings.rti.library, sample_slots(),
+                 settings.rti.iterations);
   }
 }
 
@@ -353,7 +354,10 @@ StepOutcome MpcController::step(int64_t utime, const std::vector<double>& x_init
   // Reading /proc costs 15 us; the peak settles after the first solves.
   if (steps_++ % kPeakRssEvery == 0) peak_rss_kb_ = peak_rss_kb();
   s.peak_rss_kb = peak_rss_kb_;
-  if (settings_.record_problems) out.problem = record_problem(utime, x_init);
+  if (settings_.record_problems) {
+    out.problem = record_problem(utime, x_init);
+    out.problem->w_end = r.w;
+  }
   s.iterations = r.iterations;
   s.outcome = r.success() ? Outcome::solved : r.capped() ? Outcome::capped : Outcome::failed;
   s.capped = r.capped();

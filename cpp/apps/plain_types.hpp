@@ -165,6 +165,7 @@ struct Problem {
   std::string sample_group;  // the OCP group of the samples (ocp_descriptor.h)
   bool warm = false;
   std::vector<double> w_start, z_lower_start, z_upper_start, lambda_start;
+  std::vector<double> w_end;  // where the solve ended
 };
 
 }  // namespace landing

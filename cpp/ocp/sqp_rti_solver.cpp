@@ -17,7 +17,7 @@ using Clock = std::chrono::steady_clock;
 
 long long microseconds(Clock::duration d) { return std::chrono::duration_cast<std::chrono::microseconds>(d).count(); }
 
-constexpr int kPreparation = 1, kFeedback = 2;  // acados's rti_phase (ocp_nlp_sqp_rti.h)
+constexpr int kBothPhases = 0, kPreparation = 1, kFeedback = 2;  // acados's rti_phase (ocp_nlp_sqp_rti.h)
 
 }  // namespace
 
@@ -46,8 +46,13 @@ struct SqpRtiSolver::Library {
 };
 
 SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library,
-                           std::vector<RtiSlot> slots)
-    : problem_(problem), layout_(problem, horizon), slots_(std::move(slots)), lib_(std::make_unique<Library>()) {
+                           std::vector<RtiSlot> slots, int iterations)
+    : problem_(problem),
+      layout_(problem, horizon),
+      slots_(std::move(slots)),
+      iterations_(iterations),
+      lib_(std::make_unique<Library>()) {
+  if (iterations < 1) throw std::invalid_argument("sqp_rti: a control period takes at least one iteration");
   lib_->handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!lib_->handle) throw std::runtime_error("cannot load acados's solver " + library + ": " + dlerror());
   try {
@@ -180,6 +185,18 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
   }
 }
 
+void SqpRtiSolver::count_qp_iterations() {
+  ocp_nlp_get(lib_->config, lib_->solver, "qp_status", &result_.qp_status);
+  // acados's statistics: one column per iteration (0 and this one), row 2 the QP's iterations
+  int rows = 0, columns = 0;
+  ocp_nlp_get(lib_->config, lib_->solver, "stat_n", &rows);
+  ocp_nlp_get(lib_->config, lib_->solver, "stat_m", &columns);
+  const int iterations = std::min(columns, 2);
+  statistics_.assign((rows + 1) * std::max(iterations, 1), 0.0);
+  ocp_nlp_get(lib_->config, lib_->solver, "statistics", statistics_.data());
+  if (rows >= 2 && iterations > 1) result_.qp_iterations += static_cast<int>(statistics_[2 * iterations + 1]);
+}
+
 const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vector<double>& x_init,
                                      double shift_stages) {
   if (!seeded_) throw std::logic_error("sqp_rti: a real-time iteration needs a plan to start from (seed)");
@@ -196,6 +213,7 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
   ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
   int status = lib_->solve(lib_->capsule);
   const auto prepared = Clock::now();
+  result_.qp_status = result_.qp_iterations = 0;
   if (status == ACADOS_READY || status == ACADOS_SUCCESS) {  // the first preparation is READY, later ones SUCCESS
     std::vector<double> x0 = x_init;
     ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, 0, "lbx", x0.data());
@@ -203,20 +221,18 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
     phase = kFeedback;
     ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
     status = lib_->solve(lib_->capsule);
+    count_qp_iterations();
+    phase = kBothPhases;  // the further steps of the period linearise at the state itself
+    ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
+    for (int i = 1; i < iterations_ && status == ACADOS_SUCCESS && result_.qp_status == 0; ++i) {
+      status = lib_->solve(lib_->capsule);
+      count_qp_iterations();
+    }
   }
   const auto done = Clock::now();
   result_.status = status;
   result_.preparation_us = microseconds(prepared - start);
   result_.feedback_us = microseconds(done - prepared);
-  ocp_nlp_get(lib_->config, lib_->solver, "qp_status", &result_.qp_status);
-  // acados's statistics: one column per iteration (0 and this one), row 2 the QP's iterations
-  int rows = 0, columns = 0;
-  ocp_nlp_get(lib_->config, lib_->solver, "stat_n", &rows);
-  ocp_nlp_get(lib_->config, lib_->solver, "stat_m", &columns);
-  const int iterations = std::min(columns, 2);
-  statistics_.assign((rows + 1) * std::max(iterations, 1), 0.0);
-  ocp_nlp_get(lib_->config, lib_->solver, "statistics", statistics_.data());
-  result_.qp_iterations = rows >= 2 && iterations > 1 ? static_cast<int>(statistics_[2 * iterations + 1]) : 0;
   read_plan();
   result_.w = plan_;
   bool finite = true;

@@ -8,7 +8,9 @@
 // SQP step a control period:
 //   preparation  the plan shifted to the new time, the stage parameters that changed written, and
 //                the QP linearised around it (acados rti_phase 1): nothing here waits on the state;
-//   feedback     the measured state pinned as x_0 and the QP solved by HPIPM (rti_phase 2).
+//   feedback     the measured state pinned as x_0 and the QP solved by HPIPM (rti_phase 2);
+// then, with `iterations` > 1, further whole SQP steps at the same state (rti.iterations): a
+// period with time to spare comes nearer the converged plan.
 // Its first plan comes from elsewhere (seed: the cold guess, or an Ipopt solve).
 //
 // The stage parameters are [p, s_k, then per sample slot its times and weights]; the slots are the
@@ -34,7 +36,7 @@ struct RtiSlot {
 struct RtiResult {
   int status = 0;          // acados's: 0 a step taken, 4 its QP failed (ACADOS_QP_FAILURE), ...
   int qp_status = 0;       // HPIPM's: 0 solved, 1 at its iteration limit, ...
-  int qp_iterations = 0;
+  int qp_iterations = 0;   // over the period's steps
   long long preparation_us = 0, feedback_us = 0;  // wall time of each phase
   std::vector<double> w;   // the new plan, NlpLayout order (the goal from the last stage)
   bool success() const { return status == 0 && qp_status == 0; }
@@ -43,7 +45,8 @@ struct RtiResult {
 class SqpRtiSolver {
  public:
   // Loads `library` (throws std::runtime_error naming it, or naming what it lacks).
-  SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library, std::vector<RtiSlot> slots);
+  SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library, std::vector<RtiSlot> slots,
+               int iterations = 1);
   ~SqpRtiSolver();
   SqpRtiSolver(const SqpRtiSolver&) = delete;
   SqpRtiSolver& operator=(const SqpRtiSolver&) = delete;
@@ -66,10 +69,12 @@ class SqpRtiSolver {
   void write_plan();
   void write_parameters(const OcpInstance& instance);
   void read_plan();
+  void count_qp_iterations();  // adds the last QP's iterations to the result, and its status
 
   const OcpProblem& problem_;
   NlpLayout layout_;
   std::vector<RtiSlot> slots_;
+  int iterations_;  // SQP steps a period
   std::unique_ptr<Library> lib_;
   bool seeded_ = false;
   std::vector<double> plan_;  // NlpLayout order

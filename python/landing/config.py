@@ -98,6 +98,10 @@ def _rti_schema() -> dict:
                          "there is a failed solve)", 1, 1000),
         "reg_epsilon": F("-", "sqp_rti: each stage's Hessian block is made positive definite by raising its "
                          "eigenvalues below this to it (acados's PROJECT)", 0, 1e6, lo_open=True),
+        "iterations": I("iterations", "sqp_rti: SQP steps a control period: the real-time iteration, then "
+                        "further steps at the same state (the period's time allowing)", 1, 20),
+        "dynamics_hessian": B("sqp_rti: the dynamics' second derivatives, weighted by their multipliers, in each "
+                              "step's Hessian (false: left out, Gauss-Newton in the dynamics; docs/speed.md)"),
         "hpipm_mode": S("sqp_rti: HPIPM's preset (acados hpipm_mode)", ("SPEED_ABS", "SPEED", "BALANCE", "ROBUST")),
         "condense": I("stages", "sqp_rti: HPIPM solves the QP partially condensed into blocks of this many stages "
                       "(1: the stages as they are)", 1, 400),

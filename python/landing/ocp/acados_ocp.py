@@ -85,6 +85,14 @@ class AcadosSettings:
     cost_scale: float = 1.0  # acados minimises this times the OCP's objective (HPIPM's tolerances are absolute)
     condense: int = 1  # stages per block of HPIPM's partially condensed QP (1: none)
     reg_epsilon: float = 1e-4
+    dynamics_hessian: bool = True  # the dynamics' second derivatives in the Hessian (else Gauss-Newton in them)
+
+    @staticmethod
+    def of(rti: dict) -> "AcadosSettings":
+        """A real-time iteration's settings from a scenario's [uav.rti] or [usv.rti] table."""
+        return AcadosSettings(qp_tol=rti["qp_tol"], qp_max_iter=rti["qp_max_iter"], reg_epsilon=rti["reg_epsilon"],
+                              hpipm_mode=rti["hpipm_mode"], cost_scale=rti["cost_scale"], condense=rti["condense"],
+                              dynamics_hessian=rti["dynamics_hessian"])
 
 
 @dataclass(frozen=True)
@@ -186,6 +194,7 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     o.tf = float(horizon)  # one unit per stage: acados's cost scaling is 1
     o.integrator_type = "DISCRETE"
     o.hessian_approx = "EXACT"
+    o.exact_hess_dyn = int(settings.dynamics_hessian)
     o.regularize_method = "PROJECT"  # the module docstring's rule
     o.reg_epsilon = settings.reg_epsilon
     o.qp_solver = "PARTIAL_CONDENSING_HPIPM"
@@ -287,8 +296,9 @@ class AcadosReference:
         finally:
             os.chdir(cwd)
 
-    def solve(self, instance, start_w: np.ndarray) -> AcadosSolution:
-        """Solve `instance` from `start_w` (build_nlp's layout), multipliers zero."""
+    def load(self, instance, start_w: np.ndarray) -> None:
+        """Set `instance`'s parameters and x_init, and the plan `start_w` (build_nlp's layout); the
+        multipliers stay as the last iteration left them (zero on a new solver)."""
         d, n, solver = self.definition, self.horizon, self.solver
         p = np.zeros(d.np)
         for name, values in instance.params.items():
@@ -306,9 +316,27 @@ class AcadosReference:
                 solver.set(k, "u", start_w[d.ngoal + k * (d.nx + d.nu) + d.nx:][:d.nu])
         solver.constraints_set(0, "lbx", np.asarray(instance.x_init, float))
         solver.constraints_set(0, "ubx", np.asarray(instance.x_init, float))
+
+    def iterate(self) -> AcadosSolution:
+        """acados's solve from what is loaded: its SQP to tol, or one real-time iteration."""
+        d, n, solver = self.definition, self.horizon, self.solver
         status = solver.solve()
         xs = [solver.get(k, "x") for k in range(n + 1)]
         us = [solver.get(k, "u") for k in range(n)]
         w = np.concatenate([xs[n][d.nx:], *[np.concatenate([xs[k][:d.nx], us[k]]) for k in range(n)], xs[n][:d.nx]])
         return AcadosSolution(status=int(status), iterations=int(np.ravel(solver.get_stats("sqp_iter"))[0]),
                               objective=float(solver.get_cost()) / self.settings.cost_scale, w=w, u0=us[0])
+
+    def solve(self, instance, start_w: np.ndarray) -> AcadosSolution:
+        self.load(instance, start_w)
+        return self.iterate()
+
+    def multipliers(self) -> dict:
+        """acados's multipliers by stage: pi (dynamics, k < N) and lam (bounds and rows)."""
+        n = self.horizon
+        return {"pi": [self.solver.get(k, "pi") for k in range(n)], "lam": [self.solver.get(k, "lam") for k in range(n + 1)]}
+
+    def set_multipliers(self, multipliers: dict) -> None:
+        for name, values in multipliers.items():
+            for k, v in enumerate(values):
+                self.solver.set(k, name, v)

@@ -145,6 +145,7 @@ def common(vehicle: str) -> tuple[Setting, ...]:
         derived("rti.slots", "text", "group:samples", "wave_map, wave_model, learning.model, "
                 f"{vehicle}.horizon_steps, usv.calm_samples",
                 lambda cfg: " ".join(f"{s.group}:{s.capacity}" for s in rti_slots(cfg, vehicle)) or "none"),
+        scenario("rti.iterations", f"{vehicle}.rti.iterations"),
         derived("rti.library", "text", "-", f"{vehicle}.solver, {vehicle}.rti and the OCP's shapes",
                 lambda cfg: rti_library(cfg, vehicle)),
     )
@@ -176,10 +177,7 @@ def rti_library(cfg: dict, vehicle: str) -> str:
     bounds = {block: rows[key].value(cfg) for block, key in
               (("state", "bounds.x"), ("input", "bounds.u"), ("goal", "bounds.goal"))}
     d = get_definition(vehicle)
-    rti = cfg[vehicle]["rti"]
-    options = acados_ocp.AcadosSettings(qp_tol=rti["qp_tol"], qp_max_iter=rti["qp_max_iter"],
-                                        reg_epsilon=rti["reg_epsilon"], hpipm_mode=rti["hpipm_mode"],
-                                        cost_scale=rti["cost_scale"], condense=rti["condense"])
+    options = acados_ocp.AcadosSettings.of(cfg[vehicle]["rti"])
     return str(acados_ocp.generate_solver(d, cfg[vehicle]["horizon_steps"], rti_slots(cfg, vehicle), bounds,
                                           options)[1])
 
