@@ -81,6 +81,7 @@ from landing.bus import logs
 from landing.bus.messages import controller_status_t
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import build_nlp, build_stagewise_nlp
+from landing.ocp.replay import problem_parameters
 from landing.run import launch, plots
 from landing.run.summary import PERIODS, SOLVING, percentiles
 import matplotlib.pyplot as plt  # noqa: E402,I001 - after landing.run.plots, which selects the Agg backend
@@ -137,10 +138,6 @@ class _Replayed:
     success: bool
 
 
-def _parameters(m) -> np.ndarray:
-    return np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
-
-
 class _Replay(ABC):
     """An nlpsol of one vehicle's OCP that solves its recorded problems again: one solver per
     number of samples, sample group and start (cold, warm), each called once untimed when new."""
@@ -190,7 +187,7 @@ class _Baseline(_Replay):
         return ca.nlpsol("baseline", "ipopt", nlp.nlp(), {"ipopt": ipopt, "print_time": False}), nlp
 
     def _arguments(self, m, nlp) -> dict:
-        args = {"x0": m.w_start, "p": _parameters(m), "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}
+        args = {"x0": m.w_start, "p": problem_parameters(m), "lbx": m.w_lower, "ubx": m.w_upper, "lbg": nlp.lbg, "ubg": nlp.ubg}
         if m.warm:
             args["lam_x0"] = np.array(m.z_upper_start) - np.array(m.z_lower_start)
             args["lam_g0"] = m.lambda_start
@@ -222,7 +219,7 @@ class _Fatrop(_Replay):
 
     def _arguments(self, m, nlp) -> dict:
         lower, upper = nlp.bounds(_unbounded(m.w_lower), _unbounded(m.w_upper))
-        return {"x0": nlp.from_shooting(m.w_start), "p": _parameters(m), "lbx": lower, "ubx": upper,
+        return {"x0": nlp.from_shooting(m.w_start), "p": problem_parameters(m), "lbx": lower, "ubx": upper,
                 "lbg": nlp.lbg, "ubg": nlp.ubg}
 
     def _iterations(self, solver: ca.Function) -> int:

@@ -42,6 +42,11 @@ def instance(m, options: dict) -> Instance:
                     bounds=_blocks(d, m), options=options, warm_options=options)
 
 
+def problem_parameters(m) -> np.ndarray:
+    """build_nlp's parameter vector P of message `m`."""
+    return np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
+
+
 def problem_text(m, options: dict, repeats: int) -> str:
     """The problem file of message `m`: its instance, its start, `repeats` timed solves more."""
     return instance(m, options).to_text(start_w=m.w_start, start_z_lower=m.z_lower_start,
