@@ -24,7 +24,8 @@ USV_CALM = CASES["usv_calm"]
 def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with_the_controllers(tmp_path):
     """The first 2 s of Cooperative, while the goals travel to meet."""
     done = subprocess.run([sys.executable, "-m", "landing.cli", "bench", "--scenario", "cooperative",
-                           "--horizon-steps", "20", "--no-realtime", "--set", "sim.duration=2", "--out", str(tmp_path)],
+                           "--horizon-steps", "20", "--no-realtime", "--kkt-periods", "3", "--set", "sim.duration=2",
+                           "--out", str(tmp_path)],
                           cwd=REPO_ROOT, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "ratio nlpsol baseline / uav_mpc" in done.stdout and "ratio FATROP reference / uav_mpc" in done.stdout
@@ -35,7 +36,11 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
         # every problem an iteration stepped on, solved again to convergence by nlpsol
         assert rti[vehicle]["baseline"]["solves"] == rti[vehicle]["solves"]
         assert rti[vehicle]["baseline"]["u0_difference"]["max"] >= 0
+        # three periods' KKT residuals: each iteration ends nearer a KKT point than it started
+        kkt = rti[vehicle]["kkt"]
+        assert kkt["sampled"] == 3 and kkt["rti_over_start"]["max"] < 1.0
     assert "solver = sqp_rti" in done.stdout and "Where one real-time iteration got" in done.stdout
+    assert "How near a KKT point each period ends" in done.stdout
     entry = results["horizons"]["20"]
     assert entry["sim_time_s"] == pytest.approx(2.0) and entry["outcome"] == "no_touchdown"  # --set reached the run
     for vehicle in ("uav", "usv"):
@@ -63,7 +68,7 @@ def test_the_bench_replays_every_solve_through_nlpsol_and_fatrop_and_agrees_with
     assert (tmp_path / "horizon.png").exists()
     page = (tmp_path / "bench.md").read_text()
     assert page.startswith("Measured by `landing bench --scenario cooperative --horizon-steps 20 --budget 2 "
-                           "--no-realtime --set sim.duration=2` at commit ") and "| uav_mpc |" in page
+                           "--kkt-periods 3 --no-realtime --set sim.duration=2` at commit ") and "| uav_mpc |" in page
     assert "| uav_mpc p99 at N = 20 <= 2 ms | cooperative |" in page  # the targets table
 
 

@@ -1,7 +1,7 @@
 """Closed-loop speed of the controllers against CasADi's own Ipopt and FATROP, and against their speed targets.
 
     landing bench [--scenarios calm cooperative | --scenario NAME] [--horizon-steps 20 50 100] [--out DIR]
-                  [--no-baseline] [--no-fatrop] [--no-realtime] [--budget ITERATIONS]
+                  [--no-baseline] [--no-fatrop] [--no-realtime] [--budget ITERATIONS] [--kkt-periods N]
 
 Each horizon N (over the scenario's fixed look-ahead, both vehicles) of the
 first scenario is one ordinary lockstep `landing run`, and the first N runs once
@@ -56,6 +56,10 @@ budget (`--budget`, 2 by default: `realtime.max_iterations` for both
 controllers), which the paper's scenarios do not set: its rows and its targets
 stand beside those without it.
 
+With the baseline, the sqp_rti run of the first scenario and horizon sets the KKT residual of
+`--kkt-periods` of its periods, evenly spaced, against that of Ipopt's per-period budget from the
+same start (landing.analysis.rti_kkt says how): how near a KKT point one real-time iteration ends.
+
 The targets table sets the metrics against the speed targets (SPEED_TARGETS:
 solve times at N = 20 and N = 100 in each scenario, lockstep; RSS_TARGET_MB:
 peak resident memory over the lockstep runs; no deadline miss in one `landing
@@ -77,6 +81,7 @@ import casadi as ca
 import numpy as np
 
 from landing import config, paths, provenance
+from landing.analysis import rti_kkt
 from landing.bus import logs
 from landing.bus.messages import controller_status_t
 from landing.ocp import VEHICLES, get_definition
@@ -228,6 +233,7 @@ class _Fatrop(_Replay):
 
 
 REPLAYS = {"baseline": _Baseline, "fatrop": _Fatrop}
+KKT = "kkt"  # the sqp_rti run's KKT residuals against Ipopt's (landing.analysis.rti_kkt)
 
 
 def replay_metrics(log: logs.RunLog, vehicle: str, cfg: dict, replay: type[_Replay]) -> dict:
@@ -258,7 +264,7 @@ def replay_metrics(log: logs.RunLog, vehicle: str, cfg: dict, replay: type[_Repl
 
 
 def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list[str], what: str,
-               controller_env: dict[str, str] | None = None) -> dict:
+               controller_env: dict[str, str] | None = None, kkt_periods: int = rti_kkt.PERIODS_SAMPLED) -> dict:
     """One lockstep run and the metrics of both controllers, with the named replays of its recorded problems."""
     print(f"landing bench: {scenario}, {what}{' (recording problems for ' + ', '.join(replays) + ')' if replays else ''}",
           file=sys.stderr)
@@ -270,7 +276,8 @@ def _bench_run(scenario: str, overrides: list[str], run_dir: Path, replays: list
     for v in VEHICLES:
         entry["controllers"][v] = speed_metrics(log[f"{v.upper()}_STATUS"], 1.0 / cfg[v]["control_rate"])
         for name in replays:
-            entry["controllers"][v][name] = replay_metrics(log, v, cfg, REPLAYS[name])
+            entry["controllers"][v][name] = (rti_kkt.kkt_metrics(log, v, cfg, kkt_periods) if name == KKT
+                                             else replay_metrics(log, v, cfg, REPLAYS[name]))
     return entry
 
 
@@ -312,7 +319,8 @@ def budget_label(scenario: str, budget: int) -> str:
 
 
 def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path, replays: list[str],
-              realtime: bool, budget: int = 0, overrides: tuple[str, ...] = ()) -> dict:
+              realtime: bool, budget: int = 0, overrides: tuple[str, ...] = (),
+              kkt_periods: int = rti_kkt.PERIODS_SAMPLED) -> dict:
     """The first scenario's horizon sweep, then its first horizon with MUMPS and with the wave map
     learned online; the other scenarios at the first horizon; then the pinned real-time run. Every run
     takes `overrides` (scenario keys) first."""
@@ -349,13 +357,13 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
     # sqp_rti: the first scenario's horizons, the other scenarios at the first; at the first horizon
     # nlpsol solves every problem an iteration stepped on to convergence, as the reference of where it got
     rti = {f"{scenario}, N = {h}": (scenario, h) for h in horizons} | {f"{s}, N = {n}": (s, n) for s in scenarios[1:]}
-    converged = [r for r in replays if r == "baseline"]
+    converged = [r for r in replays if r == "baseline"] + ([KKT] if "baseline" in replays else [])
     results["sqp_rti"] = {}
     for label, (s, h) in rti.items():
         compared = converged if (s, h) == (scenario, n) else []
         results["sqp_rti"][label] = {
             **_bench_run(s, [*_overrides(h, bool(compared)), *SQP_RTI], out / f"{Path(s).stem}_N{h}_rti", compared,
-                         f"N = {h}, solver = sqp_rti"), "scenario": s, "horizon_steps": h}
+                         f"N = {h}, solver = sqp_rti", kkt_periods=kkt_periods), "scenario": s, "horizon_steps": h}
     results["realtime"] = _pinned_realtime_run(out / "realtime_pinned", list(overrides)) if realtime else None
     results["realtime_rti"] = (_pinned_realtime_run(out / "realtime_pinned_rti",
                                                     [*overrides, *_rti_realtime_overrides(REALTIME_SCENARIO)])
@@ -550,6 +558,17 @@ def rti_table(results: dict) -> list[str]:
                     f"| {label} | {v}_mpc | {b['solves']} ({b['failures']} failed) | {_cell(du.get('median'), '{:.1e}')} | "
                     f"{_cell(du.get('max'), '{:.1e}')} | {_cell(dj.get('median'), '{:.1e}')} | "
                     f"{_cell(dj.get('min'), '{:.1e}')} .. {_cell(dj.get('max'), '{:.1e}')} |")
+    kkt = [rti_kkt.kkt_row(label, v, c[KKT]) for label, entry in results["sqp_rti"].items()
+           for v, c in entry["controllers"].items() if c.get(KKT, {}).get("periods")]
+    if kkt:
+        lines += ["", "How near a KKT point each period ends (landing.analysis.rti_kkt): over evenly spaced periods of "
+                  "the iteration, the NLP's KKT residual (the largest of stationarity, complementarity and violation, "
+                  "at the multipliers that fit the point best) at the plan it started from, at its end, and at the end "
+                  f"of {rti_kkt.IPOPT_ITERATIONS} warm Ipopt iterations from the same start (its multipliers from "
+                  "zero: the record holds none); median / p90 / max:", "",
+                  "| run | controller | periods | residual at start | after the iteration | after Ipopt's "
+                  f"{rti_kkt.IPOPT_ITERATIONS} | iteration / start | periods where the iteration ends at or below "
+                  "Ipopt |", "|---|---|---|---|---|---|---|---|", *kkt]
     if differences:
         lines += ["", "Where one real-time iteration got against a converged solve of the same problem: every problem "
                   "an iteration stepped on (its state, parameters and starting plan), solved again by nlpsol Ipopt "
@@ -592,6 +611,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--budget", type=int, default=2, metavar="ITERATIONS",
                         help="run every scenario once more at the first horizon with this per-period iteration "
                              "budget (realtime.max_iterations) for both controllers; 0 skips it (default: 2)")
+    parser.add_argument("--kkt-periods", type=int, default=rti_kkt.PERIODS_SAMPLED, metavar="N",
+                        help="sqp_rti periods whose KKT residual is set against Ipopt's, evenly spaced over the "
+                             f"baseline's run (default: {rti_kkt.PERIODS_SAMPLED}; with the baseline only)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override a scenario key in every run, as landing run --set does, e.g. "
                              "--set sim.duration=5 for a short bench (repeatable)")
@@ -602,7 +624,7 @@ def _command(args: argparse.Namespace) -> str:
     which = f"--scenario {args.scenario}" if args.scenario else f"--scenarios {' '.join(args.scenarios)}"
     flags = [f for f in ("--no-baseline", "--no-fatrop", "--no-realtime") if getattr(args, f[2:].replace("-", "_"))]
     return " ".join(["landing bench", which, "--horizon-steps", *map(str, args.horizon_steps), "--budget",
-                     str(args.budget), *flags, *(f"--set {o}" for o in args.set)])
+                     str(args.budget), "--kkt-periods", str(args.kkt_periods), *flags, *(f"--set {o}" for o in args.set)])
 
 
 def main(args: argparse.Namespace) -> int:
@@ -612,12 +634,15 @@ def main(args: argparse.Namespace) -> int:
     if args.budget < 0:
         print("landing bench: --budget must be 0 (none) or more", file=sys.stderr)
         return 2
+    if args.kkt_periods < 1:
+        print("landing bench: --kkt-periods must be positive", file=sys.stderr)
+        return 2
     args.out.mkdir(parents=True, exist_ok=True)
     scenarios = [args.scenario] if args.scenario else args.scenarios
     replays = [name for name, skip in (("baseline", args.no_baseline), ("fatrop", args.no_fatrop)) if not skip]
     results, status = launch.guarded("bench", lambda: run_bench(_command(args), scenarios, args.horizon_steps,
                                                                 args.out, replays, not args.no_realtime, args.budget,
-                                                                tuple(args.set)))
+                                                                tuple(args.set), args.kkt_periods))
     if results is None:
         return status
     (args.out / "bench.json").write_text(json.dumps(results, indent=2) + "\n")

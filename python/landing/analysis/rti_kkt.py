@@ -71,7 +71,7 @@ def kkt_metrics(log, vehicle: str, cfg: dict, sampled: int = PERIODS_SAMPLED) ->
             "rti_at_most_ipopt": float(np.mean(end_a <= budgeted_a))}
 
 
-def kkt_rows(label: str, vehicle: str, k: dict) -> str:
+def kkt_row(label: str, vehicle: str, k: dict) -> str:
     """One row of the bench's table of these residuals."""
     def three(s):
         return f"{s['median']:.1e} / {s['p90']:.1e} / {s['max']:.1e}"
