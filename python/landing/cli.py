@@ -15,6 +15,8 @@ SUBCOMMANDS = {
     "campaign": ("landing.campaign.cli", "many seeded runs over a grid of overrides on Dask: success rates with intervals"),
     "bench": ("landing.analysis.bench", "closed-loop solve times of both controllers against an nlpsol baseline"),
     "sim-bench": ("landing.analysis.sim_bench", "the simulator's cost per tick and a lockstep run's wall time, paper's wave against the sea"),
+    "compare-solvers": ("landing.analysis.solver_pairs", "a campaign's runs with each solver, pair by pair: "
+                        "outcome, consensus, touchdown and its speed against Ipopt's"),
     "realtime": ("landing.analysis.realtime", "the real-time runs one after another, and their page of control periods"),
     "spy": ("landing.bus.spy", "watch the live LCM traffic in lcm-spy with the project's types"),
 }
