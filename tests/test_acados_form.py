@@ -49,7 +49,8 @@ def test_ipopts_solution_is_a_solution_of_the_acados_form():
 
 
 # The next period's state: one step on along the converged plan, pushed off it as a gust or a wave would.
-DISTURBANCE = {"uav": 0.05, "usv": 0.05}  # m or m/s on each position and velocity, rad or rad/s on the rest
+DISTURBANCE = {"uav": 0.05, "usv": 0.05}
+SETTLING_PERIODS = 20  # iterations on the first problem from its converged plan, for their multipliers  # m or m/s on each position and velocity, rad or rad/s on the rest
 
 
 def _shift(blocks: np.ndarray, first: int, size: int, count: int) -> np.ndarray:
@@ -82,7 +83,8 @@ def _shifted(nlp, w: np.ndarray, lam_g: np.ndarray) -> tuple[np.ndarray, np.ndar
 def test_one_real_time_iteration_from_the_shifted_plan_ends_nearer_a_kkt_point_than_ipopts_first(name):
     """A period of each backend from the same warm start: the converged plan of one problem, shifted
     a stage, for the problem of the next (disturbed) state. The controllers' acados keeps its
-    multipliers from one period to the next, Ipopt's warm start shifts its own. The KKT residual of
+    multipliers from one period to the next (here those its iterations settle to at the converged
+    plan of the first problem), Ipopt's warm start shifts its own. The KKT residual of
     either end point is landing.ocp.kkt's, at the multipliers that fit it best."""
     instance = CASES[name]
     cfg = config.load("calm")[instance.vehicle]
@@ -99,10 +101,10 @@ def test_one_real_time_iteration_from_the_shifted_plan_ends_nearer_a_kkt_point_t
     start, start_lam_g = _shifted(nlp, w, lam_g)
     start_lam_x, _ = _shifted(nlp, lam_x, lam_g)
 
-    acados = AcadosReference(instance, CONVERGED)
-    assert acados.solve(instance, w).success
     rti = AcadosReference(instance, AcadosSettings.of(cfg["rti"]))
-    rti.set_multipliers(acados.multipliers())
+    rti.load(instance, w)
+    for _ in range(SETTLING_PERIODS):
+        assert rti.iterate().status == 0
     rti.load(following, start)
     step = rti.iterate()
     assert step.status == 0, step.status

@@ -94,7 +94,7 @@ MpcController::MpcController(const landing_ocp_descriptor& ocp, const Controller
   init_wave_map();
   if (settings.solver == Solver::sqp_rti) {
     rti_.emplace(solver_.problem(), settings.horizon_steps, settings.rti.library, sample_slots(),
-                 settings.rti.iterations);
+                 RtiOptions{settings.rti.iterations, settings.rti.bound});
   }
 }
 

@@ -2,9 +2,11 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 extern "C" {
 #include "acados_c/ocp_nlp_interface.h"
@@ -46,13 +48,13 @@ struct SqpRtiSolver::Library {
 };
 
 SqpRtiSolver::SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library,
-                           std::vector<RtiSlot> slots, int iterations)
+                           std::vector<RtiSlot> slots, RtiOptions options)
     : problem_(problem),
       layout_(problem, horizon),
       slots_(std::move(slots)),
-      iterations_(iterations),
+      options_(options),
       lib_(std::make_unique<Library>()) {
-  if (iterations < 1) throw std::invalid_argument("sqp_rti: a control period takes at least one iteration");
+  if (options.iterations < 1) throw std::invalid_argument("sqp_rti: a control period takes at least one iteration");
   lib_->handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!lib_->handle) throw std::runtime_error("cannot load acados's solver " + library + ": " + dlerror());
   try {
@@ -185,6 +187,46 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
   }
 }
 
+// acados_ocp.py bounds, at every stage, the entries of each block with a finite side (the states'
+// from stage 1, the inputs' to stage N - 1, the goal's at stage N), an infinite side clipped.
+void SqpRtiSolver::write_side(int stage, const char* lower, const char* upper,
+                              std::initializer_list<const Bounds*> blocks) {
+  side_lower_.clear();
+  side_upper_.clear();
+  for (const Bounds* b : blocks) {
+    for (std::size_t i = 0; i < b->lower.size(); ++i) {
+      if (!std::isfinite(b->lower[i]) && !std::isfinite(b->upper[i])) continue;
+      side_lower_.push_back(std::max(b->lower[i], -options_.bound));
+      side_upper_.push_back(std::min(b->upper[i], options_.bound));
+    }
+  }
+  const int expected = ocp_nlp_dims_get_from_attr(lib_->config, lib_->dims, lib_->out, stage, lower);
+  if (expected != static_cast<int>(side_lower_.size())) {
+    throw std::invalid_argument("sqp_rti: stage " + std::to_string(stage) + " has " +
+                                std::to_string(side_lower_.size()) + " bounded entries, and acados's solver " +
+                                std::to_string(expected) + ": it was generated for other bounds (rti.library)");
+  }
+  if (side_lower_.empty()) return;
+  for (auto [name, values] : {std::pair{lower, &side_lower_}, std::pair{upper, &side_upper_}}) {
+    const std::size_t slot = 4 * stage + (name == lower ? 0 : 1) + (name[2] == 'x' ? 2 : 0);
+    std::vector<double>& written = bounds_written_[slot];
+    if (written == *values) continue;
+    written = *values;
+    ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, stage, name, values->data());
+  }
+}
+
+void SqpRtiSolver::write_bounds(const OcpInstance& instance) {
+  const int n = layout_.horizon;
+  if (bounds_written_.empty()) bounds_written_.assign(4 * (n + 1), {});
+  const Bounds& x = instance.bounds(Block::state);
+  const Bounds& u = instance.bounds(Block::input);
+  const Bounds& goal = instance.bounds(Block::goal);
+  for (int k = 0; k < n; ++k) write_side(k, "lbu", "ubu", {&u});
+  for (int k = 1; k < n; ++k) write_side(k, "lbx", "ubx", {&x});
+  write_side(n, "lbx", "ubx", {&x, &goal});
+}
+
 void SqpRtiSolver::count_qp_iterations() {
   ocp_nlp_get(lib_->config, lib_->solver, "qp_status", &result_.qp_status);
   // acados's statistics: one column per iteration (0 and this one), row 2 the QP's iterations
@@ -209,6 +251,7 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
   }
   start_ = plan_;
   write_parameters(instance);
+  write_bounds(instance);
   int phase = kPreparation;
   ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
   int status = lib_->solve(lib_->capsule);
@@ -224,7 +267,7 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
     count_qp_iterations();
     phase = kBothPhases;  // the further steps of the period linearise at the state itself
     ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
-    for (int i = 1; i < iterations_ && status == ACADOS_SUCCESS && result_.qp_status == 0; ++i) {
+    for (int i = 1; i < options_.iterations && status == ACADOS_SUCCESS && result_.qp_status == 0; ++i) {
       status = lib_->solve(lib_->capsule);
       count_qp_iterations();
     }

@@ -10,7 +10,8 @@
 //                the QP linearised around it (acados rti_phase 1): nothing here waits on the state;
 //   feedback     the measured state pinned as x_0 and the QP solved by HPIPM (rti_phase 2);
 // then, with `iterations` > 1, further whole SQP steps at the same state (rti.iterations): a
-// period with time to spare comes nearer the converged plan.
+// period with time to spare comes nearer the converged plan. Each period writes the instance's
+// bounds too (the multirotor's goal height moves with its landing and its descent guard).
 // Its first plan comes from elsewhere (seed: the cold guess, or an Ipopt solve).
 //
 // The stage parameters are [p, s_k, then per sample slot its times and weights]; the slots are the
@@ -18,6 +19,7 @@
 // was generated for them (rti.slots, landing.run.settings.rti_slots); unused room has weight 0.
 #pragma once
 
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +35,11 @@ struct RtiSlot {
   int capacity;  // samples it holds
 };
 
+struct RtiOptions {
+  int iterations = 1;   // SQP steps a period (rti.iterations)
+  double bound = 1e4;   // an infinite side of a bounded entry, as the library clips it (rti.bound)
+};
+
 struct RtiResult {
   int status = 0;          // acados's: 0 a step taken, 4 its QP failed (ACADOS_QP_FAILURE), ...
   int qp_status = 0;       // HPIPM's: 0 solved, 1 at its iteration limit, ...
@@ -46,7 +53,7 @@ class SqpRtiSolver {
  public:
   // Loads `library` (throws std::runtime_error naming it, or naming what it lacks).
   SqpRtiSolver(const OcpProblem& problem, int horizon, const std::string& library, std::vector<RtiSlot> slots,
-               int iterations = 1);
+               RtiOptions options = {});
   ~SqpRtiSolver();
   SqpRtiSolver(const SqpRtiSolver&) = delete;
   SqpRtiSolver& operator=(const SqpRtiSolver&) = delete;
@@ -70,11 +77,13 @@ class SqpRtiSolver {
   void write_parameters(const OcpInstance& instance);
   void read_plan();
   void count_qp_iterations();  // adds the last QP's iterations to the result, and its status
+  void write_bounds(const OcpInstance& instance);
+  void write_side(int stage, const char* lower, const char* upper, std::initializer_list<const Bounds*> blocks);
 
   const OcpProblem& problem_;
   NlpLayout layout_;
   std::vector<RtiSlot> slots_;
-  int iterations_;  // SQP steps a period
+  RtiOptions options_;
   std::unique_ptr<Library> lib_;
   bool seeded_ = false;
   std::vector<double> plan_;  // NlpLayout order
@@ -84,6 +93,8 @@ class SqpRtiSolver {
   std::vector<double> values_;       // one stage's parameters, as written this step
   std::vector<double> statistics_;   // acados's table of the last step
   std::vector<std::vector<double>> written_;  // the parameters each stage's functions hold
+  std::vector<double> side_lower_, side_upper_;  // one stage's bounds, as written this step
+  std::vector<std::vector<double>> bounds_written_;  // per stage and side (lbu, ubu, lbx, ubx)
   std::vector<int> changed_index_;
   std::vector<double> changed_value_;
   RtiResult result_;

@@ -86,13 +86,14 @@ class AcadosSettings:
     condense: int = 1  # stages per block of HPIPM's partially condensed QP (1: none)
     reg_epsilon: float = 1e-4
     dynamics_hessian: bool = True  # the dynamics' second derivatives in the Hessian (else Gauss-Newton in them)
+    slack_penalty: float = 0.0  # the rows' and the goal bounds' slacks, objective per unit (0: hard rows)
 
     @staticmethod
     def of(rti: dict) -> "AcadosSettings":
         """A real-time iteration's settings from a scenario's [uav.rti] or [usv.rti] table."""
         return AcadosSettings(qp_tol=rti["qp_tol"], qp_max_iter=rti["qp_max_iter"], reg_epsilon=rti["reg_epsilon"],
                               hpipm_mode=rti["hpipm_mode"], cost_scale=rti["cost_scale"], condense=rti["condense"],
-                              dynamics_hessian=rti["dynamics_hessian"])
+                              dynamics_hessian=rti["dynamics_hessian"], slack_penalty=rti["slack_penalty"])
 
 
 @dataclass(frozen=True)
@@ -188,6 +189,8 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     goal_index, goal_lower, goal_upper = _finite(bounds.get("goal"), d.ngoal)
     c.idxbx_e = np.concatenate([c.idxbx, d.nx + goal_index]).astype(int)
     c.lbx_e, c.ubx_e = np.concatenate([c.lbx, goal_lower]), np.concatenate([c.ubx, goal_upper])
+    if settings.slack_penalty > 0:
+        _soften(ocp, d.nh_stage, rows_terminal.numel(), len(c.idxbx), len(goal_index), settings)
     ocp.parameter_values = np.zeros(model.p.numel())
 
     o = ocp.solver_options
@@ -206,6 +209,25 @@ def acados_ocp(d: OcpDefinition, horizon: int, slots: tuple, bounds: dict, setti
     o.nlp_solver_max_iter = settings.max_iter
     o.tol = settings.tol
     return ocp
+
+
+def _soften(ocp, rows: int, rows_terminal: int, state_bounds: int, goal_bounds: int, settings: AcadosSettings) -> None:
+    """Slacks on the path rows and on the goal's bounds: a step whose linearised rows meet no point
+    (the multirotor's goal held above the guard's floor while its landing rows close on the deck)
+    takes the point of least violation, at `slack_penalty` per unit (L1, exact above the rows'
+    multipliers) and a thousandth of it squared, instead of failing its QP."""
+    c, cost = ocp.constraints, ocp.cost
+    linear, quadratic = settings.cost_scale * settings.slack_penalty, 1e-3 * settings.cost_scale * settings.slack_penalty
+    if rows:
+        c.idxsh = np.arange(rows)
+        cost.zl = cost.zu = np.full(rows, linear)
+        cost.Zl = cost.Zu = np.full(rows, quadratic)
+    soft_e = rows_terminal + goal_bounds
+    if soft_e:
+        c.idxsh_e = np.arange(rows_terminal)
+        c.idxsbx_e = state_bounds + np.arange(goal_bounds)
+        cost.zl_e = cost.zu_e = np.full(soft_e, linear)
+        cost.Zl_e = cost.Zu_e = np.full(soft_e, quadratic)
 
 
 def _solver_directory(name: str, key: dict) -> Path:

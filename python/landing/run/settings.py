@@ -146,6 +146,8 @@ def common(vehicle: str) -> tuple[Setting, ...]:
                 f"{vehicle}.horizon_steps, usv.calm_samples",
                 lambda cfg: " ".join(f"{s.group}:{s.capacity}" for s in rti_slots(cfg, vehicle)) or "none"),
         scenario("rti.iterations", f"{vehicle}.rti.iterations"),
+        derived("rti.bound", "number", "-", "landing.ocp.acados_ocp.BOUND", lambda cfg: _acados_bound(), lo=0,
+                lo_open=True),
         derived("rti.library", "text", "-", f"{vehicle}.solver, {vehicle}.rti and the OCP's shapes",
                 lambda cfg: rti_library(cfg, vehicle)),
     )
@@ -164,6 +166,13 @@ def rti_slots(cfg: dict, vehicle: str) -> tuple:
     mean_sampled = vehicle == "usv" and not any(g.period_mean for g in groups)
     capacity = max(horizon, cfg["usv"]["calm_samples"] + 1) if mean_sampled else horizon
     return acados_ocp.sample_slots(groups, capacity)
+
+
+def _acados_bound() -> float:
+    """How far acados's solver clips an infinite side of a bounded entry (the library's own)."""
+    from landing.ocp import acados_ocp
+
+    return acados_ocp.BOUND
 
 
 def rti_library(cfg: dict, vehicle: str) -> str:
