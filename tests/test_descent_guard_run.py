@@ -1,6 +1,8 @@
 """The multirotor lands on the deck its camera sees, and never descends blind: the sea scenario
 through the real processes, with a USV that stays 3 m from the goal it sends, with a camera that
-fails from the start, and with the camera out for a second of the flare."""
+fails from the start, and with the camera out for a second of the flare. The first two again with
+the real-time iteration in both controllers (solver = sqp_rti): the guard acts through the goal's
+height bound, which every period of either solver takes."""
 from __future__ import annotations
 
 import numpy as np
@@ -25,6 +27,9 @@ RUNS = {
                  ("camera.dropouts=[[0.0, 3600.0]]", f"sim.duration={BLIND_DURATION}")),
     "dropout": Run("the camera out for a second of the flare", "sea", (f"camera.dropouts=[[{DROPOUT[0]}, {DROPOUT[1]}]]",)),
 }
+SQP_RTI = ("uav.solver=sqp_rti", "usv.solver=sqp_rti")
+RUNS |= {f"{name}_rti": Run(f"{RUNS[name].label}, sqp_rti", "sea", (*RUNS[name].overrides, *SQP_RTI))
+         for name in ("lie", "blind")}
 
 
 @pytest.fixture(scope="module")
@@ -52,8 +57,9 @@ def _usv_xy(run: logs.RunLog, t: float) -> np.ndarray:
     return np.array(world_xy(np.interp(t, usv.t, usv["eta"][:, 0]), np.interp(t, usv.t, usv["eta"][:, 1])))
 
 
-def test_a_usv_away_from_its_goal_is_landed_on_not_its_goal(runs):
-    s, run = completed(runs, "lie"), runs["lie"][1]
+@pytest.mark.parametrize("name", ["lie", "lie_rti"])
+def test_a_usv_away_from_its_goal_is_landed_on_not_its_goal(runs, name):
+    s, run = completed(runs, name), runs[name][1]
     assert s["outcome"] == "landed" and s["violations"] == [], (s["outcome"], s["violations"])
     contact = np.array([s["touchdown"]["x"], s["touchdown"]["y"]])
     goal = run["USV_GOAL_RELAYED"]
@@ -69,8 +75,9 @@ def test_a_usv_away_from_its_goal_is_landed_on_not_its_goal(runs):
     assert s["log_complete"], s["log"]
 
 
-def test_a_blind_multirotor_never_descends_below_the_guard_and_says_why(runs):
-    s, run = completed(runs, "blind"), runs["blind"][1]
+@pytest.mark.parametrize("name", ["blind", "blind_rti"])
+def test_a_blind_multirotor_never_descends_below_the_guard_and_says_why(runs, name):
+    s, run = completed(runs, name), runs[name][1]
     cfg = config.load("sea")
     assert s["outcome"] == "no_touchdown" and s["sim_time"] >= BLIND_DURATION - 0.1
     assert run.messages("DECK_DETECTION") == [] and s["deck_track"]["in_view"] == 0.0
