@@ -102,8 +102,8 @@ def _rti_schema() -> dict:
                         "further steps at the same state (the period's time allowing)", 1, 20),
         "dynamics_hessian": B("sqp_rti: the dynamics' second derivatives, weighted by their multipliers, in each "
                               "step's Hessian (false: left out, Gauss-Newton in the dynamics; docs/speed.md)"),
-        "slack_penalty": F("1/unit", "sqp_rti: the path rows and the goal's bounds are soft, each unit of violation "
-                           "costing this much of the objective (L1, exact above the rows' multipliers); 0: hard",
+        "slack_penalty": F("1/unit", "sqp_rti: the terminal stage's rows and the goal's bounds are soft, each unit of "
+                           "violation costing this much of the objective (L1, exact above their multipliers); 0: hard",
                            0, 1e12),
         "hpipm_mode": S("sqp_rti: HPIPM's preset (acados hpipm_mode)", ("SPEED_ABS", "SPEED", "BALANCE", "ROBUST")),
         "condense": I("stages", "sqp_rti: HPIPM solves the QP partially condensed into blocks of this many stages "
