@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <utility>
 
 extern "C" {
 #include "acados_c/ocp_nlp_interface.h"
@@ -187,44 +186,59 @@ void SqpRtiSolver::write_parameters(const OcpInstance& instance) {
   }
 }
 
-// acados_ocp.py bounds, at every stage, the entries of each block with a finite side (the states'
-// from stage 1, the inputs' to stage N - 1, the goal's at stage N), an infinite side clipped.
-void SqpRtiSolver::write_side(int stage, const char* lower, const char* upper,
-                              std::initializer_list<const Bounds*> blocks) {
-  side_lower_.clear();
-  side_upper_.clear();
-  for (const Bounds* b : blocks) {
-    for (std::size_t i = 0; i < b->lower.size(); ++i) {
-      if (!std::isfinite(b->lower[i]) && !std::isfinite(b->upper[i])) continue;
-      side_lower_.push_back(std::max(b->lower[i], -options_.bound));
-      side_upper_.push_back(std::min(b->upper[i], options_.bound));
+// acados_ocp.py bounds the entries of each block with a finite side, an infinite side clipped:
+// the inputs at stages 0..N-1, the states at 1..N-1, the states and the goal at N.
+void SqpRtiSolver::append_bounded(const Bounds& b, BoundedSides& out) const {
+  for (std::size_t i = 0; i < b.lower.size(); ++i) {
+    if (!std::isfinite(b.lower[i]) && !std::isfinite(b.upper[i])) continue;
+    out.lower.push_back(std::max(b.lower[i], -options_.bound));
+    out.upper.push_back(std::min(b.upper[i], options_.bound));
+  }
+}
+
+// Writes `sides` at `stage` where they differ from what the stage holds; the first time, checks
+// that the library was generated with as many bounded entries there.
+void SqpRtiSolver::write_sides(int stage, bool inputs, const BoundedSides& sides) {
+  const char* lower = inputs ? "lbu" : "lbx";
+  const char* upper = inputs ? "ubu" : "ubx";
+  BoundedSides& held = (inputs ? input_bounds_written_ : state_bounds_written_)[stage];
+  if (!held.checked) {
+    const int expected = ocp_nlp_dims_get_from_attr(lib_->config, lib_->dims, lib_->out, stage, lower);
+    if (expected != static_cast<int>(sides.lower.size())) {
+      throw std::invalid_argument("sqp_rti: stage " + std::to_string(stage) + " has " +
+                                  std::to_string(sides.lower.size()) + " bounded entries, and acados's solver " +
+                                  std::to_string(expected) + ": it was generated for other bounds (rti.library)");
     }
+    held.checked = true;
   }
-  const int expected = ocp_nlp_dims_get_from_attr(lib_->config, lib_->dims, lib_->out, stage, lower);
-  if (expected != static_cast<int>(side_lower_.size())) {
-    throw std::invalid_argument("sqp_rti: stage " + std::to_string(stage) + " has " +
-                                std::to_string(side_lower_.size()) + " bounded entries, and acados's solver " +
-                                std::to_string(expected) + ": it was generated for other bounds (rti.library)");
+  if (sides.lower.empty()) return;
+  if (held.lower != sides.lower) {
+    held.lower = sides.lower;
+    ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, stage, lower, held.lower.data());
   }
-  if (side_lower_.empty()) return;
-  for (auto [name, values] : {std::pair{lower, &side_lower_}, std::pair{upper, &side_upper_}}) {
-    const std::size_t slot = 4 * stage + (name == lower ? 0 : 1) + (name[2] == 'x' ? 2 : 0);
-    std::vector<double>& written = bounds_written_[slot];
-    if (written == *values) continue;
-    written = *values;
-    ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, stage, name, values->data());
+  if (held.upper != sides.upper) {
+    held.upper = sides.upper;
+    ocp_nlp_constraints_model_set(lib_->config, lib_->dims, lib_->in, stage, upper, held.upper.data());
   }
 }
 
 void SqpRtiSolver::write_bounds(const OcpInstance& instance) {
   const int n = layout_.horizon;
-  if (bounds_written_.empty()) bounds_written_.assign(4 * (n + 1), {});
-  const Bounds& x = instance.bounds(Block::state);
-  const Bounds& u = instance.bounds(Block::input);
-  const Bounds& goal = instance.bounds(Block::goal);
-  for (int k = 0; k < n; ++k) write_side(k, "lbu", "ubu", {&u});
-  for (int k = 1; k < n; ++k) write_side(k, "lbx", "ubx", {&x});
-  write_side(n, "lbx", "ubx", {&x, &goal});
+  if (input_bounds_written_.empty()) {
+    input_bounds_written_.assign(n + 1, {});
+    state_bounds_written_.assign(n + 1, {});
+  }
+  for (BoundedSides* b : {&inputs_, &states_, &terminal_}) {
+    b->lower.clear();
+    b->upper.clear();
+  }
+  append_bounded(instance.bounds(Block::input), inputs_);
+  append_bounded(instance.bounds(Block::state), states_);
+  append_bounded(instance.bounds(Block::state), terminal_);
+  append_bounded(instance.bounds(Block::goal), terminal_);
+  for (int k = 0; k < n; ++k) write_sides(k, true, inputs_);
+  for (int k = 1; k < n; ++k) write_sides(k, false, states_);
+  write_sides(n, false, terminal_);
 }
 
 void SqpRtiSolver::count_qp_iterations() {
@@ -265,8 +279,10 @@ const RtiResult& SqpRtiSolver::solve(const OcpInstance& instance, const std::vec
     ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
     status = lib_->solve(lib_->capsule);
     count_qp_iterations();
-    phase = kBothPhases;  // the further steps of the period linearise at the state itself
-    ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
+    if (options_.iterations > 1) {
+      phase = kBothPhases;  // the further steps of the period linearise at the state itself
+      ocp_nlp_solver_opts_set(lib_->config, lib_->opts, "rti_phase", &phase);
+    }
     for (int i = 1; i < options_.iterations && status == ACADOS_SUCCESS && result_.qp_status == 0; ++i) {
       status = lib_->solve(lib_->capsule);
       count_qp_iterations();

@@ -19,7 +19,6 @@
 // was generated for them (rti.slots, landing.run.settings.rti_slots); unused room has weight 0.
 #pragma once
 
-#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,8 +76,13 @@ class SqpRtiSolver {
   void write_parameters(const OcpInstance& instance);
   void read_plan();
   void count_qp_iterations();  // adds the last QP's iterations to the result, and its status
+  struct BoundedSides {
+    std::vector<double> lower, upper;
+    bool checked = false;  // against the library's count of bounded entries at the stage
+  };
   void write_bounds(const OcpInstance& instance);
-  void write_side(int stage, const char* lower, const char* upper, std::initializer_list<const Bounds*> blocks);
+  void append_bounded(const Bounds& b, BoundedSides& out) const;
+  void write_sides(int stage, bool inputs, const BoundedSides& sides);
 
   const OcpProblem& problem_;
   NlpLayout layout_;
@@ -93,8 +97,8 @@ class SqpRtiSolver {
   std::vector<double> values_;       // one stage's parameters, as written this step
   std::vector<double> statistics_;   // acados's table of the last step
   std::vector<std::vector<double>> written_;  // the parameters each stage's functions hold
-  std::vector<double> side_lower_, side_upper_;  // one stage's bounds, as written this step
-  std::vector<std::vector<double>> bounds_written_;  // per stage and side (lbu, ubu, lbx, ubx)
+  BoundedSides inputs_, states_, terminal_;  // this step's bounded entries, per kind of stage
+  std::vector<BoundedSides> input_bounds_written_, state_bounds_written_;  // what each stage holds
   std::vector<int> changed_index_;
   std::vector<double> changed_value_;
   RtiResult result_;
