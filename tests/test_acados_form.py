@@ -48,9 +48,10 @@ def test_ipopts_solution_is_a_solution_of_the_acados_form():
     assert abs(solution.objective - objective) < 1e-8 * abs(objective)
 
 
-# The next period's state: one step on along the converged plan, pushed off it as a gust or a wave would.
-DISTURBANCE = {"uav": 0.05, "usv": 0.05}
-SETTLING_PERIODS = 20  # iterations on the first problem from its converged plan, for their multipliers  # m or m/s on each position and velocity, rad or rad/s on the rest
+# The next period's state: one step on along the converged plan, pushed off it as a gust or a wave
+# would, by this on every entry (m or m/s on each position and velocity, rad or rad/s on the rest).
+DISTURBANCE = 0.05
+SETTLING_PERIODS = 20  # iterations on the first problem from its converged plan, for their multipliers
 
 
 def _shift(blocks: np.ndarray, first: int, size: int, count: int) -> np.ndarray:
@@ -65,14 +66,8 @@ def _shifted(nlp, w: np.ndarray, lam_g: np.ndarray) -> tuple[np.ndarray, np.ndar
     """The warm start one stage on, as cpp/ocp/primal_dual.cpp shifts it: w (and lam_x) block by
     block, and the costates and path rows' multipliers of lam_g."""
     d, n = nlp.definition, nlp.horizon
-    shifted_w = w.copy()
-    for first, size, count in ((d.ngoal, d.nx + d.nu, n), (d.ngoal + d.nx, d.nx + d.nu, n)):
-        moved = _shift(w, first, d.nx + d.nu, count)
-        for k in range(count):
-            block = slice(first + k * (d.nx + d.nu), first + k * (d.nx + d.nu) + (d.nx if first == d.ngoal else d.nu))
-            shifted_w[block] = moved[block]
-    shifted_w[nlp.state_slice(n)] = w[nlp.state_slice(n)]
-    shifted_w[nlp.state_slice(n - 1)] = w[nlp.state_slice(n)]
+    shifted_w = _shift(w, d.ngoal, d.nx + d.nu, n)  # (x_k, u_k) <- (x_k+1, u_k+1), the last pair kept
+    shifted_w[nlp.state_slice(n - 1)] = w[nlp.state_slice(n)]  # x_N kept, and repeated before it
     stage = d.nx + d.nh_stage
     lam = _shift(lam_g, d.nx, stage, n)
     lam[:d.nx] = -lam_g[d.nx:2 * d.nx]  # the costate of x_1 moves onto the rows x_0 - x_init
@@ -96,7 +91,7 @@ def test_one_real_time_iteration_from_the_shifted_plan_ends_nearer_a_kkt_point_t
         x0=nlp.cold_guess(instance), p=nlp.parameters(instance), lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
     w, lam_g, lam_x = (np.array(converged[k]).ravel() for k in ("x", "lam_g", "lam_x"))
 
-    x_next = w[nlp.state_slice(1)] + DISTURBANCE[instance.vehicle]
+    x_next = w[nlp.state_slice(1)] + DISTURBANCE
     following = dataclasses.replace(instance, x_init=list(x_next))
     start, start_lam_g = _shifted(nlp, w, lam_g)
     start_lam_x, _ = _shifted(nlp, lam_x, lam_g)

@@ -86,7 +86,7 @@ from landing.bus import logs
 from landing.bus.messages import controller_status_t
 from landing.ocp import VEHICLES, get_definition
 from landing.ocp.nlp import build_nlp, build_stagewise_nlp
-from landing.ocp.replay import problem_parameters
+from landing.ocp.replay import problem_parameters, unbounded
 from landing.run import launch, plots
 from landing.run.summary import PERIODS, SOLVING, percentiles
 import matplotlib.pyplot as plt  # noqa: E402,I001 - after landing.run.plots, which selects the Agg backend
@@ -202,13 +202,6 @@ class _Baseline(_Replay):
 # The scenario's Ipopt options that FATROP has too; its bound pushes stay at FATROP's defaults
 # (Ipopt's warm-start pushes of 1e-6 cost FATROP iterations and solves).
 FATROP_OPTIONS = ("tol", "acceptable_tol", "acceptable_iter", "max_iter", "mu_init")
-NO_BOUND = 1e19  # Ipopt's nlp_upper_bound_inf: the recorded +-1e20 are no bound
-
-
-def _unbounded(bounds) -> np.ndarray:
-    """+-inf for no bound: FATROP's interface makes any finite bound a constraint."""
-    b = np.asarray(bounds, dtype=float)
-    return np.where(b >= NO_BOUND, np.inf, np.where(b <= -NO_BOUND, -np.inf, b))
 
 
 class _Fatrop(_Replay):
@@ -223,7 +216,8 @@ class _Fatrop(_Replay):
         return ca.nlpsol("fatrop", "fatrop", nlp.nlp(), options), nlp
 
     def _arguments(self, m, nlp) -> dict:
-        lower, upper = nlp.bounds(_unbounded(m.w_lower), _unbounded(m.w_upper))
+        # +-inf for no bound: FATROP's interface makes any finite bound a constraint
+        lower, upper = nlp.bounds(unbounded(m.w_lower), unbounded(m.w_upper))
         return {"x0": nlp.from_shooting(m.w_start), "p": problem_parameters(m), "lbx": lower, "ubx": upper,
                 "lbg": nlp.lbg, "ubg": nlp.ubg}
 
@@ -357,7 +351,7 @@ def run_bench(command: str, scenarios: list[str], horizons: list[int], out: Path
     # sqp_rti: the first scenario's horizons, the other scenarios at the first; at the first horizon
     # nlpsol solves every problem an iteration stepped on to convergence, as the reference of where it got
     rti = {f"{scenario}, N = {h}": (scenario, h) for h in horizons} | {f"{s}, N = {n}": (s, n) for s in scenarios[1:]}
-    converged = [r for r in replays if r == "baseline"] + ([KKT] if "baseline" in replays else [])
+    converged = ["baseline", KKT] if "baseline" in replays else []
     results["sqp_rti"] = {}
     for label, (s, h) in rti.items():
         compared = converged if (s, h) == (scenario, n) else []

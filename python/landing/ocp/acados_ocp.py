@@ -347,13 +347,3 @@ class AcadosReference:
     def solve(self, instance, start_w: np.ndarray) -> AcadosSolution:
         self.load(instance, start_w)
         return self.iterate()
-
-    def multipliers(self) -> dict:
-        """acados's multipliers by stage: pi (dynamics, k < N) and lam (bounds and rows)."""
-        n = self.horizon
-        return {"pi": [self.solver.get(k, "pi") for k in range(n)], "lam": [self.solver.get(k, "lam") for k in range(n + 1)]}
-
-    def set_multipliers(self, multipliers: dict) -> None:
-        for name, values in multipliers.items():
-            for k, v in enumerate(values):
-                self.solver.set(k, name, v)

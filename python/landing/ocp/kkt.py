@@ -18,8 +18,8 @@ import casadi as ca
 import numpy as np
 
 from landing.ocp.nlp import ShootingNlp
+from landing.ocp.replay import unbounded
 
-NO_BOUND = 1e19  # bounds beyond this are none (Ipopt's nlp_upper_bound_inf; problems record +-1e20)
 # Only sides nearer than this to their bound (in the row's units) take a multiplier: one further off
 # would add at least its multiplier times NEAR to the complementarity. It keeps the least squares
 # small; the residual is then an upper bound of the one over every side.
@@ -63,11 +63,9 @@ class KktResidual:
         gradient, g = gradient.ravel(), g.ravel()
         n = len(w)
         values = np.concatenate([g, w])
-        lower = np.concatenate([self._lbg, np.asarray(lbx, float)])
-        upper = np.concatenate([self._ubg, np.asarray(ubx, float)])
+        lower = np.concatenate([self._lbg, unbounded(lbx)])
+        upper = np.concatenate([self._ubg, unbounded(ubx)])
         rows = np.vstack([jacobian, np.eye(n)])
-        lower = np.where(lower < -NO_BOUND, -np.inf, lower)
-        upper = np.where(upper > NO_BOUND, np.inf, upper)
         equal = lower == upper
         violation = np.concatenate([np.maximum(lower - values, 0.0), np.maximum(values - upper, 0.0)])
         # one multiplier per equality row (free), per finite upper side (>= 0) and per finite lower side (<= 0)

@@ -42,6 +42,15 @@ def instance(m, options: dict) -> Instance:
                     bounds=_blocks(d, m), options=options, warm_options=options)
 
 
+NO_BOUND = 1e19  # Ipopt's nlp_upper_bound_inf: the recorded +-1e20 are no bound
+
+
+def unbounded(bounds) -> np.ndarray:
+    """The bounds with +-inf where they are none (a recorded problem's +-1e20)."""
+    b = np.asarray(bounds, dtype=float)
+    return np.where(b >= NO_BOUND, np.inf, np.where(b <= -NO_BOUND, -np.inf, b))
+
+
 def problem_parameters(m) -> np.ndarray:
     """build_nlp's parameter vector P of message `m`."""
     return np.concatenate([m.p, m.x_init, m.stage_params, m.sample_times, m.sample_weights])
