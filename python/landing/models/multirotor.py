@@ -11,6 +11,9 @@ from __future__ import annotations
 import casadi as ca
 
 GRAVITY = 9.81  # m/s^2
+# The model is mass-normalised and has no size. Views draw it as a quadrotor of this arm (m, centre
+# to rotor) and rotor diameter (m): 0.5 m rotor to rotor, about the footprint the touchdown allows.
+DRAWN_ARM, DRAWN_ROTOR_DIAMETER = 0.25, 0.2
 NX, NU = 10, 4
 STATE_NAMES = ("px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz")
 INPUT_NAMES = ("thrust", "wx", "wy", "wz")

@@ -32,9 +32,9 @@ from landing.models import multirotor, otter, wave
 from landing.run.plots import UAV_COLOUR, USV_COLOUR
 from landing.sim import waters
 
-# The multirotor model is a point mass, without a size: it is drawn as a small quadrotor,
-# 0.25 m from its centre to each rotor, the rotors 0.12 m in radius.
-ARM, ROTOR, ROTOR_RISE = 0.25, 0.12, 0.04  # m
+# The multirotor as landing.models.multirotor draws it (m: centre to rotor, rotor radius), each
+# rotor this far above its arm's end.
+ARM, ROTOR, ROTOR_RISE = multirotor.DRAWN_ARM, multirotor.DRAWN_ROTOR_DIAMETER / 2, 0.04
 # The hull's side outline about the deck's centre, body axes (x forward, z down), m: the
 # Otter's length, its bow raked, to the depth of its pontoons.
 HALF_L = otter.PARAMS.L / 2

@@ -35,7 +35,7 @@ from foxglove.messages import (
 
 from landing.bus import channels, wave_map
 from landing.bus.messages import landing_decision_t, sim_event_t
-from landing.models import otter, wave
+from landing.models import multirotor, otter, wave
 from landing.sim import waters
 from landing.wavemap.field import FieldEstimate
 
@@ -51,10 +51,8 @@ CALM_LINE = "/scene/calm_line"
 EVENTS = "/events"
 WATER_AT_VEHICLES = "/water/at_vehicles"
 
-# The multirotor model is mass-normalised and has no size: drawn as a quadrotor of 0.5 m from
-# rotor to opposite rotor, about the size of the footprint the touchdown limits allow for.
-ARM = 0.25  # m, centre to rotor
-ROTOR_DIAMETER = 0.2  # m
+# The multirotor as landing.models.multirotor draws it, its body a box of this size.
+ARM, ROTOR_DIAMETER = multirotor.DRAWN_ARM, multirotor.DRAWN_ROTOR_DIAMETER
 UAV_BODY = (0.16, 0.16, 0.08)  # m
 # The Otter: its L x B (2 x 1.08 m) footprint, the deck the touchdown checks, and its two
 # pontoons at their beam and spacing; their height is a drawing's.
