@@ -18,7 +18,7 @@ from landing.ocp.kkt import KktResidual
 from landing.ocp.nlp import build_nlp
 from landing.ocp.replay import problem_parameters
 
-PERIODS_SAMPLED = 40  # per controller: the residual's least squares takes up to a second
+PERIODS_SAMPLED = 40  # per controller: three residuals and a budgeted Ipopt solve each
 IPOPT_ITERATIONS = 2  # the bench's per-period budget of Ipopt
 
 
